@@ -1,0 +1,661 @@
+//! The event-driven engine: per-region cell propagators reused every period, boundary
+//! crossings detected with an interior-extremum guard and located with `roots`, region
+//! switches, saltation, and the monodromy matrix.
+
+use crate::expm::{expm, expmv, ExpmvWork};
+use crate::magnus::{omega, MagnusWork};
+use crate::options::FlowOptions;
+use crate::system::{state_of, with_state, PwlSystem, Region, BACK, DRIVE, FREE};
+use crate::FlowError;
+use nalgebra::{DMatrix, DVector};
+use serde::{Deserialize, Serialize};
+
+/// The state of a trajectory on the Poincaré section `t = period_index * T`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FlowState {
+    /// Augmented state `[x; aux]`.
+    pub z: DVector<f64>,
+    /// The region the state is in.
+    pub region: Region,
+    /// Which period starts here: `t = period_index * T`.
+    pub period_index: i64,
+}
+
+/// One boundary crossing.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Crossing {
+    /// Absolute time.
+    pub t: f64,
+    /// Index of the clearance.
+    pub clearance: usize,
+    /// Contact state before (-1 back, 0 separated, +1 drive).
+    pub from: i8,
+    /// Contact state after.
+    pub to: i8,
+    /// Velocity of the clearance coordinate at the crossing.
+    pub velocity: f64,
+}
+
+/// A piece of trajectory inside one region and one cell: `z(t0 + s)` for `s` in `[0, tau]`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Segment {
+    /// Region of the piece.
+    pub region: Region,
+    /// Absolute start time.
+    pub t0: f64,
+    /// Start time within the period.
+    pub phase0: f64,
+    /// Length.
+    pub tau: f64,
+    /// State at the start.
+    pub z0: DVector<f64>,
+}
+
+/// What to record while advancing.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Record {
+    /// Keep every [`Segment`] (for measures and time histories).
+    pub segments: bool,
+    /// Accumulate the augmented monodromy matrix.
+    pub monodromy: bool,
+}
+
+/// What one call to [`Engine::advance`] produced.
+#[derive(Debug, Clone, Default)]
+pub struct Advance {
+    /// Every crossing, in time order.
+    pub crossings: Vec<Crossing>,
+    /// The segments, when asked for.
+    pub segments: Vec<Segment>,
+    /// The augmented state-transition matrix over the advance, when asked for.
+    pub monodromy: Option<DMatrix<f64>>,
+}
+
+/// Counters.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct FlowStats {
+    /// Periods advanced.
+    pub periods: u64,
+    /// Crossings located.
+    pub crossings: u64,
+    /// In-cell propagations (root-finder evaluations and partial cells).
+    pub in_cell_evals: u64,
+    /// Cell propagators computed (cache fills).
+    pub propagators: u64,
+}
+
+/// The integrator for one system and one set of options.
+pub struct Engine<'s, S: PwlSystem + ?Sized> {
+    sys: &'s S,
+    opts: FlowOptions,
+    n_cells: usize,
+    h: f64,
+    period: f64,
+    cache: Vec<Option<Vec<DMatrix<f64>>>>,
+    mw: MagnusWork,
+    om: DMatrix<f64>,
+    ev: ExpmvWork,
+    stats: FlowStats,
+}
+
+/// One boundary of one clearance, as seen from a region: `d(z) >= 0` inside.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Boundary {
+    clearance: usize,
+    pos: usize,
+    vel: usize,
+    /// `d = sign * (q - level)`.
+    sign: f64,
+    level: f64,
+    to: i8,
+}
+
+impl Boundary {
+    fn d(&self, z: &DVector<f64>) -> f64 {
+        self.sign * (z[self.pos] - self.level)
+    }
+    fn dd(&self, z: &DVector<f64>) -> f64 {
+        self.sign * z[self.vel]
+    }
+}
+
+struct Convergence {
+    x_tol: f64,
+    max_iter: usize,
+}
+
+impl roots::Convergency<f64> for Convergence {
+    fn is_root_found(&mut self, y: f64) -> bool {
+        y == 0.0
+    }
+    fn is_converged(&mut self, x1: f64, x2: f64) -> bool {
+        (x1 - x2).abs() <= self.x_tol
+    }
+    fn is_iteration_limit_reached(&mut self, iter: usize) -> bool {
+        iter >= self.max_iter
+    }
+}
+
+impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
+    /// An engine for `sys`; chooses the cell count from `opts.tol`.
+    ///
+    /// # Errors
+    /// Invalid options, or a tolerance that no allowed cell count reaches.
+    pub fn new(sys: &'s S, opts: FlowOptions) -> Result<Self, FlowError> {
+        opts.validate()?;
+        let m = sys.dim();
+        let period = sys.period();
+        if !(period.is_finite() && period > 0.0) {
+            return Err(FlowError::InvalidOption {
+                name: "period",
+                why: format!("period must be finite and > 0, got {period}"),
+            });
+        }
+        let mut e = Self {
+            sys,
+            n_cells: 1,
+            h: period,
+            period,
+            cache: vec![None; sys.n_regions()],
+            mw: MagnusWork::new(m),
+            om: DMatrix::zeros(m, m),
+            ev: ExpmvWork::new(m),
+            opts,
+            stats: FlowStats::default(),
+        };
+        let n = match e.opts.cells {
+            Some(n) => n,
+            None => e.choose_cells()?,
+        };
+        e.set_cells(n);
+        Ok(e)
+    }
+
+    fn set_cells(&mut self, n: usize) {
+        self.n_cells = n;
+        self.h = self.period / n as f64;
+        self.cache.iter_mut().for_each(|c| *c = None);
+    }
+
+    /// Smallest cell count (a power of two times the oscillation floor) whose one-period
+    /// propagator changes by less than `tol` when the cells are halved, checked in the
+    /// region where every clearance is in drive contact (the time-varying one).
+    fn choose_cells(&mut self) -> Result<usize, FlowError> {
+        let osc = self.period * self.sys.max_frequency() / (2.0 * std::f64::consts::PI);
+        let floor = ((osc * self.opts.cells_per_oscillation as f64).ceil() as usize).max(8);
+        if self.sys.is_time_invariant() {
+            return Ok(floor.min(self.opts.max_cells));
+        }
+        let region = crate::system::uniform_region(self.sys.clearances().len(), DRIVE);
+        let mut n = floor;
+        let mut prev = self.period_propagator(region, n)?;
+        loop {
+            let next = self.period_propagator(region, 2 * n)?;
+            let change = (&next - &prev).amax() / next.amax().max(1.0);
+            if change <= self.opts.tol {
+                return Ok(n);
+            }
+            if 2 * n > self.opts.max_cells {
+                return Err(FlowError::ToleranceNotReached {
+                    tol: self.opts.tol,
+                    cells: 2 * n,
+                    change,
+                });
+            }
+            n *= 2;
+            prev = next;
+        }
+    }
+
+    /// The product of `n` cell propagators of `region` over one period (augmented).
+    fn period_propagator(&mut self, region: Region, n: usize) -> Result<DMatrix<f64>, FlowError> {
+        let m = self.sys.dim();
+        let h = self.period / n as f64;
+        let mut p = DMatrix::identity(m, m);
+        for k in 0..n {
+            omega(self.sys, region, k as f64 * h, h, self.opts.order, &mut self.mw, &mut self.om);
+            p = expm(&self.om)? * p;
+        }
+        Ok(p)
+    }
+
+    /// Cells per period.
+    pub fn n_cells(&self) -> usize {
+        self.n_cells
+    }
+
+    /// The options in force.
+    pub fn options(&self) -> &FlowOptions {
+        &self.opts
+    }
+
+    /// Counters so far.
+    pub fn stats(&self) -> FlowStats {
+        self.stats
+    }
+
+    /// The system.
+    pub fn system(&self) -> &'s S {
+        self.sys
+    }
+
+    /// A state on the section `t = period_index * T` from a physical state `x`.
+    ///
+    /// # Errors
+    /// [`FlowError::DimensionMismatch`] or [`FlowError::NonFinite`].
+    pub fn state(&self, x: &[f64], period_index: i64) -> Result<FlowState, FlowError> {
+        let n = self.sys.n_phys();
+        if x.len() != n {
+            return Err(FlowError::DimensionMismatch {
+                expected: n,
+                found: x.len(),
+            });
+        }
+        if x.iter().any(|v| !v.is_finite()) {
+            return Err(FlowError::NonFinite {
+                t: period_index as f64 * self.period,
+            });
+        }
+        let mut z = DVector::zeros(self.sys.dim());
+        z.rows_mut(0, n).copy_from_slice(x);
+        self.sys.set_aux(period_index as f64 * self.period, &mut z);
+        Ok(FlowState {
+            z,
+            region: self.sys.region_of(x),
+            period_index,
+        })
+    }
+
+    fn ensure_cached(&mut self, region: Region) -> Result<(), FlowError> {
+        if self.cache[region].is_some() {
+            return Ok(());
+        }
+        let mut cells = Vec::with_capacity(self.n_cells);
+        for k in 0..self.n_cells {
+            omega(
+                self.sys,
+                region,
+                k as f64 * self.h,
+                self.h,
+                self.opts.order,
+                &mut self.mw,
+                &mut self.om,
+            );
+            cells.push(expm(&self.om)?);
+        }
+        self.stats.propagators += self.n_cells as u64;
+        self.cache[region] = Some(cells);
+        Ok(())
+    }
+
+    /// The cell propagators of `region` (augmented), computed on first use.
+    ///
+    /// # Errors
+    /// A failed matrix exponential.
+    pub fn cell_propagators(&mut self, region: Region) -> Result<&[DMatrix<f64>], FlowError> {
+        self.ensure_cached(region)?;
+        Ok(self.cache[region].as_deref().unwrap_or(&[]))
+    }
+
+    /// `z(phase0 + tau)` from `z0` at `phase0`, staying in `region` (one Magnus step).
+    ///
+    /// # Errors
+    /// A failed exponential.
+    pub fn eval(
+        &mut self,
+        region: Region,
+        phase0: f64,
+        tau: f64,
+        z0: &DVector<f64>,
+        out: &mut DVector<f64>,
+    ) -> Result<(), FlowError> {
+        self.stats.in_cell_evals += 1;
+        if tau == 0.0 {
+            out.copy_from(z0);
+            return Ok(());
+        }
+        omega(self.sys, region, phase0, tau, self.opts.order, &mut self.mw, &mut self.om);
+        expmv(&self.om, z0, out, &mut self.ev)
+    }
+
+    fn boundaries(&self, region: Region, out: &mut Vec<Boundary>) {
+        out.clear();
+        let n = self.sys.n_phys() / 2;
+        for (j, c) in self.sys.clearances().iter().enumerate() {
+            let (pos, vel, b) = (c.coord, n + c.coord, c.half_gap);
+            let mk = |sign, level, to| Boundary {
+                clearance: j,
+                pos,
+                vel,
+                sign,
+                level,
+                to,
+            };
+            match state_of(region, j) {
+                DRIVE => out.push(mk(1.0, b, FREE)),
+                BACK => out.push(mk(-1.0, -b, FREE)),
+                _ => {
+                    out.push(mk(-1.0, b, DRIVE));
+                    out.push(mk(1.0, -b, BACK));
+                }
+            }
+        }
+    }
+
+    /// Root of `g(s)` on `[a, b]` (`g(a)`, `g(b)` of opposite signs or zero), with `g`
+    /// evaluated on the exact in-cell propagation.
+    #[allow(clippy::too_many_arguments)]
+    fn locate(
+        &mut self,
+        region: Region,
+        phase0: f64,
+        z0: &DVector<f64>,
+        (a, ga): (f64, f64),
+        (b, gb): (f64, f64),
+        g: impl Fn(&DVector<f64>) -> f64,
+        clearance: usize,
+        t_abs: f64,
+    ) -> Result<f64, FlowError> {
+        if ga == 0.0 {
+            return Ok(a);
+        }
+        if gb == 0.0 {
+            return Ok(b);
+        }
+        let mut zs = z0.clone();
+        let mut err = None;
+        let mut conv = Convergence {
+            x_tol: self.opts.time_tol,
+            max_iter: 200,
+        };
+        let found = roots::find_root_regula_falsi(
+            a,
+            b,
+            |s: f64| {
+                if s == a {
+                    return ga;
+                }
+                if s == b {
+                    return gb;
+                }
+                match self.eval(region, phase0, s, z0, &mut zs) {
+                    Ok(()) => g(&zs),
+                    Err(e) => {
+                        err = Some(e);
+                        0.0
+                    }
+                }
+            },
+            &mut conv,
+        );
+        if let Some(e) = err {
+            return Err(e);
+        }
+        found.map_err(|_| FlowError::CrossingNotLocated {
+            clearance,
+            t_lo: t_abs + a,
+            t_hi: t_abs + b,
+        })
+    }
+
+    /// The earliest crossing out of `region` in `[0, tau]` from `z0` (`z1` at `tau`), with
+    /// the interior-extremum guard; `just_crossed` is the boundary entered at `s = 0`.
+    #[allow(clippy::too_many_arguments)]
+    fn earliest_crossing(
+        &mut self,
+        region: Region,
+        phase0: f64,
+        t_abs: f64,
+        tau: f64,
+        z0: &DVector<f64>,
+        z1: &DVector<f64>,
+        bounds: &[Boundary],
+        just_crossed: Option<(usize, f64)>,
+    ) -> Result<Option<(f64, Boundary)>, FlowError> {
+        let mut best: Option<(f64, Boundary)> = None;
+        let mut zt = z0.clone();
+        for &bd in bounds {
+            let on_start = just_crossed.is_some_and(|(c, level)| c == bd.clearance && level == bd.level);
+            let (d0, d1) = (if on_start { 0.0 } else { bd.d(z0) }, bd.d(z1));
+            let (v0, v1) = (bd.dd(z0), bd.dd(z1));
+            let limit = best.map_or(tau, |(s, _)| s);
+            const NOW: Option<((f64, f64), (f64, f64))> = Some(((0.0, 0.0), (0.0, 0.0)));
+            // The cells are short against the fastest oscillation, so d has at most one
+            // interior extremum in a cell; where the end velocities say it has one, it is
+            // located on the exact flow and its value decides (no shallow excursion is lost).
+            let bracket = if on_start {
+                // d(0) = 0 and the motion should head inside (v0 > 0)
+                if d1 < 0.0 {
+                    match self.extremum(region, phase0, t_abs, tau, z0, &bd, v0, v1, &mut zt)? {
+                        Some((s, de)) if v0 > 0.0 && de > 0.0 => Some(((s, de), (tau, d1))),
+                        _ => NOW, // tangential touch: undo the switch
+                    }
+                } else if v0 < 0.0 && v1 > 0.0 {
+                    match self.extremum(region, phase0, t_abs, tau, z0, &bd, v0, v1, &mut zt)? {
+                        Some((_, de)) if de < 0.0 => NOW,
+                        _ => None,
+                    }
+                } else {
+                    None
+                }
+            } else if d0 < 0.0 || (d0 == 0.0 && v0 < 0.0) {
+                NOW // starts outside, or on the boundary heading out
+            } else if d1 < 0.0 {
+                if d0 > 0.0 {
+                    Some(((0.0, d0), (tau, d1)))
+                } else {
+                    match self.extremum(region, phase0, t_abs, tau, z0, &bd, v0, v1, &mut zt)? {
+                        Some((s, de)) if de > 0.0 => Some(((s, de), (tau, d1))),
+                        _ => NOW,
+                    }
+                }
+            } else if v0 < 0.0 && v1 > 0.0 {
+                match self.extremum(region, phase0, t_abs, tau, z0, &bd, v0, v1, &mut zt)? {
+                    Some((s, de)) if de < 0.0 => Some(((0.0, d0), (s, de))),
+                    _ => None,
+                }
+            } else {
+                None
+            };
+            let Some(((a, ga), (b, gb))) = bracket else {
+                continue;
+            };
+            if a >= limit {
+                continue;
+            }
+            let s = if b == 0.0 {
+                0.0
+            } else {
+                self.locate(region, phase0, z0, (a, ga), (b, gb), |z| bd.d(z), bd.clearance, t_abs)?
+            };
+            if s < limit || best.is_none() {
+                best = Some((s, bd));
+            }
+        }
+        Ok(best)
+    }
+
+    /// The interior extremum of `d` where `d'` changes sign between the cell ends:
+    /// `(s, d(s))`, or `None` when the end velocities do not bracket one.
+    #[allow(clippy::too_many_arguments)]
+    fn extremum(
+        &mut self,
+        region: Region,
+        phase0: f64,
+        t_abs: f64,
+        tau: f64,
+        z0: &DVector<f64>,
+        bd: &Boundary,
+        v0: f64,
+        v1: f64,
+        zt: &mut DVector<f64>,
+    ) -> Result<Option<(f64, f64)>, FlowError> {
+        if v0 * v1 >= 0.0 {
+            return Ok(None);
+        }
+        let s = self.locate(region, phase0, z0, (0.0, v0), (tau, v1), |z| bd.dd(z), bd.clearance, t_abs)?;
+        self.eval(region, phase0, s, z0, zt)?;
+        Ok(Some((s, bd.d(zt))))
+    }
+
+    /// The saltation matrix at a switch `from -> to` at `(phase, z)`:
+    /// `S = I + (f_to - f_from) n^T / (n^T f_from)`, the identity for a continuous field.
+    fn saltation(
+        &mut self,
+        from: Region,
+        to: Region,
+        phase: f64,
+        z: &DVector<f64>,
+        bd: &Boundary,
+        t_abs: f64,
+    ) -> Result<Option<DMatrix<f64>>, FlowError> {
+        let m = self.sys.dim();
+        let mut a = DMatrix::zeros(m, m);
+        self.sys.matrix(from, phase, &mut a);
+        let f_from = &a * z;
+        self.sys.matrix(to, phase, &mut a);
+        let jump = &a * z - &f_from;
+        if jump.amax() <= 1e-13 * f_from.amax().max(1.0) {
+            return Ok(None);
+        }
+        let v = f_from[bd.pos];
+        if v.abs() < 1e-300 {
+            return Err(FlowError::TangentialSaltation {
+                clearance: bd.clearance,
+                t: t_abs,
+            });
+        }
+        let mut s = DMatrix::identity(m, m);
+        for i in 0..m {
+            s[(i, bd.pos)] += jump[i] / v;
+        }
+        Ok(Some(s))
+    }
+
+    /// Advance `st` by `periods` whole periods.
+    ///
+    /// # Errors
+    /// Non-finite states, a crossing that cannot be located, chattering, exponential
+    /// overflow.
+    pub fn advance(&mut self, st: &mut FlowState, periods: usize, rec: Record) -> Result<Advance, FlowError> {
+        if st.z.len() != self.sys.dim() {
+            return Err(FlowError::DimensionMismatch {
+                expected: self.sys.dim(),
+                found: st.z.len(),
+            });
+        }
+        let m = self.sys.dim();
+        let mut out = Advance {
+            monodromy: rec.monodromy.then(|| DMatrix::identity(m, m)),
+            ..Advance::default()
+        };
+        let mut bounds = Vec::new();
+        let mut z1 = DVector::zeros(m);
+        let mut zc = DVector::zeros(m);
+        for _ in 0..periods {
+            let base = st.period_index as f64 * self.period;
+            let crossings_at_start = out.crossings.len();
+            for k in 0..self.n_cells {
+                let cell_start = k as f64 * self.h;
+                let cell_end = if k + 1 == self.n_cells {
+                    self.period
+                } else {
+                    (k + 1) as f64 * self.h
+                };
+                let mut phase = cell_start;
+                let mut just_crossed = None;
+                loop {
+                    let tau = cell_end - phase;
+                    let full = phase == cell_start;
+                    if full {
+                        self.ensure_cached(st.region)?;
+                        let p = &self.cache[st.region].as_ref().expect("cached")[k];
+                        z1.gemv(1.0, p, &st.z, 0.0);
+                    } else {
+                        let z0 = st.z.clone();
+                        self.eval(st.region, phase, tau, &z0, &mut z1)?;
+                    }
+                    self.boundaries(st.region, &mut bounds);
+                    let hit = if bounds.is_empty() {
+                        None
+                    } else {
+                        self.earliest_crossing(st.region, phase, base + phase, tau, &st.z, &z1, &bounds, just_crossed)?
+                    };
+                    let step = hit.map_or(tau, |(s, _)| s);
+                    if rec.segments && step > 0.0 {
+                        out.segments.push(Segment {
+                            region: st.region,
+                            t0: base + phase,
+                            phase0: phase,
+                            tau: step,
+                            z0: st.z.clone(),
+                        });
+                    }
+                    let Some((s, bd)) = hit else {
+                        if let Some(mono) = out.monodromy.as_mut() {
+                            if full {
+                                *mono = &self.cache[st.region].as_ref().expect("cached")[k] * &*mono;
+                            } else {
+                                omega(self.sys, st.region, phase, tau, self.opts.order, &mut self.mw, &mut self.om);
+                                *mono = expm(&self.om)? * &*mono;
+                            }
+                        }
+                        std::mem::swap(&mut st.z, &mut z1);
+                        break;
+                    };
+                    // move to the crossing
+                    let z0 = st.z.clone();
+                    self.eval(st.region, phase, s, &z0, &mut zc)?;
+                    if let Some(mono) = out.monodromy.as_mut() {
+                        if s > 0.0 {
+                            omega(self.sys, st.region, phase, s, self.opts.order, &mut self.mw, &mut self.om);
+                            *mono = expm(&self.om)? * &*mono;
+                        }
+                    }
+                    let from = st.region;
+                    let to = with_state(from, bd.clearance, bd.to);
+                    let t_cross = base + phase + s;
+                    if rec.monodromy {
+                        if let Some(sal) = self.saltation(from, to, phase + s, &zc, &bd, t_cross)? {
+                            let mono = out.monodromy.as_mut().expect("monodromy");
+                            *mono = sal * &*mono;
+                        }
+                    }
+                    out.crossings.push(Crossing {
+                        t: t_cross,
+                        clearance: bd.clearance,
+                        from: state_of(from, bd.clearance),
+                        to: bd.to,
+                        velocity: zc[bd.vel],
+                    });
+                    self.stats.crossings += 1;
+                    if out.crossings.len() - crossings_at_start > self.opts.max_crossings_per_period {
+                        return Err(FlowError::TooManyCrossings {
+                            max: self.opts.max_crossings_per_period,
+                            t: base,
+                        });
+                    }
+                    st.region = to;
+                    std::mem::swap(&mut st.z, &mut zc);
+                    phase += s;
+                    just_crossed = Some((bd.clearance, bd.level));
+                }
+            }
+            st.period_index += 1;
+            self.sys.set_aux(st.period_index as f64 * self.period, &mut st.z);
+            if st.z.iter().any(|v| !v.is_finite()) {
+                return Err(FlowError::NonFinite {
+                    t: st.period_index as f64 * self.period,
+                });
+            }
+            self.stats.periods += 1;
+        }
+        Ok(out)
+    }
+
+    /// The physical block `dx(T)/dx(0)` of an augmented monodromy matrix.
+    pub fn physical_block(&self, mono: &DMatrix<f64>) -> DMatrix<f64> {
+        let n = self.sys.n_phys();
+        mono.view((0, 0), (n, n)).into_owned()
+    }
+}

@@ -1,0 +1,35 @@
+//! # geardyn-flow
+//!
+//! Event-driven integration of piecewise-linear, periodically time-varying systems
+//!
+//! ```text
+//! z' = A_s(t) z,   A_s(t + T) = A_s(t),   s = region (contact state of every clearance)
+//! ```
+//!
+//! | item | role |
+//! |---|---|
+//! | [`PwlSystem`] | the system: augmented matrices per region, clearances, period |
+//! | [`magnus`] | Magnus `Omega` of order 4 and 6 on Gauss–Legendre nodes |
+//! | [`expm`] | Padé scaling-and-squaring `exp(A)`, Taylor `exp(A) v` |
+//! | [`Engine`] | cell propagators per region (computed once, reused every period), crossings, saltation, monodromy |
+//! | [`steady`] | march to a steady state, detect period k |
+//! | [`measures`] | exact extrema, averages and samples of recorded segments |
+//!
+//! A region whose matrix does not depend on time is integrated exactly (to rounding): the
+//! Magnus series then reduces to `Omega = h A`.
+
+mod engine;
+mod error;
+pub mod expm;
+pub mod magnus;
+pub mod measures;
+mod options;
+pub mod steady;
+mod system;
+
+pub use engine::{Advance, Crossing, Engine, FlowState, FlowStats, Record, Segment};
+pub use error::FlowError;
+pub use magnus::MagnusOrder;
+pub use options::FlowOptions;
+pub use steady::{march_to_steady, Periodicity, Steady, SteadyOptions};
+pub use system::{state_of, uniform_region, with_state, Clearance, PwlSystem, Region, BACK, DRIVE, FREE};

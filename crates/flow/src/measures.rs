@@ -1,0 +1,217 @@
+//! Exact steady-state measures from recorded segments: extrema located where the
+//! velocity vanishes (on the exact flow), time averages by 5-point Gauss–Legendre
+//! quadrature per segment, and time histories sampled on the exact flow.
+
+use crate::engine::{Engine, Segment};
+use crate::system::PwlSystem;
+use crate::FlowError;
+use nalgebra::DVector;
+use serde::{Deserialize, Serialize};
+
+/// Extremes and averages of one coordinate over a time window.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct CoordStats {
+    /// Largest value.
+    pub max: f64,
+    /// Smallest value.
+    pub min: f64,
+    /// Time average.
+    pub mean: f64,
+    /// Root mean square.
+    pub rms: f64,
+}
+
+impl CoordStats {
+    /// Half the peak-to-peak value, `(max - min) / 2`.
+    pub fn amplitude(&self) -> f64 {
+        0.5 * (self.max - self.min)
+    }
+}
+
+const GAUSS5: [(f64, f64); 5] = [
+    (-0.906_179_845_938_664, 0.236_926_885_056_189_1),
+    (-0.538_469_310_105_683, 0.478_628_670_499_366_5),
+    (0.0, 0.568_888_888_888_888_9),
+    (0.538_469_310_105_683, 0.478_628_670_499_366_5),
+    (0.906_179_845_938_664, 0.236_926_885_056_189_1),
+];
+
+/// Statistics of the position coordinates `coords` over the segments, plus the maximum
+/// of `extra(t, z)` when given (sampled at 17 points per segment, the best sample then
+/// refined by golden section).
+///
+/// # Errors
+/// A failed in-cell evaluation.
+pub fn coordinate_stats<S: PwlSystem + ?Sized>(
+    engine: &mut Engine<'_, S>,
+    segments: &[Segment],
+    coords: &[usize],
+    extra: Option<&dyn Fn(f64, &DVector<f64>) -> f64>,
+) -> Result<(Vec<CoordStats>, Option<f64>), FlowError> {
+    let n = engine.system().n_phys() / 2;
+    let m = engine.system().dim();
+    let mut stats: Vec<CoordStats> = coords
+        .iter()
+        .map(|_| CoordStats {
+            max: f64::NEG_INFINITY,
+            min: f64::INFINITY,
+            mean: 0.0,
+            rms: 0.0,
+        })
+        .collect();
+    let mut total = 0.0;
+    let mut z = DVector::zeros(m);
+    let mut z1 = DVector::zeros(m);
+    let mut extra_best: Option<(usize, usize, f64)> = None;
+    for (iseg, seg) in segments.iter().enumerate() {
+        engine.eval(seg.region, seg.phase0, seg.tau, &seg.z0, &mut z1)?;
+        for (c, st) in coords.iter().zip(stats.iter_mut()) {
+            for zz in [&seg.z0, &z1] {
+                st.max = st.max.max(zz[*c]);
+                st.min = st.min.min(zz[*c]);
+            }
+            let (v0, v1) = (seg.z0[n + c], z1[n + c]);
+            if v0 * v1 < 0.0 {
+                let s = find_root(engine, seg, |z| z[n + c], v0, v1)?;
+                engine.eval(seg.region, seg.phase0, s, &seg.z0, &mut z)?;
+                st.max = st.max.max(z[*c]);
+                st.min = st.min.min(z[*c]);
+            }
+        }
+        for &(x, w) in &GAUSS5 {
+            let s = 0.5 * seg.tau * (1.0 + x);
+            engine.eval(seg.region, seg.phase0, s, &seg.z0, &mut z)?;
+            for (c, st) in coords.iter().zip(stats.iter_mut()) {
+                st.mean += 0.5 * seg.tau * w * z[*c];
+                st.rms += 0.5 * seg.tau * w * z[*c] * z[*c];
+            }
+        }
+        total += seg.tau;
+        if let Some(f) = extra {
+            for i in 0..=EXTRA_SAMPLES {
+                let s = seg.tau * i as f64 / EXTRA_SAMPLES as f64;
+                engine.eval(seg.region, seg.phase0, s, &seg.z0, &mut z)?;
+                let v = f(seg.t0 + s, &z);
+                if extra_best.is_none_or(|(_, _, b)| v > b) {
+                    extra_best = Some((iseg, i, v));
+                }
+            }
+        }
+    }
+    for st in &mut stats {
+        st.mean /= total;
+        st.rms = (st.rms / total).sqrt();
+    }
+    let extra_max = match (extra, extra_best) {
+        (Some(f), Some((iseg, i, v))) => Some(refine_max(engine, &segments[iseg], i, v, f)?),
+        _ => None,
+    };
+    Ok((stats, extra_max))
+}
+
+fn find_root<S: PwlSystem + ?Sized>(
+    engine: &mut Engine<'_, S>,
+    seg: &Segment,
+    g: impl Fn(&DVector<f64>) -> f64,
+    g0: f64,
+    g1: f64,
+) -> Result<f64, FlowError> {
+    // Illinois on the exact in-segment flow
+    let (mut a, mut fa, mut b, mut fb) = (0.0, g0, seg.tau, g1);
+    let mut z = seg.z0.clone();
+    let mut side = 0;
+    for _ in 0..200 {
+        if (b - a).abs() <= 1e-15 * (1.0 + seg.tau) {
+            break;
+        }
+        let s = (a * fb - b * fa) / (fb - fa);
+        engine.eval(seg.region, seg.phase0, s, &seg.z0, &mut z)?;
+        let fs = g(&z);
+        if fs == 0.0 {
+            return Ok(s);
+        }
+        if fs * fa > 0.0 {
+            a = s;
+            fa = fs;
+            if side == -1 {
+                fb *= 0.5;
+            }
+            side = -1;
+        } else {
+            b = s;
+            fb = fs;
+            if side == 1 {
+                fa *= 0.5;
+            }
+            side = 1;
+        }
+    }
+    Ok(0.5 * (a + b))
+}
+
+const EXTRA_SAMPLES: usize = 16;
+
+/// Golden-section refinement of a sampled maximum of `f` around sample `i` of `seg`.
+fn refine_max<S: PwlSystem + ?Sized>(
+    engine: &mut Engine<'_, S>,
+    seg: &Segment,
+    i: usize,
+    sampled: f64,
+    f: &dyn Fn(f64, &DVector<f64>) -> f64,
+) -> Result<f64, FlowError> {
+    const N: usize = EXTRA_SAMPLES;
+    let mut z = seg.z0.clone();
+    let mut eval = |engine: &mut Engine<'_, S>, s: f64| -> Result<f64, FlowError> {
+        engine.eval(seg.region, seg.phase0, s, &seg.z0, &mut z)?;
+        Ok(f(seg.t0 + s, &z))
+    };
+    let h = seg.tau / N as f64;
+    let (mut a, mut b) = (
+        (i as f64 - 1.0).max(0.0) * h,
+        (i as f64 + 1.0).min(N as f64) * h,
+    );
+    let g = 0.5 * (5f64.sqrt() - 1.0);
+    let (mut c, mut d) = (b - g * (b - a), a + g * (b - a));
+    let (mut fc, mut fd) = (eval(engine, c)?, eval(engine, d)?);
+    while (b - a) > 1e-10 * seg.tau.max(1e-300) {
+        if fc > fd {
+            b = d;
+            d = c;
+            fd = fc;
+            c = b - g * (b - a);
+            fc = eval(engine, c)?;
+        } else {
+            a = c;
+            c = d;
+            fc = fd;
+            d = a + g * (b - a);
+            fd = eval(engine, d)?;
+        }
+    }
+    Ok(sampled.max(fc).max(fd))
+}
+
+/// The augmented state at each of `times` (absolute, ascending, inside the segments).
+///
+/// # Errors
+/// A failed in-cell evaluation.
+pub fn sample<S: PwlSystem + ?Sized>(
+    engine: &mut Engine<'_, S>,
+    segments: &[Segment],
+    times: &[f64],
+) -> Result<Vec<DVector<f64>>, FlowError> {
+    let mut out = Vec::with_capacity(times.len());
+    let mut i = 0;
+    let m = engine.system().dim();
+    for &t in times {
+        while i + 1 < segments.len() && t > segments[i].t0 + segments[i].tau {
+            i += 1;
+        }
+        let seg = &segments[i];
+        let s = (t - seg.t0).clamp(0.0, seg.tau);
+        let mut z = DVector::zeros(m);
+        engine.eval(seg.region, seg.phase0, s, &seg.z0, &mut z)?;
+        out.push(z);
+    }
+    Ok(out)
+}

@@ -1,0 +1,116 @@
+//! The piecewise-linear time-varying system seen by the engine.
+//!
+//! The state is augmented, `z = [x; aux]`: `x` is the physical state (positions then
+//! velocities), `aux` holds the constant 1 that carries affine terms and, optionally,
+//! forcing oscillators (`cos r W t`, `sin r W t`). In a region the motion is then linear:
+//!
+//! ```text
+//! z' = A_s(t) z,   A_s(t + T) = A_s(t)
+//! ```
+//!
+//! so a region whose stiffness is constant is integrated exactly by one exponential.
+
+use nalgebra::{DMatrix, DVector};
+
+/// A region: the contact state of every clearance, encoded in base 3
+/// (digit `state + 1` for clearance `j` at place `3^j`).
+pub type Region = usize;
+
+/// Contact state of one clearance coordinate.
+pub const BACK: i8 = -1;
+/// Separated (inside the dead zone).
+pub const FREE: i8 = 0;
+/// Drive-side contact.
+pub const DRIVE: i8 = 1;
+
+/// A dead-zone clearance on one position coordinate: boundaries at `±half_gap`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Clearance {
+    /// Index of the position coordinate in `x`.
+    pub coord: usize,
+    /// Half clearance `b_j > 0`.
+    pub half_gap: f64,
+}
+
+/// State of clearance `j` in `region`.
+pub fn state_of(region: Region, j: usize) -> i8 {
+    ((region / 3usize.pow(j as u32)) % 3) as i8 - 1
+}
+
+/// `region` with clearance `j` set to `state`.
+pub fn with_state(region: Region, j: usize, state: i8) -> Region {
+    let p = 3usize.pow(j as u32);
+    region - (state_of(region, j) + 1) as usize * p + (state + 1) as usize * p
+}
+
+/// The region whose every clearance is in `state`.
+pub fn uniform_region(n_clearances: usize, state: i8) -> Region {
+    (0..n_clearances).fold(0, |r, j| with_state(r, j, state))
+}
+
+/// A linear time-varying system switched by dead-zone clearances.
+pub trait PwlSystem: Sync {
+    /// Length of the augmented state `z`.
+    fn dim(&self) -> usize;
+    /// Length of the physical state `x` (the leading part of `z`): `2 n`.
+    fn n_phys(&self) -> usize;
+    /// The period `T` of `A_s(t)`.
+    fn period(&self) -> f64;
+    /// The dead-zone clearances (empty for a linear system).
+    fn clearances(&self) -> &[Clearance];
+    /// Write `A_s(t)` (augmented, `dim x dim`) into `a`.
+    fn matrix(&self, region: Region, t: f64, a: &mut DMatrix<f64>);
+    /// Set the auxiliary part of `z` (constant, oscillators) to its exact value at `t`.
+    fn set_aux(&self, t: f64, z: &mut DVector<f64>);
+    /// An upper bound on the angular frequencies of the free motion, used to keep cells
+    /// short against the fastest oscillation (so that no double crossing hides in a cell).
+    fn max_frequency(&self) -> f64;
+    /// True when `A_s` does not depend on `t` in any region (then the flow is exact).
+    fn is_time_invariant(&self) -> bool;
+
+    /// Number of regions: `3^(number of clearances)`.
+    fn n_regions(&self) -> usize {
+        3usize.pow(self.clearances().len() as u32)
+    }
+
+    /// The region containing `x`; a coordinate exactly on a boundary goes to the side its
+    /// velocity points to.
+    fn region_of(&self, x: &[f64]) -> Region {
+        let n = self.n_phys() / 2;
+        let mut r = 0;
+        for (j, c) in self.clearances().iter().enumerate() {
+            let (q, v) = (x[c.coord], x[n + c.coord]);
+            let s = if q > c.half_gap || (q == c.half_gap && v > 0.0) {
+                DRIVE
+            } else if q < -c.half_gap || (q == -c.half_gap && v < 0.0) {
+                BACK
+            } else {
+                FREE
+            };
+            r = with_state(r, j, s);
+        }
+        r
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn region_encoding_round_trips() {
+        for r in 0..27 {
+            for j in 0..3 {
+                for s in [BACK, FREE, DRIVE] {
+                    let r2 = with_state(r, j, s);
+                    assert_eq!(state_of(r2, j), s);
+                    for k in (0..3).filter(|&k| k != j) {
+                        assert_eq!(state_of(r2, k), state_of(r, k));
+                    }
+                }
+            }
+        }
+        assert_eq!(uniform_region(2, DRIVE), 8);
+        assert_eq!(uniform_region(1, FREE), 1);
+    }
+}
