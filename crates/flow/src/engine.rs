@@ -213,7 +213,15 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
         let h = self.period / n as f64;
         let mut p = DMatrix::identity(m, m);
         for k in 0..n {
-            omega(self.sys, region, k as f64 * h, h, self.opts.order, &mut self.mw, &mut self.om);
+            omega(
+                self.sys,
+                region,
+                k as f64 * h,
+                h,
+                self.opts.order,
+                &mut self.mw,
+                &mut self.om,
+            );
             p = expm(&self.om)? * p;
         }
         Ok(p)
@@ -314,7 +322,15 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
             out.copy_from(z0);
             return Ok(());
         }
-        omega(self.sys, region, phase0, tau, self.opts.order, &mut self.mw, &mut self.om);
+        omega(
+            self.sys,
+            region,
+            phase0,
+            tau,
+            self.opts.order,
+            &mut self.mw,
+            &mut self.om,
+        );
         expmv(&self.om, z0, out, &mut self.ev)
     }
 
@@ -415,7 +431,8 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
         let mut best: Option<(f64, Boundary)> = None;
         let mut zt = z0.clone();
         for &bd in bounds {
-            let on_start = just_crossed.is_some_and(|(c, level)| c == bd.clearance && level == bd.level);
+            let on_start =
+                just_crossed.is_some_and(|(c, level)| c == bd.clearance && level == bd.level);
             let (d0, d1) = (if on_start { 0.0 } else { bd.d(z0) }, bd.d(z1));
             let (v0, v1) = (bd.dd(z0), bd.dd(z1));
             let limit = best.map_or(tau, |(s, _)| s);
@@ -466,7 +483,16 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
             let s = if b == 0.0 {
                 0.0
             } else {
-                self.locate(region, phase0, z0, (a, ga), (b, gb), |z| bd.d(z), bd.clearance, t_abs)?
+                self.locate(
+                    region,
+                    phase0,
+                    z0,
+                    (a, ga),
+                    (b, gb),
+                    |z| bd.d(z),
+                    bd.clearance,
+                    t_abs,
+                )?
             };
             if s < limit || best.is_none() {
                 best = Some((s, bd));
@@ -493,7 +519,16 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
         if v0 * v1 >= 0.0 {
             return Ok(None);
         }
-        let s = self.locate(region, phase0, z0, (0.0, v0), (tau, v1), |z| bd.dd(z), bd.clearance, t_abs)?;
+        let s = self.locate(
+            region,
+            phase0,
+            z0,
+            (0.0, v0),
+            (tau, v1),
+            |z| bd.dd(z),
+            bd.clearance,
+            t_abs,
+        )?;
         self.eval(region, phase0, s, z0, zt)?;
         Ok(Some((s, bd.d(zt))))
     }
@@ -537,7 +572,12 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
     /// # Errors
     /// Non-finite states, a crossing that cannot be located, chattering, exponential
     /// overflow.
-    pub fn advance(&mut self, st: &mut FlowState, periods: usize, rec: Record) -> Result<Advance, FlowError> {
+    pub fn advance(
+        &mut self,
+        st: &mut FlowState,
+        periods: usize,
+        rec: Record,
+    ) -> Result<Advance, FlowError> {
         if st.z.len() != self.sys.dim() {
             return Err(FlowError::DimensionMismatch {
                 expected: self.sys.dim(),
@@ -579,7 +619,16 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
                     let hit = if bounds.is_empty() {
                         None
                     } else {
-                        self.earliest_crossing(st.region, phase, base + phase, tau, &st.z, &z1, &bounds, just_crossed)?
+                        self.earliest_crossing(
+                            st.region,
+                            phase,
+                            base + phase,
+                            tau,
+                            &st.z,
+                            &z1,
+                            &bounds,
+                            just_crossed,
+                        )?
                     };
                     let step = hit.map_or(tau, |(s, _)| s);
                     if rec.segments && step > 0.0 {
@@ -594,9 +643,18 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
                     let Some((s, bd)) = hit else {
                         if let Some(mono) = out.monodromy.as_mut() {
                             if full {
-                                *mono = &self.cache[st.region].as_ref().expect("cached")[k] * &*mono;
+                                *mono =
+                                    &self.cache[st.region].as_ref().expect("cached")[k] * &*mono;
                             } else {
-                                omega(self.sys, st.region, phase, tau, self.opts.order, &mut self.mw, &mut self.om);
+                                omega(
+                                    self.sys,
+                                    st.region,
+                                    phase,
+                                    tau,
+                                    self.opts.order,
+                                    &mut self.mw,
+                                    &mut self.om,
+                                );
                                 *mono = expm(&self.om)? * &*mono;
                             }
                         }
@@ -608,7 +666,15 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
                     self.eval(st.region, phase, s, &z0, &mut zc)?;
                     if let Some(mono) = out.monodromy.as_mut() {
                         if s > 0.0 {
-                            omega(self.sys, st.region, phase, s, self.opts.order, &mut self.mw, &mut self.om);
+                            omega(
+                                self.sys,
+                                st.region,
+                                phase,
+                                s,
+                                self.opts.order,
+                                &mut self.mw,
+                                &mut self.om,
+                            );
                             *mono = expm(&self.om)? * &*mono;
                         }
                     }
@@ -629,7 +695,8 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
                         velocity: zc[bd.vel],
                     });
                     self.stats.crossings += 1;
-                    if out.crossings.len() - crossings_at_start > self.opts.max_crossings_per_period {
+                    if out.crossings.len() - crossings_at_start > self.opts.max_crossings_per_period
+                    {
                         return Err(FlowError::TooManyCrossings {
                             max: self.opts.max_crossings_per_period,
                             t: base,
@@ -642,7 +709,8 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
                 }
             }
             st.period_index += 1;
-            self.sys.set_aux(st.period_index as f64 * self.period, &mut st.z);
+            self.sys
+                .set_aux(st.period_index as f64 * self.period, &mut st.z);
             if st.z.iter().any(|v| !v.is_finite()) {
                 return Err(FlowError::NonFinite {
                     t: st.period_index as f64 * self.period,

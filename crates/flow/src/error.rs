@@ -18,7 +18,11 @@ pub enum FlowError {
     ToleranceNotReached { tol: f64, cells: usize, change: f64 },
     /// The root finder could not locate a boundary crossing inside its bracket.
     #[error("crossing of clearance {clearance} not located in [{t_lo}, {t_hi}]")]
-    CrossingNotLocated { clearance: usize, t_lo: f64, t_hi: f64 },
+    CrossingNotLocated {
+        clearance: usize,
+        t_lo: f64,
+        t_hi: f64,
+    },
     /// More boundary crossings inside one period than the budget allows (chattering).
     #[error("more than {max} boundary crossings in the period starting at t = {t} (chattering?)")]
     TooManyCrossings { max: usize, t: f64 },

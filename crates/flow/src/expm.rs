@@ -21,7 +21,9 @@ fn pade_coefficients(m: usize) -> &'static [f64] {
     match m {
         3 => &[120.0, 60.0, 12.0, 1.0],
         5 => &[30240.0, 15120.0, 3360.0, 420.0, 30.0, 1.0],
-        7 => &[17297280.0, 8648640.0, 1995840.0, 277200.0, 25200.0, 1512.0, 56.0, 1.0],
+        7 => &[
+            17297280.0, 8648640.0, 1995840.0, 277200.0, 25200.0, 1512.0, 56.0, 1.0,
+        ],
         9 => &[
             17643225600.0,
             8821612800.0,
@@ -67,7 +69,7 @@ fn norm1(a: &DMatrix<f64>) -> f64 {
 pub fn expm(a: &DMatrix<f64>) -> Result<DMatrix<f64>, FlowError> {
     let n = a.nrows();
     let norm = norm1(a);
-    if !norm.is_finite() {
+    if !norm.is_finite() || a.iter().any(|x| !x.is_finite()) {
         return Err(FlowError::NonFinite { t: f64::NAN });
     }
     let id = DMatrix::<f64>::identity(n, n);
@@ -120,9 +122,7 @@ fn pade(a: &DMatrix<f64>, m: usize, id: &DMatrix<f64>) -> Result<DMatrix<f64>, F
     };
     let p = &v + &u;
     let q = &v - &u;
-    q.lu()
-        .solve(&p)
-        .ok_or(FlowError::NonFinite { t: f64::NAN })
+    q.lu().solve(&p).ok_or(FlowError::NonFinite { t: f64::NAN })
 }
 
 /// Reusable buffers for [`expmv`].
@@ -154,7 +154,7 @@ pub fn expmv(
     work: &mut ExpmvWork,
 ) -> Result<(), FlowError> {
     let norm = norm1(a);
-    if !norm.is_finite() {
+    if !norm.is_finite() || a.iter().any(|x| !x.is_finite()) {
         return Err(FlowError::NonFinite { t: f64::NAN });
     }
     let steps = (2.0 * norm).ceil().max(1.0);

@@ -32,4 +32,6 @@ pub use error::FlowError;
 pub use magnus::MagnusOrder;
 pub use options::FlowOptions;
 pub use steady::{march_to_steady, Periodicity, Steady, SteadyOptions};
-pub use system::{state_of, uniform_region, with_state, Clearance, PwlSystem, Region, BACK, DRIVE, FREE};
+pub use system::{
+    state_of, uniform_region, with_state, Clearance, PwlSystem, Region, BACK, DRIVE, FREE,
+};

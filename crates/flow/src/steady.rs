@@ -115,7 +115,11 @@ pub fn march_to_steady<S: PwlSystem + ?Sized>(
         residual = f64::INFINITY;
         for k in 1..=kmax.min(history.len() - 1) {
             let old = &history[history.len() - 1 - k];
-            let dist = cur.iter().zip(old).fold(0.0f64, |a, (p, q)| a.max((p - q).abs())) / scale;
+            let dist = cur
+                .iter()
+                .zip(old)
+                .fold(0.0f64, |a, (p, q)| a.max((p - q).abs()))
+                / scale;
             residual = residual.min(dist);
             if dist <= opts.tol {
                 found = Some(k);

@@ -1,0 +1,148 @@
+//! Case files: a model, its dimensionless parameters, and the figure it reproduces.
+
+use crate::params::Params;
+use crate::ModelError;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// Schema name of case files.
+pub const CASE_SCHEMA: &str = "geardyn.case/1";
+
+/// Which model of the paper.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ModelKind {
+    /// 1-DOF gear pair, eq. (4)–(6), (12), (13).
+    GearPair,
+    /// 3-DOF geared rotor-bearing system, eq. (3a).
+    RotorBearing,
+}
+
+/// The figure of the paper a case reproduces.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Figure {
+    /// Figure number in the paper.
+    pub number: u32,
+    /// The eps values drawn in the figure (the case's `params.mesh.eps` is the default).
+    pub eps_values: Vec<f64>,
+    /// The W range of the figure's horizontal axis.
+    pub omega_range: [f64; 2],
+    /// What the figure plots, e.g. ["p_a", "p_m"].
+    pub plots: Vec<String>,
+}
+
+/// A case file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Case {
+    /// `geardyn.case/1`.
+    #[serde(default)]
+    pub schema: Option<String>,
+    /// Short name, e.g. `fig04`.
+    pub name: String,
+    /// One line on what the case is.
+    #[serde(default)]
+    pub title: String,
+    /// The model.
+    pub model: ModelKind,
+    /// Dimensionless parameters.
+    pub params: Params,
+    /// The figure it reproduces, if any.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub figure: Option<Figure>,
+    /// Free text: sources and assumptions.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub notes: Option<String>,
+}
+
+impl Case {
+    /// Read, parse and validate a case file.
+    ///
+    /// # Errors
+    /// [`ModelError::Io`], [`ModelError::Parse`] (names the missing/unknown field, with
+    /// line and column), [`ModelError::InvalidField`].
+    pub fn load(path: impl AsRef<Path>) -> Result<Self, ModelError> {
+        let path = path.as_ref();
+        let shown = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| ModelError::Io {
+            path: shown.clone(),
+            reason: e.to_string(),
+        })?;
+        Self::from_json(&text).map_err(|e| match e {
+            ModelError::Parse { reason, .. } => ModelError::Parse {
+                path: shown,
+                reason,
+            },
+            other => other,
+        })
+    }
+
+    /// Parse and validate a case from JSON text.
+    ///
+    /// # Errors
+    /// As [`Case::load`].
+    pub fn from_json(text: &str) -> Result<Self, ModelError> {
+        let case: Case = serde_json::from_str(text).map_err(|e| ModelError::Parse {
+            path: "<text>".into(),
+            reason: e.to_string(),
+        })?;
+        case.validate()?;
+        Ok(case)
+    }
+
+    /// Check the schema name, the model against its parameters, and every parameter.
+    ///
+    /// # Errors
+    /// [`ModelError::InvalidField`].
+    pub fn validate(&self) -> Result<(), ModelError> {
+        if let Some(s) = &self.schema {
+            if s != CASE_SCHEMA {
+                return Err(ModelError::InvalidField {
+                    field: "schema".into(),
+                    value: s.clone(),
+                    rule: format!("must be {CASE_SCHEMA}"),
+                });
+            }
+        }
+        match (self.model, self.params.bearings.is_some()) {
+            (ModelKind::GearPair, true) => {
+                return Err(ModelError::InvalidField {
+                    field: "params.bearings".into(),
+                    value: "present".into(),
+                    rule: "only the rotor_bearing model has bearings".into(),
+                })
+            }
+            (ModelKind::RotorBearing, false) => {
+                return Err(ModelError::InvalidField {
+                    field: "params.bearings".into(),
+                    value: "missing".into(),
+                    rule: "the rotor_bearing model needs its bearing parameters".into(),
+                })
+            }
+            _ => {}
+        }
+        if let Some(f) = &self.figure {
+            let [a, b] = f.omega_range;
+            if !(a.is_finite() && b.is_finite() && 0.0 < a && a < b) {
+                return Err(ModelError::InvalidField {
+                    field: "figure.omega_range".into(),
+                    value: format!("[{a}, {b}]"),
+                    rule: "must be [from, to] with 0 < from < to".into(),
+                });
+            }
+        }
+        self.params.validate()
+    }
+
+    /// Apply `--set NAME=VALUE` overrides, then validate again.
+    ///
+    /// # Errors
+    /// Unknown names, or a value that breaks a rule.
+    pub fn apply_sets(&mut self, sets: &[(String, f64)]) -> Result<(), ModelError> {
+        for (name, value) in sets {
+            self.params.set(name, *value)?;
+        }
+        self.validate()
+    }
+}

@@ -1,0 +1,462 @@
+//! Dimensionless parameters of the two models of the paper, with `--set` by name and
+//! validation that names the field and the rule.
+
+use crate::ModelError;
+use serde::{Deserialize, Serialize};
+use std::f64::consts::PI;
+
+fn default_eps_ratios() -> Vec<f64> {
+    vec![1.0]
+}
+fn default_eps_phases() -> Vec<f64> {
+    vec![PI]
+}
+fn is_default_eps_phases(v: &[f64]) -> bool {
+    v == [PI]
+}
+
+/// How the mesh damping behaves (eq. 4 vs eq. 12).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MeshDamping {
+    /// Constant viscous mesh damping, eq. (4)/(5).
+    #[default]
+    Constant,
+    /// `zeta(t) = zeta kappa(t)`, and no mesh damping while the teeth are separated,
+    /// eq. (12) (eq. 12c read as `|p| < b`, not `|p'| < b`: see the docs).
+    TimeVarying,
+}
+
+/// The mesh excitation shared by both models: stiffness and transmission-error Fourier
+/// series with phases.
+///
+/// `kappa(t) = 1 + sum_r eps * eps_ratios[r] cos(r W t + eps_phases[r])` (eq. 3m; the
+/// default phase pi gives the paper's `1 - eps cos W t`), and
+/// `F_ah(t) = sum_r fah[r] (r W)^2 cos(r W t + fah_phases[r])` (eq. 3b).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Mesh {
+    /// Dimensionless mesh frequency W = Omega_h.
+    pub omega: f64,
+    /// eps = eps_1, the first stiffness harmonic; the others follow `eps_ratios`.
+    pub eps: f64,
+    /// eps_r / eps_1 for r = 1, 2, ... (default [1]).
+    #[serde(default = "default_eps_ratios")]
+    pub eps_ratios: Vec<f64>,
+    /// Stiffness phases phi_hr (default [pi]).
+    #[serde(
+        default = "default_eps_phases",
+        skip_serializing_if = "is_default_eps_phases"
+    )]
+    pub eps_phases: Vec<f64>,
+    /// Mean load F_m.
+    pub fm: f64,
+    /// Transmission-error amplitudes F_ahr, r = 1, 2, ... (eq. 3c).
+    pub fah: Vec<f64>,
+    /// Transmission-error phases phi_er (default all 0).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub fah_phases: Vec<f64>,
+    /// Mesh damping ratio zeta_33.
+    pub zeta: f64,
+    /// Half backlash b_h / b_c (0: no backlash, f_h(p) = p).
+    pub b: f64,
+    /// Constant or time-varying mesh damping.
+    #[serde(default)]
+    pub mesh_damping: MeshDamping,
+}
+
+/// Extra parameters of the 3-DOF geared rotor-bearing system, eq. (3a).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Bearings {
+    /// Bearing damping ratios zeta_11, zeta_22.
+    pub zeta11: f64,
+    /// See `zeta11`.
+    pub zeta22: f64,
+    /// Mesh-to-bearing damping ratios zeta_13, zeta_23.
+    pub zeta13: f64,
+    /// See `zeta13`.
+    pub zeta23: f64,
+    /// Bearing stiffness ratios kappa_11, kappa_22.
+    pub kappa11: f64,
+    /// See `kappa11`.
+    pub kappa22: f64,
+    /// Mean mesh-to-bearing stiffness ratios kappa_13, kappa_23 (multiplied by kappa(t)).
+    pub kappa13: f64,
+    /// See `kappa13`.
+    pub kappa23: f64,
+    /// Radial preloads F_b1, F_b2.
+    #[serde(default)]
+    pub fb1: f64,
+    /// See `fb1`.
+    #[serde(default)]
+    pub fb2: f64,
+    /// Bearing half clearances b_b1 / b_c, b_b2 / b_c (0: linear bearing).
+    #[serde(default)]
+    pub bb1: f64,
+    /// See `bb1`.
+    #[serde(default)]
+    pub bb2: f64,
+    /// Torque-fluctuation amplitudes F_aTr (eq. 3d), default none.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub fat: Vec<f64>,
+    /// Torque-fluctuation phases phi_Tr.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub fat_phases: Vec<f64>,
+    /// Torque-fluctuation frequency Omega_T (dimensionless), needed when `fat` is set.
+    #[serde(default)]
+    pub omega_t: f64,
+}
+
+/// The parameters of a case: the mesh, and the bearings for the 3-DOF model.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Params {
+    /// Mesh excitation, damping and backlash.
+    pub mesh: Mesh,
+    /// Present for the rotor-bearing model only.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bearings: Option<Bearings>,
+}
+
+const MESH_NAMES: &str = "omega, eps, epsN (ratio of harmonic N), fm, fah, fahN, zeta, b";
+const BEARING_NAMES: &str =
+    "zeta11, zeta22, zeta13, zeta23, kappa11, kappa22, kappa13, kappa23, fb1, fb2, bb1, bb2, fat, fatN, omega_t";
+
+fn set_list(list: &mut Vec<f64>, index: usize, value: f64) {
+    if list.len() <= index {
+        list.resize(index + 1, 0.0);
+    }
+    list[index] = value;
+}
+
+/// Split `fah3` into ("fah", Some(3)).
+fn split_index(name: &str) -> (&str, Option<usize>) {
+    let digits = name.len() - name.trim_end_matches(|c: char| c.is_ascii_digit()).len();
+    if digits == 0 || digits == name.len() {
+        return (name, None);
+    }
+    let (base, idx) = name.split_at(name.len() - digits);
+    (base, idx.parse().ok())
+}
+
+impl Params {
+    /// The model these parameters describe.
+    pub fn model_name(&self) -> &'static str {
+        if self.bearings.is_some() {
+            "rotor_bearing"
+        } else {
+            "gear_pair"
+        }
+    }
+
+    /// Set a scalar parameter by name (`--set NAME=VALUE`). List entries by suffix:
+    /// `fah2` is F_ah2, `eps2` the ratio eps_2 / eps_1, `fat1` is F_aT1.
+    ///
+    /// # Errors
+    /// [`ModelError::UnknownParameter`] for a name the model does not have.
+    pub fn set(&mut self, name: &str, value: f64) -> Result<(), ModelError> {
+        let m = &mut self.mesh;
+        match name {
+            "omega" | "w" => m.omega = value,
+            "eps" => m.eps = value,
+            "fm" => m.fm = value,
+            "fah" => set_list(&mut m.fah, 0, value),
+            "zeta" | "zeta33" => m.zeta = value,
+            "b" | "bh" => m.b = value,
+            _ => {
+                let (base, idx) = split_index(name);
+                match (base, idx, self.bearings.as_mut()) {
+                    ("fah", Some(r), _) if r >= 1 => set_list(&mut m.fah, r - 1, value),
+                    ("eps", Some(r), _) if r >= 2 => {
+                        set_list(&mut m.eps_ratios, r - 1, value);
+                        if m.eps_phases.len() < m.eps_ratios.len() {
+                            m.eps_phases.resize(m.eps_ratios.len(), PI);
+                        }
+                    }
+                    (_, _, Some(br)) => match name {
+                        "zeta11" => br.zeta11 = value,
+                        "zeta22" => br.zeta22 = value,
+                        "zeta13" => br.zeta13 = value,
+                        "zeta23" => br.zeta23 = value,
+                        "kappa11" => br.kappa11 = value,
+                        "kappa22" => br.kappa22 = value,
+                        "kappa13" => br.kappa13 = value,
+                        "kappa23" => br.kappa23 = value,
+                        "fb1" => br.fb1 = value,
+                        "fb2" => br.fb2 = value,
+                        "bb1" => br.bb1 = value,
+                        "bb2" => br.bb2 = value,
+                        "omega_t" => br.omega_t = value,
+                        "fat" => set_list(&mut br.fat, 0, value),
+                        _ => match split_index(name) {
+                            ("fat", Some(r)) if r >= 1 => set_list(&mut br.fat, r - 1, value),
+                            _ => return Err(self.unknown(name)),
+                        },
+                    },
+                    _ => return Err(self.unknown(name)),
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn unknown(&self, name: &str) -> ModelError {
+        let known = if self.bearings.is_some() {
+            format!("{MESH_NAMES}, {BEARING_NAMES}")
+        } else {
+            MESH_NAMES.to_string()
+        };
+        ModelError::UnknownParameter {
+            name: name.to_string(),
+            model: self.model_name().to_string(),
+            known,
+        }
+    }
+
+    /// The value of a scalar parameter by name (the names of [`Params::set`]).
+    ///
+    /// # Errors
+    /// [`ModelError::UnknownParameter`].
+    pub fn get(&self, name: &str) -> Result<f64, ModelError> {
+        let mut probe = self.clone();
+        // set a sentinel and find which field changed: keeps get and set on one name table
+        let sentinel = -1.234_567_890_123e300;
+        probe.set(name, sentinel)?;
+        let a = serde_json::to_value(self).unwrap_or_default();
+        let b = serde_json::to_value(&probe).unwrap_or_default();
+        find_changed(&a, &b, sentinel).ok_or_else(|| self.unknown(name))
+    }
+
+    /// Check every field against its rule.
+    ///
+    /// # Errors
+    /// [`ModelError::InvalidField`] naming the first bad field.
+    pub fn validate(&self) -> Result<(), ModelError> {
+        let m = &self.mesh;
+        let finite = |name: &str, v: f64| {
+            if v.is_finite() {
+                Ok(())
+            } else {
+                Err(ModelError::field(name, v, "must be a finite number"))
+            }
+        };
+        for (name, v) in [
+            ("omega", m.omega),
+            ("eps", m.eps),
+            ("fm", m.fm),
+            ("zeta", m.zeta),
+            ("b", m.b),
+        ] {
+            finite(name, v)?;
+        }
+        if m.omega <= 0.0 {
+            return Err(ModelError::field(
+                "omega",
+                m.omega,
+                "the mesh frequency must be > 0",
+            ));
+        }
+        if m.omega > 1e4 {
+            return Err(ModelError::field(
+                "omega",
+                m.omega,
+                "must be <= 1e4 (dimensionless)",
+            ));
+        }
+        if m.zeta < 0.0 {
+            return Err(ModelError::field("zeta", m.zeta, "damping must be >= 0"));
+        }
+        if m.b < 0.0 {
+            return Err(ModelError::field(
+                "b",
+                m.b,
+                "the half backlash must be >= 0",
+            ));
+        }
+        if m.fah.is_empty() {
+            return Err(ModelError::InvalidField {
+                field: "fah".into(),
+                value: "[]".into(),
+                rule: "give at least the first harmonic F_ah1 (0 for none)".into(),
+            });
+        }
+        for (i, v) in m.fah.iter().enumerate() {
+            finite(&format!("fah{}", i + 1), *v)?;
+        }
+        for (i, v) in m.fah_phases.iter().enumerate() {
+            finite(&format!("fah_phases[{i}]"), *v)?;
+        }
+        if !m.fah_phases.is_empty() && m.fah_phases.len() != m.fah.len() {
+            return Err(ModelError::InvalidField {
+                field: "fah_phases".into(),
+                value: format!("{} entries", m.fah_phases.len()),
+                rule: format!("must have one phase per fah harmonic ({})", m.fah.len()),
+            });
+        }
+        if m.eps_ratios.is_empty() || m.eps_phases.len() != m.eps_ratios.len() {
+            return Err(ModelError::InvalidField {
+                field: "eps_phases".into(),
+                value: format!("{} entries", m.eps_phases.len()),
+                rule: format!(
+                    "must have one phase per eps_ratios entry ({})",
+                    m.eps_ratios.len()
+                ),
+            });
+        }
+        for (i, v) in m.eps_ratios.iter().chain(&m.eps_phases).enumerate() {
+            finite(&format!("eps_ratios/eps_phases[{i}]"), *v)?;
+        }
+        let swing: f64 = m.eps_ratios.iter().map(|r| (m.eps * r).abs()).sum();
+        if swing >= 1.0 {
+            return Err(ModelError::field(
+                "eps",
+                m.eps,
+                &format!(
+                    "the mesh stiffness must stay positive: sum |eps_r| = {swing} must be < 1"
+                ),
+            ));
+        }
+        if let Some(br) = &self.bearings {
+            for (name, v) in [
+                ("zeta11", br.zeta11),
+                ("zeta22", br.zeta22),
+                ("zeta13", br.zeta13),
+                ("zeta23", br.zeta23),
+                ("kappa11", br.kappa11),
+                ("kappa22", br.kappa22),
+                ("kappa13", br.kappa13),
+                ("kappa23", br.kappa23),
+                ("fb1", br.fb1),
+                ("fb2", br.fb2),
+                ("bb1", br.bb1),
+                ("bb2", br.bb2),
+                ("omega_t", br.omega_t),
+            ] {
+                finite(name, v)?;
+                let nonneg = !name.starts_with("fb") && name != "omega_t";
+                if nonneg && v < 0.0 {
+                    return Err(ModelError::field(name, v, "must be >= 0"));
+                }
+            }
+            for (i, v) in br.fat.iter().chain(&br.fat_phases).enumerate() {
+                finite(&format!("fat/fat_phases[{i}]"), *v)?;
+            }
+            if !br.fat_phases.is_empty() && br.fat_phases.len() != br.fat.len() {
+                return Err(ModelError::InvalidField {
+                    field: "fat_phases".into(),
+                    value: format!("{} entries", br.fat_phases.len()),
+                    rule: format!("must have one phase per fat harmonic ({})", br.fat.len()),
+                });
+            }
+            if br.fat.iter().any(|a| *a != 0.0) && br.omega_t <= 0.0 {
+                return Err(ModelError::field(
+                    "omega_t",
+                    br.omega_t,
+                    "must be > 0 when fat is set",
+                ));
+            }
+            if br.kappa11 == 0.0 || br.kappa22 == 0.0 {
+                return Err(ModelError::field(
+                    "kappa11",
+                    br.kappa11.min(br.kappa22),
+                    "bearing stiffness must be > 0",
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// The stiffness harmonics `(eps_r, phi_hr)`, r = 1, 2, ...
+    pub fn stiffness_harmonics(&self) -> impl Iterator<Item = (f64, f64)> + '_ {
+        let m = &self.mesh;
+        m.eps_ratios
+            .iter()
+            .zip(&m.eps_phases)
+            .map(move |(r, ph)| (m.eps * r, *ph))
+    }
+
+    /// The transmission-error harmonics `(F_ahr, phi_er)`.
+    pub fn forcing_harmonics(&self) -> impl Iterator<Item = (f64, f64)> + '_ {
+        let m = &self.mesh;
+        m.fah
+            .iter()
+            .enumerate()
+            .map(move |(i, a)| (*a, m.fah_phases.get(i).copied().unwrap_or(0.0)))
+    }
+
+    /// `kappa(t)`.
+    pub fn kappa(&self, t: f64) -> f64 {
+        let w = self.mesh.omega;
+        1.0 + self
+            .stiffness_harmonics()
+            .enumerate()
+            .map(|(i, (e, ph))| e * ((i + 1) as f64 * w * t + ph).cos())
+            .sum::<f64>()
+    }
+}
+
+fn find_changed(a: &serde_json::Value, b: &serde_json::Value, sentinel: f64) -> Option<f64> {
+    use serde_json::Value;
+    match (a, b) {
+        (Value::Object(x), Value::Object(y)) => y.iter().find_map(|(k, vb)| match x.get(k) {
+            Some(va) => find_changed(va, vb, sentinel),
+            None => find_changed(&Value::Null, vb, sentinel),
+        }),
+        (Value::Array(x), Value::Array(y)) => y
+            .iter()
+            .enumerate()
+            .find_map(|(i, vb)| find_changed(x.get(i).unwrap_or(&Value::Null), vb, sentinel)),
+        (va, Value::Number(n)) if n.as_f64() == Some(sentinel) => Some(va.as_f64().unwrap_or(0.0)),
+        _ => None,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn pair() -> Params {
+        serde_json::from_str(
+            r#"{"mesh":{"omega":1,"eps":0.2,"fm":0.1,"fah":[0.05],"zeta":0.05,"b":1}}"#,
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn set_and_get_by_name() {
+        let mut p = pair();
+        p.set("fah3", 0.01).unwrap();
+        assert_eq!(p.mesh.fah, vec![0.05, 0.0, 0.01]);
+        assert_eq!(p.get("fah3").unwrap(), 0.01);
+        assert_eq!(p.get("eps").unwrap(), 0.2);
+        p.set("eps2", 0.5).unwrap();
+        assert_eq!(p.mesh.eps_ratios, vec![1.0, 0.5]);
+        assert_eq!(p.mesh.eps_phases.len(), 2);
+        assert!(matches!(
+            p.set("kappa11", 1.0),
+            Err(ModelError::UnknownParameter { .. })
+        ));
+    }
+
+    #[test]
+    fn paper_convention_kappa() {
+        let p = pair();
+        // 1 - eps cos W t
+        assert!((p.kappa(0.0) - 0.8).abs() < 1e-15);
+    }
+
+    #[test]
+    fn validation_names_the_field() {
+        let mut p = pair();
+        p.mesh.zeta = -0.1;
+        let e = p.validate().unwrap_err().to_string();
+        assert!(e.contains("`zeta`"), "{e}");
+        let mut p = pair();
+        p.mesh.eps = 1.2;
+        assert!(p.validate().unwrap_err().to_string().contains("`eps`"));
+        let mut p = pair();
+        p.mesh.omega = f64::NAN;
+        assert!(p.validate().unwrap_err().to_string().contains("`omega`"));
+    }
+}

@@ -1,0 +1,228 @@
+//! Steady-state response of a gear model: march to the steady state, then measure one
+//! orbit exactly (DESIGN.md names: `p_a`, `p_m`, `p_max`, `p_min`, `p_rms`, the same for
+//! `y1`, `y2`; dynamic factor; crossings per period; contact pattern).
+
+use crate::system::GearSystem;
+use crate::ModelError;
+use geardyn_flow::measures::coordinate_stats;
+use geardyn_flow::{
+    march_to_steady, state_of, Crossing, Engine, FlowOptions, FlowState, Periodicity, PwlSystem,
+    Record, SteadyOptions, BACK, DRIVE, FREE,
+};
+use serde::{Deserialize, Serialize};
+
+/// Which sides of the backlash the orbit touches.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Contact {
+    /// Always in drive-side contact (or no backlash).
+    NoImpact,
+    /// Separates, never touches the back side.
+    SingleSided,
+    /// Reaches back-side contact too.
+    DoubleSided,
+    /// Never in contact.
+    NoContact,
+}
+
+/// Contact pattern of the mesh from the regions an orbit visits.
+pub fn contact_of(sys: &GearSystem, regions: impl IntoIterator<Item = usize>) -> Contact {
+    let Some(j) = sys.mesh_clearance() else {
+        return Contact::NoImpact;
+    };
+    let (mut drive, mut free, mut back) = (false, false, false);
+    for r in regions {
+        match state_of(r, j) {
+            DRIVE => drive = true,
+            FREE => free = true,
+            BACK => back = true,
+            _ => {}
+        }
+    }
+    match (drive, free, back) {
+        (_, _, true) => Contact::DoubleSided,
+        (true, true, false) => Contact::SingleSided,
+        (false, _, false) => Contact::NoContact,
+        _ => Contact::NoImpact,
+    }
+}
+
+/// Amplitude, mean, extremes and rms of one coordinate, named as in DESIGN.md.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Measures {
+    /// `(max - min) / 2`.
+    pub a: f64,
+    /// Time average.
+    pub m: f64,
+    /// Largest value.
+    pub max: f64,
+    /// Smallest value.
+    pub min: f64,
+    /// Root mean square.
+    pub rms: f64,
+}
+
+/// The measured steady state at one parameter point.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Response {
+    /// Mesh frequency W.
+    pub omega: f64,
+    /// `periodic` (with `period`) or `not_periodic`.
+    #[serde(flatten)]
+    pub periodicity: Periodicity,
+    /// Periods marched to reach it.
+    pub periods_run: usize,
+    /// Relative repeat distance of the section samples at the end of the march.
+    pub residual: f64,
+    /// Mesh coordinate p.
+    pub p_a: f64,
+    /// Mean of p.
+    pub p_m: f64,
+    /// Max of p.
+    pub p_max: f64,
+    /// Min of p.
+    pub p_min: f64,
+    /// RMS of p.
+    pub p_rms: f64,
+    /// Transverse coordinates (3-DOF only), in the same order.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub y1: Option<Measures>,
+    /// See `y1`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub y2: Option<Measures>,
+    /// Max over the orbit of the elastic mesh force `kappa(t) f_h(p)` over F_m
+    /// (null when F_m = 0).
+    pub dynamic_factor: Option<f64>,
+    /// Backlash boundary crossings per mesh period on the measured orbit.
+    pub crossings_per_period: f64,
+    /// Contact pattern of the orbit.
+    pub contact: Contact,
+    /// Physical state `[q; q']` on the section at the start of the measured orbit.
+    pub state: Vec<f64>,
+}
+
+/// Everything recorded over `periods` periods from `st`.
+pub struct Orbit {
+    /// Coordinate stats of q (in coordinate order), dynamic factor.
+    pub stats: Vec<geardyn_flow::measures::CoordStats>,
+    /// Max elastic mesh force over F_m.
+    pub dynamic_factor: Option<f64>,
+    /// Crossings.
+    pub crossings: Vec<Crossing>,
+    /// Contact pattern.
+    pub contact: Contact,
+}
+
+/// Measure `periods` periods from `st` (left unchanged).
+///
+/// # Errors
+/// Engine failures.
+pub fn measure_orbit(
+    engine: &mut Engine<'_, GearSystem>,
+    st: &FlowState,
+    periods: usize,
+) -> Result<Orbit, geardyn_flow::FlowError> {
+    let sys = engine.system();
+    let mut s = st.clone();
+    let adv = engine.advance(
+        &mut s,
+        periods,
+        Record {
+            segments: true,
+            monodromy: false,
+        },
+    )?;
+    let coords: Vec<usize> = (0..sys.dof()).collect();
+    let fm = sys.params().mesh.fm;
+    let force = |t: f64, z: &nalgebra::DVector<f64>| sys.mesh_force(t, z);
+    let (stats, fmax) = coordinate_stats(engine, &adv.segments, &coords, Some(&force))?;
+    let contact = contact_of(sys, adv.segments.iter().map(|s| s.region));
+    Ok(Orbit {
+        stats,
+        dynamic_factor: fmax.filter(|_| fm != 0.0).map(|f| f / fm),
+        crossings: adv.crossings,
+        contact,
+    })
+}
+
+/// March from `x0` (physical state on the section t = 0) to the steady state and
+/// measure it.
+///
+/// # Errors
+/// [`ModelError::Flow`] with the frequency, for any engine failure.
+pub fn steady_response(
+    sys: &GearSystem,
+    x0: &[f64],
+    flow: &FlowOptions,
+    steady: &SteadyOptions,
+) -> Result<Response, ModelError> {
+    let omega = sys.params().mesh.omega;
+    let wrap = |source| ModelError::Flow { omega, source };
+    let mut engine = Engine::new(sys, flow.clone()).map_err(wrap)?;
+    let st = engine.state(x0, 0).map_err(wrap)?;
+    let end = march_to_steady(&mut engine, st, steady).map_err(wrap)?;
+    let k = match end.periodicity {
+        Periodicity::Periodic { period } => period,
+        Periodicity::NotPeriodic => steady.max_subharmonic,
+    };
+    let orbit = measure_orbit(&mut engine, &end.state, k).map_err(wrap)?;
+    Ok(response_of(
+        sys,
+        &end.state,
+        end.periodicity,
+        end.periods,
+        end.residual,
+        &orbit,
+        k,
+    ))
+}
+
+fn pack(s: &geardyn_flow::measures::CoordStats) -> Measures {
+    Measures {
+        a: s.amplitude(),
+        m: s.mean,
+        max: s.max,
+        min: s.min,
+        rms: s.rms,
+    }
+}
+
+/// Assemble a [`Response`] from a measured orbit.
+pub fn response_of(
+    sys: &GearSystem,
+    st: &FlowState,
+    periodicity: Periodicity,
+    periods_run: usize,
+    residual: f64,
+    orbit: &Orbit,
+    periods: usize,
+) -> Response {
+    let p = pack(&orbit.stats[sys.mesh_coord()]);
+    let (y1, y2) = if sys.dof() == 3 {
+        (Some(pack(&orbit.stats[0])), Some(pack(&orbit.stats[1])))
+    } else {
+        (None, None)
+    };
+    Response {
+        omega: sys.params().mesh.omega,
+        periodicity,
+        periods_run,
+        residual,
+        p_a: p.a,
+        p_m: p.m,
+        p_max: p.max,
+        p_min: p.min,
+        p_rms: p.rms,
+        y1,
+        y2,
+        dynamic_factor: orbit.dynamic_factor,
+        crossings_per_period: orbit
+            .crossings
+            .iter()
+            .filter(|c| Some(c.clearance) == sys.mesh_clearance())
+            .count() as f64
+            / periods as f64,
+        contact: orbit.contact,
+        state: st.z.as_slice()[..sys.n_phys()].to_vec(),
+    }
+}

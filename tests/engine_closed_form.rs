@@ -1,0 +1,46 @@
+//! The engine against closed forms: the LTI steady state.
+
+use crate::common::case_params;
+use geardyn_flow::{FlowOptions, SteadyOptions};
+use geardyn_model::response::steady_response;
+use geardyn_model::GearSystem;
+
+/// b = 0, eps = 0: p = Fm + Re[Fah W^2 e^{iWt} / (1 - W^2 + 2 i zeta W)].
+#[test]
+fn lti_steady_state_equals_closed_form() {
+    for &w in &[0.3, 0.7, 1.0, 1.3, 2.0] {
+        let p = case_params("paper/fig03.json", &[("eps", 0.0), ("omega", w)]);
+        let sys = GearSystem::new(&p).unwrap();
+        let (fm, fah, zeta) = (p.mesh.fm, p.mesh.fah[0], p.mesh.zeta);
+        let den_re = 1.0 - w * w;
+        let den_im = 2.0 * zeta * w;
+        let amp = fah * w * w / (den_re * den_re + den_im * den_im).sqrt();
+        let phase = -den_im.atan2(den_re);
+        let steady = SteadyOptions {
+            tol: 1e-13,
+            ..SteadyOptions::default()
+        };
+        let r =
+            steady_response(&sys, &sys.static_state(), &FlowOptions::default(), &steady).unwrap();
+        assert!(
+            (r.p_a - amp).abs() < 1e-10,
+            "W = {w}: p_a {} vs {}",
+            r.p_a,
+            amp
+        );
+        assert!((r.p_m - fm).abs() < 1e-10, "W = {w}: p_m {} vs {fm}", r.p_m);
+        let p0 = fm + amp * phase.cos();
+        let v0 = -amp * w * phase.sin();
+        assert!(
+            (r.state[0] - p0).abs() < 1e-10,
+            "W = {w}: p(0) {} vs {p0}",
+            r.state[0]
+        );
+        assert!(
+            (r.state[1] - v0).abs() < 1e-10,
+            "W = {w}: p'(0) {} vs {v0}",
+            r.state[1]
+        );
+        assert!((r.p_rms - (fm * fm + amp * amp / 2.0).sqrt()).abs() < 1e-10);
+    }
+}
