@@ -1,1 +1,12 @@
-//! placeholder
+//! # geardyn (command line)
+//!
+//! Reads a case file, runs a subcommand, writes JSON. Errors in the input exit with
+//! code 2 and a message naming the field; solver failures exit with code 1, after
+//! writing whatever was computed with `"status": "failed"`.
+
+pub mod args;
+mod commands;
+mod output;
+
+pub use commands::run;
+pub use output::exit_code;

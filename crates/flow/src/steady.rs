@@ -4,6 +4,7 @@ use crate::engine::{Engine, FlowState, Record};
 use crate::system::PwlSystem;
 use crate::FlowError;
 use serde::{Deserialize, Serialize};
+use std::collections::VecDeque;
 
 /// Options of [`march_to_steady`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -85,6 +86,11 @@ pub struct Steady {
 /// March `st` period by period until the section samples repeat with some period
 /// `k <= max_subharmonic` on two consecutive tests, or the budget is spent.
 ///
+/// A transient with complex Floquet multipliers `r e^{i theta}`, `theta ~ 2 pi / k`, is
+/// nearly k-periodic while it decays; so a period `k > 1` is accepted only when every
+/// shorter repeat distance `|x_n - x_(n-j)|`, `j < k`, is large (> 10 tol) and itself
+/// repeats with period k (to 1e-3 relative) instead of decaying.
+///
 /// # Errors
 /// Any [`FlowError`] of the engine.
 pub fn march_to_steady<S: PwlSystem + ?Sized>(
@@ -95,33 +101,42 @@ pub fn march_to_steady<S: PwlSystem + ?Sized>(
     opts.validate()?;
     let n = engine.system().n_phys();
     let kmax = opts.max_subharmonic;
-    let mut history: std::collections::VecDeque<Vec<f64>> = std::collections::VecDeque::new();
+    let keep = 2 * kmax + 2;
+    let mut history: VecDeque<Vec<f64>> = VecDeque::with_capacity(keep + 1);
     history.push_back(st.z.as_slice()[..n].to_vec());
     let mut last_k: Option<usize> = None;
     let mut residual = f64::INFINITY;
     for done in 1..=opts.max_periods {
         engine.advance(&mut st, 1, Record::default())?;
-        let x = st.z.as_slice()[..n].to_vec();
-        history.push_back(x);
-        if history.len() > kmax + 2 {
+        history.push_back(st.z.as_slice()[..n].to_vec());
+        if history.len() > keep {
             history.pop_front();
         }
         if done < opts.min_periods {
             continue;
         }
-        let cur = history.back().expect("non-empty");
-        let scale = 1.0 + cur.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        let len = history.len();
+        let scale = 1.0 + history[len - 1].iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        // distance between the samples `back` and `back + j` periods before the last
+        let dist = |back: usize, j: usize| -> Option<f64> {
+            let (a, b) = (history.get(len.checked_sub(1 + back)?)?, history.get(len.checked_sub(1 + back + j)?)?);
+            Some(a.iter().zip(b).fold(0.0f64, |m, (p, q)| m.max((p - q).abs())) / scale)
+        };
         let mut found = None;
         residual = f64::INFINITY;
-        for k in 1..=kmax.min(history.len() - 1) {
-            let old = &history[history.len() - 1 - k];
-            let dist = cur
-                .iter()
-                .zip(old)
-                .fold(0.0f64, |a, (p, q)| a.max((p - q).abs()))
-                / scale;
-            residual = residual.min(dist);
-            if dist <= opts.tol {
+        for k in 1..=kmax {
+            let Some(dk) = dist(0, k) else { break };
+            residual = residual.min(dk);
+            if dk > opts.tol {
+                continue;
+            }
+            let genuine = (1..k).all(|j| match (dist(0, j), dist(k, j)) {
+                (Some(now), Some(before)) => {
+                    now > 10.0 * opts.tol && (now - before).abs() <= 1e-3 * now
+                }
+                _ => false,
+            });
+            if genuine {
                 found = Some(k);
                 break;
             }

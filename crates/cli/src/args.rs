@@ -1,0 +1,112 @@
+//! Command-line arguments (clap derive), parsed before any validation.
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use std::path::PathBuf;
+
+/// geardyn: non-linear dynamics of geared systems with time-varying mesh stiffness and
+/// clearances (Kahraman & Singh 1991), by an event-driven piecewise-linear engine.
+#[derive(Debug, Parser)]
+#[command(name = "geardyn", version, about)]
+pub struct Cli {
+    /// What to compute.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Steady state at one W: measures, a time history and every boundary crossing.
+    Simulate(SimulateArgs),
+    /// Frequency sweep in W, up and/or down, each point from the previous final state.
+    Sweep(SweepArgs),
+}
+
+/// Options every subcommand takes.
+#[derive(Debug, Args)]
+pub struct CommonArgs {
+    /// The case file (JSON), e.g. data/paper/fig04.json.
+    pub case: PathBuf,
+    /// Override a scalar parameter: NAME=VALUE (repeatable), e.g. --set eps=0.2.
+    #[arg(long = "set", value_name = "NAME=VALUE")]
+    pub sets: Vec<String>,
+    /// Write the JSON here instead of stdout.
+    #[arg(long, value_name = "FILE")]
+    pub out: Option<PathBuf>,
+    /// Magnus order.
+    #[arg(long, default_value = "6")]
+    pub order: MagnusArg,
+    /// Tolerance on the one-period propagator (chooses the cell count).
+    #[arg(long, default_value_t = 1e-12)]
+    pub tol: f64,
+    /// Fixed number of cells per period (overrides --tol).
+    #[arg(long)]
+    pub cells: Option<usize>,
+    /// Relative tolerance for the Poincaré samples to repeat.
+    #[arg(long, default_value_t = 1e-10)]
+    pub steady_tol: f64,
+    /// Period budget for reaching a steady state.
+    #[arg(long, default_value_t = 3000)]
+    pub max_periods: usize,
+}
+
+/// Magnus order on the command line.
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum MagnusArg {
+    /// Order 4.
+    #[value(name = "4")]
+    Four,
+    /// Order 6.
+    #[value(name = "6")]
+    Six,
+}
+
+/// `geardyn simulate`.
+#[derive(Debug, Args)]
+pub struct SimulateArgs {
+    #[command(flatten)]
+    pub common: CommonArgs,
+    /// Mesh periods of time history to write.
+    #[arg(long, default_value_t = 2)]
+    pub periods: usize,
+    /// Samples per mesh period in the time history.
+    #[arg(long, default_value_t = 64)]
+    pub samples: usize,
+    /// Write the history from the initial state (the transient), not the steady state.
+    #[arg(long)]
+    pub transient: bool,
+    /// Initial physical state [q; q'] as comma-separated numbers (default: static
+    /// equilibrium at rest).
+    #[arg(long, value_name = "X0", allow_hyphen_values = true)]
+    pub x0: Option<String>,
+}
+
+/// Sweep direction on the command line.
+#[derive(Debug, Clone, Copy, ValueEnum, PartialEq, Eq)]
+pub enum DirectionArg {
+    /// Increasing W.
+    Up,
+    /// Decreasing W.
+    Down,
+    /// Up, then down.
+    Both,
+}
+
+/// `geardyn sweep`.
+#[derive(Debug, Args)]
+pub struct SweepArgs {
+    #[command(flatten)]
+    pub common: CommonArgs,
+    /// First W (default: the figure's range).
+    #[arg(long)]
+    pub from: Option<f64>,
+    /// Last W (default: the figure's range).
+    #[arg(long)]
+    pub to: Option<f64>,
+    /// Step in W.
+    #[arg(long, default_value_t = 0.01)]
+    pub step: f64,
+    /// Which way(s) to sweep.
+    #[arg(long, default_value = "both")]
+    pub direction: DirectionArg,
+}

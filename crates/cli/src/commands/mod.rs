@@ -1,0 +1,91 @@
+//! One module per subcommand; shared setup (case loading, overrides, solver options).
+
+mod simulate;
+mod sweep;
+
+use crate::args::{Cli, Command, CommonArgs, MagnusArg};
+use crate::output::InputError;
+use geardyn_flow::{FlowOptions, MagnusOrder, SteadyOptions};
+use geardyn_model::Case;
+use serde::Serialize;
+
+/// Run a parsed command line.
+///
+/// # Errors
+/// Input errors (exit 2) and solver failures (exit 1).
+pub fn run(cli: Cli) -> anyhow::Result<()> {
+    match cli.command {
+        Command::Simulate(a) => simulate::run(&a),
+        Command::Sweep(a) => sweep::run(&a),
+    }
+}
+
+/// Parse `NAME=VALUE` pairs.
+fn parse_sets(sets: &[String]) -> Result<Vec<(String, f64)>, InputError> {
+    sets.iter()
+        .map(|s| {
+            let (k, v) = s
+                .split_once('=')
+                .ok_or_else(|| InputError(format!("--set {s:?}: expected NAME=VALUE")))?;
+            let v: f64 = v
+                .trim()
+                .parse()
+                .map_err(|_| InputError(format!("--set {k}: {v:?} is not a number")))?;
+            Ok((k.trim().to_string(), v))
+        })
+        .collect()
+}
+
+/// The solver settings of a run, validated and echoed into every output.
+#[derive(Debug, Clone, Serialize)]
+pub(crate) struct Solver {
+    pub flow: FlowOptions,
+    pub steady: SteadyOptions,
+}
+
+/// Load the case, apply `--set`, build the validated solver settings.
+pub(crate) fn setup(c: &CommonArgs) -> anyhow::Result<(Case, Solver)> {
+    let mut case = Case::load(&c.case)?;
+    case.apply_sets(&parse_sets(&c.sets)?)?;
+    let flow = FlowOptions {
+        order: match c.order {
+            MagnusArg::Four => MagnusOrder::Four,
+            MagnusArg::Six => MagnusOrder::Six,
+        },
+        tol: c.tol,
+        cells: c.cells,
+        ..FlowOptions::default()
+    };
+    flow.validate().map_err(|e| InputError(e.to_string()))?;
+    let steady = SteadyOptions {
+        tol: c.steady_tol,
+        max_periods: c.max_periods,
+        ..SteadyOptions::default()
+    };
+    steady.validate().map_err(|e| InputError(e.to_string()))?;
+    Ok((case, Solver { flow, steady }))
+}
+
+/// Damping must be positive for a steady state to be reached.
+pub(crate) fn require_damping(case: &Case) -> Result<(), InputError> {
+    if case.params.mesh.zeta <= 0.0 {
+        return Err(InputError(format!(
+            "invalid parameter `zeta` = {}: must be > 0 for a steady state (an undamped system never settles)",
+            case.params.mesh.zeta
+        )));
+    }
+    Ok(())
+}
+
+/// A progress bar on stderr, only when stderr is a terminal.
+pub(crate) fn progress(len: u64) -> Option<indicatif::ProgressBar> {
+    use std::io::IsTerminal;
+    std::io::stderr().is_terminal().then(|| {
+        let bar = indicatif::ProgressBar::new(len);
+        bar.set_style(
+            indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} points, {elapsed} ({eta} left)")
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        bar
+    })
+}
