@@ -1,4 +1,9 @@
 //! Integration tests of geardyn: one test binary (see Cargo.toml).
 
 mod common;
+mod engine_brute_force;
 mod engine_closed_form;
+mod engine_crossings;
+mod engine_monodromy;
+mod engine_order;
+mod reference;
