@@ -145,7 +145,12 @@ fn liouville_rotor_bearing() {
         let p = case_params(case, &[("eps", 0.2), ("omega", w)]);
         let per = one_period(&p, None);
         assert_eq!(per.mono.nrows(), 6);
-        assert_eq!(!per.crossings.is_empty(), impacts, "{case} W {w}: crossings {:?}", per.crossings);
+        assert_eq!(
+            !per.crossings.is_empty(),
+            impacts,
+            "{case} W {w}: crossings {:?}",
+            per.crossings
+        );
         let want = (-damping_trace(&p) * per.period).exp();
         let det = per.mono.determinant();
         let rel = (det - want).abs() / want;
@@ -157,7 +162,10 @@ fn liouville_rotor_bearing() {
         assert!(rel < 1e-10, "{case} W {w}: det {det} vs {want}");
         let fd = fd_mismatch(&p, &per);
         eprintln!("{case} W {w}: FD mismatch {fd:.1e}");
-        assert!(fd < 1e-6, "{case} W {w}: monodromy vs finite differences {fd:e}");
+        assert!(
+            fd < 1e-6,
+            "{case} W {w}: monodromy vs finite differences {fd:e}"
+        );
     }
     eprintln!("rotor-bearing Liouville: worst {worst:.2e}");
 }
@@ -180,7 +188,10 @@ fn time_varying_damping_monodromy() {
         let p = case_params("paper/fig07.json", &[("omega", w)]);
         assert_eq!(p.mesh.mesh_damping, geardyn_model::MeshDamping::TimeVarying);
         let per = one_period(&p, x0.as_deref());
-        assert!(!per.crossings.is_empty(), "W {w}: expected an impacting orbit");
+        assert!(
+            !per.crossings.is_empty(),
+            "W {w}: expected an impacting orbit"
+        );
         // contact intervals from the crossings
         let sys = GearSystem::new(&p).unwrap();
         let mut in_contact = sys.region_of(&per.x0) != 1;
