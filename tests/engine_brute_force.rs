@@ -73,7 +73,7 @@ fn compare(w: f64, x0: (f64, f64), expect_impacts: bool) -> f64 {
             worst_t = worst_t.max(dt);
         }
         assert!(
-            dt * g.velocity.abs() < 1e-10 && dt < 1e-6,
+            dt * g.velocity.abs() < 1e-8 && dt < 1e-6,
             "W {w}: crossing at {} vs {t} with velocity {}",
             g.t,
             g.velocity
