@@ -1,0 +1,71 @@
+//! Errors of the stability maps. Every variant names what is wrong.
+
+use geardyn_flow::FlowError;
+use geardyn_model::ModelError;
+
+/// Largest number of points allowed on one axis of a map.
+pub const MAX_AXIS_POINTS: usize = 4000;
+
+/// A failure of a stability computation.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum StabilityError {
+    /// An axis has fewer than two points.
+    #[error("axis `{axis}` has {n} points: a map needs at least 2 per axis")]
+    TooFewPoints { axis: String, n: usize },
+    /// An axis has more points than [`MAX_AXIS_POINTS`].
+    #[error("axis `{axis}` has {n} points: at most {max} per axis are allowed")]
+    TooManyPoints { axis: String, n: usize, max: usize },
+    /// An axis range is reversed or empty.
+    #[error("axis `{axis}` range {from}:{to} must increase (from < to)")]
+    ReversedRange { axis: String, from: f64, to: f64 },
+    /// An axis bound is NaN or infinite.
+    #[error("axis `{axis}` range {from}:{to} must be finite")]
+    NonFiniteRange { axis: String, from: f64, to: f64 },
+    /// Both axes name the same parameter.
+    #[error("both axes are `{name}`: choose two different parameters")]
+    SameParameter { name: String },
+    /// A value of a parameter that the map cannot use (e.g. omega <= 0).
+    #[error("parameter `{name}` = {value} at a grid point: {rule}")]
+    BadValue {
+        name: String,
+        value: f64,
+        rule: String,
+    },
+    /// The chosen region does not exist for this system.
+    #[error("region {region} does not exist: the system has {n_regions} regions")]
+    InvalidRegion { region: usize, n_regions: usize },
+    /// The model has a dimension the kernel does not support.
+    #[error(
+        "{dof} degrees of freedom: only the 1-DOF gear pair and the 3-DOF system are supported"
+    )]
+    UnsupportedDimension { dof: usize },
+    /// An option is out of range.
+    #[error("invalid option `{name}`: {why}")]
+    InvalidOption { name: &'static str, why: String },
+    /// The cell count that meets the tolerance exceeds the allowed maximum.
+    #[error("monodromy tolerance {tol:e} not reached with {cells} cells per period at {x_name} = {x}, {y_name} = {y} (last change {change:e})")]
+    ToleranceNotReached {
+        tol: f64,
+        cells: usize,
+        change: f64,
+        x_name: String,
+        x: f64,
+        y_name: String,
+        y: f64,
+    },
+    /// The monodromy became non-finite (overflow deep inside a tongue).
+    #[error("non-finite monodromy at {x_name} = {x}, {y_name} = {y}")]
+    NonFinite {
+        x_name: String,
+        x: f64,
+        y_name: String,
+        y: f64,
+    },
+    /// A bad parameter or case (from the model layer).
+    #[error(transparent)]
+    Model(#[from] ModelError),
+    /// The flow engine failed.
+    #[error(transparent)]
+    Flow(#[from] FlowError),
+}

@@ -1,0 +1,366 @@
+//! The hot kernel: the monodromy of a homogeneous linear time-varying system
+//!
+//! ```text
+//! x' = (A0 + kappa(t) A1) x,   kappa(t) = 1 + sum_r e_r cos(r W t + phi_r),   T = 2 pi / W
+//! ```
+//!
+//! over one period, on fixed-size matrices (`D = 2 n`, no allocation per step).
+//!
+//! Each cell is one step of the sixth-order Magnus integrator on three Gauss–Legendre
+//! nodes (Blanes, Casas & Ros, BIT 40, 2000) — the formula of
+//! [`geardyn_flow::magnus::omega`] with `MagnusOrder::Six`, specialised to the affine
+//! form `A(t) = A0 + kappa(t) A1`: with `A_i = A0 + kappa_i A1`,
+//! `alpha2` and `alpha3` are multiples of `A1`, so `[alpha1, alpha2] = h d2 [A0, A1]` and
+//! `[alpha1, 2 alpha3 + C1]` only needs the precomputed `[A0, A1]`, `[A0, [A0, A1]]`,
+//! `[A1, [A0, A1]]`. The exponential is the closed form for `D = 2` and Padé scaling and
+//! squaring (Higham 2005) otherwise. Tests compare both with the flow crate.
+
+use nalgebra::SMatrix;
+
+/// `[x, y] = x y - y x`.
+fn comm<const D: usize>(x: &SMatrix<f64, D, D>, y: &SMatrix<f64, D, D>) -> SMatrix<f64, D, D> {
+    x * y - y * x
+}
+
+/// The matrices of one homogeneous LTV system and their commutators.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Ltv<const D: usize> {
+    pub a0: SMatrix<f64, D, D>,
+    pub a1: SMatrix<f64, D, D>,
+    p: SMatrix<f64, D, D>,
+    q0: SMatrix<f64, D, D>,
+    q1: SMatrix<f64, D, D>,
+}
+
+/// Gauss–Legendre nodes of the sixth-order scheme, as fractions of a cell.
+pub(crate) fn nodes() -> [f64; 3] {
+    let s = 15f64.sqrt() / 10.0;
+    [0.5 - s, 0.5, 0.5 + s]
+}
+
+/// `kappa` at the three nodes of every cell, for `n` cells over the period of `omega`.
+/// `cos_table[r][3 k + i] = cos((r + 1) W t_ki + phi_r)`; `kappa = 1 + sum_r e_r cos`.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct NodeTable {
+    pub omega: f64,
+    pub n: usize,
+    pub phases: Vec<f64>,
+    pub cos: Vec<Vec<f64>>,
+}
+
+impl NodeTable {
+    pub fn new(omega: f64, n: usize, phases: &[f64]) -> Self {
+        let h = 2.0 * std::f64::consts::PI / omega / n as f64;
+        let c = nodes();
+        let cos = phases
+            .iter()
+            .enumerate()
+            .map(|(r, ph)| {
+                let rw = (r + 1) as f64 * omega;
+                (0..n)
+                    .flat_map(|k| c.map(|ci| (rw * (k as f64 + ci) * h + ph).cos()))
+                    .collect()
+            })
+            .collect();
+        Self {
+            omega,
+            n,
+            phases: phases.to_vec(),
+            cos,
+        }
+    }
+
+    pub fn matches(&self, omega: f64, n: usize, phases: &[f64]) -> bool {
+        self.omega == omega && self.n == n && self.phases == phases
+    }
+}
+
+impl<const D: usize> Ltv<D> {
+    pub fn new(a0: SMatrix<f64, D, D>, a1: SMatrix<f64, D, D>) -> Self {
+        let p = comm(&a0, &a1);
+        let q0 = comm(&a0, &p);
+        let q1 = comm(&a1, &p);
+        Self { a0, a1, p, q0, q1 }
+    }
+
+    /// Sixth-order Magnus `Omega` of one step of length `h` with `kappa` at the nodes.
+    #[inline]
+    pub fn omega(&self, h: f64, k: [f64; 3]) -> SMatrix<f64, D, D> {
+        let d2 = 15f64.sqrt() * h / 3.0 * (k[2] - k[0]);
+        let d3 = 10.0 * h / 3.0 * (k[2] - 2.0 * k[1] + k[0]);
+        // alpha1 = h A(mid), alpha2 = d2 A1, alpha3 = d3 A1
+        let alpha1 = (self.a0 + self.a1 * k[1]) * h;
+        // C1 = [alpha1, alpha2] = h d2 P
+        let c1 = self.p * (h * d2);
+        // C2 = -1/60 [alpha1, 2 alpha3 + C1] = -1/60 (2 h d3 P + h^2 d2 (Q0 + kappa2 Q1))
+        let c2 =
+            (self.p * (2.0 * h * d3) + (self.q0 + self.q1 * k[1]) * (h * h * d2)) * (-1.0 / 60.0);
+        // Omega = alpha1 + alpha3 / 12 + 1/240 [-20 alpha1 - alpha3 + C1, alpha2 + C2]
+        let x = alpha1 * -20.0 - self.a1 * d3 + c1;
+        let y = self.a1 * d2 + c2;
+        alpha1 + self.a1 * (d3 / 12.0) + comm(&x, &y) * (1.0 / 240.0)
+    }
+
+    /// The monodromy over one period with the cells of `table` and stiffness harmonic
+    /// amplitudes `e` (one per phase of the table).
+    pub fn monodromy(&self, table: &NodeTable, e: &[f64]) -> SMatrix<f64, D, D> {
+        let h = 2.0 * std::f64::consts::PI / table.omega / table.n as f64;
+        let mut m = SMatrix::<f64, D, D>::identity();
+        let mut k = [0.0; 3];
+        for cell in 0..table.n {
+            for (i, ki) in k.iter_mut().enumerate() {
+                let j = 3 * cell + i;
+                *ki = match e {
+                    [e1] => 1.0 + e1 * table.cos[0][j],
+                    _ => 1.0 + e.iter().zip(&table.cos).map(|(e, c)| e * c[j]).sum::<f64>(),
+                };
+            }
+            m = expm(&self.omega(h, k)) * m;
+        }
+        m
+    }
+
+    /// A bound on `|A(t)|_1` for `kappa` in `[kmin, kmax]`.
+    pub fn norm_bound(&self, kmin: f64, kmax: f64) -> f64 {
+        [kmin, kmax]
+            .iter()
+            .map(|k| norm1(&(self.a0 + self.a1 * *k)))
+            .fold(0.0, f64::max)
+    }
+
+    /// True when every trace is zero: no damping, the flow preserves volume exactly.
+    pub fn traceless(&self) -> bool {
+        self.a0.trace() == 0.0 && self.a1.trace() == 0.0
+    }
+}
+
+fn norm1<const D: usize>(a: &SMatrix<f64, D, D>) -> f64 {
+    (0..D)
+        .map(|j| a.column(j).iter().map(|x| x.abs()).sum::<f64>())
+        .fold(0.0, f64::max)
+}
+
+/// `exp(A)`: closed form for `D = 2`, Padé scaling and squaring otherwise.
+#[inline]
+pub(crate) fn expm<const D: usize>(a: &SMatrix<f64, D, D>) -> SMatrix<f64, D, D> {
+    if D == 2 {
+        expm2(a)
+    } else {
+        expm_pade(a)
+    }
+}
+
+/// `1 / k!` for k = 0..=19.
+const INV_FACT: [f64; 20] = {
+    let mut t = [1.0; 20];
+    let mut k = 1;
+    while k < 20 {
+        t[k] = t[k - 1] / k as f64;
+        k += 1;
+    }
+    t
+};
+
+/// `exp(A) = e^mu (c I + s B)` with `mu = tr A / 2`, `B = A - mu I`, `B^2 = delta I`:
+/// `c = cosh sqrt(delta)`, `s = sinh sqrt(delta) / sqrt(delta)` (cos / sin for delta < 0).
+#[inline]
+fn expm2<const D: usize>(a: &SMatrix<f64, D, D>) -> SMatrix<f64, D, D> {
+    let mu = 0.5 * (a[(0, 0)] + a[(1, 1)]);
+    let b00 = 0.5 * (a[(0, 0)] - a[(1, 1)]);
+    let delta = b00 * b00 + a[(0, 1)] * a[(1, 0)];
+    let (c, s) = if delta.abs() <= 1.0 {
+        // c = sum delta^k / (2k)!, s = sum delta^k / (2k+1)!: both signs of delta, no
+        // branch; the first omitted terms are below 1 / 20! < 5e-19
+        let mut c = INV_FACT[18];
+        let mut s = INV_FACT[19];
+        for k in (0..9).rev() {
+            c = c * delta + INV_FACT[2 * k];
+            s = s * delta + INV_FACT[2 * k + 1];
+        }
+        (c, s)
+    } else if delta > 0.0 {
+        let r = delta.sqrt();
+        (r.cosh(), r.sinh() / r)
+    } else {
+        let r = (-delta).sqrt();
+        let (sn, cs) = r.sin_cos();
+        (cs, sn / r)
+    };
+    let em = mu.exp();
+    let mut out = SMatrix::<f64, D, D>::zeros();
+    out[(0, 0)] = em * (c + s * b00);
+    out[(1, 1)] = em * (c - s * b00);
+    out[(0, 1)] = em * s * a[(0, 1)];
+    out[(1, 0)] = em * s * a[(1, 0)];
+    out
+}
+
+const THETA: [(usize, f64); 5] = [
+    (3, 1.495_585_217_958_292e-2),
+    (5, 2.539_398_330_063_23e-1),
+    (7, 9.504_178_996_162_932e-1),
+    (9, 2.097_847_961_257_068),
+    (13, 5.371_920_351_148_152),
+];
+
+fn pade_coefficients(m: usize) -> &'static [f64] {
+    match m {
+        3 => &[120.0, 60.0, 12.0, 1.0],
+        5 => &[30240.0, 15120.0, 3360.0, 420.0, 30.0, 1.0],
+        7 => &[
+            17297280.0, 8648640.0, 1995840.0, 277200.0, 25200.0, 1512.0, 56.0, 1.0,
+        ],
+        9 => &[
+            17643225600.0,
+            8821612800.0,
+            2075673600.0,
+            302702400.0,
+            30270240.0,
+            2162160.0,
+            110880.0,
+            3960.0,
+            90.0,
+            1.0,
+        ],
+        _ => &[
+            64764752532480000.0,
+            32382376266240000.0,
+            7771770303897600.0,
+            1187353796428800.0,
+            129060195264000.0,
+            10559470521600.0,
+            670442572800.0,
+            33522128640.0,
+            1323241920.0,
+            40840800.0,
+            960960.0,
+            16380.0,
+            182.0,
+            1.0,
+        ],
+    }
+}
+
+/// Padé `[m/m]` with scaling and squaring (Higham 2005), the algorithm of
+/// [`geardyn_flow::expm::expm`] on fixed-size matrices. Non-finite input gives NaN out.
+pub(crate) fn expm_pade<const D: usize>(a: &SMatrix<f64, D, D>) -> SMatrix<f64, D, D> {
+    let norm = norm1(a);
+    let id = SMatrix::<f64, D, D>::identity();
+    if norm == 0.0 {
+        return id;
+    }
+    if !norm.is_finite() {
+        return SMatrix::from_element(f64::NAN);
+    }
+    for &(m, theta) in &THETA[..4] {
+        if norm <= theta {
+            return pade(a, m);
+        }
+    }
+    let s = (norm / THETA[4].1).log2().ceil().max(0.0) as i32;
+    let mut r = pade(&(a / 2f64.powi(s)), 13);
+    for _ in 0..s {
+        r = r * r;
+    }
+    r
+}
+
+fn pade<const D: usize>(a: &SMatrix<f64, D, D>, m: usize) -> SMatrix<f64, D, D> {
+    let c = pade_coefficients(m);
+    let id = SMatrix::<f64, D, D>::identity();
+    let a2 = a * a;
+    let (u, v) = if m < 13 {
+        let mut pow = id;
+        let mut u_even = id * c[1];
+        let mut v = id * c[0];
+        for k in 1..=m / 2 {
+            pow *= a2;
+            u_even += pow * c[2 * k + 1];
+            v += pow * c[2 * k];
+        }
+        (a * u_even, v)
+    } else {
+        let a4 = a2 * a2;
+        let a6 = a4 * a2;
+        let u_inner = a6 * c[13] + a4 * c[11] + a2 * c[9];
+        let u = a * (a6 * u_inner + a6 * c[7] + a4 * c[5] + a2 * c[3] + id * c[1]);
+        let v_inner = a6 * c[12] + a4 * c[10] + a2 * c[8];
+        let v = a6 * v_inner + a6 * c[6] + a4 * c[4] + a2 * c[2] + id * c[0];
+        (u, v)
+    };
+    solve(v - u, v + u)
+}
+
+/// `X = P^-1 Q` by Gaussian elimination with partial pivoting (P is well conditioned
+/// for the Padé denominators used here).
+fn solve<const D: usize>(
+    mut p: SMatrix<f64, D, D>,
+    mut q: SMatrix<f64, D, D>,
+) -> SMatrix<f64, D, D> {
+    for col in 0..D {
+        let piv = (col..D)
+            .max_by(|&i, &j| p[(i, col)].abs().total_cmp(&p[(j, col)].abs()))
+            .unwrap_or(col);
+        if piv != col {
+            p.swap_rows(piv, col);
+            q.swap_rows(piv, col);
+        }
+        let d = p[(col, col)];
+        for row in col + 1..D {
+            let f = p[(row, col)] / d;
+            if f != 0.0 {
+                for j in col..D {
+                    p[(row, j)] -= f * p[(col, j)];
+                }
+                for j in 0..D {
+                    q[(row, j)] -= f * q[(col, j)];
+                }
+            }
+        }
+    }
+    for col in (0..D).rev() {
+        let d = p[(col, col)];
+        for j in 0..D {
+            let mut s = q[(col, j)];
+            for k in col + 1..D {
+                s -= p[(col, k)] * q[(k, j)];
+            }
+            q[(col, j)] = s / d;
+        }
+    }
+    q
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::{DMatrix, Matrix2, SMatrix};
+
+    fn to_dyn<const D: usize>(a: &SMatrix<f64, D, D>) -> DMatrix<f64> {
+        DMatrix::from_fn(D, D, |i, j| a[(i, j)])
+    }
+
+    #[test]
+    fn closed_form_and_pade_match_the_flow_exponential() {
+        for a in [
+            Matrix2::new(0.0, 0.3, -0.45, -0.02),
+            Matrix2::new(0.1, 0.7, 0.9, -0.3),
+            Matrix2::new(0.0, 0.0, 0.0, 0.0),
+            Matrix2::new(0.2, 1.0, 0.0, 0.2),
+            Matrix2::new(3.0, 8.0, -9.0, -2.5),
+            Matrix2::new(0.0, 0.9, -1.1, -0.01),
+            Matrix2::new(0.4, 0.9, 1.1, -0.3),
+        ] {
+            let reference = geardyn_flow::expm::expm(&to_dyn(&a)).unwrap();
+            let scale = reference.amax().max(1.0);
+            for got in [expm2(&a), expm_pade(&a)] {
+                let err = (to_dyn(&got) - &reference).amax() / scale;
+                assert!(err < 1e-14, "{a} err {err:e}");
+            }
+        }
+        let a6 = SMatrix::<f64, 6, 6>::from_fn(|i, j| ((3 * i + 7 * j) % 11) as f64 / 9.0 - 0.5);
+        let reference = geardyn_flow::expm::expm(&to_dyn(&a6)).unwrap();
+        let err = (to_dyn(&expm_pade(&a6)) - &reference).amax() / reference.amax();
+        assert!(err < 1e-14, "6x6 err {err:e}");
+    }
+}
