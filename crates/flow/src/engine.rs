@@ -96,6 +96,12 @@ pub struct Engine<'s, S: PwlSystem + ?Sized> {
     om: DMatrix<f64>,
     ev: ExpmvWork,
     stats: FlowStats,
+    /// Bound on `|A_s(t)|_inf` over regions and phases: sizes the Hermite guard margin.
+    a_max: f64,
+    /// The boundaries of each region.
+    bounds: Vec<Vec<Boundary>>,
+    /// Scratch state for the crossing search.
+    scratch: DVector<f64>,
 }
 
 /// One boundary of one clearance, as seen from a region: `d(z) >= 0` inside.
@@ -162,7 +168,14 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
             ev: ExpmvWork::new(m),
             opts,
             stats: FlowStats::default(),
+            a_max: 0.0,
+            bounds: Vec::new(),
+            scratch: DVector::zeros(m),
         };
+        e.a_max = e.matrix_bound();
+        e.bounds = (0..sys.n_regions())
+            .map(|r| e.region_boundaries(r))
+            .collect();
         let n = match e.opts.cells {
             Some(n) => n,
             None => e.choose_cells()?,
@@ -171,15 +184,74 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
         Ok(e)
     }
 
+    fn matrix_bound(&self) -> f64 {
+        let m = self.sys.dim();
+        let mut a = DMatrix::zeros(m, m);
+        let mut bound = 0.0f64;
+        for r in 0..self.sys.n_regions() {
+            for i in 0..16 {
+                self.sys.matrix(r, self.period * i as f64 / 16.0, &mut a);
+                let row_max = a
+                    .row_iter()
+                    .map(|row| row.iter().map(|x| x.abs()).sum::<f64>())
+                    .fold(0.0, f64::max);
+                bound = bound.max(row_max);
+            }
+        }
+        bound
+    }
+
+    /// Can `d` dip below zero inside `[0, tau]`? The cubic Hermite interpolant of the end
+    /// values and slopes differs from `d` by at most `tau^4 / 384 max|d''''|`; with
+    /// `|z''''| <= |A|^4 |z|` (times 4 for the slow time variation of `A`), a cubic
+    /// minimum above that margin proves there is no crossing, and saves locating the
+    /// extremum on the exact flow.
+    fn may_dip(
+        &self,
+        tau: f64,
+        (d0, d1): (f64, f64),
+        (v0, v1): (f64, f64),
+        z0: &DVector<f64>,
+    ) -> bool {
+        let margin = 4.0 * tau.powi(4) / 384.0 * self.a_max.powi(4) * z0.amax().max(1.0);
+        // H(s) = d0 + v0 s + c2 s^2 + c3 s^3 on [0, tau]
+        let c2 = (3.0 * (d1 - d0) / tau - 2.0 * v0 - v1) / tau;
+        let c3 = (v0 + v1 - 2.0 * (d1 - d0) / tau) / (tau * tau);
+        let h = |s: f64| d0 + s * (v0 + s * (c2 + s * c3));
+        let mut lowest = d0.min(d1);
+        let mut consider = |s: f64| {
+            if s > 0.0 && s < tau {
+                lowest = lowest.min(h(s));
+            }
+        };
+        // critical points of H: v0 + 2 c2 s + 3 c3 s^2 = 0
+        let (qa, qb, qc) = (3.0 * c3, 2.0 * c2, v0);
+        if qa.abs() < 1e-300 {
+            if qb != 0.0 {
+                consider(-qc / qb);
+            }
+        } else {
+            let disc = qb * qb - 4.0 * qa * qc;
+            if disc >= 0.0 {
+                let r = disc.sqrt();
+                consider((-qb + r) / (2.0 * qa));
+                consider((-qb - r) / (2.0 * qa));
+            }
+        }
+        lowest.is_nan() || lowest <= margin
+    }
+
     fn set_cells(&mut self, n: usize) {
         self.n_cells = n;
         self.h = self.period / n as f64;
         self.cache.iter_mut().for_each(|c| *c = None);
     }
 
-    /// Smallest cell count (a power of two times the oscillation floor) whose one-period
-    /// propagator changes by less than `tol` when the cells are halved, checked in the
-    /// region where every clearance is in drive contact (the time-varying one).
+    /// The cell count for `tol`: at least the oscillation floor, and enough that the
+    /// estimated one-period propagator error — the cell count times the largest local
+    /// step-doubling difference `|P(h) - P(h/2) P(h/2)|` at 8 sample cells, in the
+    /// region where every clearance is in drive contact (the time-varying one) — is
+    /// below `tol`. The count is predicted from the method's order, then verified.
     fn choose_cells(&mut self) -> Result<usize, FlowError> {
         let osc = self.period * self.sys.max_frequency() / (2.0 * std::f64::consts::PI);
         let floor = ((osc * self.opts.cells_per_oscillation as f64).ceil() as usize).max(8);
@@ -187,44 +259,60 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
             return Ok(floor.min(self.opts.max_cells));
         }
         let region = crate::system::uniform_region(self.sys.clearances().len(), DRIVE);
-        let mut n = floor;
-        let mut prev = self.period_propagator(region, n)?;
-        loop {
-            let next = self.period_propagator(region, 2 * n)?;
-            let change = (&next - &prev).amax() / next.amax().max(1.0);
-            if change <= self.opts.tol {
+        let p = self.opts.order.as_u32() as f64;
+        let mut n = floor.min(self.opts.max_cells);
+        for _ in 0..32 {
+            let err = n as f64 * self.local_error(region, self.period / n as f64)?;
+            if err <= self.opts.tol {
                 return Ok(n);
             }
-            if 2 * n > self.opts.max_cells {
+            if n >= self.opts.max_cells {
                 return Err(FlowError::ToleranceNotReached {
                     tol: self.opts.tol,
-                    cells: 2 * n,
-                    change,
+                    cells: n,
+                    change: err,
                 });
             }
-            n *= 2;
-            prev = next;
+            // global error ~ n^-p: aim 20% below the tolerance, at least 10% more cells
+            let predicted = n as f64 * (err / (0.8 * self.opts.tol)).powf(1.0 / p);
+            n = (predicted.ceil() as usize)
+                .max(n + n / 10 + 1)
+                .min(self.opts.max_cells);
         }
+        Ok(n)
     }
 
-    /// The product of `n` cell propagators of `region` over one period (augmented).
-    fn period_propagator(&mut self, region: Region, n: usize) -> Result<DMatrix<f64>, FlowError> {
-        let m = self.sys.dim();
-        let h = self.period / n as f64;
-        let mut p = DMatrix::identity(m, m);
-        for k in 0..n {
+    /// Largest relative step-doubling difference of one cell of length `h`.
+    fn local_error(&mut self, region: Region, h: f64) -> Result<f64, FlowError> {
+        let mut worst = 0.0f64;
+        for i in 0..8 {
+            let t0 = self.period * i as f64 / 8.0;
+            let order = self.opts.order;
+            omega(self.sys, region, t0, h, order, &mut self.mw, &mut self.om);
+            let one = expm(&self.om)?;
             omega(
                 self.sys,
                 region,
-                k as f64 * h,
-                h,
-                self.opts.order,
+                t0,
+                0.5 * h,
+                order,
                 &mut self.mw,
                 &mut self.om,
             );
-            p = expm(&self.om)? * p;
+            let first = expm(&self.om)?;
+            omega(
+                self.sys,
+                region,
+                t0 + 0.5 * h,
+                0.5 * h,
+                order,
+                &mut self.mw,
+                &mut self.om,
+            );
+            let two = expm(&self.om)? * first;
+            worst = worst.max((&one - &two).amax() / two.amax().max(1.0));
         }
-        Ok(p)
+        Ok(worst)
     }
 
     /// Cells per period.
@@ -334,8 +422,8 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
         expmv(&self.om, z0, out, &mut self.ev)
     }
 
-    fn boundaries(&self, region: Region, out: &mut Vec<Boundary>) {
-        out.clear();
+    fn region_boundaries(&self, region: Region) -> Vec<Boundary> {
+        let mut out = Vec::new();
         let n = self.sys.n_phys() / 2;
         for (j, c) in self.sys.clearances().iter().enumerate() {
             let (pos, vel, b) = (c.coord, n + c.coord, c.half_gap);
@@ -356,6 +444,7 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
                 }
             }
         }
+        out
     }
 
     /// Root of `g(s)` on `[a, b]` (`g(a)`, `g(b)` of opposite signs or zero), with `g`
@@ -425,12 +514,40 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
         tau: f64,
         z0: &DVector<f64>,
         z1: &DVector<f64>,
-        bounds: &[Boundary],
         just_crossed: Option<(usize, f64)>,
     ) -> Result<Option<(f64, Boundary)>, FlowError> {
         let mut best: Option<(f64, Boundary)> = None;
-        let mut zt = z0.clone();
-        for &bd in bounds {
+        let mut zt = std::mem::take(&mut self.scratch);
+        let result = self.earliest_into(
+            region,
+            phase0,
+            t_abs,
+            tau,
+            z0,
+            z1,
+            just_crossed,
+            &mut best,
+            &mut zt,
+        );
+        self.scratch = zt;
+        result.map(|()| best)
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn earliest_into(
+        &mut self,
+        region: Region,
+        phase0: f64,
+        t_abs: f64,
+        tau: f64,
+        z0: &DVector<f64>,
+        z1: &DVector<f64>,
+        just_crossed: Option<(usize, f64)>,
+        best: &mut Option<(f64, Boundary)>,
+        zt: &mut DVector<f64>,
+    ) -> Result<(), FlowError> {
+        for bi in 0..self.bounds[region].len() {
+            let bd = self.bounds[region][bi];
             let on_start =
                 just_crossed.is_some_and(|(c, level)| c == bd.clearance && level == bd.level);
             let (d0, d1) = (if on_start { 0.0 } else { bd.d(z0) }, bd.d(z1));
@@ -443,12 +560,12 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
             let bracket = if on_start {
                 // d(0) = 0 and the motion should head inside (v0 > 0)
                 if d1 < 0.0 {
-                    match self.extremum(region, phase0, t_abs, tau, z0, &bd, v0, v1, &mut zt)? {
+                    match self.extremum(region, phase0, t_abs, tau, z0, &bd, v0, v1, zt)? {
                         Some((s, de)) if v0 > 0.0 && de > 0.0 => Some(((s, de), (tau, d1))),
                         _ => NOW, // tangential touch: undo the switch
                     }
                 } else if v0 < 0.0 && v1 > 0.0 {
-                    match self.extremum(region, phase0, t_abs, tau, z0, &bd, v0, v1, &mut zt)? {
+                    match self.extremum(region, phase0, t_abs, tau, z0, &bd, v0, v1, zt)? {
                         Some((_, de)) if de < 0.0 => NOW,
                         _ => None,
                     }
@@ -461,13 +578,13 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
                 if d0 > 0.0 {
                     Some(((0.0, d0), (tau, d1)))
                 } else {
-                    match self.extremum(region, phase0, t_abs, tau, z0, &bd, v0, v1, &mut zt)? {
+                    match self.extremum(region, phase0, t_abs, tau, z0, &bd, v0, v1, zt)? {
                         Some((s, de)) if de > 0.0 => Some(((s, de), (tau, d1))),
                         _ => NOW,
                     }
                 }
-            } else if v0 < 0.0 && v1 > 0.0 {
-                match self.extremum(region, phase0, t_abs, tau, z0, &bd, v0, v1, &mut zt)? {
+            } else if v0 < 0.0 && v1 > 0.0 && self.may_dip(tau, (d0, d1), (v0, v1), z0) {
+                match self.extremum(region, phase0, t_abs, tau, z0, &bd, v0, v1, zt)? {
                     Some((s, de)) if de < 0.0 => Some(((0.0, d0), (s, de))),
                     _ => None,
                 }
@@ -495,10 +612,10 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
                 )?
             };
             if s < limit || best.is_none() {
-                best = Some((s, bd));
+                *best = Some((s, bd));
             }
         }
-        Ok(best)
+        Ok(())
     }
 
     /// The interior extremum of `d` where `d'` changes sign between the cell ends:
@@ -589,7 +706,6 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
             monodromy: rec.monodromy.then(|| DMatrix::identity(m, m)),
             ..Advance::default()
         };
-        let mut bounds = Vec::new();
         let mut z1 = DVector::zeros(m);
         let mut zc = DVector::zeros(m);
         for _ in 0..periods {
@@ -615,8 +731,7 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
                         let z0 = st.z.clone();
                         self.eval(st.region, phase, tau, &z0, &mut z1)?;
                     }
-                    self.boundaries(st.region, &mut bounds);
-                    let hit = if bounds.is_empty() {
+                    let hit = if self.bounds[st.region].is_empty() {
                         None
                     } else {
                         self.earliest_crossing(
@@ -626,7 +741,6 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
                             tau,
                             &st.z,
                             &z1,
-                            &bounds,
                             just_crossed,
                         )?
                     };

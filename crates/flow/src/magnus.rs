@@ -31,9 +31,11 @@ impl MagnusOrder {
 #[derive(Debug, Clone)]
 pub struct MagnusWork {
     a: [DMatrix<f64>; 3],
+    alpha: [DMatrix<f64>; 3],
     t1: DMatrix<f64>,
     t2: DMatrix<f64>,
     t3: DMatrix<f64>,
+    t4: DMatrix<f64>,
 }
 
 impl MagnusWork {
@@ -42,9 +44,11 @@ impl MagnusWork {
         let z = || DMatrix::zeros(n, n);
         Self {
             a: [z(), z(), z()],
+            alpha: [z(), z(), z()],
             t1: z(),
             t2: z(),
             t3: z(),
+            t4: z(),
         }
     }
 }
@@ -83,25 +87,30 @@ pub fn omega<S: PwlSystem + ?Sized>(
             sys.matrix(region, t0 + 0.5 * h, &mut w.a[1]);
             sys.matrix(region, t0 + (0.5 + s) * h, &mut w.a[2]);
             let [a1, a2, a3] = &w.a;
+            let [alpha1, alpha2, alpha3] = &mut w.alpha;
             // alpha1 = h A2, alpha2 = sqrt(15) h / 3 (A3 - A1), alpha3 = 10 h / 3 (A3 - 2 A2 + A1)
-            let alpha1 = a2 * h;
-            let alpha2 = (a3 - a1) * (15f64.sqrt() * h / 3.0);
-            let alpha3 = (a3 - a2 * 2.0 + a1) * (10.0 * h / 3.0);
+            let (c2, c3) = (15f64.sqrt() * h / 3.0, 10.0 * h / 3.0);
+            for i in 0..a1.len() {
+                alpha1[i] = h * a2[i];
+                alpha2[i] = c2 * (a3[i] - a1[i]);
+                alpha3[i] = c3 * (a3[i] - 2.0 * a2[i] + a1[i]);
+            }
             // C1 = [alpha1, alpha2]
-            commutator(&alpha1, &alpha2, &mut w.t1);
+            commutator(alpha1, alpha2, &mut w.t1);
             // C2 = -1/60 [alpha1, 2 alpha3 + C1]
-            w.t3.copy_from(&alpha3);
-            w.t3 *= 2.0;
-            w.t3 += &w.t1;
-            commutator(&alpha1, &w.t3, &mut w.t2);
-            w.t2 *= -1.0 / 60.0;
+            for i in 0..a1.len() {
+                w.t3[i] = 2.0 * alpha3[i] + w.t1[i];
+            }
+            commutator(alpha1, &w.t3, &mut w.t2);
             // Omega = alpha1 + alpha3 / 12 + 1/240 [-20 alpha1 - alpha3 + C1, alpha2 + C2]
-            let left = &alpha1 * -20.0 - &alpha3 + &w.t1;
-            let right = &alpha2 + &w.t2;
-            commutator(&left, &right, &mut w.t3);
-            omega.copy_from(&alpha1);
-            *omega += &alpha3 / 12.0;
-            *omega += &w.t3 / 240.0;
+            for i in 0..a1.len() {
+                w.t3[i] = -20.0 * alpha1[i] - alpha3[i] + w.t1[i];
+                w.t4[i] = alpha2[i] - w.t2[i] / 60.0;
+            }
+            commutator(&w.t3, &w.t4, &mut w.t1);
+            for i in 0..a1.len() {
+                omega[i] = alpha1[i] + alpha3[i] / 12.0 + w.t1[i] / 240.0;
+            }
         }
     }
 }

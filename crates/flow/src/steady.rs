@@ -119,8 +119,16 @@ pub fn march_to_steady<S: PwlSystem + ?Sized>(
         let scale = 1.0 + history[len - 1].iter().fold(0.0f64, |a, v| a.max(v.abs()));
         // distance between the samples `back` and `back + j` periods before the last
         let dist = |back: usize, j: usize| -> Option<f64> {
-            let (a, b) = (history.get(len.checked_sub(1 + back)?)?, history.get(len.checked_sub(1 + back + j)?)?);
-            Some(a.iter().zip(b).fold(0.0f64, |m, (p, q)| m.max((p - q).abs())) / scale)
+            let (a, b) = (
+                history.get(len.checked_sub(1 + back)?)?,
+                history.get(len.checked_sub(1 + back + j)?)?,
+            );
+            Some(
+                a.iter()
+                    .zip(b)
+                    .fold(0.0f64, |m, (p, q)| m.max((p - q).abs()))
+                    / scale,
+            )
         };
         let mut found = None;
         residual = f64::INFINITY;

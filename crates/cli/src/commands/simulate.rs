@@ -25,6 +25,8 @@ struct SimulateDoc<'a> {
     params: &'a Params,
     solver: &'a Solver,
     cells_per_period: usize,
+    /// Engine counters over the whole run.
+    stats: geardyn_flow::FlowStats,
     steady: Response,
     /// Natural frequencies of the LTI system (mean stiffness, clearances closed).
     natural_frequencies: Vec<f64>,
@@ -34,9 +36,13 @@ struct SimulateDoc<'a> {
 
 fn parse_x0(s: &str, n: usize) -> Result<Vec<f64>, InputError> {
     let x: Result<Vec<f64>, _> = s.split(',').map(|v| v.trim().parse::<f64>()).collect();
-    let x = x.map_err(|_| InputError(format!("--x0 {s:?}: expected {n} comma-separated numbers")))?;
+    let x =
+        x.map_err(|_| InputError(format!("--x0 {s:?}: expected {n} comma-separated numbers")))?;
     if x.len() != n || x.iter().any(|v| !v.is_finite()) {
-        return Err(InputError(format!("--x0: expected {n} finite numbers [q; q'], got {}", x.len())));
+        return Err(InputError(format!(
+            "--x0: expected {n} finite numbers [q; q'], got {}",
+            x.len()
+        )));
     }
     Ok(x)
 }
@@ -45,7 +51,9 @@ pub(crate) fn run(a: &SimulateArgs) -> anyhow::Result<()> {
     let (case, solver) = setup(&a.common)?;
     require_damping(&case)?;
     if a.periods == 0 || a.periods > 100_000 || a.samples == 0 || a.samples > 100_000 {
-        return Err(InputError("--periods and --samples must be between 1 and 100000".into()).into());
+        return Err(
+            InputError("--periods and --samples must be between 1 and 100000".into()).into(),
+        );
     }
     let sys = GearSystem::new(&case.params)?;
     let omega = case.params.mesh.omega;
@@ -62,30 +70,62 @@ pub(crate) fn run(a: &SimulateArgs) -> anyhow::Result<()> {
         Periodicity::NotPeriodic => solver.steady.max_subharmonic,
     };
     let orbit = measure_orbit(&mut engine, &end.state, k).map_err(wrap)?;
-    let steady = response_of(&sys, &end.state, end.periodicity, end.periods, end.residual, &orbit, k);
+    let steady = response_of(
+        &sys,
+        &end.state,
+        end.periodicity,
+        end.periods,
+        end.residual,
+        &orbit,
+        k,
+    );
 
-    let mut from = if a.transient { start } else { end.state.clone() };
+    let mut from = if a.transient {
+        start
+    } else {
+        end.state.clone()
+    };
     let t0 = from.period_index as f64 * sys.period();
     let adv = engine
-        .advance(&mut from, a.periods, Record { segments: true, monodromy: false })
+        .advance(
+            &mut from,
+            a.periods,
+            Record {
+                segments: true,
+                monodromy: false,
+            },
+        )
         .map_err(wrap)?;
     let total = a.periods * a.samples;
-    let times: Vec<f64> = (0..=total).map(|i| t0 + i as f64 * sys.period() / a.samples as f64).collect();
+    let times: Vec<f64> = (0..=total)
+        .map(|i| t0 + i as f64 * sys.period() / a.samples as f64)
+        .collect();
     let states = sample(&mut engine, &adv.segments, &times).map_err(wrap)?;
-    let names: Vec<&str> = if sys.dof() == 3 { vec!["y1", "y2", "p"] } else { vec!["p"] };
+    let names: Vec<&str> = if sys.dof() == 3 {
+        vec!["y1", "y2", "p"]
+    } else {
+        vec!["p"]
+    };
     let mut series = std::collections::BTreeMap::new();
     let n = sys.dof();
     for (i, name) in names.iter().enumerate() {
         series.insert(name.to_string(), states.iter().map(|z| z[i]).collect());
-        series.insert(format!("{name}_dot"), states.iter().map(|z| z[n + i]).collect());
+        series.insert(
+            format!("{name}_dot"),
+            states.iter().map(|z| z[n + i]).collect(),
+        );
     }
     let doc = SimulateDoc {
-        schema: Schema { name: "geardyn.simulate", version: 1 },
+        schema: Schema {
+            name: "geardyn.simulate",
+            version: 1,
+        },
         case: &case.name,
         model: case.model,
         params: &case.params,
         solver: &solver,
         cells_per_period: engine.n_cells(),
+        stats: engine.stats(),
         steady,
         natural_frequencies: sys.natural_frequencies(),
         history: History { t: times, series },

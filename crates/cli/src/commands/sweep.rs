@@ -44,9 +44,10 @@ pub(crate) fn run(a: &SweepArgs) -> anyhow::Result<()> {
     let from = a.from.or(range.map(|r| r[0])).ok_or_else(|| {
         InputError("--from is required: the case has no figure.omega_range".into())
     })?;
-    let to = a.to.or(range.map(|r| r[1])).ok_or_else(|| {
-        InputError("--to is required: the case has no figure.omega_range".into())
-    })?;
+    let to = a
+        .to
+        .or(range.map(|r| r[1]))
+        .ok_or_else(|| InputError("--to is required: the case has no figure.omega_range".into()))?;
     let ws = grid(from, to, a.step)?;
     let dirs: &[(&'static str, bool)] = match a.direction {
         DirectionArg::Up => &[("up", true)],
@@ -55,25 +56,43 @@ pub(crate) fn run(a: &SweepArgs) -> anyhow::Result<()> {
     };
     let bar = progress((ws.len() * dirs.len()) as u64);
     let mut doc = SweepDoc {
-        schema: Schema { name: "geardyn.sweep", version: 1 },
+        schema: Schema {
+            name: "geardyn.sweep",
+            version: 1,
+        },
         case: &case.name,
         model: case.model,
         params: &case.params,
         solver: &solver,
         status: "ok",
         failure: None,
-        grid: GridDoc { from, to, step: a.step },
+        grid: GridDoc {
+            from,
+            to,
+            step: a.step,
+        },
         up: Vec::new(),
         down: Vec::new(),
     };
     for &(name, up) in dirs {
-        let order: Vec<f64> = if up { ws.clone() } else { ws.iter().rev().copied().collect() };
+        let order: Vec<f64> = if up {
+            ws.clone()
+        } else {
+            ws.iter().rev().copied().collect()
+        };
         let mut tick = || {
             if let Some(b) = &bar {
                 b.inc(1);
             }
         };
-        let (points, failed) = match sweep(&case.params, &order, &solver.flow, &solver.steady, None, &mut tick) {
+        let (points, failed) = match sweep(
+            &case.params,
+            &order,
+            &solver.flow,
+            &solver.steady,
+            None,
+            &mut tick,
+        ) {
             Ok(p) => (p, None),
             Err(SweepFailure { points, error }) => (points, Some(error)),
         };
@@ -85,7 +104,10 @@ pub(crate) fn run(a: &SweepArgs) -> anyhow::Result<()> {
         if let Some(e) = failed {
             doc.status = "failed";
             let reason = e.to_string();
-            doc.failure = Some(Failure { direction: name, reason: reason.clone() });
+            doc.failure = Some(Failure {
+                direction: name,
+                reason: reason.clone(),
+            });
             write_json(&doc, a.common.out.as_deref())?;
             return Err(SolverFailure(format!("{name} sweep: {reason}")).into());
         }
