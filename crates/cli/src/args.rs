@@ -20,6 +20,11 @@ pub enum Command {
     Simulate(SimulateArgs),
     /// Frequency sweep in W, up and/or down, each point from the previous final state.
     Sweep(SweepArgs),
+    /// Branch of periodic orbits by shooting and pseudo-arclength continuation, with
+    /// Floquet multipliers, stability and special points.
+    Branch(BranchArgs),
+    /// Exact jump-up / jump-down frequencies (the folds that end a stable branch).
+    Jumps(JumpsArgs),
 }
 
 /// Options every subcommand takes.
@@ -109,4 +114,54 @@ pub struct SweepArgs {
     /// Which way(s) to sweep.
     #[arg(long, default_value = "both")]
     pub direction: DirectionArg,
+}
+
+/// Continuation settings shared by `branch` and `jumps`.
+#[derive(Debug, Args)]
+pub struct ContArgs {
+    /// Start of the parameter interval (default: the figure's W range).
+    #[arg(long, allow_hyphen_values = true)]
+    pub from: Option<f64>,
+    /// End of the parameter interval (default: the figure's W range).
+    #[arg(long, allow_hyphen_values = true)]
+    pub to: Option<f64>,
+    /// Period of the orbits in mesh periods.
+    #[arg(long, default_value_t = 1)]
+    pub period: usize,
+    /// Largest continuation step (arclength).
+    #[arg(long)]
+    pub ds_max: Option<f64>,
+    /// Continuation step budget.
+    #[arg(long)]
+    pub max_steps: Option<usize>,
+}
+
+/// `geardyn branch`.
+#[derive(Debug, Args)]
+pub struct BranchArgs {
+    #[command(flatten)]
+    pub common: CommonArgs,
+    #[command(flatten)]
+    pub cont: ContArgs,
+    /// The continued parameter: omega, eps, fm, fah, zeta, b, ...
+    #[arg(long, default_value = "omega")]
+    pub param: String,
+}
+
+/// `geardyn jumps`.
+#[derive(Debug, Args)]
+pub struct JumpsArgs {
+    #[command(flatten)]
+    pub common: CommonArgs,
+    #[command(flatten)]
+    pub cont: ContArgs,
+    /// Compute the jumps for every eps value of the case's figure.
+    #[arg(long)]
+    pub all_eps: bool,
+    /// Print a Markdown table instead of JSON (with --all-eps: one row per eps).
+    #[arg(long)]
+    pub markdown: bool,
+    /// More case files for the same table (with --markdown).
+    #[arg(long = "and", value_name = "CASE")]
+    pub more: Vec<std::path::PathBuf>,
 }

@@ -1,5 +1,6 @@
 //! One module per subcommand; shared setup (case loading, overrides, solver options).
 
+mod branch;
 mod simulate;
 mod sweep;
 
@@ -17,6 +18,8 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Command::Simulate(a) => simulate::run(&a),
         Command::Sweep(a) => sweep::run(&a),
+        Command::Branch(a) => branch::run_branch(&a),
+        Command::Jumps(a) => branch::run_jumps(&a),
     }
 }
 

@@ -1,0 +1,269 @@
+//! `geardyn branch` and `geardyn jumps`: continuation of periodic orbits.
+
+use super::{require_damping, setup, Solver};
+use crate::args::{BranchArgs, CommonArgs, ContArgs, JumpsArgs};
+use crate::output::{write_json, InputError, Schema, SolverFailure};
+use geardyn_cont::gear::{branch, jumps, BranchOptions, Jumps};
+use geardyn_cont::palc::Stop;
+use geardyn_model::{Case, Params};
+use serde::Serialize;
+use std::fmt::Write as _;
+
+/// The interval and options of a continuation run.
+fn cont_setup(
+    case: &Case,
+    solver: &Solver,
+    c: &ContArgs,
+    param: &str,
+) -> anyhow::Result<(f64, f64, BranchOptions)> {
+    let range = case
+        .figure
+        .as_ref()
+        .map(|f| f.omega_range)
+        .filter(|_| param == "omega");
+    let from = c.from.or(range.map(|r| r[0])).ok_or_else(|| {
+        InputError(format!(
+            "--from is required for --param {param} (no figure range applies)"
+        ))
+    })?;
+    let to = c.to.or(range.map(|r| r[1])).ok_or_else(|| {
+        InputError(format!(
+            "--to is required for --param {param} (no figure range applies)"
+        ))
+    })?;
+    if !(from.is_finite() && to.is_finite()) || from == to {
+        return Err(InputError(format!(
+            "--from {from} --to {to}: need two different finite values"
+        ))
+        .into());
+    }
+    if c.period == 0 || c.period > 16 {
+        return Err(InputError(format!("--period {}: must be between 1 and 16", c.period)).into());
+    }
+    let mut opts = BranchOptions {
+        flow: solver.flow.clone(),
+        steady: solver.steady.clone(),
+        period: c.period,
+        ..BranchOptions::default()
+    };
+    if let Some(ds) = c.ds_max {
+        opts.cont.ds_max = ds;
+    }
+    if let Some(n) = c.max_steps {
+        opts.cont.max_steps = n;
+    }
+    Ok((from, to, opts))
+}
+
+#[derive(Serialize)]
+struct BranchDoc<'a, T: Serialize> {
+    schema: Schema,
+    case: &'a str,
+    model: geardyn_model::ModelKind,
+    params: &'a Params,
+    solver: &'a Solver,
+    options: &'a BranchOptions,
+    #[serde(flatten)]
+    result: T,
+}
+
+fn failed(stop: &Stop) -> Option<String> {
+    match stop {
+        Stop::Failed { reason, last_param } => {
+            Some(format!("{reason} (last point at {last_param})"))
+        }
+        _ => None,
+    }
+}
+
+pub(crate) fn run_branch(a: &BranchArgs) -> anyhow::Result<()> {
+    let (case, solver) = setup(&a.common)?;
+    require_damping(&case)?;
+    case.params
+        .get(&a.param)
+        .map_err(|e| InputError(format!("--param: {e}")))?;
+    let (from, to, opts) = cont_setup(&case, &solver, &a.cont, &a.param)?;
+    let br = branch(&case.params, &a.param, from, to, &opts)?;
+    let fail = failed(&br.status);
+    let doc = BranchDoc {
+        schema: Schema {
+            name: "geardyn.branch",
+            version: 1,
+        },
+        case: &case.name,
+        model: case.model,
+        params: &case.params,
+        solver: &solver,
+        options: &opts,
+        result: br,
+    };
+    write_json(&doc, a.common.out.as_deref())?;
+    match fail {
+        Some(reason) => Err(SolverFailure(format!("branch: {reason}")).into()),
+        None => Ok(()),
+    }
+}
+
+#[derive(Serialize)]
+struct EpsJumps {
+    eps: f64,
+    #[serde(flatten)]
+    jumps: Jumps,
+}
+
+fn jumps_for(
+    case: &Case,
+    solver: &Solver,
+    c: &ContArgs,
+    all_eps: bool,
+) -> anyhow::Result<Vec<EpsJumps>> {
+    require_damping(case)?;
+    let (from, to, opts) = cont_setup(case, solver, c, "omega")?;
+    let eps_values = match (&case.figure, all_eps) {
+        (Some(f), true) => f.eps_values.clone(),
+        (None, true) => {
+            return Err(InputError("--all-eps: the case has no figure.eps_values".into()).into())
+        }
+        _ => vec![case.params.mesh.eps],
+    };
+    let mut out = Vec::new();
+    for eps in eps_values {
+        let mut p = case.params.clone();
+        p.mesh.eps = eps;
+        p.validate()?;
+        out.push(EpsJumps {
+            eps,
+            jumps: jumps(&p, from, to, &opts)?,
+        });
+    }
+    Ok(out)
+}
+
+fn markdown(rows: &[(String, Vec<EpsJumps>)]) -> String {
+    let mut s = String::from("| case | eps | jump-up W (up sweep) | p_a before -> after | jump-down W (down sweep) | p_a before -> after |\n|---|---|---|---|---|---|\n");
+    for (name, list) in rows {
+        for ej in list {
+            let cell = |kind: geardyn_cont::gear::JumpKind| {
+                let js: Vec<_> = ej.jumps.jumps.iter().filter(|j| j.kind == kind).collect();
+                if js.is_empty() {
+                    return ("none".to_string(), String::new());
+                }
+                let w = js
+                    .iter()
+                    .map(|j| format!("{:.10}", j.omega))
+                    .collect::<Vec<_>>()
+                    .join(", ");
+                let p = js
+                    .iter()
+                    .map(|j| format!("{:.4} -> {:.4}", j.p_a_before, j.p_a_after))
+                    .collect::<Vec<_>>()
+                    .join(", ");
+                (w, p)
+            };
+            let (uw, up) = cell(geardyn_cont::gear::JumpKind::UpSweep);
+            let (dw, dp) = cell(geardyn_cont::gear::JumpKind::DownSweep);
+            let status = match failed(&ej.jumps.status) {
+                Some(r) => format!(" (branch failed: {r})"),
+                None => String::new(),
+            };
+            let _ = writeln!(
+                s,
+                "| {name} | {} | {uw} | {up} | {dw}{status} | {dp} |",
+                ej.eps
+            );
+        }
+    }
+    s
+}
+
+pub(crate) fn run_jumps(a: &JumpsArgs) -> anyhow::Result<()> {
+    let (case, solver) = setup(&a.common)?;
+    if !a.more.is_empty() && !a.markdown {
+        return Err(
+            InputError("--and CASE needs --markdown (one table for several cases)".into()).into(),
+        );
+    }
+    let mut rows = vec![(
+        case.name.clone(),
+        jumps_for(&case, &solver, &a.cont, a.all_eps)?,
+    )];
+    for path in &a.more {
+        let c = CommonArgs {
+            case: path.clone(),
+            ..clone_common(&a.common)
+        };
+        let (case, solver) = setup(&c)?;
+        rows.push((
+            case.name.clone(),
+            jumps_for(&case, &solver, &a.cont, a.all_eps)?,
+        ));
+    }
+    if a.markdown {
+        let table = markdown(&rows);
+        return match &a.common.out {
+            Some(p) => std::fs::write(p, table).map_err(Into::into),
+            None => {
+                print!("{table}");
+                Ok(())
+            }
+        };
+    }
+    let (_, list) = rows.remove(0);
+    let fail = list.iter().find_map(|e| failed(&e.jumps.status));
+    #[derive(Serialize)]
+    struct Result {
+        jumps: Vec<geardyn_cont::gear::Jump>,
+        from: f64,
+        to: f64,
+        #[serde(skip_serializing_if = "Vec::is_empty")]
+        by_eps: Vec<EpsJumps>,
+    }
+    let (from, to) = (list[0].jumps.from, list[0].jumps.to);
+    let result = if a.all_eps {
+        Result {
+            jumps: Vec::new(),
+            from,
+            to,
+            by_eps: list,
+        }
+    } else {
+        let mut list = list;
+        let only = list.remove(0);
+        Result {
+            jumps: only.jumps.jumps,
+            from,
+            to,
+            by_eps: Vec::new(),
+        }
+    };
+    let doc = BranchDoc {
+        schema: Schema {
+            name: "geardyn.jumps",
+            version: 1,
+        },
+        case: &case.name,
+        model: case.model,
+        params: &case.params,
+        solver: &solver,
+        options: &cont_setup(&case, &solver, &a.cont, "omega")?.2,
+        result,
+    };
+    write_json(&doc, a.common.out.as_deref())?;
+    match fail {
+        Some(reason) => Err(SolverFailure(format!("jumps: {reason}")).into()),
+        None => Ok(()),
+    }
+}
+
+fn clone_common(c: &CommonArgs) -> CommonArgs {
+    CommonArgs {
+        case: c.case.clone(),
+        sets: c.sets.clone(),
+        out: None,
+        order: c.order,
+        tol: c.tol,
+        cells: c.cells,
+        steady_tol: c.steady_tol,
+        max_periods: c.max_periods,
+    }
+}
