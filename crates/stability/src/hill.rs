@@ -37,7 +37,7 @@ pub enum Family {
 /// Diagonal and off-diagonal of the `size`-truncated Hill matrix for `(family, r)`, and
 /// the index of the wanted eigenvalue in ascending order.
 fn hill_matrix(family: Family, r: usize, q: f64, size: usize) -> (Vec<f64>, Vec<f64>, usize) {
-    let even = r % 2 == 0;
+    let even = r.is_multiple_of(2);
     let (diag, off, index): (Vec<f64>, Vec<f64>, usize) = match (family, even) {
         (Family::A, true) => (
             (0..size).map(|k| (2 * k) as f64).map(|m| m * m).collect(),
@@ -151,7 +151,7 @@ pub fn mathieu_b(r: usize, q: f64) -> f64 {
 ///
 /// Returns NaN if no bracket is found in `q` within `(0, 4 r^2 / eps]`.
 pub fn gear_pair_boundary(family: Family, r: usize, eps: f64) -> f64 {
-    if !(eps > 0.0) || (family == Family::B && r == 0) {
+    if eps.is_nan() || eps <= 0.0 || (family == Family::B && r == 0) {
         return f64::NAN;
     }
     let f = |q: f64| 2.0 / eps * q - characteristic_value(family, r, q);

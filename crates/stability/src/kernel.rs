@@ -331,6 +331,126 @@ fn solve<const D: usize>(
     q
 }
 
+/// Points integrated together by [`Ltv::monodromy_lanes`].
+pub(crate) const LANES: usize = 4;
+
+impl Ltv<2> {
+    /// [`Ltv::monodromy`] for `LANES` stiffness amplitude vectors at once, on the same
+    /// cells: the same scheme written out for 2 x 2 matrices with the points as
+    /// independent lanes (vectorisable, and independent work to overlap). The factor
+    /// `e^mu` of each exponential is collected as one `exp(sum mu)` at the end.
+    pub fn monodromy_lanes(
+        &self,
+        table: &NodeTable,
+        e: [&[f64]; LANES],
+    ) -> [SMatrix<f64, 2, 2>; LANES] {
+        const L: usize = LANES;
+        let h = 2.0 * std::f64::consts::PI / table.omega / table.n as f64;
+        let g = |m: &SMatrix<f64, 2, 2>| [m[(0, 0)], m[(0, 1)], m[(1, 0)], m[(1, 1)]];
+        let (a0, a1, p, q0, q1) = (
+            g(&self.a0),
+            g(&self.a1),
+            g(&self.p),
+            g(&self.q0),
+            g(&self.q1),
+        );
+        let c15 = 15f64.sqrt() * h / 3.0;
+        let c10 = 10.0 * h / 3.0;
+        let mut m = [[1.0, 0.0, 0.0, 1.0]; L];
+        let mut mu_sum = [0.0; L];
+        // er[r][l]: amplitude of harmonic r in lane l
+        let er: Vec<[f64; L]> = (0..table.cos.len())
+            .map(|r| std::array::from_fn(|l| e[l].get(r).copied().unwrap_or(0.0)))
+            .collect();
+        let mut k = [[0.0; L]; 3];
+        for cell in 0..table.n {
+            for (i, ki) in k.iter_mut().enumerate() {
+                let j = 3 * cell + i;
+                *ki = [1.0; L];
+                for (er, c) in er.iter().zip(&table.cos) {
+                    let c = c[j];
+                    for l in 0..L {
+                        ki[l] += er[l] * c;
+                    }
+                }
+            }
+            let mut om = [[0.0; 4]; L];
+            for l in 0..L {
+                let (k1, k2, k3) = (k[0][l], k[1][l], k[2][l]);
+                let d2 = c15 * (k3 - k1);
+                let d3 = c10 * (k3 - 2.0 * k2 + k1);
+                let mut x = [0.0; 4];
+                let mut y = [0.0; 4];
+                let mut base = [0.0; 4];
+                for r in 0..4 {
+                    let alpha1 = h * (a0[r] + k2 * a1[r]);
+                    base[r] = alpha1 + d3 / 12.0 * a1[r];
+                    x[r] = -20.0 * alpha1 - d3 * a1[r] + h * d2 * p[r];
+                    y[r] = d2 * a1[r]
+                        - (2.0 * h * d3 / 60.0) * p[r]
+                        - (h * h * d2 / 60.0) * (q0[r] + k2 * q1[r]);
+                }
+                // [x, y] for 2 x 2 (entries 00, 01, 10, 11)
+                let c00 = x[1] * y[2] - y[1] * x[2];
+                let c01 = x[0] * y[1] + x[1] * y[3] - y[0] * x[1] - y[1] * x[3];
+                let c10 = x[2] * y[0] + x[3] * y[2] - y[2] * x[0] - y[3] * x[2];
+                let c11 = -c00;
+                om[l] = [
+                    base[0] + c00 / 240.0,
+                    base[1] + c01 / 240.0,
+                    base[2] + c10 / 240.0,
+                    base[3] + c11 / 240.0,
+                ];
+            }
+            for l in 0..L {
+                let o = om[l];
+                let mu = 0.5 * (o[0] + o[3]);
+                let b00 = 0.5 * (o[0] - o[3]);
+                let delta = b00 * b00 + o[1] * o[2];
+                let (c, s) = if delta.abs() <= 1.0 {
+                    let mut c = INV_FACT[18];
+                    let mut s = INV_FACT[19];
+                    for kk in (0..9).rev() {
+                        c = c * delta + INV_FACT[2 * kk];
+                        s = s * delta + INV_FACT[2 * kk + 1];
+                    }
+                    (c, s)
+                } else {
+                    big_delta(delta)
+                };
+                mu_sum[l] += mu;
+                let ex = [c + s * b00, s * o[1], s * o[2], c - s * b00];
+                let ml = m[l];
+                m[l] = [
+                    ex[0] * ml[0] + ex[1] * ml[2],
+                    ex[0] * ml[1] + ex[1] * ml[3],
+                    ex[2] * ml[0] + ex[3] * ml[2],
+                    ex[2] * ml[1] + ex[3] * ml[3],
+                ];
+            }
+        }
+        let mut out = [SMatrix::<f64, 2, 2>::zeros(); L];
+        for l in 0..L {
+            let f = mu_sum[l].exp();
+            out[l] = SMatrix::<f64, 2, 2>::new(m[l][0] * f, m[l][1] * f, m[l][2] * f, m[l][3] * f);
+        }
+        out
+    }
+}
+
+/// `(cosh r, sinh r / r)` or `(cos r, sin r / r)` for `|delta| > 1`, `r = sqrt|delta|`.
+#[cold]
+fn big_delta(delta: f64) -> (f64, f64) {
+    if delta > 0.0 {
+        let r = delta.sqrt();
+        (r.cosh(), r.sinh() / r)
+    } else {
+        let r = (-delta).sqrt();
+        let (sn, cs) = r.sin_cos();
+        (cs, sn / r)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -362,5 +482,21 @@ mod tests {
         let reference = geardyn_flow::expm::expm(&to_dyn(&a6)).unwrap();
         let err = (to_dyn(&expm_pade(&a6)) - &reference).amax() / reference.amax();
         assert!(err < 1e-14, "6x6 err {err:e}");
+    }
+
+    #[test]
+    fn lanes_match_the_scalar_monodromy() {
+        let ltv = Ltv::new(
+            Matrix2::new(0.0, 1.0, 0.0, -0.1),
+            Matrix2::new(0.0, 0.0, -1.0, 0.0),
+        );
+        let table = NodeTable::new(0.7, 300, &[std::f64::consts::PI, 0.4]);
+        let e: [[f64; 2]; LANES] = std::array::from_fn(|l| [0.13 * l as f64, 0.01 * l as f64]);
+        let got = ltv.monodromy_lanes(&table, std::array::from_fn(|l| &e[l][..]));
+        for l in 0..LANES {
+            let want = ltv.monodromy(&table, &e[l]);
+            let err = (got[l] - want).amax() / want.amax().max(1.0);
+            assert!(err < 1e-13, "lane {l}: {err:e}");
+        }
     }
 }

@@ -18,7 +18,7 @@ use nalgebra::{DMatrix, SMatrix};
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) enum Kernel {
     Pair(Ltv<2>),
-    Rotor(Ltv<6>),
+    Rotor(Box<Ltv<6>>),
 }
 
 /// A homogeneous LTV system ready to give monodromy matrices.
@@ -82,7 +82,7 @@ impl Homogeneous {
         let a0 = &lo * 1.5 - &hi * 0.5;
         let kernel = match sys.dof() {
             1 => Kernel::Pair(Ltv::new(physical(&a0), physical(&a1))),
-            3 => Kernel::Rotor(Ltv::new(physical(&a0), physical(&a1))),
+            3 => Kernel::Rotor(Box::new(Ltv::new(physical(&a0), physical(&a1)))),
             dof => return Err(StabilityError::UnsupportedDimension { dof }),
         };
         Ok(Self {

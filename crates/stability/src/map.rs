@@ -17,8 +17,8 @@
 //!    `2 w_i / k` (k even for `det(M - I)`, odd for `det(M + I)`) or `(w_i + w_j) / k` for
 //!    complex-pair and Krein boundaries, with `w_i` the LTI natural frequencies.
 
-use crate::kernel::NodeTable;
-use crate::ltv::{choose_cells, keeps_matrices, Excitation, Homogeneous};
+use crate::kernel::{NodeTable, LANES};
+use crate::ltv::{choose_cells, keeps_matrices, Excitation, Homogeneous, Kernel};
 use crate::tests_fn::{
     complex_on_circle, point_values, slot, test_value, BoundaryTest, PointValues,
 };
@@ -221,6 +221,8 @@ pub struct MapStats {
     pub cells_min: usize,
     /// See `cells_min`.
     pub cells_max: usize,
+    /// Magnus cells integrated on the grid (sum over points of the cells per period).
+    pub grid_cells: u64,
     /// Grid edges whose test function changes sign (refined zeros).
     pub edge_zeros: usize,
     /// Zeros dropped by the complex-pair check (real reciprocal pairs).
@@ -348,8 +350,28 @@ impl<'a> Plane<'a> {
             .unwrap_or(0);
         let n = self.cells(sys_at(worst), &exs[worst], self.opts.tol, (x, ys[worst]))?;
         let mut count = 3;
-        let mut table: Option<NodeTable> = None;
         let mut out = Vec::with_capacity(ys.len());
+        // one shared cell table: the 2 x 2 kernel runs LANES points at once
+        let shared = exs
+            .iter()
+            .all(|e| e.omega == exs[0].omega && e.phases == exs[0].phases);
+        if let (Some(Kernel::Pair(k)), true) = (self.fixed.as_ref().map(|h| &h.kernel), shared) {
+            let table = NodeTable::new(exs[0].omega, n, &exs[0].phases);
+            let undamped = k.traceless();
+            for start in (0..ys.len()).step_by(LANES) {
+                let idx: [usize; LANES] = std::array::from_fn(|l| (start + l).min(ys.len() - 1));
+                let ms = k.monodromy_lanes(&table, idx.map(|j| exs[j].e.as_slice()));
+                for (l, m) in ms.iter().enumerate().take(ys.len() - start) {
+                    let m = DMatrix::from_fn(2, 2, |i, j| m[(i, j)]);
+                    count += 1;
+                    let v = point_values(&m, undamped)
+                        .ok_or_else(|| self.non_finite(x, ys[start + l]))?;
+                    out.push(v);
+                }
+            }
+            return Ok((out, n, count));
+        }
+        let mut table: Option<NodeTable> = None;
         for (j, ex) in exs.iter().enumerate() {
             if !table
                 .as_ref()
@@ -553,6 +575,7 @@ pub fn floquet_map(
         stats.cells_min = stats.cells_min.min(n);
         stats.cells_max = stats.cells_max.max(n);
         stats.monodromies += count;
+        stats.grid_cells += (n * ys.len()) as u64;
         cols.push(vals);
     }
     let (nx, ny) = (xs.len(), ys.len());
