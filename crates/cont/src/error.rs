@@ -1,0 +1,67 @@
+//! Errors of shooting and continuation. Variants carry the data needed to diagnose the
+//! failure: the parameter value, the Newton residual history.
+
+use geardyn_flow::FlowError;
+
+/// A failure of shooting, continuation or a special-point search.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum ContError {
+    /// The flow engine failed.
+    #[error("flow failure at parameter {param}: {source}")]
+    Flow {
+        /// Parameter value.
+        param: f64,
+        /// The engine's error.
+        source: FlowError,
+    },
+    /// The model rejected a parameter value or could not be built.
+    #[error("model failure at parameter {param}: {reason}")]
+    Model {
+        /// Parameter value.
+        param: f64,
+        /// What the model said.
+        reason: String,
+    },
+    /// Newton did not reach the residual tolerance.
+    #[error(
+        "Newton did not converge at parameter {param} after {} iterations (residuals {residuals:?})",
+        residuals.len()
+    )]
+    NewtonNoConvergence {
+        /// Parameter value at the last iterate.
+        param: f64,
+        /// Max-norm residual after each iteration (the first is the initial guess).
+        residuals: Vec<f64>,
+    },
+    /// A Jacobian (shooting or bordered) was singular.
+    #[error("singular Jacobian at parameter {param}")]
+    Singular {
+        /// Parameter value.
+        param: f64,
+    },
+    /// The eigenvalues of the monodromy matrix did not converge (faer `EvdError`).
+    #[error("monodromy eigenvalues did not converge at parameter {param}")]
+    Eigen {
+        /// Parameter value.
+        param: f64,
+    },
+    /// An option is out of range.
+    #[error("invalid continuation option `{name}`: {why}")]
+    InvalidOption {
+        /// Option name.
+        name: &'static str,
+        /// The rule it breaks.
+        why: String,
+    },
+    /// No periodic orbit of the requested period was found at the start.
+    #[error("no period-{period} orbit found at parameter {param}: {why}")]
+    NoStart {
+        /// Parameter value.
+        param: f64,
+        /// Period in forcing periods.
+        period: usize,
+        /// Why.
+        why: String,
+    },
+}

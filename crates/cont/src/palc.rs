@@ -1,0 +1,600 @@
+//! Pseudo-arclength continuation of periodic orbits with adaptive steps, step rejection,
+//! and detection and location of special points (folds, period doublings,
+//! Neimark–Sacker points, grazings).
+//!
+//! ```text
+//! predictor:  u_p = u_k + ds t_k                    u = (x, lambda)
+//! corrector:  G(u) = 0,  t_k . (u - u_p) = 0        (Newton, bordered Jacobian)
+//! tangent:    [G_x  G_lambda; t_k^T] t = [0; 1],  t <- t / |t|
+//! ```
+//!
+//! A step is rejected (and retried with half the step) when Newton fails, when the new
+//! tangent turns by more than the allowed angle, or when the corrected point lies too far
+//! from the predictor: the branch is never left silently. Special points are located
+//! between two accepted points by Illinois iteration on the arclength of the first
+//! point's tangent, each trial point being corrected back onto the branch.
+
+use crate::floquet::{has_unit_complex_pair, is_stable, multipliers, test_functions};
+use crate::problem::{OrbitInfo, PeriodicProblem};
+use crate::shooting::{correct, g_lambda, newton, pack, tangent, NewtonOptions, Solution};
+use crate::ContError;
+use nalgebra::DVector;
+use serde::{Deserialize, Serialize};
+
+/// Options of [`continuation`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ContOptions {
+    /// Initial arclength step (default 0.02).
+    pub ds: f64,
+    /// Smallest step: below it the branch ends as failed (default 1e-7).
+    pub ds_min: f64,
+    /// Largest step (default 0.08).
+    pub ds_max: f64,
+    /// Step budget (default 5000).
+    pub max_steps: usize,
+    /// Smallest cosine between consecutive tangents (default 0.97, about 14 degrees).
+    pub min_cos: f64,
+    /// Largest distance between the predictor and the corrected point, relative to the
+    /// step (default 0.5).
+    pub max_deviation: f64,
+    /// Special points are located until the parameter bracket is narrower than this
+    /// (default 1e-11).
+    pub locate_tol: f64,
+    /// Newton options for the corrector.
+    pub newton: NewtonOptions,
+}
+
+impl Default for ContOptions {
+    fn default() -> Self {
+        Self {
+            ds: 0.02,
+            ds_min: 1e-7,
+            ds_max: 0.08,
+            max_steps: 5000,
+            min_cos: 0.97,
+            max_deviation: 0.5,
+            locate_tol: 1e-11,
+            newton: NewtonOptions::default(),
+        }
+    }
+}
+
+impl ContOptions {
+    /// Check every option once.
+    ///
+    /// # Errors
+    /// [`ContError::InvalidOption`] naming the option.
+    pub fn validate(&self) -> Result<(), ContError> {
+        let bad = |name, why: &str| {
+            Err(ContError::InvalidOption {
+                name,
+                why: why.into(),
+            })
+        };
+        if !(self.ds_min > 0.0 && self.ds_min <= self.ds && self.ds <= self.ds_max) {
+            return bad("ds", "need 0 < ds_min <= ds <= ds_max");
+        }
+        if !self.ds_max.is_finite() {
+            return bad("ds_max", "must be finite");
+        }
+        if !(self.min_cos > 0.0 && self.min_cos < 1.0) {
+            return bad("min_cos", "must be in (0, 1)");
+        }
+        if !(self.max_deviation.is_finite() && self.max_deviation > 0.0) {
+            return bad("max_deviation", "must be > 0");
+        }
+        if !(self.locate_tol.is_finite() && self.locate_tol > 0.0) {
+            return bad("locate_tol", "must be > 0");
+        }
+        if self.max_steps == 0 {
+            return bad("max_steps", "must be >= 1");
+        }
+        self.newton.validate()
+    }
+}
+
+/// An accepted branch point.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Point<S> {
+    /// Parameter value.
+    pub param: f64,
+    /// State on the section.
+    pub x: DVector<f64>,
+    /// Floquet multipliers `(re, im)`, largest modulus first.
+    pub multipliers: Vec<[f64; 2]>,
+    /// Every multiplier inside the unit circle.
+    pub stable: bool,
+    /// Boundary crossings over the `m` periods.
+    pub crossings: usize,
+    /// Shooting residual `|G|_inf`.
+    pub residual: f64,
+    /// Unit tangent `(dx/ds, dlambda/ds)`.
+    pub tangent: DVector<f64>,
+    /// `G_lambda` at the point.
+    pub g_lambda: DVector<f64>,
+    /// Arclength from the start.
+    pub s: f64,
+    /// `[det(Phi - I), det(Phi + I), det(Phi (.) Phi - I)]`.
+    pub tests: [f64; 3],
+    /// Orbit measures.
+    pub info: OrbitInfo<S>,
+}
+
+/// Kind of special point.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SpecialKind {
+    /// A multiplier through +1; the parameter's tangent component changes sign.
+    Fold,
+    /// A multiplier through -1.
+    PeriodDoubling,
+    /// A complex pair through the unit circle.
+    NeimarkSacker,
+    /// The count of boundary crossings per period changes.
+    Grazing,
+}
+
+/// A located special point.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Special<S> {
+    /// Kind.
+    pub kind: SpecialKind,
+    /// The point itself (tangent from the located solution).
+    pub point: Point<S>,
+    /// Index of the accepted point before it.
+    pub after: usize,
+    /// Width of the final parameter bracket.
+    pub param_bracket: f64,
+    /// For a grazing: which margin changed sign (`None`: located on the crossing count).
+    pub margin: Option<usize>,
+    /// Crossings at the two bracketing branch points (grazing).
+    pub crossings: [usize; 2],
+}
+
+/// Why a branch ended.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "status", rename_all = "snake_case")]
+pub enum Stop {
+    /// The parameter reached the end of the interval (the last point is on it).
+    Completed,
+    /// The step budget ran out.
+    MaxSteps,
+    /// The continuation could not proceed.
+    Failed {
+        /// What went wrong.
+        reason: String,
+        /// Parameter value of the last accepted point.
+        last_param: f64,
+    },
+}
+
+/// Counters.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct ContStats {
+    /// Accepted steps.
+    pub accepted: usize,
+    /// Rejected steps.
+    pub rejected: usize,
+    /// Corrector solutions computed while locating special points.
+    pub locate_solves: usize,
+}
+
+/// A computed branch.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CoreBranch<S> {
+    /// Period of the orbits in forcing periods.
+    pub period: usize,
+    /// Accepted points in arclength order.
+    pub points: Vec<Point<S>>,
+    /// Special points in arclength order.
+    pub specials: Vec<Special<S>>,
+    /// Why it ended.
+    pub stop: Stop,
+    /// Counters.
+    pub stats: ContStats,
+}
+
+/// Assemble a [`Point`] of a converged solution with its tangent.
+///
+/// # Errors
+/// Eigenvalue or propagation failures.
+pub fn make_point<P: PeriodicProblem + ?Sized>(
+    p: &mut P,
+    sol: &Solution,
+    tangent: DVector<f64>,
+    s: f64,
+    m: usize,
+) -> Result<Point<P::Summary>, ContError> {
+    let mu = multipliers(&sol.monodromy, sol.param)?;
+    let info = p.orbit_info(&sol.x, m)?;
+    Ok(Point {
+        param: sol.param,
+        x: sol.x.clone(),
+        stable: is_stable(&mu),
+        multipliers: mu,
+        crossings: sol.crossings,
+        residual: sol.residual,
+        tests: test_functions(&sol.monodromy),
+        g_lambda: sol
+            .g_lambda
+            .clone()
+            .ok_or(ContError::Singular { param: sol.param })?,
+        tangent,
+        s,
+        info,
+    })
+}
+
+/// Find the orbit at the problem's current parameter from a guess `x0`, with `G_lambda`.
+///
+/// # Errors
+/// Newton failures.
+pub fn solve_at<P: PeriodicProblem + ?Sized>(
+    p: &mut P,
+    x0: &DVector<f64>,
+    m: usize,
+    opts: &NewtonOptions,
+) -> Result<Solution, ContError> {
+    p.adapt()?;
+    let mut sol = newton(p, x0, m, opts)?;
+    sol.g_lambda = Some(g_lambda(p, &sol.x, m, opts.fd_step)?);
+    Ok(sol)
+}
+
+/// Continue the branch through `start` (a solution with `G_lambda`), leaving along the
+/// tangent oriented by `guide` (a vector in `(x, lambda)` space), until the parameter
+/// leaves `[bounds.0, bounds.1]` (the last point is placed on the bound), the step budget
+/// runs out, or a step below `ds_min` fails (a partial branch with [`Stop::Failed`]).
+pub fn continuation<P: PeriodicProblem + ?Sized>(
+    p: &mut P,
+    start: Solution,
+    guide: &DVector<f64>,
+    bounds: (f64, f64),
+    m: usize,
+    opts: &ContOptions,
+) -> CoreBranch<P::Summary> {
+    let mut br = CoreBranch {
+        period: m,
+        points: Vec::new(),
+        specials: Vec::new(),
+        stop: Stop::Completed,
+        stats: ContStats::default(),
+    };
+    if let Err(e) = opts.validate() {
+        br.stop = Stop::Failed {
+            reason: e.to_string(),
+            last_param: start.param,
+        };
+        return br;
+    }
+    let (lo, hi) = bounds;
+    let fail = |br: &mut CoreBranch<P::Summary>, e: ContError, last: f64| {
+        br.stop = Stop::Failed {
+            reason: e.to_string(),
+            last_param: last,
+        };
+    };
+    let first = tangent(&start, guide).and_then(|t| make_point(p, &start, t, 0.0, m));
+    match first {
+        Ok(pt) => br.points.push(pt),
+        Err(e) => {
+            fail(&mut br, e, start.param);
+            return br;
+        }
+    }
+    let mut ds = opts.ds;
+    let mut steps = 0;
+    loop {
+        if steps >= opts.max_steps {
+            br.stop = Stop::MaxSteps;
+            return br;
+        }
+        steps += 1;
+        let a = br.points.last().expect("one point").clone();
+        let ua = point_u(&a);
+        let up = &ua + &a.tangent * ds;
+        let trial = correct(p, &up, &a.tangent, m, &opts.newton, None).and_then(|sol| {
+            let t = tangent(&sol, &a.tangent)?;
+            Ok((sol, t))
+        });
+        let ok = match &trial {
+            Ok((sol, t)) => {
+                let dev = (pack(sol) - &up).norm();
+                t.dot(&a.tangent) >= opts.min_cos && dev <= opts.max_deviation * ds
+            }
+            Err(_) => false,
+        };
+        if !ok {
+            br.stats.rejected += 1;
+            ds *= 0.5;
+            if ds < opts.ds_min {
+                let reason = match trial {
+                    Err(e) => e,
+                    Ok(_) => ContError::InvalidOption {
+                        name: "ds_min",
+                        why: "step fell below ds_min: the tangent turns too fast or the \
+                              corrector leaves the predictor"
+                            .into(),
+                    },
+                };
+                fail(&mut br, reason, a.param);
+                return br;
+            }
+            continue;
+        }
+        let (sol, t) = trial.expect("checked");
+        let iters = sol.iterations;
+        let b = match make_point(p, &sol, t, a.s + ds, m) {
+            Ok(b) => b,
+            Err(e) => {
+                fail(&mut br, e, a.param);
+                return br;
+            }
+        };
+        br.stats.accepted += 1;
+        let outside = b.param < lo || b.param > hi;
+        let b = if outside {
+            // place the last point on the bound: natural-parameter corrector there
+            let bound = if b.param > hi { hi } else { lo };
+            match end_point(p, &a, &b, bound, m, opts) {
+                Ok(e) => e,
+                Err(e) => {
+                    fail(&mut br, e, a.param);
+                    return br;
+                }
+            }
+        } else {
+            b
+        };
+        let ds_b = b.s - a.s;
+        if let Err(e) = detect(p, &mut br, &a, &b, ds_b, m, opts) {
+            fail(&mut br, e, a.param);
+            return br;
+        }
+        br.points.push(b);
+        if outside {
+            br.stop = Stop::Completed;
+            return br;
+        }
+        if let Err(e) = p.adapt() {
+            fail(&mut br, e, sol.param);
+            return br;
+        }
+        let cos = br.points.last().expect("pushed").tangent.dot(&a.tangent);
+        ds = if iters <= 2 && cos > 0.999 {
+            ds * 1.6
+        } else if iters <= 3 && cos > 0.995 {
+            ds * 1.2
+        } else if iters >= 6 || cos < 0.985 {
+            ds * 0.6
+        } else {
+            ds
+        }
+        .clamp(opts.ds_min, opts.ds_max);
+    }
+}
+
+fn point_u<S>(pt: &Point<S>) -> DVector<f64> {
+    let n = pt.x.len();
+    let mut u = DVector::zeros(n + 1);
+    u.rows_mut(0, n).copy_from(&pt.x);
+    u[n] = pt.param;
+    u
+}
+
+/// The point on the branch between `a` and `b` at parameter `bound`.
+fn end_point<P: PeriodicProblem + ?Sized>(
+    p: &mut P,
+    a: &Point<P::Summary>,
+    b: &Point<P::Summary>,
+    bound: f64,
+    m: usize,
+    opts: &ContOptions,
+) -> Result<Point<P::Summary>, ContError> {
+    let n = a.x.len();
+    let (ua, ub) = (point_u(a), point_u(b));
+    let theta = (bound - a.param) / (b.param - a.param);
+    let up = &ua + (&ub - &ua) * theta;
+    let mut normal = DVector::zeros(n + 1);
+    normal[n] = 1.0;
+    let mut up = up;
+    up[n] = bound;
+    let sol = correct(p, &up, &normal, m, &opts.newton, None)?;
+    let t = tangent(&sol, &a.tangent)?;
+    let s = a.s + (pack(&sol) - &ua).norm();
+    make_point(p, &sol, t, s, m)
+}
+
+/// Detect the special points between accepted points `a` and `b` and locate them.
+fn detect<P: PeriodicProblem + ?Sized>(
+    p: &mut P,
+    br: &mut CoreBranch<P::Summary>,
+    a: &Point<P::Summary>,
+    b: &Point<P::Summary>,
+    ds: f64,
+    m: usize,
+    opts: &ContOptions,
+) -> Result<(), ContError> {
+    let n = a.x.len();
+    let after = br.points.len() - 1;
+    let mut found: Vec<Special<P::Summary>> = Vec::new();
+    let changed = |fa: f64, fb: f64| (fa > 0.0) != (fb > 0.0);
+    // fold: the parameter component of the tangent changes sign
+    if changed(a.tangent[n], b.tangent[n]) {
+        let f = |_: &mut P, _: &Solution, t: &DVector<f64>| Ok(t[n]);
+        let (pt, w) = locate(p, a, (a.tangent[n], b.tangent[n]), ds, m, opts, f, false)?;
+        found.push(special(SpecialKind::Fold, pt, after, w, None, a, b));
+    }
+    if changed(a.tests[1], b.tests[1]) {
+        let f = |_: &mut P, s: &Solution, _: &DVector<f64>| Ok(test_functions(&s.monodromy)[1]);
+        let (pt, w) = locate(p, a, (a.tests[1], b.tests[1]), ds, m, opts, f, false)?;
+        found.push(special(
+            SpecialKind::PeriodDoubling,
+            pt,
+            after,
+            w,
+            None,
+            a,
+            b,
+        ));
+    }
+    if n >= 3 && changed(a.tests[2], b.tests[2]) {
+        let f = |_: &mut P, s: &Solution, _: &DVector<f64>| Ok(test_functions(&s.monodromy)[2]);
+        let (pt, w) = locate(p, a, (a.tests[2], b.tests[2]), ds, m, opts, f, false)?;
+        if has_unit_complex_pair(&pt.multipliers, 1e-6) {
+            found.push(special(
+                SpecialKind::NeimarkSacker,
+                pt,
+                after,
+                w,
+                None,
+                a,
+                b,
+            ));
+        }
+    }
+    if a.crossings != b.crossings {
+        let mut any = false;
+        for k in 0..a.info.margins.len().min(b.info.margins.len()) {
+            let (fa, fb) = (a.info.margins[k], b.info.margins[k]);
+            if changed(fa, fb) {
+                any = true;
+                let f = move |p: &mut P, s: &Solution, _: &DVector<f64>| {
+                    Ok(p.orbit_info(&s.x, m)?.margins[k])
+                };
+                let (pt, w) = locate(p, a, (fa, fb), ds, m, opts, f, false)?;
+                found.push(special(SpecialKind::Grazing, pt, after, w, Some(k), a, b));
+            }
+        }
+        if !any {
+            let ca = a.crossings;
+            let f = move |_: &mut P, s: &Solution, _: &DVector<f64>| {
+                Ok(if s.crossings == ca { -1.0 } else { 1.0 })
+            };
+            let (pt, w) = locate(p, a, (-1.0, 1.0), ds, m, opts, f, true)?;
+            found.push(special(SpecialKind::Grazing, pt, after, w, None, a, b));
+        }
+    }
+    found.sort_by(|x, y| x.point.s.total_cmp(&y.point.s));
+    br.stats.locate_solves += found.len();
+    br.specials.extend(found);
+    Ok(())
+}
+
+fn special<S>(
+    kind: SpecialKind,
+    point: Point<S>,
+    after: usize,
+    w: f64,
+    margin: Option<usize>,
+    a: &Point<S>,
+    b: &Point<S>,
+) -> Special<S> {
+    Special {
+        kind,
+        point,
+        after,
+        param_bracket: w,
+        margin,
+        crossings: [a.crossings, b.crossings],
+    }
+}
+
+/// Locate a sign change of `f` on the arclength `s in (0, ds)` of `a`'s tangent
+/// (Illinois, or bisection for a discrete `f`), correcting every trial point onto the
+/// branch. Stops when the parameter bracket is narrower than `locate_tol` and the
+/// arclength bracket narrower than `1e-7`. Returns the best point and the final
+/// parameter bracket width.
+#[allow(clippy::too_many_arguments)]
+fn locate<P, F>(
+    p: &mut P,
+    a: &Point<P::Summary>,
+    (fa, fb): (f64, f64),
+    ds: f64,
+    m: usize,
+    opts: &ContOptions,
+    mut f: F,
+    discrete: bool,
+) -> Result<(Point<P::Summary>, f64), ContError>
+where
+    P: PeriodicProblem + ?Sized,
+    F: FnMut(&mut P, &Solution, &DVector<f64>) -> Result<f64, ContError>,
+{
+    let ua = point_u(a);
+    let eval = |p: &mut P, s: f64| -> Result<(Solution, DVector<f64>), ContError> {
+        let up = &ua + &a.tangent * s;
+        let sol = correct(p, &up, &a.tangent, m, &opts.newton, None)?;
+        let t = tangent(&sol, &a.tangent)?;
+        Ok((sol, t))
+    };
+    if (fa > 0.0) == (fb > 0.0) {
+        return Err(ContError::InvalidOption {
+            name: "locate",
+            why: format!("no sign change to locate ({fa:e}, {fb:e})"),
+        });
+    }
+    let (mut s0, mut f0, mut l0) = (0.0, fa, a.param);
+    let (mut s1, mut f1) = (ds, fb);
+    let (sb, tb) = eval(p, ds)?;
+    let mut l1 = sb.param;
+    let mut best: (Solution, DVector<f64>, f64) = (sb, tb, ds);
+    for _ in 0..200 {
+        if (l1 - l0).abs() <= opts.locate_tol && (s1 - s0).abs() <= 1e-7 {
+            break;
+        }
+        let s = if discrete {
+            0.5 * (s0 + s1)
+        } else {
+            let s = s1 - f1 * (s1 - s0) / (f1 - f0);
+            if s.is_finite() && s > s0.min(s1) && s < s0.max(s1) {
+                s
+            } else {
+                0.5 * (s0 + s1)
+            }
+        };
+        let (sol, t) = eval(p, s)?;
+        let fs = f(p, &sol, &t)?;
+        let ls = sol.param;
+        // a zero counts as negative, so the bracket always shrinks
+        if (fs > 0.0) != (f1 > 0.0) {
+            (s0, f0, l0) = (s1, f1, l1);
+        } else if !discrete {
+            f0 *= 0.5;
+        }
+        (s1, f1, l1) = (s, fs, ls);
+        best = (sol, t, s);
+    }
+    let width = (l1 - l0).abs();
+    let (sol, t, s) = best;
+    let pt = make_point(p, &sol, t, a.s + s, m)?;
+    Ok((pt, width))
+}
+
+/// Solve at the problem's current parameter from the guess `x0` and continue towards
+/// `to` (the parameter moves towards `to` first; the interval is `[from, to]`).
+///
+/// # Errors
+/// A start that does not converge.
+pub fn branch_from<P: PeriodicProblem + ?Sized>(
+    p: &mut P,
+    x0: &DVector<f64>,
+    to: f64,
+    m: usize,
+    opts: &ContOptions,
+) -> Result<CoreBranch<P::Summary>, ContError> {
+    opts.validate()?;
+    let from = p.param();
+    let start = solve_at(p, x0, m, &opts.newton)?;
+    let n = start.x.len();
+    let mut guide = DVector::zeros(n + 1);
+    guide[n] = if to >= from { 1.0 } else { -1.0 };
+    Ok(continuation(
+        p,
+        start,
+        &guide,
+        (from.min(to), from.max(to)),
+        m,
+        opts,
+    ))
+}

@@ -1,0 +1,270 @@
+//! Shooting on the section `t = 0`: Newton with the exact monodromy (`G_x = Phi - I`),
+//! the parameter derivative by central differences of the period map, and the bordered
+//! (pseudo-arclength) corrector.
+//!
+//! Convergence: `|G|_inf <= newton.tol (1 + |x|_inf)`.
+
+use crate::linalg::{amax, solve};
+use crate::problem::PeriodicProblem;
+use crate::ContError;
+use nalgebra::{DMatrix, DVector};
+use serde::{Deserialize, Serialize};
+
+/// Options of the Newton iterations.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct NewtonOptions {
+    /// Residual tolerance: `|G|_inf <= tol (1 + |x|_inf)` (default 1e-11).
+    pub tol: f64,
+    /// Iteration cap (default 12).
+    pub max_iter: usize,
+    /// Relative central-difference step for `G_lambda`: `h = fd_step (1 + |lambda|)`
+    /// (default 1e-5).
+    pub fd_step: f64,
+}
+
+impl Default for NewtonOptions {
+    fn default() -> Self {
+        Self {
+            tol: 1e-11,
+            max_iter: 12,
+            fd_step: 1e-5,
+        }
+    }
+}
+
+impl NewtonOptions {
+    /// # Errors
+    /// [`ContError::InvalidOption`].
+    pub fn validate(&self) -> Result<(), ContError> {
+        if !(self.tol.is_finite() && self.tol > 0.0) {
+            return Err(ContError::InvalidOption {
+                name: "newton.tol",
+                why: "must be a finite number > 0".into(),
+            });
+        }
+        if self.max_iter == 0 {
+            return Err(ContError::InvalidOption {
+                name: "newton.max_iter",
+                why: "must be >= 1".into(),
+            });
+        }
+        if !(self.fd_step.is_finite() && self.fd_step > 0.0 && self.fd_step < 0.1) {
+            return Err(ContError::InvalidOption {
+                name: "newton.fd_step",
+                why: "must be in (0, 0.1)".into(),
+            });
+        }
+        Ok(())
+    }
+}
+
+/// A periodic orbit of the `m`-period map at one parameter value.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Solution {
+    /// State on the section.
+    pub x: DVector<f64>,
+    /// Parameter.
+    pub param: f64,
+    /// Monodromy `Phi` of the `m`-period map at `x`.
+    pub monodromy: DMatrix<f64>,
+    /// `G_lambda` at the solution (when computed).
+    pub g_lambda: Option<DVector<f64>>,
+    /// Final max-norm residual `|G|_inf`.
+    pub residual: f64,
+    /// Boundary crossings over the `m` periods.
+    pub crossings: usize,
+    /// Newton iterations used.
+    pub iterations: usize,
+}
+
+/// `G(x) = phi(x) - x` and `Phi` at the current parameter.
+fn residual<P: PeriodicProblem + ?Sized>(
+    p: &mut P,
+    x: &DVector<f64>,
+    m: usize,
+) -> Result<(DVector<f64>, DMatrix<f64>, usize), ContError> {
+    let pr = p.propagate(x, m, true)?;
+    let mono = pr
+        .monodromy
+        .ok_or(ContError::Singular { param: p.param() })?;
+    Ok((pr.x - x, mono, pr.crossings))
+}
+
+/// `G_lambda(x, lambda)` by central differences of the period map, step
+/// `h = fd_step (1 + |lambda|)`; the parameter is restored.
+///
+/// # Errors
+/// Propagation failures.
+pub fn g_lambda<P: PeriodicProblem + ?Sized>(
+    p: &mut P,
+    x: &DVector<f64>,
+    m: usize,
+    fd_step: f64,
+) -> Result<DVector<f64>, ContError> {
+    let lambda = p.param();
+    let h = fd_step * (1.0 + lambda.abs());
+    let eval = |p: &mut P, l: f64| -> Result<DVector<f64>, ContError> {
+        p.set_param(l)?;
+        Ok(p.propagate(x, m, false)?.x)
+    };
+    let plus = eval(p, lambda + h);
+    let minus = plus.and_then(|plus| Ok((plus, eval(p, lambda - h)?)));
+    p.set_param(lambda)?;
+    let (plus, minus) = minus?;
+    Ok((plus - minus) / (2.0 * h))
+}
+
+fn tol_of(opts: &NewtonOptions, x: &DVector<f64>) -> f64 {
+    opts.tol * (1.0 + amax(x))
+}
+
+/// Newton at the current (fixed) parameter: `(Phi - I) dx = -G`.
+///
+/// # Errors
+/// [`ContError::NewtonNoConvergence`] with the residual history, [`ContError::Singular`].
+pub fn newton<P: PeriodicProblem + ?Sized>(
+    p: &mut P,
+    x0: &DVector<f64>,
+    m: usize,
+    opts: &NewtonOptions,
+) -> Result<Solution, ContError> {
+    let n = p.dim();
+    let mut x = x0.clone();
+    let mut history = Vec::new();
+    for it in 0..=opts.max_iter {
+        let (g, mono, crossings) = residual(p, &x, m)?;
+        let r = amax(&g);
+        history.push(r);
+        if r <= tol_of(opts, &x) {
+            return Ok(Solution {
+                x,
+                param: p.param(),
+                monodromy: mono,
+                g_lambda: None,
+                residual: r,
+                crossings,
+                iterations: it,
+            });
+        }
+        if it == opts.max_iter || !r.is_finite() {
+            break;
+        }
+        let j = &mono - DMatrix::identity(n, n);
+        let dx = solve(&j, &(-g)).ok_or(ContError::Singular { param: p.param() })?;
+        x += dx;
+    }
+    Err(ContError::NewtonNoConvergence {
+        param: p.param(),
+        residuals: history,
+    })
+}
+
+/// The pseudo-arclength corrector: solve `G(x, lambda) = 0` and
+/// `n . ((x, lambda) - u_p) = 0` from the predictor `u_p` (unknowns `u = (x, lambda)`),
+/// with the bordered Jacobian `[Phi - I, G_lambda; n^T]`. `Phi` is exact at every
+/// iterate; the `G_lambda` column is `gl_guess` (e.g. from the previous branch point),
+/// held through the iterations (a chord in that column only), or, when absent, computed
+/// at every iterate (full Newton); at the converged point `G_lambda` is computed there. The problem's parameter is
+/// left at the solution.
+///
+/// # Errors
+/// [`ContError::NewtonNoConvergence`], [`ContError::Singular`], propagation failures.
+pub fn correct<P: PeriodicProblem + ?Sized>(
+    p: &mut P,
+    u_p: &DVector<f64>,
+    normal: &DVector<f64>,
+    m: usize,
+    opts: &NewtonOptions,
+    gl_guess: Option<&DVector<f64>>,
+) -> Result<Solution, ContError> {
+    let n = p.dim();
+    let mut u = u_p.clone();
+    let mut history = Vec::new();
+    let exact = gl_guess.is_none();
+    let mut held: Option<DVector<f64>> = gl_guess.cloned();
+    for it in 0..=opts.max_iter {
+        p.set_param(u[n])?;
+        let x = u.rows(0, n).into_owned();
+        let (g, mono, crossings) = residual(p, &x, m)?;
+        let r = amax(&g);
+        history.push(r);
+        if r <= tol_of(opts, &x) {
+            let gl = g_lambda(p, &x, m, opts.fd_step)?;
+            return Ok(Solution {
+                x,
+                param: u[n],
+                monodromy: mono,
+                g_lambda: Some(gl),
+                residual: r,
+                crossings,
+                iterations: it,
+            });
+        }
+        if it == opts.max_iter || !r.is_finite() {
+            break;
+        }
+        let gl = match held.take() {
+            Some(gl) if !exact => gl,
+            _ => g_lambda(p, &x, m, opts.fd_step)?,
+        };
+        let mut j = DMatrix::zeros(n + 1, n + 1);
+        j.view_mut((0, 0), (n, n)).copy_from(&mono);
+        for i in 0..n {
+            j[(i, i)] -= 1.0;
+            j[(i, n)] = gl[i];
+        }
+        for c in 0..=n {
+            j[(n, c)] = normal[c];
+        }
+        let mut rhs = DVector::zeros(n + 1);
+        rhs.rows_mut(0, n).copy_from(&(-&g));
+        rhs[n] = -normal.dot(&(&u - u_p));
+        let du = solve(&j, &rhs).ok_or(ContError::Singular { param: u[n] })?;
+        held = Some(gl);
+        u += du;
+    }
+    Err(ContError::NewtonNoConvergence {
+        param: u[n],
+        residuals: history,
+    })
+}
+
+/// The unit tangent of the branch at a solution, oriented along `prev`:
+/// `[Phi - I, G_lambda; prev^T] t = [0; 1]`, normalised.
+///
+/// # Errors
+/// [`ContError::Singular`].
+pub fn tangent(sol: &Solution, prev: &DVector<f64>) -> Result<DVector<f64>, ContError> {
+    let n = sol.x.len();
+    let gl = sol
+        .g_lambda
+        .as_ref()
+        .ok_or(ContError::Singular { param: sol.param })?;
+    let mut j = DMatrix::zeros(n + 1, n + 1);
+    j.view_mut((0, 0), (n, n)).copy_from(&sol.monodromy);
+    for i in 0..n {
+        j[(i, i)] -= 1.0;
+        j[(i, n)] = gl[i];
+    }
+    for c in 0..=n {
+        j[(n, c)] = prev[c];
+    }
+    let mut rhs = DVector::zeros(n + 1);
+    rhs[n] = 1.0;
+    let t = solve(&j, &rhs).ok_or(ContError::Singular { param: sol.param })?;
+    let norm = t.norm();
+    if !(norm.is_finite() && norm > 0.0) {
+        return Err(ContError::Singular { param: sol.param });
+    }
+    Ok(t / norm)
+}
+
+/// `u = (x, lambda)` of a solution.
+pub fn pack(sol: &Solution) -> DVector<f64> {
+    let n = sol.x.len();
+    let mut u = DVector::zeros(n + 1);
+    u.rows_mut(0, n).copy_from(&sol.x);
+    u[n] = sol.param;
+    u
+}
