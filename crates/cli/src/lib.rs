@@ -9,4 +9,4 @@ mod commands;
 mod output;
 
 pub use commands::run;
-pub use output::exit_code;
+pub use output::{exit_code, message};

@@ -7,7 +7,7 @@ fn main() -> ExitCode {
     match geardyn::run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(err) => {
-            eprintln!("error: {err:#}");
+            eprintln!("error: {}", geardyn::message(&err));
             ExitCode::from(geardyn::exit_code(&err))
         }
     }

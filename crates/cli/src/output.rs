@@ -36,6 +36,21 @@ pub fn exit_code(err: &anyhow::Error) -> u8 {
     }
 }
 
+/// The one-line message of an error: its text, then each cause in the chain that the
+/// text does not already contain (error types that print their source inline would
+/// otherwise show it twice).
+pub fn message(err: &anyhow::Error) -> String {
+    let mut msg = err.to_string();
+    for cause in err.chain().skip(1) {
+        let c = cause.to_string();
+        if !msg.contains(&c) {
+            msg.push_str(": ");
+            msg.push_str(&c);
+        }
+    }
+    msg
+}
+
 /// Write `doc` as pretty JSON to `out` or stdout.
 ///
 /// # Errors

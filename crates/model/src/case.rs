@@ -83,10 +83,24 @@ impl Case {
     /// # Errors
     /// As [`Case::load`].
     pub fn from_json(text: &str) -> Result<Self, ModelError> {
-        let case: Case = serde_json::from_str(text).map_err(|e| ModelError::Parse {
+        let parse = |reason: String| ModelError::Parse {
             path: "<text>".into(),
-            reason: e.to_string(),
-        })?;
+            reason,
+        };
+        match text.trim_start().chars().next() {
+            None => {
+                return Err(parse(
+                    "the file is empty; a case file is a JSON object".into(),
+                ))
+            }
+            Some('{') => {}
+            Some(_) => {
+                return Err(parse(
+                    "not a JSON object: a case file starts with `{`".into(),
+                ))
+            }
+        }
+        let case: Case = serde_json::from_str(text).map_err(|e| parse(describe(text, &e)))?;
         case.validate()?;
         Ok(case)
     }
@@ -145,4 +159,101 @@ impl Case {
         }
         self.validate()
     }
+}
+
+/// A serde_json error with the dotted path of the field it happened in (e.g.
+/// `params.mesh.eps`), found by scanning the text up to the error position.
+fn describe(text: &str, e: &serde_json::Error) -> String {
+    let mut msg = e.to_string();
+    let path = json_path_at(text, e.line(), e.column());
+    if !path.is_empty() {
+        msg = format!("field `{path}`: {msg}");
+    }
+    let rest = text
+        .lines()
+        .nth(e.line().saturating_sub(1))
+        .and_then(|l| l.get(e.column().saturating_sub(1)..))
+        .unwrap_or("")
+        .trim_start();
+    if ["NaN", "Infinity", "-Infinity", "inf", "-inf", "nan"]
+        .iter()
+        .any(|w| rest.starts_with(w))
+    {
+        msg.push_str(" (JSON has no NaN or Infinity: every number must be finite)");
+    }
+    msg
+}
+
+/// The path of the innermost object key or array element open at 1-based `line`,
+/// `column` of `text` (`""` at the top level).
+fn json_path_at(text: &str, line: usize, column: usize) -> String {
+    enum Frame {
+        Object { key: Option<String>, want_key: bool },
+        Array(usize),
+    }
+    let start: usize = text
+        .split_inclusive('\n')
+        .take(line.saturating_sub(1))
+        .map(str::len)
+        .sum();
+    let end = (start + column).min(text.len());
+    let bytes = &text.as_bytes()[..end];
+    let mut stack: Vec<Frame> = Vec::new();
+    let mut i = 0;
+    while i < bytes.len() {
+        match bytes[i] {
+            b'{' => stack.push(Frame::Object {
+                key: None,
+                want_key: true,
+            }),
+            b'[' => stack.push(Frame::Array(0)),
+            b'}' | b']' => {
+                stack.pop();
+            }
+            b',' => match stack.last_mut() {
+                Some(Frame::Array(n)) => *n += 1,
+                Some(Frame::Object { key, want_key }) => {
+                    *key = None;
+                    *want_key = true;
+                }
+                None => {}
+            },
+            b':' => {
+                if let Some(Frame::Object { want_key, .. }) = stack.last_mut() {
+                    *want_key = false;
+                }
+            }
+            b'"' => {
+                let from = i + 1;
+                i += 1;
+                while i < bytes.len() && bytes[i] != b'"' {
+                    i += if bytes[i] == b'\\' { 2 } else { 1 };
+                }
+                if let Some(Frame::Object {
+                    key,
+                    want_key: true,
+                }) = stack.last_mut()
+                {
+                    let to = i.min(bytes.len());
+                    *key = Some(String::from_utf8_lossy(&bytes[from..to]).into_owned());
+                }
+            }
+            _ => {}
+        }
+        i += 1;
+    }
+    let mut path = String::new();
+    for f in &stack {
+        match f {
+            Frame::Object { key: Some(k), .. } => {
+                if !path.is_empty() {
+                    path.push('.');
+                }
+                path.push_str(k);
+            }
+            Frame::Object { key: None, .. } => {}
+            Frame::Array(n) => path.push_str(&format!("[{n}]")),
+        }
+    }
+    path
 }

@@ -119,6 +119,13 @@ pub struct Params {
     pub bearings: Option<Bearings>,
 }
 
+/// Largest number of harmonics in any Fourier list (`fah`, `eps_ratios`, `fat` and their
+/// phases): each forcing harmonic adds two states, and more would only make the run crawl.
+pub(crate) const MAX_HARMONICS: usize = 32;
+
+/// Largest dimensionless mesh frequency W.
+pub(crate) const OMEGA_MAX: f64 = 1e4;
+
 const MESH_NAMES: &str = "omega, eps, epsN (ratio of harmonic N), fm, fah, fahN, zeta, b";
 const BEARING_NAMES: &str =
     "zeta11, zeta22, zeta13, zeta23, kappa11, kappa22, kappa13, kappa23, fb1, fb2, bb1, bb2, fat, fatN, omega_t";
@@ -154,8 +161,20 @@ impl Params {
     /// `fah2` is F_ah2, `eps2` the ratio eps_2 / eps_1, `fat1` is F_aT1.
     ///
     /// # Errors
-    /// [`ModelError::UnknownParameter`] for a name the model does not have.
+    /// [`ModelError::UnknownParameter`] for a name the model does not have,
+    /// [`ModelError::InvalidField`] for a harmonic index above [`MAX_HARMONICS`].
     pub fn set(&mut self, name: &str, value: f64) -> Result<(), ModelError> {
+        if let (base @ ("fah" | "eps" | "fat"), Some(r)) = split_index(name) {
+            if r > MAX_HARMONICS {
+                return Err(ModelError::InvalidField {
+                    field: name.to_string(),
+                    value: value.to_string(),
+                    rule: format!(
+                        "the harmonic index of {base}N must be between 1 and {MAX_HARMONICS}"
+                    ),
+                });
+            }
+        }
         let m = &mut self.mesh;
         match name {
             "omega" | "w" => m.omega = value,
@@ -257,12 +276,32 @@ impl Params {
                 "the mesh frequency must be > 0",
             ));
         }
-        if m.omega > 1e4 {
+        if m.omega > OMEGA_MAX {
             return Err(ModelError::field(
                 "omega",
                 m.omega,
                 "must be <= 1e4 (dimensionless)",
             ));
+        }
+        for (name, len) in [
+            ("fah", m.fah.len()),
+            ("fah_phases", m.fah_phases.len()),
+            ("eps_ratios", m.eps_ratios.len()),
+            ("eps_phases", m.eps_phases.len()),
+        ]
+        .into_iter()
+        .chain(
+            self.bearings
+                .iter()
+                .flat_map(|br| [("fat", br.fat.len()), ("fat_phases", br.fat_phases.len())]),
+        ) {
+            if len > MAX_HARMONICS {
+                return Err(ModelError::InvalidField {
+                    field: name.into(),
+                    value: format!("{len} entries"),
+                    rule: format!("at most {MAX_HARMONICS} harmonics"),
+                });
+            }
         }
         if m.zeta < 0.0 {
             return Err(ModelError::field("zeta", m.zeta, "damping must be >= 0"));
@@ -356,12 +395,10 @@ impl Params {
                     "must be > 0 when fat is set",
                 ));
             }
-            if br.kappa11 == 0.0 || br.kappa22 == 0.0 {
-                return Err(ModelError::field(
-                    "kappa11",
-                    br.kappa11.min(br.kappa22),
-                    "bearing stiffness must be > 0",
-                ));
+            for (name, v) in [("kappa11", br.kappa11), ("kappa22", br.kappa22)] {
+                if v == 0.0 {
+                    return Err(ModelError::field(name, v, "bearing stiffness must be > 0"));
+                }
             }
         }
         Ok(())

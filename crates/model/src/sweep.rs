@@ -1,7 +1,7 @@
 //! Frequency sweeps in W, up and down, each point starting from the previous point's
 //! final state (the paper's method).
 
-use crate::params::Params;
+use crate::params::{Params, OMEGA_MAX};
 use crate::response::{steady_response, Response};
 use crate::system::GearSystem;
 use crate::ModelError;
@@ -24,8 +24,8 @@ pub enum Direction {
 /// The W grid `from, from + step, ..., to` (inclusive to rounding).
 ///
 /// # Errors
-/// [`ModelError::InvalidField`] for an empty or reversed range, a bad step, or more
-/// than 10^6 points.
+/// [`ModelError::InvalidField`] for an empty or reversed range, a bad step, a range
+/// beyond the allowed mesh frequencies, or more than 10^6 points.
 pub fn grid(from: f64, to: f64, step: f64) -> Result<Vec<f64>, ModelError> {
     for (name, v) in [("from", from), ("to", to), ("step", step)] {
         if !v.is_finite() {
@@ -37,6 +37,13 @@ pub fn grid(from: f64, to: f64, step: f64) -> Result<Vec<f64>, ModelError> {
             "from",
             from,
             "the mesh frequency must be > 0",
+        ));
+    }
+    if to > OMEGA_MAX {
+        return Err(ModelError::field(
+            "to",
+            to,
+            "the mesh frequency must be <= 1e4 (dimensionless)",
         ));
     }
     if to < from {

@@ -29,6 +29,7 @@ fn parse_sets(sets: &[String]) -> Result<Vec<(String, f64)>, InputError> {
         .map(|s| {
             let (k, v) = s
                 .split_once('=')
+                .filter(|(k, _)| !k.trim().is_empty())
                 .ok_or_else(|| InputError(format!("--set {s:?}: expected NAME=VALUE")))?;
             let v: f64 = v
                 .trim()
