@@ -15,6 +15,7 @@
 //! | [`BoundaryTest`], [`test_function`] | smooth test functions `det(M ∓ I)`, `det(M ⊙ M - I)`, Krein discriminant |
 //! | [`monodromy`], [`Homogeneous`] | the monodromy at one point (order-6 Magnus cells, cell count from a tolerance) |
 //! | [`hill`] | independent reference: Mathieu characteristic values (Hill matrices), gear-pair tongue boundaries |
+//! | [`heat_map_svg`] | SVG heat map of `log10` spectral radius with the boundaries drawn and labelled |
 //! | [`StabilityError`] | every failure, naming the bad input |
 
 mod error;
@@ -22,6 +23,7 @@ pub mod hill;
 mod kernel;
 mod ltv;
 mod map;
+mod svg;
 mod tests_fn;
 
 pub use error::{StabilityError, MAX_AXIS_POINTS};
@@ -29,4 +31,5 @@ pub use ltv::Homogeneous;
 pub use map::{
     floquet_map, monodromy, Axis, Boundary, FloquetMap, MapOptions, MapStats, Monodromy, MAP_SCHEMA,
 };
+pub use svg::heat_map_svg;
 pub use tests_fn::{multipliers, slog, spectral_radius, test_function, BoundaryTest};

@@ -423,6 +423,7 @@ impl<'a> Plane<'a> {
                 None
             },
             evals: 3,
+            table: None,
         })
     }
 }
@@ -435,6 +436,8 @@ struct SegmentFn<'p> {
     n: usize,
     sys: Option<Homogeneous>,
     evals: u64,
+    /// Node values of the last evaluation (reused while W and the phases stay).
+    table: Option<NodeTable>,
 }
 
 impl SegmentFn<'_> {
@@ -461,7 +464,14 @@ impl SegmentFn<'_> {
             }
         };
         self.evals += 1;
-        let m = sys.monodromy_with(&NodeTable::new(ex.omega, self.n, &ex.phases), &ex.e);
+        if !self
+            .table
+            .as_ref()
+            .is_some_and(|t| t.matches(ex.omega, self.n, &ex.phases))
+        {
+            self.table = Some(NodeTable::new(ex.omega, self.n, &ex.phases));
+        }
+        let m = sys.monodromy_with(self.table.as_ref().expect("just set"), &ex.e);
         if m.iter().any(|v| !v.is_finite()) {
             return Err(self.plane.non_finite(x, y));
         }
