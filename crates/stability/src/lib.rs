@@ -17,6 +17,32 @@
 //! | [`hill`] | independent reference: Mathieu characteristic values (Hill matrices), gear-pair tongue boundaries |
 //! | [`heat_map_svg`] | SVG heat map of `log10` spectral radius with the boundaries drawn and labelled |
 //! | [`StabilityError`] | every failure, naming the bad input |
+//!
+//! ```
+//! use geardyn_model::Params;
+//! use geardyn_stability::{floquet_map, Axis, MapOptions};
+//!
+//! // the undamped gear pair p'' + (1 - eps cos W t) p = 0
+//! let params: Params = serde_json::from_str(
+//!     r#"{"mesh":{"omega":1,"eps":0.2,"fm":0.1,"fah":[0],"zeta":0,"b":0}}"#,
+//! ).unwrap();
+//! let map = floquet_map(
+//!     &params,
+//!     &Axis::parse("omega", "1.5:2.5:41")?,
+//!     &Axis::parse("eps", "0:0.5:11")?,
+//!     &MapOptions::default(),
+//! )?;
+//! // the principal tongue W ~ 2 w1 / 1, bounded by a multiplier at -1
+//! let b = map.boundaries.iter().find(|b| b.tongue == "2w1/1").unwrap();
+//! assert_eq!(b.test.formula(), "det(M + I)");
+//! assert_eq!(map.spectral_radius.len(), 11); // rows: eps
+//! # Ok::<(), geardyn_stability::StabilityError>(())
+//! ```
+//!
+//! Grid layout: `spectral_radius[j][i]` is at `(x_i, y_j)`; the boundary points are
+//! `[x, y]`. Without damping the spectral radius is 1 (to rounding) everywhere in the
+//! stable region, which is why the boundaries are zeros of smooth test functions and
+//! never of `radius - 1`.
 
 mod error;
 pub mod hill;

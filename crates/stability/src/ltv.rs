@@ -185,11 +185,11 @@ pub(crate) fn choose_cells(
     // start near h |A| = 1
     let mut n = ((ex.period() * rho).ceil() as usize).clamp(min_cells, max_cells);
     let mut m_n = sys.monodromy_with(&NodeTable::new(ex.omega, n, &ex.phases), &ex.e);
+    let mut last = f64::NAN;
     loop {
         let n2 = 2 * n;
         if n2 > max_cells {
-            let change = f64::NAN;
-            return Err((n2, change));
+            return Err((n2, last));
         }
         let m_2n = sys.monodromy_with(&NodeTable::new(ex.omega, n2, &ex.phases), &ex.e);
         let change = (&m_2n - &m_n).amax() / m_2n.amax().max(1.0);
@@ -199,6 +199,7 @@ pub(crate) fn choose_cells(
         if change <= tol {
             return Ok(n);
         }
+        last = change;
         // err(n) ~ change; need (n'/n)^6 >= change / tol
         let grow = (change / tol).powf(1.0 / 6.0) * 1.1;
         let next = ((n as f64 * grow).ceil() as usize).max(n + 1);

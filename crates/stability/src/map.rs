@@ -206,6 +206,9 @@ pub struct Boundary {
     pub center: f64,
     /// The test function whose zero set this is.
     pub test: BoundaryTest,
+    /// How close the curve comes to its label's resonance: `min |ln(W / W_res)|` over
+    /// the points (0 when it reaches the resonance, as an undamped tongue tip does).
+    pub label_mismatch: f64,
     /// True for a closed curve (first point repeated at the end).
     pub closed: bool,
     /// The points `[x, y]` (e.g. `[omega, eps]`), each on a grid edge, refined.
@@ -824,7 +827,7 @@ fn label(
             best = Some((score, c));
         }
     }
-    let Some((_, c)) = best else {
+    let Some((mismatch, c)) = best else {
         return Ok(None);
     };
     let (modes, k) = &candidates[c];
@@ -847,6 +850,7 @@ fn label(
         order: *k,
         center: resonance(modes, *k, &base.natural_frequencies),
         test,
+        label_mismatch: mismatch,
         closed,
         points,
     }))
