@@ -113,7 +113,8 @@ fn eigenvalue(diag: &[f64], off: &[f64], index: usize) -> f64 {
     0.5 * (lo + hi)
 }
 
-/// The Mathieu characteristic value `a_r(q)` or `b_r(q)` (`b_0` does not exist: NaN).
+/// The Mathieu characteristic value `a_r(q)` or `b_r(q)` (`b_0` does not exist: NaN;
+/// NaN also if the truncation needed exceeds [`MAX_HILL_SIZE`]).
 pub fn characteristic_value(family: Family, r: usize, q: f64) -> f64 {
     if family == Family::B && r == 0 || !q.is_finite() {
         return f64::NAN;
@@ -121,7 +122,7 @@ pub fn characteristic_value(family: Family, r: usize, q: f64) -> f64 {
     // enough terms that the tail coefficients are negligible, then double until stable
     let mut size = 16 + r + (2.0 * q.abs().sqrt()) as usize;
     let mut prev = f64::NAN;
-    for _ in 0..12 {
+    while size <= MAX_HILL_SIZE {
         let (d, o, i) = hill_matrix(family, r, q, size);
         let v = eigenvalue(&d, &o, i);
         if (v - prev).abs() <= 4.0 * f64::EPSILON * v.abs().max(1.0) {
@@ -130,8 +131,11 @@ pub fn characteristic_value(family: Family, r: usize, q: f64) -> f64 {
         prev = v;
         size *= 2;
     }
-    prev
+    f64::NAN
 }
+
+/// Largest truncation of the Hill matrices; beyond it (|q| ~ 1e8) the value is NaN.
+pub const MAX_HILL_SIZE: usize = 1 << 16;
 
 /// `a_r(q)`.
 pub fn mathieu_a(r: usize, q: f64) -> f64 {

@@ -53,6 +53,15 @@ pub fn heat_map_svg(map: &FloquetMap, width: u32, height: u32) -> Result<String,
     if xs.len() < 2 || ys.len() < 2 {
         return Err(err("the map needs at least 2 x 2 points".into()));
     }
+    if map.spectral_radius.len() != ys.len()
+        || map.spectral_radius.iter().any(|row| row.len() != xs.len())
+    {
+        return Err(err(format!(
+            "spectral_radius must be {} rows of {} values",
+            ys.len(),
+            xs.len()
+        )));
+    }
     let (x0, x1) = (xs[0], xs[xs.len() - 1]);
     let (y0, y1) = (ys[0], ys[ys.len() - 1]);
     let mut out = String::new();

@@ -38,4 +38,11 @@ fn svg_draws_every_boundary() {
             "{label} missing"
         );
     }
+    // an inconsistent document is an error, not a panic
+    let mut bad = map.clone();
+    bad.spectral_radius.pop();
+    assert!(heat_map_svg(&bad, 600, 400)
+        .unwrap_err()
+        .to_string()
+        .contains("rows"));
 }
