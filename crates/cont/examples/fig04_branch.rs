@@ -1,6 +1,6 @@
 //! The W branch of Fig. 4 with its special points and jumps:
 //! `cargo run --release -p geardyn-cont --example fig04_branch -- [eps] [from] [to] [name=value ...]`
-//! (defaults 0.2, 0.2, 2.0).
+//! (defaults 0.2, 0.2, 2.0; another case file by `CASE=path`).
 
 use geardyn_cont::gear::{core_branch, jumps_of, to_branch};
 use geardyn_cont::BranchOptions;
@@ -18,8 +18,10 @@ fn main() {
             .unwrap_or(d)
     };
     let (from, to) = (arg(2, 0.2), arg(3, 2.0));
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/paper/fig04.json");
-    let mut case = Case::load(path).expect("case");
+    let path = std::env::var("CASE").unwrap_or_else(|_| {
+        concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/paper/fig04.json").to_string()
+    });
+    let mut case = Case::load(&path).expect("case");
     let mut sets = vec![("eps".to_string(), eps)];
     for a in std::env::args().skip(4) {
         let (k, v) = a.split_once('=').expect("name=value");

@@ -294,7 +294,7 @@ pub fn continuation<P: PeriodicProblem + ?Sized>(
         let a = br.points.last().expect("one point").clone();
         let ua = point_u(&a);
         let up = &ua + &a.tangent * ds;
-        let trial = correct(p, &up, &a.tangent, m, &opts.newton, None).and_then(|sol| {
+        let trial = correct(p, &up, &a.tangent, m, &opts.newton).and_then(|sol| {
             let t = tangent(&sol, &a.tangent)?;
             Ok((sol, t))
         });
@@ -400,7 +400,7 @@ fn end_point<P: PeriodicProblem + ?Sized>(
     normal[n] = 1.0;
     let mut up = up;
     up[n] = bound;
-    let sol = correct(p, &up, &normal, m, &opts.newton, None)?;
+    let sol = correct(p, &up, &normal, m, &opts.newton)?;
     let t = tangent(&sol, &a.tangent)?;
     let s = a.s + (pack(&sol) - &ua).norm();
     make_point(p, &sol, t, s, m)
@@ -524,7 +524,7 @@ where
     let ua = point_u(a);
     let eval = |p: &mut P, s: f64| -> Result<(Solution, DVector<f64>), ContError> {
         let up = &ua + &a.tangent * s;
-        let sol = correct(p, &up, &a.tangent, m, &opts.newton, None)?;
+        let sol = correct(p, &up, &a.tangent, m, &opts.newton)?;
         let t = tangent(&sol, &a.tangent)?;
         Ok((sol, t))
     };

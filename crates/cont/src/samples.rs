@@ -66,3 +66,82 @@ impl PeriodicProblem for LogisticMap {
         })
     }
 }
+
+/// An affine 3-D map `x -> A(r) x + c` whose multipliers are `r e^{+-i theta}` and `1/2`:
+/// the fixed point `(I - A)^{-1} c` has a Neimark–Sacker point at `r = 1` exactly.
+#[derive(Debug, Clone)]
+pub struct RotationMap {
+    /// The modulus `r` of the complex pair (the parameter).
+    pub r: f64,
+    /// The rotation angle `theta`.
+    pub theta: f64,
+}
+
+impl RotationMap {
+    /// `A(r)`.
+    pub fn matrix(&self) -> DMatrix<f64> {
+        let (c, s) = (self.theta.cos(), self.theta.sin());
+        DMatrix::from_row_slice(
+            3,
+            3,
+            &[
+                self.r * c,
+                -self.r * s,
+                0.1,
+                self.r * s,
+                self.r * c,
+                0.0,
+                0.0,
+                0.0,
+                0.5,
+            ],
+        )
+    }
+}
+
+impl PeriodicProblem for RotationMap {
+    type Summary = ();
+    fn dim(&self) -> usize {
+        3
+    }
+    fn param(&self) -> f64 {
+        self.r
+    }
+    fn set_param(&mut self, value: f64) -> Result<(), ContError> {
+        self.r = value;
+        Ok(())
+    }
+    fn period(&self) -> f64 {
+        1.0
+    }
+    fn propagate(
+        &mut self,
+        x: &DVector<f64>,
+        periods: usize,
+        monodromy: bool,
+    ) -> Result<Propagation, ContError> {
+        let a = self.matrix();
+        let c = DVector::from_column_slice(&[1.0, 0.5, 0.25]);
+        let mut y = x.clone();
+        let mut m = DMatrix::identity(3, 3);
+        for _ in 0..periods {
+            y = &a * y + &c;
+            m = &a * m;
+        }
+        Ok(Propagation {
+            x: y,
+            monodromy: monodromy.then_some(m),
+            crossings: 0,
+        })
+    }
+    fn orbit_info(
+        &mut self,
+        _x: &DVector<f64>,
+        _periods: usize,
+    ) -> Result<OrbitInfo<()>, ContError> {
+        Ok(OrbitInfo {
+            margins: Vec::new(),
+            summary: (),
+        })
+    }
+}

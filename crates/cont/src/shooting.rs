@@ -21,6 +21,10 @@ pub struct NewtonOptions {
     /// Relative central-difference step for `G_lambda`: `h = fd_step (1 + |lambda|)`
     /// (default 1e-5).
     pub fd_step: f64,
+    /// In the corrector, `G_lambda` is reused while the iterate stays within
+    /// `gl_reuse (1 + |u|_inf)` of where it was computed (default 1e-6; 0: recompute at
+    /// every iterate).
+    pub gl_reuse: f64,
 }
 
 impl Default for NewtonOptions {
@@ -29,6 +33,7 @@ impl Default for NewtonOptions {
             tol: 1e-11,
             max_iter: 12,
             fd_step: 1e-5,
+            gl_reuse: 1e-6,
         }
     }
 }
@@ -53,6 +58,12 @@ impl NewtonOptions {
             return Err(ContError::InvalidOption {
                 name: "newton.fd_step",
                 why: "must be in (0, 0.1)".into(),
+            });
+        }
+        if !(self.gl_reuse.is_finite() && (0.0..=1e-3).contains(&self.gl_reuse)) {
+            return Err(ContError::InvalidOption {
+                name: "newton.gl_reuse",
+                why: "must be in [0, 1e-3]".into(),
             });
         }
         Ok(())
@@ -163,10 +174,12 @@ pub fn newton<P: PeriodicProblem + ?Sized>(
 /// The pseudo-arclength corrector: solve `G(x, lambda) = 0` and
 /// `n . ((x, lambda) - u_p) = 0` from the predictor `u_p` (unknowns `u = (x, lambda)`),
 /// with the bordered Jacobian `[Phi - I, G_lambda; n^T]`. `Phi` is exact at every
-/// iterate; the `G_lambda` column is `gl_guess` (e.g. from the previous branch point),
-/// held through the iterations (a chord in that column only), or, when absent, computed
-/// at every iterate (full Newton); at the converged point `G_lambda` is computed there. The problem's parameter is
-/// left at the solution.
+/// iterate. `G_lambda` (central differences) is recomputed whenever the iterate has
+/// moved by more than `gl_reuse (1 + |u|_inf)` from where it was last computed, and
+/// reused otherwise (the last Newton steps move `u` by far less): the converged `u`
+/// satisfies the same residual tolerance either way, and a fold, where the tangent's
+/// parameter component vanishes, is where `Phi - I` is singular whatever the `G_lambda`
+/// column. The problem's parameter is left at the solution.
 ///
 /// # Errors
 /// [`ContError::NewtonNoConvergence`], [`ContError::Singular`], propagation failures.
@@ -176,13 +189,23 @@ pub fn correct<P: PeriodicProblem + ?Sized>(
     normal: &DVector<f64>,
     m: usize,
     opts: &NewtonOptions,
-    gl_guess: Option<&DVector<f64>>,
 ) -> Result<Solution, ContError> {
     let n = p.dim();
     let mut u = u_p.clone();
     let mut history = Vec::new();
-    let exact = gl_guess.is_none();
-    let mut held: Option<DVector<f64>> = gl_guess.cloned();
+    let mut held: Option<(DVector<f64>, DVector<f64>)> = None;
+    let mut gl_at =
+        |p: &mut P, u: &DVector<f64>, x: &DVector<f64>| -> Result<DVector<f64>, ContError> {
+            let radius = opts.gl_reuse * (1.0 + amax(u));
+            match &held {
+                Some((u0, gl)) if amax(&(u - u0)) <= radius => Ok(gl.clone()),
+                _ => {
+                    let gl = g_lambda(p, x, m, opts.fd_step)?;
+                    held = Some((u.clone(), gl.clone()));
+                    Ok(gl)
+                }
+            }
+        };
     for it in 0..=opts.max_iter {
         p.set_param(u[n])?;
         let x = u.rows(0, n).into_owned();
@@ -190,7 +213,7 @@ pub fn correct<P: PeriodicProblem + ?Sized>(
         let r = amax(&g);
         history.push(r);
         if r <= tol_of(opts, &x) {
-            let gl = g_lambda(p, &x, m, opts.fd_step)?;
+            let gl = gl_at(p, &u, &x)?;
             return Ok(Solution {
                 x,
                 param: u[n],
@@ -204,10 +227,7 @@ pub fn correct<P: PeriodicProblem + ?Sized>(
         if it == opts.max_iter || !r.is_finite() {
             break;
         }
-        let gl = match held.take() {
-            Some(gl) if !exact => gl,
-            _ => g_lambda(p, &x, m, opts.fd_step)?,
-        };
+        let gl = gl_at(p, &u, &x)?;
         let mut j = DMatrix::zeros(n + 1, n + 1);
         j.view_mut((0, 0), (n, n)).copy_from(&mono);
         for i in 0..n {
@@ -221,7 +241,6 @@ pub fn correct<P: PeriodicProblem + ?Sized>(
         rhs.rows_mut(0, n).copy_from(&(-&g));
         rhs[n] = -normal.dot(&(&u - u_p));
         let du = solve(&j, &rhs).ok_or(ContError::Singular { param: u[n] })?;
-        held = Some(gl);
         u += du;
     }
     Err(ContError::NewtonNoConvergence {

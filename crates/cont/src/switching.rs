@@ -68,7 +68,7 @@ pub fn switch_period_doubling<P: PeriodicProblem + ?Sized>(
         let mut up = DVector::zeros(n + 1);
         up.rows_mut(0, n).copy_from(&(x_pd + &v * d));
         up[n] = lambda_pd;
-        match correct(p, &up, &normal, 2 * m, opts, None) {
+        match correct(p, &up, &normal, 2 * m, opts) {
             Ok(sol) => {
                 let defect = amax(&(p.propagate(&sol.x, m, false)?.x - &sol.x));
                 if defect > 1e3 * opts.tol * (1.0 + amax(&sol.x)) {
