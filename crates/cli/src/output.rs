@@ -30,6 +30,9 @@ pub fn exit_code(err: &anyhow::Error) -> u8 {
     if err.downcast_ref::<InputError>().is_some() {
         return 2;
     }
+    if let Some(geardyn_cont::ContError::InvalidOption { .. }) = err.downcast_ref() {
+        return 2;
+    }
     match err.downcast_ref::<ModelError>() {
         Some(ModelError::Flow { .. }) | None => 1,
         Some(_) => 2,

@@ -37,6 +37,12 @@ fn cont_setup(
         ))
         .into());
     }
+    for (flag, v) in [("--from", from), ("--to", to)] {
+        let mut p = case.params.clone();
+        p.set(param, v)
+            .and_then(|()| p.validate())
+            .map_err(|e| InputError(format!("{flag} {v}: {e}")))?;
+    }
     if c.period == 0 || c.period > 16 {
         return Err(InputError(format!("--period {}: must be between 1 and 16", c.period)).into());
     }
