@@ -25,6 +25,9 @@ pub enum Command {
     Branch(BranchArgs),
     /// Exact jump-up / jump-down frequencies (the folds that end a stable branch).
     Jumps(JumpsArgs),
+    /// Floquet stability map of the linear time-varying system over two parameters,
+    /// with the tongue boundaries traced as curves.
+    FloquetMap(FloquetMapArgs),
 }
 
 /// Options every subcommand takes.
@@ -164,4 +167,29 @@ pub struct JumpsArgs {
     /// More case files for the same table (with --markdown).
     #[arg(long = "and", value_name = "CASE")]
     pub more: Vec<std::path::PathBuf>,
+}
+
+/// `geardyn floquet-map`.
+#[derive(Debug, Args)]
+pub struct FloquetMapArgs {
+    #[command(flatten)]
+    pub common: CommonArgs,
+    /// The W axis FROM:TO:N (shorthand for --x omega:FROM:TO:N).
+    #[arg(long, value_name = "FROM:TO:N")]
+    pub omega: Option<String>,
+    /// The eps axis FROM:TO:N (shorthand for --y eps:FROM:TO:N).
+    #[arg(long, value_name = "FROM:TO:N")]
+    pub eps: Option<String>,
+    /// Horizontal axis NAME:FROM:TO:N, any parameter name (default omega:0.1:3:200).
+    #[arg(long, value_name = "NAME:FROM:TO:N")]
+    pub x: Option<String>,
+    /// Vertical axis NAME:FROM:TO:N (default eps:0:1:200).
+    #[arg(long, value_name = "NAME:FROM:TO:N")]
+    pub y: Option<String>,
+    /// Skip the tracing of the tongue boundaries.
+    #[arg(long)]
+    pub no_boundaries: bool,
+    /// Also write an SVG heat map with the boundaries drawn.
+    #[arg(long, value_name = "FILE")]
+    pub svg: Option<std::path::PathBuf>,
 }
