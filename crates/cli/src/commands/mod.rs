@@ -1,6 +1,7 @@
 //! One module per subcommand; shared setup (case loading, overrides, solver options).
 
 mod branch;
+mod floquet_map;
 mod simulate;
 mod sweep;
 
@@ -20,6 +21,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Sweep(a) => sweep::run(&a),
         Command::Branch(a) => branch::run_branch(&a),
         Command::Jumps(a) => branch::run_jumps(&a),
+        Command::FloquetMap(a) => floquet_map::run(&a),
     }
 }
 
