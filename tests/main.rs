@@ -7,4 +7,7 @@ mod engine_closed_form;
 mod engine_crossings;
 mod engine_monodromy;
 mod engine_order;
+mod lyapunov;
+mod physical;
 mod reference;
+mod rotor_lti;

@@ -21,6 +21,7 @@
 mod engine;
 mod error;
 pub mod expm;
+pub mod lyapunov;
 pub mod magnus;
 pub mod measures;
 mod options;

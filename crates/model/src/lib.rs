@@ -17,6 +17,7 @@
 mod case;
 mod error;
 mod params;
+pub mod physical;
 pub mod response;
 pub mod sweep;
 mod system;

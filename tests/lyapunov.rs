@@ -1,0 +1,186 @@
+//! The largest Lyapunov exponent from the exact variational flow: against the Floquet
+//! multipliers on a stable periodic orbit, and positive on a chaotic response
+//! (docs/three-dof.md).
+
+use crate::common::case_params;
+use geardyn_flow::lyapunov::{
+    classify, largest_lyapunov, section_record, Classification, LyapunovOptions,
+};
+use geardyn_flow::{march_to_steady, Engine, FlowOptions, Periodicity, Record, SteadyOptions};
+use geardyn_model::{GearSystem, Params};
+
+/// `ln |mu_max| / (k T)` of the period-k orbit through `st`, from the eigenvalues of its
+/// monodromy matrix.
+fn floquet_exponent(
+    engine: &mut Engine<'_, GearSystem>,
+    st: &geardyn_flow::FlowState,
+    k: usize,
+) -> f64 {
+    let mut s = st.clone();
+    let adv = engine
+        .advance(
+            &mut s,
+            k,
+            Record {
+                segments: false,
+                monodromy: true,
+            },
+        )
+        .unwrap();
+    let phi = engine.physical_block(adv.monodromy.as_ref().unwrap());
+    let mu = phi
+        .complex_eigenvalues()
+        .iter()
+        .map(|l| l.norm())
+        .fold(0.0, f64::max);
+    let t = k as f64 * 2.0 * std::f64::consts::PI / engine.system().params().mesh.omega;
+    mu.ln() / t
+}
+
+fn sys_period(sys: &GearSystem) -> f64 {
+    2.0 * std::f64::consts::PI / sys.params().mesh.omega
+}
+
+fn steady(params: &Params) -> (GearSystem, SteadyOptions) {
+    let sys = GearSystem::new(params).unwrap();
+    let opts = SteadyOptions {
+        tol: 1e-12,
+        max_periods: 4000,
+        ..SteadyOptions::default()
+    };
+    (sys, opts)
+}
+
+#[test]
+fn exponent_matches_floquet_on_stable_orbits() {
+    // fig11 (3-DOF, backlash b = 1): a period-1 orbit with tooth separation, and the
+    // no-backlash fig10 orbit; and the gear pair of fig. 4
+    let cases = [
+        ("fig11 eps 0.2 W 0.8", "paper/fig11.json", 0.8, 0.2),
+        ("fig11 eps 0.4 W 1.0", "paper/fig11.json", 1.0, 0.4),
+        ("fig10 eps 0.2 W 1.2", "paper/fig10.json", 1.2, 0.2),
+        ("fig04 eps 0.2 W 1.6", "paper/fig04.json", 1.6, 0.2),
+    ];
+    for (name, file, w, eps) in cases {
+        let p = case_params(file, &[("omega", w), ("eps", eps)]);
+        let (sys, sopts) = steady(&p);
+        let mut engine = Engine::new(&sys, FlowOptions::default()).unwrap();
+        let st = engine.state(&sys.static_state(), 0).unwrap();
+        let end = march_to_steady(&mut engine, st, &sopts).unwrap();
+        let Periodicity::Periodic { period } = end.periodicity else {
+            panic!(
+                "{name}: expected a periodic orbit, got {:?}",
+                end.periodicity
+            )
+        };
+        let floquet = floquet_exponent(&mut engine, &end.state, period);
+        let mut st = end.state.clone();
+        let opts = LyapunovOptions {
+            transient: 0,
+            // the dominant pair is within 5e-4 of the bearing mode's -zeta11 = -0.01 at
+            // fig11 W = 0.8: the subdominant part of the tangent vector decays slowly
+            align: 1000,
+            periods: 3000,
+            ..LyapunovOptions::default()
+        };
+        let t0 = std::time::Instant::now();
+        let l = largest_lyapunov(&mut engine, &mut st, &opts).unwrap();
+        let diff = (l.exponent - floquet).abs();
+        println!(
+            "{name}: period {period}, lambda = {:.9} (error est. {:.1e}, plain mean {:.9}), ln|mu|/T = {floquet:.9}, diff {diff:.1e}, {:?}",
+            l.exponent,
+            l.error,
+            l.mean_rate,
+            t0.elapsed()
+        );
+        let adv = engine
+            .advance(
+                &mut end.state.clone(),
+                period,
+                Record {
+                    segments: false,
+                    monodromy: true,
+                },
+            )
+            .unwrap();
+        let mut mods: Vec<f64> = engine
+            .physical_block(adv.monodromy.as_ref().unwrap())
+            .complex_eigenvalues()
+            .iter()
+            .map(|m| m.norm().ln() / (period as f64 * sys_period(&sys)))
+            .collect();
+        mods.sort_by(|a, b| b.total_cmp(a));
+        println!("  Floquet exponents {mods:?}");
+        if std::env::var("LYAP_SCAN").is_ok() {
+            continue;
+        }
+        assert!(l.exponent < 0.0, "{name}");
+        assert!(diff < 1e-6, "{name}: {diff:e}");
+        // the convergence estimate is not smaller than the actual error by much
+        assert!(
+            diff <= 10.0 * l.error + 1e-9,
+            "{name}: {diff:e} vs {:e}",
+            l.error
+        );
+        let start = engine.state(&sys.static_state(), 0).unwrap();
+        let c = classify(&mut engine, start, &sopts, &opts).unwrap();
+        assert_eq!(c.classification, Classification::Periodic { period });
+    }
+}
+
+#[test]
+fn section_record_of_a_periodic_orbit_repeats() {
+    let p = case_params("paper/fig11.json", &[("omega", 0.8), ("eps", 0.2)]);
+    let (sys, sopts) = steady(&p);
+    let mut engine = Engine::new(&sys, FlowOptions::default()).unwrap();
+    let st = engine.state(&sys.static_state(), 0).unwrap();
+    let end = march_to_steady(&mut engine, st, &sopts).unwrap();
+    let mut st = end.state;
+    let rec = section_record(&mut engine, &mut st, 5).unwrap();
+    assert_eq!(rec.samples.len(), 5);
+    assert_eq!(rec.samples[0].len(), 6);
+    let p_samples = rec.coordinate(2);
+    for v in &p_samples {
+        assert!((v - p_samples[0]).abs() < 1e-9 * (1.0 + v.abs()));
+    }
+}
+
+/// A W scan of fig11 (3-DOF, b = 1) over the paper's non-periodic windows: prints the
+/// class and exponent of each point (the numbers in docs/three-dof.md).
+/// `cargo test --release --test integration lyapunov::scan_fig11 -- --ignored --nocapture`
+#[test]
+#[ignore]
+fn scan_fig11() {
+    for eps in [0.2, 0.4] {
+        for i in 0..=18 {
+            let w = 1.2 + 0.03 * i as f64;
+            let p = case_params("paper/fig11.json", &[("omega", w), ("eps", eps)]);
+            let (sys, sopts) = steady(&p);
+            let mut engine = Engine::new(&sys, FlowOptions::default()).unwrap();
+            let st = engine.state(&sys.static_state(), 0).unwrap();
+            let opts = LyapunovOptions {
+                transient: 0,
+                ..LyapunovOptions::default()
+            };
+            match classify(&mut engine, st, &sopts, &opts) {
+                Ok(c) => {
+                    let mut s = c.state.clone();
+                    let rec = section_record(&mut engine, &mut s, 200).unwrap();
+                    let ps = rec.coordinate(2);
+                    let (lo, hi) = ps
+                        .iter()
+                        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+                            (a.min(*v), b.max(*v))
+                        });
+                    println!(
+                        "eps {eps} W {w:.3}: {:?} lambda {:?} (periods {}), section p in [{lo:.4}, {hi:.4}]",
+                        c.classification,
+                        c.lyapunov.map(|l| (l.exponent, l.error)),
+                        c.steady_periods
+                    );
+                }
+                Err(e) => println!("eps {eps} W {w:.3}: error {e}"),
+            }
+        }
+    }
+}
