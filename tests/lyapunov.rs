@@ -145,41 +145,141 @@ fn section_record_of_a_periodic_orbit_repeats() {
     }
 }
 
-/// A W scan of fig11 (3-DOF, b = 1) over the paper's non-periodic windows: prints the
-/// class and exponent of each point (the numbers in docs/three-dof.md).
+#[test]
+fn exponent_positive_on_fig11_chaos() {
+    // Fig. 11 (3-DOF, backlash b = 1), eps = 0.4, W = 1.5: inside the window
+    // 1.25 < W < 1.7 where the paper reports chaotic and/or quasi-periodic responses.
+    // From the static state the response is the period-1 single-sided orbit; from a
+    // large-amplitude start (p + 3, p' + 3) it settles on a non-periodic attractor with
+    // double-sided impacts and a clearly positive exponent (docs/three-dof.md).
+    let w = 1.5;
+    let p = case_params("paper/fig11.json", &[("omega", w), ("eps", 0.4)]);
+    let (sys, sopts) = steady(&p);
+    let mut engine = Engine::new(&sys, FlowOptions::default()).unwrap();
+    let mut x0 = sys.static_state();
+    x0[2] += 3.0;
+    x0[5] += 3.0;
+    let st = engine.state(&x0, 0).unwrap();
+    let opts = LyapunovOptions::default();
+    let t0 = std::time::Instant::now();
+    let c = classify(&mut engine, st, &sopts, &opts).unwrap();
+    let l = c.lyapunov.clone().expect("not periodic: exponent computed");
+    let mut s = c.state.clone();
+    let rec = section_record(&mut engine, &mut s, 300).unwrap();
+    let ps = rec.coordinate(2);
+    let (lo, hi) = ps
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            (a.min(*v), b.max(*v))
+        });
+    println!(
+        "fig11 eps 0.4 W {w}: {:?}, lambda = {:.5} +- {:.1e} (plain mean {:.5}), section p in [{lo:.3}, {hi:.3}], {:?}",
+        c.classification,
+        l.exponent,
+        l.error,
+        l.mean_rate,
+        t0.elapsed()
+    );
+    assert_eq!(c.classification, Classification::Chaotic);
+    assert!(l.exponent > 0.01, "{}", l.exponent);
+    assert!(l.exponent > 3.0 * l.error + opts.zero_tol);
+    // the section samples fill an interval instead of repeating
+    assert!(hi - lo > 0.2, "[{lo}, {hi}]");
+    // and the same point from the static state is the periodic single-sided orbit
+    let start = engine.state(&sys.static_state(), 0).unwrap();
+    let c0 = classify(&mut engine, start, &sopts, &opts).unwrap();
+    assert_eq!(c0.classification, Classification::Periodic { period: 1 });
+}
+
+/// The exponent of the chaotic fig11 point over longer windows (docs/three-dof.md).
+/// `cargo test --release --test integration lyapunov::chaos_convergence -- --ignored --nocapture`
+#[test]
+#[ignore]
+fn chaos_convergence() {
+    let p = case_params("paper/fig11.json", &[("omega", 1.5), ("eps", 0.4)]);
+    let (sys, _) = steady(&p);
+    let mut engine = Engine::new(&sys, FlowOptions::default()).unwrap();
+    let mut x0 = sys.static_state();
+    x0[2] += 3.0;
+    x0[5] += 3.0;
+    for periods in [1000, 2000, 4000, 8000, 16000] {
+        let mut st = engine.state(&x0, 0).unwrap();
+        let opts = LyapunovOptions {
+            transient: 4000,
+            periods,
+            ..LyapunovOptions::default()
+        };
+        let l = largest_lyapunov(&mut engine, &mut st, &opts).unwrap();
+        println!(
+            "periods {periods}: lambda = {:.5} +- {:.1e}, plain mean {:.5}",
+            l.exponent, l.error, l.mean_rate
+        );
+    }
+}
+
+/// A W scan of fig11 (3-DOF, b = 1) over the paper's non-periodic windows, sweeping W
+/// up and down (each point starts from the last state of its neighbour, as a digital
+/// simulation sweep does) and from a large-amplitude start: prints the class and
+/// exponent of each point (the numbers in docs/three-dof.md).
 /// `cargo test --release --test integration lyapunov::scan_fig11 -- --ignored --nocapture`
 #[test]
 #[ignore]
 fn scan_fig11() {
+    let ws: Vec<f64> = (0..=20).map(|i| 1.2 + 0.03 * i as f64).collect();
     for eps in [0.2, 0.4] {
-        for i in 0..=18 {
-            let w = 1.2 + 0.03 * i as f64;
-            let p = case_params("paper/fig11.json", &[("omega", w), ("eps", eps)]);
-            let (sys, sopts) = steady(&p);
-            let mut engine = Engine::new(&sys, FlowOptions::default()).unwrap();
-            let st = engine.state(&sys.static_state(), 0).unwrap();
-            let opts = LyapunovOptions {
-                transient: 0,
-                ..LyapunovOptions::default()
+        for mode in ["up", "down", "kick"] {
+            let order: Vec<f64> = match mode {
+                "down" => ws.iter().rev().copied().collect(),
+                _ => ws.clone(),
             };
-            match classify(&mut engine, st, &sopts, &opts) {
-                Ok(c) => {
-                    let mut s = c.state.clone();
-                    let rec = section_record(&mut engine, &mut s, 200).unwrap();
-                    let ps = rec.coordinate(2);
-                    let (lo, hi) = ps
-                        .iter()
-                        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
-                            (a.min(*v), b.max(*v))
-                        });
-                    println!(
-                        "eps {eps} W {w:.3}: {:?} lambda {:?} (periods {}), section p in [{lo:.4}, {hi:.4}]",
-                        c.classification,
-                        c.lyapunov.map(|l| (l.exponent, l.error)),
-                        c.steady_periods
-                    );
+            let mut carried: Option<Vec<f64>> = None;
+            for w in order {
+                let p = case_params("paper/fig11.json", &[("omega", w), ("eps", eps)]);
+                let (sys, mut sopts) = steady(&p);
+                sopts.max_periods = 2000;
+                let mut engine = Engine::new(&sys, FlowOptions::default()).unwrap();
+                let x0 = match (&carried, mode) {
+                    (_, "kick") => {
+                        let mut x = sys.static_state();
+                        x[2] += 3.0;
+                        x[5] += 3.0;
+                        x
+                    }
+                    (Some(x), _) => x.clone(),
+                    (None, _) => sys.static_state(),
+                };
+                let st = engine.state(&x0, 0).unwrap();
+                let opts = LyapunovOptions {
+                    transient: 0,
+                    ..LyapunovOptions::default()
+                };
+                match classify(&mut engine, st, &sopts, &opts) {
+                    Ok(c) => {
+                        let mut s = c.state.clone();
+                        let rec = section_record(&mut engine, &mut s, 100).unwrap();
+                        carried = Some(rec.samples[0].clone());
+                        let ps = rec.coordinate(2);
+                        let (lo, hi) = ps
+                            .iter()
+                            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+                                (a.min(*v), b.max(*v))
+                            });
+                        let orbit =
+                            geardyn_model::response::measure_orbit(&mut engine, &s, 20).unwrap();
+                        let pst = orbit.stats[2];
+                        println!(
+                            "eps {eps} {mode:>4} W {w:.3}: {:?} lambda {:?}, section p in [{lo:.4}, {hi:.4}], p in [{:.3}, {:.3}] over 20 periods",
+                            c.classification,
+                            c.lyapunov.map(|l| (l.exponent, l.error)),
+                            pst.min,
+                            pst.max
+                        );
+                    }
+                    Err(e) => {
+                        carried = None;
+                        println!("eps {eps} {mode} W {w:.3}: error {e}")
+                    }
                 }
-                Err(e) => println!("eps {eps} W {w:.3}: error {e}"),
             }
         }
     }
