@@ -281,7 +281,7 @@ bad_args! {
     simulate_zero_periods: "simulate" ["--periods", "0"] => ["--periods and --samples must be between 1 and 100000"];
     simulate_absurd_samples: "simulate" ["--samples", "1000000000"] => ["--periods and --samples must be between 1 and 100000"];
     simulate_x0_length: "simulate" ["--x0", "1,2,3"] => ["--x0", "expected 2 finite numbers"];
-    simulate_x0_nan: "simulate" ["--x0", "nan,0"] => ["--x0", "expected 2 finite numbers"];
+    simulate_x0_nan: "simulate" ["--x0", "nan,0"] => ["--x0: NaN is not finite", "expected 2 finite numbers"];
     simulate_x0_text: "simulate" ["--x0", "a,b"] => ["--x0 \"a,b\"", "expected 2 comma-separated numbers"];
     branch_unknown_param: "branch" ["--param", "kappa11"] => ["--param", "unknown parameter `kappa11`"];
     branch_equal_ends: "branch" ["--from", "1", "--to", "1"] => ["--from 1 --to 1", "need two different finite values"];
@@ -322,6 +322,52 @@ fn usage_step_not_a_number() {
 #[test]
 fn usage_missing_case() {
     assert_bad_usage(&["simulate"], &["<CASE>"]);
+}
+
+#[test]
+fn usage_negative_number_needs_equals() {
+    // clap reads `-0.01` as a flag; `--step=-0.01` reaches the range check
+    assert_bad_usage(
+        &["sweep", &shipped("fig04.json"), "--step", "-0.01"],
+        &[
+            "unexpected argument '-0' found",
+            "to pass '-0' as a value, use '-- -0'",
+        ],
+    );
+}
+
+/// Exit code 1, one line on stderr containing every needle.
+fn assert_failure(args: &[&str], needles: &[&str]) {
+    let out = geardyn(args);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{args:?}: stderr {err}");
+    assert_eq!(err.lines().count(), 1, "{err}");
+    for n in needles {
+        assert!(err.contains(n), "{args:?}: {err:?} lacks {n:?}");
+    }
+}
+
+#[test]
+fn solver_failure_exponential_overflow() {
+    assert_failure(
+        &["simulate", &shipped("fig04.json"), "--set", "zeta=1e6"],
+        &[
+            "solver failure at omega = 1",
+            "matrix exponential scaling overflow",
+        ],
+    );
+}
+
+#[test]
+fn unwritable_output_file() {
+    let out = scratch_dir()
+        .join("no/such/dir/x.json")
+        .display()
+        .to_string();
+    assert_failure(
+        &["simulate", &shipped("fig04.json"), "--out", &out],
+        &["writing", "No such file or directory"],
+    );
 }
 
 /// A solver failure (not bad input) exits with 1 and states its cause once.

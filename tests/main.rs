@@ -9,5 +9,6 @@ mod engine_monodromy;
 mod engine_order;
 mod lyapunov;
 mod physical;
+mod props;
 mod reference;
 mod rotor_lti;

@@ -114,7 +114,7 @@ impl Case {
             if s != CASE_SCHEMA {
                 return Err(ModelError::InvalidField {
                     field: "schema".into(),
-                    value: s.clone(),
+                    value: s.escape_debug().to_string(),
                     rule: format!("must be {CASE_SCHEMA}"),
                 });
             }
@@ -181,7 +181,16 @@ fn describe(text: &str, e: &serde_json::Error) -> String {
     {
         msg.push_str(" (JSON has no NaN or Infinity: every number must be finite)");
     }
-    msg
+    // one line: keys and values from the file may hold control characters
+    msg.chars()
+        .map(|c| {
+            if c.is_control() {
+                c.escape_default().to_string()
+            } else {
+                c.to_string()
+            }
+        })
+        .collect()
 }
 
 /// The path of the innermost object key or array element open at 1-based `line`,
@@ -229,10 +238,14 @@ fn json_path_at(text: &str, line: usize, column: usize) -> String {
                 while i < bytes.len() && bytes[i] != b'"' {
                     i += if bytes[i] == b'\\' { 2 } else { 1 };
                 }
-                if let Some(Frame::Object {
-                    key,
-                    want_key: true,
-                }) = stack.last_mut()
+                // an unterminated string is where the error is, not a key
+                if let (
+                    Some(Frame::Object {
+                        key,
+                        want_key: true,
+                    }),
+                    true,
+                ) = (stack.last_mut(), i < bytes.len())
                 {
                     let to = i.min(bytes.len());
                     *key = Some(String::from_utf8_lossy(&bytes[from..to]).into_owned());

@@ -227,7 +227,7 @@ impl Params {
             MESH_NAMES.to_string()
         };
         ModelError::UnknownParameter {
-            name: name.to_string(),
+            name: name.escape_debug().to_string(),
             model: self.model_name().to_string(),
             known,
         }

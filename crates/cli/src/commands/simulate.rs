@@ -38,10 +38,15 @@ fn parse_x0(s: &str, n: usize) -> Result<Vec<f64>, InputError> {
     let x: Result<Vec<f64>, _> = s.split(',').map(|v| v.trim().parse::<f64>()).collect();
     let x =
         x.map_err(|_| InputError(format!("--x0 {s:?}: expected {n} comma-separated numbers")))?;
-    if x.len() != n || x.iter().any(|v| !v.is_finite()) {
+    if x.len() != n {
         return Err(InputError(format!(
             "--x0: expected {n} finite numbers [q; q'], got {}",
             x.len()
+        )));
+    }
+    if let Some(v) = x.iter().find(|v| !v.is_finite()) {
+        return Err(InputError(format!(
+            "--x0: {v} is not finite: expected {n} finite numbers [q; q']"
         )));
     }
     Ok(x)
