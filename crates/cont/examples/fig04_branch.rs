@@ -28,7 +28,10 @@ fn main() {
         sets.push((k.to_string(), v.parse().expect("number")));
     }
     case.apply_sets(&sets).expect("sets");
-    let opts = BranchOptions::default();
+    let mut opts = BranchOptions::default();
+    if let Some(d) = std::env::var("DSMAX").ok().and_then(|v| v.parse().ok()) {
+        opts.cont.ds_max = d;
+    }
     let t0 = std::time::Instant::now();
     let core = core_branch(&case.params, "omega", from, to, &opts).expect("branch");
     let dt = t0.elapsed();
