@@ -50,8 +50,8 @@ fn crossing_times_equal_closed_form() {
     eprintln!("{total} crossing times: largest error vs closed-form bisection {worst:.2e}");
 }
 
-/// A drive-contact orbit whose closed-form minimum `b - depth` lies in the middle of
-/// cell `cell`: the initial state at t = 0, found by running the closed form backwards.
+/// A drive-contact orbit whose closed-form minimum `b - depth` is at `t_min`: the
+/// initial state at t = 0, found by running the closed form backwards.
 fn dipping_orbit(e5: &Eq5, t_min: f64, depth: f64) -> (f64, f64) {
     let drive = Oscillator::region(e5, 1);
     let x0 = drive.state(t_min, (e5.b - depth, 0.0), 0.0);
@@ -83,10 +83,10 @@ fn crossings_in(
         .collect()
 }
 
-/// Grazing: an excursion 1e-9 (and 1e-11) past the boundary, lasting ~1e-4 in the
-/// middle of one cell (both cell ends in contact, the end velocities of opposite sign),
-/// is detected as two crossings at the closed-form times; an orbit that stays 1e-9
-/// inside is not.
+/// Grazing: an excursion 1e-9, 1e-11 and 1e-13 past the boundary, lasting 1e-4 to 1e-6,
+/// in the middle of one cell (both cell ends in contact, the end velocities of opposite
+/// sign), or straddling a cell boundary, is detected as two crossings at the closed-form
+/// times; an orbit that stays 1e-9 inside is not.
 #[test]
 fn grazing_excursion_inside_one_cell_is_detected() {
     for w in [0.5, 1.1] {
@@ -104,54 +104,58 @@ fn grazing_excursion_inside_one_cell_is_detected() {
             let h = e5.period() / n as f64;
             let cell = 3.min(n - 1);
             let (c0, c1) = (cell as f64 * h, (cell + 1) as f64 * h);
-            // minimum a little off the cell centre
-            let t_min = c0 + 0.47 * h;
-            for depth in [1e-9, 1e-11] {
-                let x0 = dipping_orbit(&e5, t_min, depth);
-                let got = crossings_in(&sys, &opts, x0, c0, c1);
-                assert_eq!(
-                    got.len(),
-                    2,
-                    "W {w}, {n} cells, depth {depth:e}: dip not detected ({got:?})"
-                );
-                assert_eq!(
-                    (got[0].from, got[0].to, got[1].from, got[1].to),
-                    (1, 0, 0, 1)
-                );
-                // the closed-form crossing times (drive field, then free field)
-                let drive = Oscillator::region(&e5, 1);
-                let free = Oscillator::region(&e5, 0);
-                let t_out = bisect(c0, t_min, |t| drive.state(0.0, x0, t).0 - e5.b);
-                let x_out = drive.state(0.0, x0, t_out);
-                let t_back = bisect(t_out + 1e-3 * (t_min - t_out), c1, |t| {
-                    free.state(t_out, x_out, t).0 - e5.b
-                });
-                // a grazing crossing time is only defined to rounding / |velocity|
-                let v = x_out.1.abs();
-                let tol = 1e-15 * 64.0 / v;
-                for (g, t) in got.iter().zip([t_out, t_back]) {
-                    assert!(
-                        (g.t - t).abs() <= tol,
-                        "W {w}, depth {depth:e}: crossing at {} vs {t} (tol {tol:e})",
-                        g.t
+            // minimum a little off the cell centre, on the cell boundary, just before it
+            for (where_, t_min) in [
+                ("mid-cell", c0 + 0.47 * h),
+                ("on a cell boundary", c1),
+                ("just before a cell boundary", c1 - 1e-6 * h),
+            ] {
+                for depth in [1e-9, 1e-11, 1e-13] {
+                    let x0 = dipping_orbit(&e5, t_min, depth);
+                    let got = crossings_in(&sys, &opts, x0, c0, c1 + h);
+                    assert_eq!(
+                        got.len(),
+                        2,
+                        "W {w}, {n} cells, {where_}, depth {depth:e}: dip not detected ({got:?})"
                     );
-                }
-                eprintln!(
-                    "W {w}, {n} cells, depth {depth:e}: excursion of {:.3e} found, times within {:.1e}",
-                    got[1].t - got[0].t,
-                    got.iter()
+                    assert_eq!(
+                        (got[0].from, got[0].to, got[1].from, got[1].to),
+                        (1, 0, 0, 1)
+                    );
+                    // the closed-form crossing times (drive field, then free field)
+                    let drive = Oscillator::region(&e5, 1);
+                    let free = Oscillator::region(&e5, 0);
+                    let t_out = bisect(c0, t_min, |t| drive.state(0.0, x0, t).0 - e5.b);
+                    let x_out = drive.state(0.0, x0, t_out);
+                    let t_back = bisect(t_out + 0.5 * (t_min - t_out), t_min + h, |t| {
+                        free.state(t_out, x_out, t).0 - e5.b
+                    });
+                    // a grazing crossing time is only defined to rounding / |velocity|
+                    let v = x_out.1.abs();
+                    let tol = 1e-15 * 64.0 / v;
+                    let err = got
+                        .iter()
                         .zip([t_out, t_back])
                         .map(|(g, t)| (g.t - t).abs())
-                        .fold(0.0, f64::max)
+                        .fold(0.0, f64::max);
+                    assert!(
+                        err <= tol,
+                        "W {w}, {where_}, depth {depth:e}: crossings {got:?} vs {t_out}, {t_back} (tol {tol:e})"
+                    );
+                    eprintln!(
+                        "W {w}, {n} cells, {where_}, depth {depth:e}: excursion of {:.3e} found, \
+                         times within {err:.1e} (tol {tol:.1e})",
+                        got[1].t - got[0].t,
+                    );
+                }
+                // stays just inside
+                let x0 = dipping_orbit(&e5, t_min, -1e-9);
+                let got = crossings_in(&sys, &opts, x0, c0 - h, c1 + h);
+                assert!(
+                    got.is_empty(),
+                    "W {w}, {where_}: near miss reported as crossings {got:?}"
                 );
             }
-            // stays just inside
-            let x0 = dipping_orbit(&e5, t_min, -1e-9);
-            let got = crossings_in(&sys, &opts, x0, c0 - h, c1 + h);
-            assert!(
-                got.is_empty(),
-                "W {w}: near miss reported as crossings {got:?}"
-            );
         }
     }
 }
