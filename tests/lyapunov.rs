@@ -284,3 +284,65 @@ fn scan_fig11() {
         }
     }
 }
+
+/// Several large-amplitude starts per point in the paper's windows of Fig. 11: the
+/// attractors found (docs/three-dof.md).
+/// `cargo test --release --test integration lyapunov::scan_fig11_starts -- --ignored --nocapture`
+#[test]
+#[ignore]
+fn scan_fig11_starts() {
+    let kicks = [(1.0, 0.0), (2.0, 2.0), (3.0, 3.0), (5.0, -2.0)];
+    for eps in [0.2, 0.4] {
+        for i in 0..=6 {
+            let w = 1.35 + 0.05 * i as f64;
+            let p = case_params("paper/fig11.json", &[("omega", w), ("eps", eps)]);
+            let (sys, sopts) = steady(&p);
+            let mut engine = Engine::new(&sys, FlowOptions::default()).unwrap();
+            let mut found = Vec::new();
+            for (dp, dv) in kicks {
+                let mut x0 = sys.static_state();
+                x0[2] += dp;
+                x0[5] += dv;
+                let st = engine.state(&x0, 0).unwrap();
+                let c = classify(&mut engine, st, &sopts, &LyapunovOptions::default()).unwrap();
+                let tag = match (c.classification, &c.lyapunov) {
+                    (Classification::Periodic { period }, _) => format!("P{period}"),
+                    (k, Some(l)) => format!("{k:?}({:.4}+-{:.0e})", l.exponent, l.error),
+                    (k, None) => format!("{k:?}"),
+                };
+                found.push(format!("kick ({dp}, {dv}): {tag}"));
+            }
+            println!("eps {eps} W {w:.2}: {}", found.join("; "));
+        }
+    }
+}
+
+/// The "unresolved" points of the fig11 eps = 0.4 scans (exponent = -zeta_11): looked
+/// at with a longer march and periods up to 64 (docs/three-dof.md).
+/// `cargo test --release --test integration lyapunov::fig11_high_period -- --ignored --nocapture`
+#[test]
+#[ignore]
+fn fig11_high_period() {
+    for w in [1.6, 1.65, 1.71] {
+        let p = case_params("paper/fig11.json", &[("omega", w), ("eps", 0.4)]);
+        let sys = GearSystem::new(&p).unwrap();
+        let sopts = SteadyOptions {
+            tol: 1e-10,
+            max_periods: 20_000,
+            max_subharmonic: 64,
+            ..SteadyOptions::default()
+        };
+        let mut engine = Engine::new(&sys, FlowOptions::default()).unwrap();
+        let mut x0 = sys.static_state();
+        x0[2] += 3.0;
+        x0[5] += 3.0;
+        let st = engine.state(&x0, 0).unwrap();
+        let c = classify(&mut engine, st, &sopts, &LyapunovOptions::default()).unwrap();
+        println!(
+            "eps 0.4 W {w}: {:?} after {} periods, lambda {:?}",
+            c.classification,
+            c.steady_periods,
+            c.lyapunov.map(|l| (l.exponent, l.error))
+        );
+    }
+}

@@ -585,20 +585,20 @@ impl PhysicalCase {
         put("zeta33", n.zeta33);
         if let Some(br) = &n.bearings {
             let m = [br.m1, br.m2];
-            for i in 0..2 {
+            for (i, &mi) in m.iter().enumerate() {
                 let kappa_ii = match (br.k_b[i], br.kappa[i]) {
-                    (Some(k), _) => k * m_c1 / (m[i] * n.k_hm),
+                    (Some(k), _) => k * m_c1 / (mi * n.k_hm),
                     (None, Some(kap)) => kap,
                     (None, None) => f64::NAN,
                 };
                 let s = i + 1;
                 put(&format!("kappa{s}{s}"), kappa_ii);
-                put(&format!("kappa{s}3"), m_c1 / m[i]);
+                put(&format!("kappa{s}3"), m_c1 / mi);
                 put(&format!("zeta{s}{s}"), br.zeta[i]);
-                put(&format!("zeta{s}3"), n.zeta33 * m_c1 / m[i]);
+                put(&format!("zeta{s}3"), n.zeta33 * m_c1 / mi);
                 put(
                     &format!("fb{s}"),
-                    br.f_b[i] / (m[i] * b_c * omega_n * omega_n),
+                    br.f_b[i] / (mi * b_c * omega_n * omega_n),
                 );
                 put(&format!("bb{s}"), br.b_b[i] / b_c);
             }
