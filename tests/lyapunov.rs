@@ -4,7 +4,8 @@
 
 use crate::common::case_params;
 use geardyn_flow::lyapunov::{
-    classify, largest_lyapunov, section_record, Classification, LyapunovOptions,
+    bifurcation_diagram, classify, largest_lyapunov, section_record, Classification,
+    DiagramOptions, LyapunovOptions,
 };
 use geardyn_flow::{march_to_steady, Engine, FlowOptions, Periodicity, Record, SteadyOptions};
 use geardyn_model::{GearSystem, Params};
@@ -189,6 +190,63 @@ fn exponent_positive_on_fig11_chaos() {
     let start = engine.state(&sys.static_state(), 0).unwrap();
     let c0 = classify(&mut engine, start, &sopts, &opts).unwrap();
     assert_eq!(c0.classification, Classification::Periodic { period: 1 });
+}
+
+#[test]
+fn bifurcation_diagram_period_doubling_to_chaos() {
+    // fig11, eps = 0.4, from the start (p + 2, p' + 2): period 3 at W = 1.40, period 6
+    // at 1.45, chaos at 1.50 (docs/three-dof.md)
+    let base = case_params("paper/fig11.json", &[("eps", 0.4)]);
+    let sys0 = GearSystem::new(&base).unwrap();
+    let mut x0 = sys0.static_state();
+    x0[2] += 2.0;
+    x0[5] += 2.0;
+    let opts = DiagramOptions {
+        coord: 2,
+        samples: 120,
+        carry: false,
+        flow: FlowOptions::default(),
+        steady: SteadyOptions {
+            tol: 1e-12,
+            max_periods: 4000,
+            ..SteadyOptions::default()
+        },
+        lyapunov: LyapunovOptions::default(),
+    };
+    let make = |w: f64| {
+        let mut p = base.clone();
+        p.mesh.omega = w;
+        GearSystem::new(&p).unwrap()
+    };
+    let diagram = bifurcation_diagram(&[1.40, 1.45, 1.50], make, &x0, &opts).unwrap();
+    let distinct = |v: &[f64]| {
+        let mut u: Vec<f64> = v.to_vec();
+        u.sort_by(f64::total_cmp);
+        u.dedup_by(|a, b| (*a - *b).abs() < 1e-6);
+        u.len()
+    };
+    for pt in &diagram {
+        println!(
+            "W {}: {:?}, exponent {:?}, {} distinct section values of p",
+            pt.parameter,
+            pt.classification,
+            pt.exponent,
+            distinct(&pt.samples)
+        );
+    }
+    assert_eq!(
+        diagram[0].classification,
+        Classification::Periodic { period: 3 }
+    );
+    assert_eq!(distinct(&diagram[0].samples), 3);
+    assert_eq!(
+        diagram[1].classification,
+        Classification::Periodic { period: 6 }
+    );
+    assert_eq!(distinct(&diagram[1].samples), 6);
+    assert_eq!(diagram[2].classification, Classification::Chaotic);
+    assert!(diagram[2].exponent.unwrap()[0] > 0.01);
+    assert!(distinct(&diagram[2].samples) > 100);
 }
 
 /// The exponent of the chaotic fig11 point over longer windows (docs/three-dof.md).

@@ -293,6 +293,72 @@ pub fn section_record<S: PwlSystem + ?Sized>(
     })
 }
 
+/// One parameter value of a bifurcation diagram.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct BifurcationPoint {
+    /// The swept parameter (e.g. W).
+    pub parameter: f64,
+    /// Periodic (with its period), quasi-periodic, chaotic or unresolved.
+    pub classification: Classification,
+    /// Largest exponent and its error, for non-periodic responses.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub exponent: Option<[f64; 2]>,
+    /// Section samples of the chosen coordinate, `x_coord(kT)`, after the steady state.
+    pub samples: Vec<f64>,
+}
+
+/// What [`bifurcation_diagram`] does at each parameter value.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DiagramOptions {
+    /// Physical-state coordinate sampled (e.g. the index of p).
+    pub coord: usize,
+    /// Section samples per parameter value.
+    pub samples: usize,
+    /// Start each point from the last state of the previous one (a sweep) instead of
+    /// from `x0`.
+    pub carry: bool,
+    /// Engine options.
+    pub flow: crate::FlowOptions,
+    /// Steady-state options.
+    pub steady: SteadyOptions,
+    /// Exponent options.
+    pub lyapunov: LyapunovOptions,
+}
+
+/// A bifurcation diagram: for each parameter value, build the system with `make`,
+/// classify the response from `x0` (or from the previous point's final state with
+/// `carry`), and record `samples` section samples of `coord`.
+///
+/// # Errors
+/// Engine failures (the first one ends the diagram).
+pub fn bifurcation_diagram<S: PwlSystem, F: FnMut(f64) -> S>(
+    parameters: &[f64],
+    mut make: F,
+    x0: &[f64],
+    opts: &DiagramOptions,
+) -> Result<Vec<BifurcationPoint>, FlowError> {
+    let mut out = Vec::with_capacity(parameters.len());
+    let mut start = x0.to_vec();
+    for &lambda in parameters {
+        let sys = make(lambda);
+        let mut engine = Engine::new(&sys, opts.flow.clone())?;
+        let st = engine.state(&start, 0)?;
+        let c = classify(&mut engine, st, &opts.steady, &opts.lyapunov)?;
+        let mut s = c.state;
+        let rec = section_record(&mut engine, &mut s, opts.samples)?;
+        if opts.carry {
+            start = s.z.as_slice()[..sys.n_phys()].to_vec();
+        }
+        out.push(BifurcationPoint {
+            parameter: lambda,
+            classification: c.classification,
+            exponent: c.lyapunov.map(|l| [l.exponent, l.error]),
+            samples: rec.coordinate(opts.coord),
+        });
+    }
+    Ok(out)
+}
+
 #[cfg(test)]
 mod tests {
     use super::slope;
