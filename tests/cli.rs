@@ -153,7 +153,7 @@ bad_case! {
         => ["`eps` = 1.2", "the mesh stiffness must stay positive"];
     case_harmonics_not_positive: mutated("fig04.json", "eps_ratios", |v| {
         v["params"]["mesh"]["eps_ratios"] = serde_json::json!([1.0, 4.0]);
-        v["params"]["mesh"]["eps_phases"] = serde_json::json!([3.14, 0.0]);
+        v["params"]["mesh"]["eps_phases"] = serde_json::json!([0.0, 0.0]);
     }) => ["`eps` = 0.2", "the mesh stiffness must stay positive: sum |eps_r| ="];
     case_zero_bearing_stiffness: bearing("zero_kappa22", "kappa22", 0.0.into())
         => ["`kappa22` = 0", "bearing stiffness must be > 0"];
@@ -289,6 +289,14 @@ bad_args! {
     branch_end_beyond_rule: "branch" ["--param", "eps", "--from", "0", "--to", "2"] => ["--to 2", "`eps` = 2", "the mesh stiffness must stay positive"];
     branch_zero_period: "branch" ["--period", "0"] => ["--period 0", "must be between 1 and 16"];
     branch_zero_ds_max: "branch" ["--ds-max", "0"] => ["continuation option `ds`", "ds <= ds_max"];
+    map_reversed_axis: "floquet-map" ["--omega", "2.5:0.5:20"] => ["axis `omega` range 2.5:0.5 must increase (from < to)"];
+    map_empty_axis: "floquet-map" ["--omega", "0.5:2.5:0"] => ["axis `omega` has 0 points", "at least 2 per axis"];
+    map_absurd_axis: "floquet-map" ["--omega", "0.5:2.5:100000000"] => ["axis `omega` has 100000000 points", "at most 4000 per axis"];
+    map_unknown_param: "floquet-map" ["--x", "nosuch:0:1:10"] => ["unknown parameter `nosuch` for model gear_pair"];
+    map_invalid_point: "floquet-map" ["--x", "omega:0:1:10"] => ["parameter `omega` = 0 at a grid point", "must be finite and > 0"];
+    map_axis_syntax: "floquet-map" ["--omega", "0.5:2.5"] => ["`omega` range `0.5:2.5` must be FROM:TO:N"];
+    map_nan_axis: "floquet-map" ["--omega", "nan:2:10"] => ["axis `omega` range NaN:2 must be finite"];
+    map_same_axes: "floquet-map" ["--x", "eps:0:0.5:10", "--y", "eps:0:0.5:10"] => ["both axes are `eps`"];
     branch_zero_max_steps: "branch" ["--max-steps", "0"] => ["continuation option `max_steps`", "must be >= 1"];
 }
 
@@ -454,6 +462,48 @@ fn smoke_branch() {
 #[test]
 fn smoke_jumps() {
     run_json(&["jumps", &shipped("fig04.json")], "geardyn.jumps");
+}
+
+#[test]
+fn smoke_floquet_map() {
+    let (v, _) = run_json(
+        &[
+            "floquet-map",
+            &shipped("fig04.json"),
+            "--omega",
+            "0.5:2.5:12",
+            "--eps",
+            "0:0.8:6",
+        ],
+        "geardyn.floquet_map",
+    );
+    assert!(v.as_object().is_some_and(|o| o.len() > 5), "{v}");
+}
+
+/// The rayon-parallel Floquet map gives the same bytes on 1 and 4 threads.
+#[test]
+fn determinism_across_thread_counts() {
+    let case = shipped("fig04.json");
+    let args = [
+        "floquet-map",
+        &case,
+        "--omega",
+        "0.5:2.5:24",
+        "--eps",
+        "0:0.8:12",
+    ];
+    let run = |threads: &str| {
+        let out = Command::new(env!("CARGO_BIN_EXE_geardyn"))
+            .args(args)
+            .env("RAYON_NUM_THREADS", threads)
+            .output()
+            .expect("runs");
+        assert_eq!(out.status.code(), Some(0));
+        out.stdout
+    };
+    let one = run("1");
+    assert!(serde_json::from_slice::<Value>(&one).is_ok());
+    assert!(one == run("4"), "1 and 4 threads differ");
 }
 
 /// The same command twice gives byte-identical JSON.

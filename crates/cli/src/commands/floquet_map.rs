@@ -15,8 +15,20 @@ struct MapDoc<'a> {
     params: &'a Params,
     solver: &'a Solver,
     options: &'a MapOptions,
+    /// The map's fields without its own `schema`: the envelope's `schema` names the
+    /// document (a flattened second `schema` key would duplicate it).
     #[serde(flatten)]
-    map: FloquetMap,
+    map: serde_json::Map<String, serde_json::Value>,
+}
+
+fn map_fields(map: &FloquetMap) -> anyhow::Result<serde_json::Map<String, serde_json::Value>> {
+    match serde_json::to_value(map)? {
+        serde_json::Value::Object(mut fields) => {
+            fields.remove("schema");
+            Ok(fields)
+        }
+        _ => Err(anyhow::anyhow!("a Floquet map serializes to a JSON object")),
+    }
 }
 
 /// `NAME:FROM:TO:N`, or `FROM:TO:N` with the default name.
@@ -83,7 +95,7 @@ pub(crate) fn run(a: &FloquetMapArgs) -> anyhow::Result<()> {
         params: &case.params,
         solver: &solver,
         options: &opts,
-        map,
+        map: map_fields(&map)?,
     };
     write_json(&doc, a.common.out.as_deref())
 }
