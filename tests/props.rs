@@ -5,7 +5,8 @@
 //!   regions before and after it, every segment inside its region;
 //! - (b) odd symmetry: flipping `F_m` and every `F_ah` mirrors the steady state, `-p`;
 //! - (c) energy balance over a steady-state orbit, eq. (5) times `p'`:
-//!   `∮ F p' = ∮ 2 zeta p'^2 - ∮ kappa'(t) V(p)`, `V(p) = f(p)^2 / 2`;
+//!   `∮ F p' = ∮ 2 zeta p'^2 - ∮ kappa'(t) V(p)`, `V(p) = f(p)^2 / 2` (with the
+//!   damping of eq. 12 when the case has time-varying mesh damping);
 //! - (d) time-shift invariance: the system with its time origin moved by `tau` (all
 //!   phases advanced by `r W tau`) has the steady orbit `p(t + tau)`.
 //!
@@ -33,6 +34,8 @@ struct Pair {
     fah: f64,
     omega: f64,
     b: f64,
+    /// Time-varying mesh damping, eq. (12), instead of constant, eq. (5).
+    tv: bool,
 }
 
 fn pair() -> impl Strategy<Value = Pair> {
@@ -43,14 +46,16 @@ fn pair() -> impl Strategy<Value = Pair> {
         0.005..0.1f64,
         0.3..1.8f64,
         any::<bool>(),
+        any::<bool>(),
     )
-        .prop_map(|(eps, zeta, fm, fah, omega, backlash)| Pair {
+        .prop_map(|(eps, zeta, fm, fah, omega, backlash, tv)| Pair {
             eps,
             zeta,
             fm,
             fah,
             omega,
             b: if backlash { 1.0 } else { 0.0 },
+            tv,
         })
 }
 
@@ -70,7 +75,11 @@ impl Pair {
                 fah_phases: vec![wt],
                 zeta: self.zeta,
                 b: self.b,
-                mesh_damping: MeshDamping::Constant,
+                mesh_damping: if self.tv {
+                    MeshDamping::TimeVarying
+                } else {
+                    MeshDamping::Constant
+                },
             },
             bearings: None,
         }
@@ -321,7 +330,14 @@ fn gauss_legendre(n: usize) -> Vec<(f64, f64)> {
         .collect()
 }
 
-/// (c) Energy balance over the steady orbit, integrated on the exact flow.
+fn sys_dim(segments: &[Segment]) -> usize {
+    segments.first().map_or(0, |s| s.z0.len())
+}
+
+/// (c) Energy balance over the steady orbit, integrated on the exact flow (Gauss–Legendre
+/// nodes on every segment, each evaluated by one in-cell Magnus step from the segment
+/// start). The damping work uses the mesh damping of the case: `2 zeta p'^2` (eq. 5) or
+/// `2 zeta kappa(t) p'^2` in contact and none apart (eq. 12).
 #[test]
 fn energy_balance_over_a_steady_orbit() {
     let nodes = gauss_legendre(10);
@@ -343,25 +359,36 @@ fn energy_balance_over_a_steady_orbit() {
             .map_err(fail)?;
         let (w, b, zeta) = (pair.omega, pair.b, pair.zeta);
         let (mut work, mut dissipation, mut stiffness, mut scale) = (0.0, 0.0, 0.0, 0.0);
-        let mut times = Vec::new();
-        let mut weights = Vec::new();
+        let mut z = DVector::zeros(sys_dim(&adv.segments));
         for seg in &adv.segments {
+            // mesh damping factor: 1 (eq. 5), or kappa(t) in contact and 0 apart (eq. 12)
+            let contact = b == 0.0 || state_of(seg.region, 0) != FREE;
             for (x, wt) in &nodes {
-                times.push(seg.t0 + seg.tau * (1.0 + x) / 2.0);
-                weights.push(seg.tau / 2.0 * wt);
+                let s = seg.tau * (1.0 + x) / 2.0;
+                let h = seg.tau / 2.0 * wt;
+                engine
+                    .eval(seg.region, seg.phase0, s, &seg.z0, &mut z)
+                    .map_err(fail)?;
+                let t = seg.t0 + s;
+                let (p, v) = (z[0], z[1]);
+                let force = pair.fm + pair.fah * w * w * (w * t).cos();
+                // kappa = 1 - eps cos W t
+                let kappa = 1.0 - pair.eps * (w * t).cos();
+                let dkappa = pair.eps * w * (w * t).sin();
+                let damping = match (pair.tv, contact) {
+                    (false, _) => 1.0,
+                    (true, true) => kappa,
+                    (true, false) => 0.0,
+                };
+                let potential = dead_zone(p, b).powi(2) / 2.0;
+                work += h * force * v;
+                dissipation += h * 2.0 * zeta * damping * v * v;
+                stiffness += h * dkappa * potential;
+                scale += h
+                    * ((force * v).abs()
+                        + 2.0 * zeta * damping * v * v
+                        + (dkappa * potential).abs());
             }
-        }
-        let states = sample(&mut engine, &adv.segments, &times).map_err(fail)?;
-        for ((t, h), z) in times.iter().zip(&weights).zip(&states) {
-            let (p, v) = (z[0], z[1]);
-            let force = pair.fm + pair.fah * w * w * (w * t).cos();
-            // kappa = 1 - eps cos W t
-            let dkappa = pair.eps * w * (w * t).sin();
-            let potential = dead_zone(p, b).powi(2) / 2.0;
-            work += h * force * v;
-            dissipation += h * 2.0 * zeta * v * v;
-            stiffness += h * dkappa * potential;
-            scale += h * ((force * v).abs() + 2.0 * zeta * v * v + (dkappa * potential).abs());
         }
         prop_assert!(
             (params.kappa(1.234) - (1.0 - pair.eps * (w * 1.234).cos())).abs() < 1e-14,
