@@ -46,8 +46,8 @@ fn main() {
     if std::env::var("POINTS").is_ok() {
         for p in &br.points {
             println!(
-                "  W {:.6} p_a {:.6} stable {} mu {:?} cpp {} {:?}",
-                p.value, p.p_a, p.stable, p.multipliers, p.crossings_per_period, p.contact
+                "  W {:.6} s {:.4} p_a {:.6} stable {} mu {:?} cpp {} {:?}",
+                p.value, p.s, p.p_a, p.stable, p.multipliers, p.crossings_per_period, p.contact
             );
         }
     }

@@ -33,8 +33,12 @@ pub struct ContOptions {
     pub ds_max: f64,
     /// Step budget (default 5000).
     pub max_steps: usize,
-    /// Smallest cosine between consecutive tangents (default 0.97, about 14 degrees).
+    /// Smallest cosine between consecutive tangents: a step that turns the tangent more
+    /// is rejected (default 0.97, about 14 degrees).
     pub min_cos: f64,
+    /// The step is adapted towards this angle (radians) between consecutive tangents
+    /// (default 0.12, must stay below `acos(min_cos)`).
+    pub target_angle: f64,
     /// Largest distance between the predictor and the corrected point, relative to the
     /// step (default 0.5).
     pub max_deviation: f64,
@@ -53,6 +57,7 @@ impl Default for ContOptions {
             ds_max: 0.08,
             max_steps: 5000,
             min_cos: 0.97,
+            target_angle: 0.12,
             max_deviation: 0.5,
             locate_tol: 1e-11,
             newton: NewtonOptions::default(),
@@ -80,6 +85,9 @@ impl ContOptions {
         }
         if !(self.min_cos > 0.0 && self.min_cos < 1.0) {
             return bad("min_cos", "must be in (0, 1)");
+        }
+        if !(self.target_angle > 0.0 && self.target_angle < self.min_cos.acos()) {
+            return bad("target_angle", "must be in (0, acos(min_cos))");
         }
         if !(self.max_deviation.is_finite() && self.max_deviation > 0.0) {
             return bad("max_deviation", "must be > 0");
@@ -332,7 +340,6 @@ pub fn continuation<P: PeriodicProblem + ?Sized>(
                 return br;
             }
         };
-        br.stats.accepted += 1;
         let outside = b.param < lo || b.param > hi;
         let b = if outside {
             // place the last point on the bound: natural-parameter corrector there
@@ -349,29 +356,36 @@ pub fn continuation<P: PeriodicProblem + ?Sized>(
         };
         let ds_b = b.s - a.s;
         if let Err(e) = detect(p, &mut br, &a, &b, ds_b, m, opts) {
-            fail(&mut br, e, a.param);
-            return br;
+            // a special point that cannot be located on this step: retry a shorter one
+            br.stats.rejected += 1;
+            ds *= 0.5;
+            if outside || ds < opts.ds_min {
+                fail(&mut br, e, a.param);
+                return br;
+            }
+            continue;
         }
+        br.stats.accepted += 1;
         br.points.push(b);
         if outside {
             br.stop = Stop::Completed;
             return br;
         }
-        if let Err(e) = p.adapt() {
+        if let Err(e) = p.set_param(sol.param).and_then(|()| p.adapt()) {
             fail(&mut br, e, sol.param);
             return br;
         }
+        // step control: aim at `target_angle` between consecutive tangents, slow down
+        // when Newton needs many iterations
         let cos = br.points.last().expect("pushed").tangent.dot(&a.tangent);
-        ds = if iters <= 2 && cos > 0.999 {
-            ds * 1.6
-        } else if iters <= 3 && cos > 0.995 {
-            ds * 1.2
-        } else if iters >= 6 || cos < 0.985 {
-            ds * 0.6
-        } else {
-            ds
+        let angle = cos.clamp(-1.0, 1.0).acos().max(1e-6);
+        let mut factor = (opts.target_angle / angle).sqrt().clamp(0.5, 1.6);
+        if iters >= 5 {
+            factor = factor.min(0.6);
+        } else if iters >= 4 {
+            factor = factor.min(1.0);
         }
-        .clamp(opts.ds_min, opts.ds_max);
+        ds = (ds * factor).clamp(opts.ds_min, opts.ds_max);
     }
 }
 
