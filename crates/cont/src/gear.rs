@@ -159,6 +159,32 @@ impl PeriodicProblem for GearProblem {
             crossings: adv.crossings.len(),
         })
     }
+    fn period_map_pair(
+        &mut self,
+        x: &DVector<f64>,
+        periods: usize,
+        lambdas: [f64; 2],
+    ) -> Result<[DVector<f64>; 2], ContError> {
+        // the two evaluations are independent: run them on two threads
+        let mut other = self.clone();
+        let (a, b) = std::thread::scope(|sc| {
+            let h = sc.spawn(|| {
+                other.set_param(lambdas[0])?;
+                other.propagate(x, periods, false)
+            });
+            let b = self
+                .set_param(lambdas[1])
+                .and_then(|()| self.propagate(x, periods, false));
+            let a = h.join().unwrap_or_else(|_| {
+                Err(ContError::Model {
+                    param: lambdas[0],
+                    reason: "a worker thread panicked".into(),
+                })
+            });
+            (a, b)
+        });
+        Ok([a?.x, b?.x])
+    }
     fn orbit_info(
         &mut self,
         x: &DVector<f64>,

@@ -65,6 +65,24 @@ pub trait PeriodicProblem {
         periods: usize,
         monodromy: bool,
     ) -> Result<Propagation, ContError>;
+    /// The end states `phi_{mT}(x; lambda)` at the two parameter values `lambdas` (for the
+    /// central difference of `G_lambda`), leaving the parameter at `lambdas[1]`. The
+    /// default evaluates them one after the other; a model may evaluate them in parallel.
+    ///
+    /// # Errors
+    /// Propagation failures.
+    fn period_map_pair(
+        &mut self,
+        x: &DVector<f64>,
+        periods: usize,
+        lambdas: [f64; 2],
+    ) -> Result<[DVector<f64>; 2], ContError> {
+        self.set_param(lambdas[0])?;
+        let a = self.propagate(x, periods, false)?.x;
+        self.set_param(lambdas[1])?;
+        let b = self.propagate(x, periods, false)?.x;
+        Ok([a, b])
+    }
     /// Measure the orbit through `x` over `periods` periods.
     ///
     /// # Errors

@@ -115,14 +115,9 @@ pub fn g_lambda<P: PeriodicProblem + ?Sized>(
 ) -> Result<DVector<f64>, ContError> {
     let lambda = p.param();
     let h = fd_step * (1.0 + lambda.abs());
-    let eval = |p: &mut P, l: f64| -> Result<DVector<f64>, ContError> {
-        p.set_param(l)?;
-        Ok(p.propagate(x, m, false)?.x)
-    };
-    let plus = eval(p, lambda + h);
-    let minus = plus.and_then(|plus| Ok((plus, eval(p, lambda - h)?)));
+    let pair = p.period_map_pair(x, m, [lambda + h, lambda - h]);
     p.set_param(lambda)?;
-    let (plus, minus) = minus?;
+    let [plus, minus] = pair?;
     Ok((plus - minus) / (2.0 * h))
 }
 
