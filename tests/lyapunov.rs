@@ -343,17 +343,22 @@ fn scan_fig11() {
     }
 }
 
-/// Several large-amplitude starts per point in the paper's windows of Fig. 11: the
-/// attractors found (docs/three-dof.md).
-/// `cargo test --release --test integration lyapunov::scan_fig11_starts -- --ignored --nocapture`
-#[test]
-#[ignore]
-fn scan_fig11_starts() {
-    let kicks = [(1.0, 0.0), (2.0, 2.0), (3.0, 3.0), (5.0, -2.0)];
-    for eps in [0.2, 0.4] {
-        for i in 0..=6 {
-            let w = 1.35 + 0.05 * i as f64;
-            let p = case_params("paper/fig11.json", &[("omega", w), ("eps", eps)]);
+/// Several starts per point (the static state and large-amplitude kicks) with extra
+/// parameter overrides: the attractors found.
+fn scan_starts(extra: &[(&str, f64)], eps_values: &[f64], ws: &[f64]) {
+    let kicks = [
+        (0.0, 0.0),
+        (1.0, 0.0),
+        (2.0, 2.0),
+        (3.0, 3.0),
+        (5.0, -2.0),
+        (-3.0, 4.0),
+    ];
+    for &eps in eps_values {
+        for &w in ws {
+            let mut sets = vec![("omega", w), ("eps", eps)];
+            sets.extend_from_slice(extra);
+            let p = case_params("paper/fig11.json", &sets);
             let (sys, sopts) = steady(&p);
             let mut engine = Engine::new(&sys, FlowOptions::default()).unwrap();
             let mut found = Vec::new();
@@ -368,11 +373,30 @@ fn scan_fig11_starts() {
                     (k, Some(l)) => format!("{k:?}({:.4}+-{:.0e})", l.exponent, l.error),
                     (k, None) => format!("{k:?}"),
                 };
-                found.push(format!("kick ({dp}, {dv}): {tag}"));
+                found.push(format!("({dp}, {dv}): {tag}"));
             }
             println!("eps {eps} W {w:.2}: {}", found.join("; "));
         }
     }
+}
+
+/// Fig. 11 as shipped (kappa_ii = 0.5, kappa_i3 = 0.25) in the paper's windows.
+/// `cargo test --release --test integration lyapunov::scan_fig11_starts -- --ignored --nocapture`
+#[test]
+#[ignore]
+fn scan_fig11_starts() {
+    let ws: Vec<f64> = (0..=6).map(|i| 1.35 + 0.05 * i as f64).collect();
+    scan_starts(&[], &[0.2, 0.4], &ws);
+}
+
+/// Fig. 11 with kappa_ii = 0.25 (natural frequencies 0.396, 1.262, near the paper's
+/// quoted 0.4, 1.25: docs/three-dof.md).
+/// `cargo test --release --test integration lyapunov::scan_fig11_kappa_quarter -- --ignored --nocapture`
+#[test]
+#[ignore]
+fn scan_fig11_kappa_quarter() {
+    let ws: Vec<f64> = (0..=12).map(|i| 1.2 + 0.05 * i as f64).collect();
+    scan_starts(&[("kappa11", 0.25), ("kappa22", 0.25)], &[0.2, 0.4], &ws);
 }
 
 /// The "unresolved" points of the fig11 eps = 0.4 scans (exponent = -zeta_11): looked
