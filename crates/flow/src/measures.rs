@@ -28,6 +28,9 @@ impl CoordStats {
     }
 }
 
+/// A scalar function of time and augmented state whose maximum is wanted.
+pub type Scalar<'a> = &'a dyn Fn(f64, &DVector<f64>) -> f64;
+
 const GAUSS5: [(f64, f64); 5] = [
     (-0.906_179_845_938_664, 0.236_926_885_056_189_1),
     (-0.538_469_310_105_683, 0.478_628_670_499_366_5),
@@ -46,7 +49,7 @@ pub fn coordinate_stats<S: PwlSystem + ?Sized>(
     engine: &mut Engine<'_, S>,
     segments: &[Segment],
     coords: &[usize],
-    extra: Option<&dyn Fn(f64, &DVector<f64>) -> f64>,
+    extra: Option<Scalar<'_>>,
 ) -> Result<(Vec<CoordStats>, Option<f64>), FlowError> {
     let n = engine.system().n_phys() / 2;
     let m = engine.system().dim();
@@ -157,7 +160,7 @@ fn refine_max<S: PwlSystem + ?Sized>(
     seg: &Segment,
     i: usize,
     sampled: f64,
-    f: &dyn Fn(f64, &DVector<f64>) -> f64,
+    f: Scalar<'_>,
 ) -> Result<f64, FlowError> {
     const N: usize = EXTRA_SAMPLES;
     let mut z = seg.z0.clone();

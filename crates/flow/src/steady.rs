@@ -149,12 +149,10 @@ pub fn march_to_steady<S: PwlSystem + ?Sized>(
                 break;
             }
         }
-        if found.is_some() && found == last_k {
+        if let Some(period) = found.filter(|_| found == last_k) {
             return Ok(Steady {
                 state: st,
-                periodicity: Periodicity::Periodic {
-                    period: found.expect("some"),
-                },
+                periodicity: Periodicity::Periodic { period },
                 periods: done,
                 residual,
             });
