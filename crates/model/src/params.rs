@@ -40,10 +40,10 @@ pub struct Mesh {
     pub omega: f64,
     /// eps = eps_1, the first stiffness harmonic; the others follow `eps_ratios`.
     pub eps: f64,
-    /// eps_r / eps_1 for r = 1, 2, ... (default [1]).
+    /// eps_r / eps_1 for r = 1, 2, ... (default `[1]`).
     #[serde(default = "default_eps_ratios")]
     pub eps_ratios: Vec<f64>,
-    /// Stiffness phases phi_hr (default [pi]).
+    /// Stiffness phases phi_hr (default `[pi]`).
     #[serde(
         default = "default_eps_phases",
         skip_serializing_if = "is_default_eps_phases"
@@ -162,7 +162,7 @@ impl Params {
     ///
     /// # Errors
     /// [`ModelError::UnknownParameter`] for a name the model does not have,
-    /// [`ModelError::InvalidField`] for a harmonic index above [`MAX_HARMONICS`].
+    /// [`ModelError::InvalidField`] for a harmonic index above `MAX_HARMONICS`.
     pub fn set(&mut self, name: &str, value: f64) -> Result<(), ModelError> {
         if let (base @ ("fah" | "eps" | "fat"), Some(r)) = split_index(name) {
             if r > MAX_HARMONICS {
