@@ -179,6 +179,9 @@ bad_case! {
     case_reversed_figure_range: mutated("fig04.json", "range", |v| {
         v["figure"]["omega_range"] = serde_json::json!([2.0, 0.2]);
     }) => ["`figure.omega_range` = [2, 0.2]", "0 < from < to"];
+    case_bad_figure_eps: mutated("fig04.json", "fig_eps", |v| {
+        v["figure"]["eps_values"] = serde_json::json!([0.0, 1.5]);
+    }) => ["`figure.eps_values[1]` = 1.5", "each figure eps must be a valid eps", "must be < 1"];
     case_short_figure_range: mutated("fig04.json", "range1", |v| {
         v["figure"]["omega_range"] = serde_json::json!([2.0]);
     }) => ["field `figure.omega_range`", "invalid length 1"];

@@ -146,7 +146,24 @@ impl Case {
                 });
             }
         }
-        self.params.validate()
+        self.params.validate()?;
+        // with valid parameters, only the eps rules can fail at another eps
+        for (i, e) in self
+            .figure
+            .iter()
+            .flat_map(|f| f.eps_values.iter().enumerate())
+        {
+            let mut p = self.params.clone();
+            p.mesh.eps = *e;
+            if let Err(ModelError::InvalidField { rule, .. }) = p.validate() {
+                return Err(ModelError::InvalidField {
+                    field: format!("figure.eps_values[{i}]"),
+                    value: e.to_string(),
+                    rule: format!("each figure eps must be a valid eps: {rule}"),
+                });
+            }
+        }
+        Ok(())
     }
 
     /// Apply `--set NAME=VALUE` overrides, then validate again.
