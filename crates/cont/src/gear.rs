@@ -545,7 +545,8 @@ pub fn to_branch(
 }
 
 /// The periodic orbit at `params` (parameter `name` set to `value`), found by marching
-/// from the static state and polishing by Newton.
+/// from the static state and polishing by Newton (or, when that fails, by Newton from
+/// the static state).
 ///
 /// # Errors
 /// [`ContError::NoStart`] when Newton does not converge from the marched state.
@@ -559,11 +560,18 @@ pub fn start_orbit(
     let marched = steady_response(&sys, &sys.static_state(), &opts.flow, &opts.steady)
         .map_err(model_err(value))?;
     let x0 = DVector::from_vec(marched.state.clone());
-    solve_at(prob, &x0, opts.period, &opts.cont.newton).map_err(|e| ContError::NoStart {
-        param: value,
-        period: opts.period,
-        why: e.to_string(),
-    })
+    // the marched attractor may have another period than the one asked for: then try
+    // Newton from the static state too
+    solve_at(prob, &x0, opts.period, &opts.cont.newton)
+        .or_else(|first| {
+            let xs = DVector::from_vec(sys.static_state());
+            solve_at(prob, &xs, opts.period, &opts.cont.newton).map_err(|_| first)
+        })
+        .map_err(|e| ContError::NoStart {
+            param: value,
+            period: opts.period,
+            why: e.to_string(),
+        })
 }
 
 /// The core branch in `name` over `[from, to]` from the attractor at `from`.
