@@ -160,3 +160,39 @@ fn constant_stiffness_advance_is_exact() {
     );
     assert!(worst < 1e-13, "max error {worst}");
 }
+
+/// The cell count chosen from `tol` meets it: the one-period propagator of the
+/// time-varying contact region is within `tol` (relative to max(1, |Phi|)) of a much
+/// finer run, for both orders.
+#[test]
+fn cell_count_from_tolerance_meets_it() {
+    let mut report = Vec::new();
+    for (eps, w) in [(0.2, 0.5), (0.2, 1.2), (0.4, 2.0)] {
+        let p = case_params("paper/fig04.json", &[("eps", eps), ("omega", w)]);
+        let sys = GearSystem::new(&p).unwrap();
+        let drive = geardyn_flow::with_state(0, 0, DRIVE);
+        let reference = period_map(&sys, drive, MagnusOrder::Six, 8192);
+        let scale = reference.amax().max(1.0);
+        for order in [MagnusOrder::Four, MagnusOrder::Six] {
+            for tol in [1e-6, 1e-8, 1e-10, 1e-12] {
+                let opts = FlowOptions {
+                    order,
+                    tol,
+                    ..FlowOptions::default()
+                };
+                let n = Engine::new(&sys, opts).unwrap().n_cells();
+                let err = (period_map(&sys, drive, order, n) - &reference).amax() / scale;
+                report.push(format!(
+                    "eps {eps} W {w} order {} tol {tol:e}: {n} cells, error {err:.1e}",
+                    order.as_u32()
+                ));
+                assert!(
+                    err <= tol,
+                    "eps {eps}, W {w}, order {}, tol {tol:e}: {n} cells give {err:e}",
+                    order.as_u32()
+                );
+            }
+        }
+    }
+    eprintln!("{}", report.join("\n"));
+}

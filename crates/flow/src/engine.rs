@@ -142,6 +142,10 @@ impl roots::Convergency<f64> for Convergence {
     }
 }
 
+/// Relative step-doubling difference of one cell below which it is rounding, not
+/// truncation (16 ulps).
+const ROUNDING_FLOOR: f64 = 16.0 * f64::EPSILON;
+
 impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
     /// An engine for `sys`; chooses the cell count from `opts.tol`.
     ///
@@ -262,7 +266,11 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
         let p = self.opts.order.as_u32() as f64;
         let mut n = floor.min(self.opts.max_cells);
         for _ in 0..32 {
-            let err = n as f64 * self.local_error(region, self.period / n as f64)?;
+            // A step-doubling difference at the rounding level of the cell propagator
+            // (a few ulps) resolves no truncation error: counted as zero, so that the
+            // n-fold sum of rounding does not push the count up to `max_cells`.
+            let local = self.local_error(region, self.period / n as f64)?;
+            let err = n as f64 * (local - ROUNDING_FLOOR).max(0.0);
             if err <= self.opts.tol {
                 return Ok(n);
             }
