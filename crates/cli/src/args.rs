@@ -106,13 +106,13 @@ pub struct SweepArgs {
     #[command(flatten)]
     pub common: CommonArgs,
     /// First W (default: the figure's range).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub from: Option<f64>,
     /// Last W (default: the figure's range).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub to: Option<f64>,
     /// Step in W.
-    #[arg(long, default_value_t = 0.01)]
+    #[arg(long, default_value_t = 0.01, allow_hyphen_values = true)]
     pub step: f64,
     /// Which way(s) to sweep.
     #[arg(long, default_value = "both")]
