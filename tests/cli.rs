@@ -267,6 +267,7 @@ macro_rules! bad_args {
 bad_args! {
     sweep_zero_step: "sweep" ["--step", "0"] => ["`step` = 0", "must be > 0"];
     sweep_negative_step: "sweep" ["--step=-0.01"] => ["`step` = -0.01", "must be > 0"];
+    sweep_negative_step_spaced: "sweep" ["--step", "-0.01"] => ["`step` = -0.01", "must be > 0"];
     sweep_nan_step: "sweep" ["--step", "nan"] => ["`step` = NaN", "must be a finite number"];
     sweep_reversed_range: "sweep" ["--from", "2", "--to", "1"] => ["`to` = 1", "must be >= from (the direction is chosen by --direction)"];
     sweep_zero_from: "sweep" ["--from", "0", "--to", "1"] => ["`from` = 0", "the mesh frequency must be > 0"];
@@ -335,18 +336,6 @@ fn usage_missing_case() {
     assert_bad_usage(&["simulate"], &["<CASE>"]);
 }
 
-#[test]
-fn usage_negative_number_needs_equals() {
-    // clap reads `-0.01` as a flag; `--step=-0.01` reaches the range check
-    assert_bad_usage(
-        &["sweep", &shipped("fig04.json"), "--step", "-0.01"],
-        &[
-            "unexpected argument '-0' found",
-            "to pass '-0' as a value, use '-- -0'",
-        ],
-    );
-}
-
 /// Exit code 1, one line on stderr containing every needle.
 fn assert_failure(args: &[&str], needles: &[&str]) {
     let out = geardyn(args);
@@ -384,11 +373,11 @@ fn unwritable_output_file() {
 /// A solver failure (not bad input) exits with 1 and states its cause once.
 #[test]
 fn solver_failure_exits_1_with_the_cause_once() {
-    let out = geardyn(&["simulate", &shipped("fig04.json"), "--set", "omega=0.01"]);
+    let out = geardyn(&["simulate", &shipped("fig04.json"), "--set", "omega=0.001"]);
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(1), "{err}");
     assert_eq!(err.lines().count(), 1, "{err}");
-    assert!(err.contains("solver failure at omega = 0.01"), "{err}");
+    assert!(err.contains("solver failure at omega = 0.001"), "{err}");
     assert_eq!(err.matches("not reached").count(), 1, "{err}");
 }
 
