@@ -9,7 +9,9 @@ use nalgebra::{DMatrix, DVector};
 /// Largest number of squarings allowed before the exponential is declared to overflow.
 pub const MAX_SQUARINGS: u32 = 60;
 
-const THETA: [(usize, f64); 5] = [
+/// Padé degrees `m` and the largest 1-norm `theta_m` each is accurate for (Higham 2005,
+/// Table 2.3), in increasing order.
+pub const THETA: [(usize, f64); 5] = [
     (3, 1.495_585_217_958_292e-2),
     (5, 2.539_398_330_063_23e-1),
     (7, 9.504_178_996_162_932e-1),
@@ -17,7 +19,8 @@ const THETA: [(usize, f64); 5] = [
     (13, 5.371_920_351_148_152),
 ];
 
-fn pade_coefficients(m: usize) -> &'static [f64] {
+/// Coefficients `b_0 .. b_m` of the `[m/m]` Padé approximant of `exp` (m = 3, 5, 7, 9, 13).
+pub fn pade_coefficients(m: usize) -> &'static [f64] {
     match m {
         3 => &[120.0, 60.0, 12.0, 1.0],
         5 => &[30240.0, 15120.0, 3360.0, 420.0, 30.0, 1.0],
