@@ -8,6 +8,7 @@ mod engine_crossings;
 mod engine_monodromy;
 mod engine_order;
 mod lyapunov;
+mod paper;
 mod physical;
 mod props;
 mod reference;

@@ -28,6 +28,9 @@ pub enum Command {
     /// Floquet stability map of the linear time-varying system over two parameters,
     /// with the tongue boundaries traced as curves.
     FloquetMap(FloquetMapArgs),
+    /// A figure of the paper (or `all`): sweeps up and down for every eps, the
+    /// continuation branch and jumps for the 1-DOF backlash figures; JSON and SVG.
+    Paper(PaperArgs),
 }
 
 /// Options every subcommand takes.
@@ -192,4 +195,29 @@ pub struct FloquetMapArgs {
     /// Also write an SVG heat map with the boundaries drawn.
     #[arg(long, value_name = "FILE")]
     pub svg: Option<std::path::PathBuf>,
+}
+
+/// `geardyn paper`.
+#[derive(Debug, Args)]
+pub struct PaperArgs {
+    /// Figure number (3, 4, 5, 6, 7, 9, 10, 11, 12, 13, 14) or `all`.
+    pub fig: String,
+    /// Output folder for figNN.json and figNN.svg (created if missing).
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// Step in W of the sweeps.
+    #[arg(long, default_value_t = 0.01)]
+    pub step: f64,
+    /// Folder of the figure case files figNN.json.
+    #[arg(long, value_name = "DIR", default_value = "data/paper")]
+    pub data: PathBuf,
+    /// Tolerance on the one-period propagator (chooses the cell count).
+    #[arg(long, default_value_t = 1e-12)]
+    pub tol: f64,
+    /// Relative tolerance for the Poincaré samples to repeat.
+    #[arg(long, default_value_t = 1e-10)]
+    pub steady_tol: f64,
+    /// Period budget for reaching a steady state.
+    #[arg(long, default_value_t = 3000)]
+    pub max_periods: usize,
 }

@@ -7,6 +7,7 @@
 pub mod args;
 mod commands;
 mod output;
+mod plot;
 
 pub use commands::run;
 pub use output::{exit_code, message};

@@ -2,6 +2,7 @@
 
 mod branch;
 mod floquet_map;
+mod paper;
 mod simulate;
 mod sweep;
 
@@ -22,6 +23,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Branch(a) => branch::run_branch(&a),
         Command::Jumps(a) => branch::run_jumps(&a),
         Command::FloquetMap(a) => floquet_map::run(&a),
+        Command::Paper(a) => paper::run(&a),
     }
 }
 

@@ -1,0 +1,231 @@
+//! SVG line charts of the paper's figures (plotters): stacked panels sharing a
+//! horizontal axis, one colour per curve family (eps value), with a legend.
+
+use plotters::prelude::*;
+
+/// How a series is drawn.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Style {
+    /// A solid line (a stable branch, or a sweep drawn as a line).
+    Solid,
+    /// A dashed line (an unstable branch).
+    Dashed,
+    /// Small filled dots (an up sweep).
+    Dots,
+    /// Small hollow circles (a down sweep).
+    Circles,
+    /// A jump: a thin dashed segment with a cross at each end.
+    Jump,
+    /// Crosses (special points).
+    Crosses,
+}
+
+/// One drawn series.
+#[derive(Debug, Clone)]
+pub(crate) struct Series {
+    /// The points (non-finite ones are skipped).
+    pub points: Vec<(f64, f64)>,
+    /// Index into the palette.
+    pub colour: usize,
+    /// How it is drawn.
+    pub style: Style,
+    /// Legend entry (only the first series of a colour needs one).
+    pub label: Option<String>,
+}
+
+/// One panel: a quantity against the common horizontal axis.
+#[derive(Debug, Clone)]
+pub(crate) struct Panel {
+    /// Horizontal axis label.
+    pub x_label: String,
+    /// Vertical axis label.
+    pub y_label: String,
+    /// The series.
+    pub series: Vec<Series>,
+}
+
+const PALETTE: [RGBColor; 6] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(214, 39, 40),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+];
+
+fn colour(i: usize) -> RGBColor {
+    PALETTE[i % PALETTE.len()]
+}
+
+/// Bounds of the finite points of a panel, padded; the vertical axis starts at 0 when
+/// every value is non-negative.
+fn bounds(panel: &Panel) -> ((f64, f64), (f64, f64)) {
+    let pts = || {
+        panel
+            .series
+            .iter()
+            .flat_map(|s| s.points.iter())
+            .filter(|(x, y)| x.is_finite() && y.is_finite())
+    };
+    let (mut x0, mut x1, mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY, 0.0, 0.0);
+    let mut any = false;
+    for &(x, y) in pts() {
+        if !any {
+            (y0, y1) = (y, y);
+            any = true;
+        }
+        x0 = f64::min(x0, x);
+        x1 = f64::max(x1, x);
+        y0 = f64::min(y0, y);
+        y1 = f64::max(y1, y);
+    }
+    if !any {
+        return ((0.0, 1.0), (0.0, 1.0));
+    }
+    if y0 >= 0.0 {
+        y0 = 0.0;
+    }
+    if x1 <= x0 {
+        x1 = x0 + 1.0;
+    }
+    let pad = 0.05 * (y1 - y0).max(1e-12);
+    let y0 = if y0 == 0.0 { 0.0 } else { y0 - pad };
+    ((x0, x1), (y0, y1 + pad))
+}
+
+/// Render stacked `panels` under `title`, each `panel_height` pixels high, as SVG text.
+///
+/// # Errors
+/// A drawing failure of the backend.
+pub(crate) fn figure_svg(
+    title: &str,
+    key: &str,
+    panels: &[Panel],
+    width: u32,
+    panel_height: u32,
+) -> anyhow::Result<String> {
+    let draw = |e: &dyn std::fmt::Display| anyhow::anyhow!("drawing the SVG failed: {e}");
+    let head = 56;
+    let height = head + panel_height * panels.len().max(1) as u32;
+    let mut out = String::new();
+    {
+        let root = SVGBackend::with_string(&mut out, (width, height)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| draw(&e))?;
+        let (top, body) = root.split_vertically(head);
+        top.draw(&Text::new(
+            title.to_string(),
+            (12, 8),
+            ("sans-serif", 18).into_font(),
+        ))
+        .map_err(|e| draw(&e))?;
+        top.draw(&Text::new(
+            key.to_string(),
+            (12, 32),
+            ("sans-serif", 13).into_font().color(&RGBColor(80, 80, 80)),
+        ))
+        .map_err(|e| draw(&e))?;
+        let areas = body.split_evenly((panels.len().max(1), 1));
+        for (panel, area) in panels.iter().zip(areas.iter()) {
+            let ((x0, x1), (y0, y1)) = bounds(panel);
+            let mut chart = ChartBuilder::on(area)
+                .margin(12)
+                .x_label_area_size(42)
+                .y_label_area_size(60)
+                .build_cartesian_2d(x0..x1, y0..y1)
+                .map_err(|e| draw(&e))?;
+            chart
+                .configure_mesh()
+                .light_line_style(RGBColor(235, 235, 235))
+                .x_desc(panel.x_label.as_str())
+                .y_desc(panel.y_label.as_str())
+                .label_style(("sans-serif", 14))
+                .axis_desc_style(("sans-serif", 16))
+                .draw()
+                .map_err(|e| draw(&e))?;
+            let mut labelled = false;
+            for s in &panel.series {
+                let c = colour(s.colour);
+                let pts: Vec<(f64, f64)> = s
+                    .points
+                    .iter()
+                    .copied()
+                    .filter(|(x, y)| x.is_finite() && y.is_finite())
+                    .collect();
+                if pts.is_empty() {
+                    continue;
+                }
+                let anno = match s.style {
+                    Style::Solid => chart
+                        .draw_series(LineSeries::new(pts, c.stroke_width(2)))
+                        .map_err(|e| draw(&e))?,
+                    Style::Dashed => chart
+                        .draw_series(DashedLineSeries::new(pts, 6, 4, c.stroke_width(1)))
+                        .map_err(|e| draw(&e))?,
+                    Style::Dots => chart
+                        .draw_series(pts.into_iter().map(|p| Circle::new(p, 2, c.filled())))
+                        .map_err(|e| draw(&e))?,
+                    Style::Circles => chart
+                        .draw_series(
+                            pts.into_iter()
+                                .map(|p| Circle::new(p, 3, c.stroke_width(1))),
+                        )
+                        .map_err(|e| draw(&e))?,
+                    Style::Crosses => chart
+                        .draw_series(
+                            pts.into_iter()
+                                .map(|p| Cross::new(p, 5, BLACK.stroke_width(2))),
+                        )
+                        .map_err(|e| draw(&e))?,
+                    Style::Jump => {
+                        chart
+                            .draw_series(DashedLineSeries::new(
+                                pts.clone(),
+                                3,
+                                3,
+                                BLACK.stroke_width(1),
+                            ))
+                            .map_err(|e| draw(&e))?;
+                        chart
+                            .draw_series(
+                                pts.into_iter().map(|p| Cross::new(p, 4, c.stroke_width(2))),
+                            )
+                            .map_err(|e| draw(&e))?
+                    }
+                };
+                if let Some(l) = &s.label {
+                    labelled = true;
+                    anno.label(l.as_str()).legend(move |(x, y)| {
+                        PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2))
+                    });
+                }
+            }
+            if labelled {
+                // the legend goes in the emptier corner of the right half
+                let right: Vec<f64> = panel
+                    .series
+                    .iter()
+                    .flat_map(|s| s.points.iter())
+                    .filter(|(x, y)| *x > 0.5 * (x0 + x1) && y.is_finite())
+                    .map(|&(_, y)| y)
+                    .collect();
+                let mid = 0.5 * (y0 + y1);
+                let high = right.iter().filter(|&&y| y > mid).count();
+                let position = if 2 * high > right.len() {
+                    SeriesLabelPosition::LowerRight
+                } else {
+                    SeriesLabelPosition::UpperRight
+                };
+                chart
+                    .configure_series_labels()
+                    .position(position)
+                    .background_style(WHITE.mix(0.85))
+                    .border_style(RGBColor(180, 180, 180))
+                    .label_font(("sans-serif", 14))
+                    .draw()
+                    .map_err(|e| draw(&e))?;
+            }
+        }
+        root.present().map_err(|e| draw(&e))?;
+    }
+    Ok(out)
+}
