@@ -220,4 +220,8 @@ pub struct PaperArgs {
     /// Period budget for reaching a steady state.
     #[arg(long, default_value_t = 3000)]
     pub max_periods: usize,
+    /// Continuation step budget of each branch (a branch that runs out of it is kept
+    /// and recorded as incomplete).
+    #[arg(long, default_value_t = 1000)]
+    pub max_steps: usize,
 }

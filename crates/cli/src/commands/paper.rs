@@ -256,13 +256,14 @@ fn run_sweep(p: &Params, ws: &[f64], up: bool, solver: &Solver) -> JobOut {
     JobOut::Sweep(points, failures)
 }
 
-fn run_branch(p: &Params, range: [f64; 2], solver: &Solver) -> JobOut {
-    let opts = BranchOptions {
+fn run_branch(p: &Params, range: [f64; 2], max_steps: usize, solver: &Solver) -> JobOut {
+    let mut opts = BranchOptions {
         flow: solver.flow.clone(),
         steady: solver.steady.clone(),
         period: 1,
         ..BranchOptions::default()
     };
+    opts.cont.max_steps = max_steps;
     let res = core_branch(p, "omega", range[0], range[1], &opts).and_then(|core| {
         let jumps = jumps_of(p, &core, &opts)?;
         Ok((
@@ -444,7 +445,13 @@ fn history_panel(doc: &PaperDoc<'_>) -> Panel {
 }
 
 /// Compute figure `number` from `case` and write `figNN.json` and `figNN.svg` into `out`.
-fn figure(case: &Case, solver: &Solver, step: f64, out: &Path) -> anyhow::Result<usize> {
+fn figure(
+    case: &Case,
+    solver: &Solver,
+    step: f64,
+    max_steps: usize,
+    out: &Path,
+) -> anyhow::Result<usize> {
     let fig = case
         .figure
         .as_ref()
@@ -499,9 +506,12 @@ fn figure(case: &Case, solver: &Solver, step: f64, out: &Path) -> anyhow::Result
         }
         let results = par_map(&jobs, |j| match *j {
             Job::Sweep { variant, up } => run_sweep(&variants[variant].params, &ws, up, solver),
-            Job::Branch { variant } => {
-                run_branch(&variants[variant].params, fig.omega_range, solver)
-            }
+            Job::Branch { variant } => run_branch(
+                &variants[variant].params,
+                fig.omega_range,
+                max_steps,
+                solver,
+            ),
         });
         doc.curves = variants
             .iter()
@@ -533,11 +543,22 @@ fn figure(case: &Case, solver: &Solver, step: f64, out: &Path) -> anyhow::Result
                     let c = &mut doc.curves[*variant];
                     match res {
                         Ok((b, jumps)) => {
-                            if let Stop::Failed { reason, last_param } = &b.status {
-                                c.failures.push(FailureDoc {
+                            let last = b.points.last().map_or(f64::NAN, |p| p.value);
+                            match &b.status {
+                                Stop::Failed { reason, last_param } => {
+                                    c.failures.push(FailureDoc {
+                                        what: "branch",
+                                        reason: format!("{reason} (last point at {last_param})"),
+                                    });
+                                }
+                                Stop::MaxSteps => c.failures.push(FailureDoc {
                                     what: "branch",
-                                    reason: format!("{reason} (last point at {last_param})"),
-                                });
+                                    reason: format!(
+                                        "the step budget ({max_steps}) ran out before the end \
+                                         of the range (last point at {last})"
+                                    ),
+                                }),
+                                Stop::Completed => {}
                             }
                             c.branch = Some(b);
                             c.jumps = jumps;
@@ -595,6 +616,9 @@ pub(crate) fn run(a: &PaperArgs) -> anyhow::Result<()> {
     if !(a.step.is_finite() && a.step > 0.0) {
         return Err(InputError(format!("--step {}: must be > 0", a.step)).into());
     }
+    if a.max_steps == 0 {
+        return Err(InputError("--max-steps: must be >= 1".into()).into());
+    }
     std::fs::create_dir_all(&a.out)
         .map_err(|e| InputError(format!("--out {}: {e}", a.out.display())))?;
     for n in numbers {
@@ -610,7 +634,7 @@ pub(crate) fn run(a: &PaperArgs) -> anyhow::Result<()> {
         };
         let (case, solver) = setup(&common)?;
         let t = Instant::now();
-        let failures = figure(&case, &solver, a.step, &a.out)?;
+        let failures = figure(&case, &solver, a.step, a.max_steps, &a.out)?;
         let note = if failures > 0 {
             format!(" ({failures} failed computations recorded in the JSON)")
         } else {
