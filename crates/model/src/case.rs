@@ -63,12 +63,7 @@ impl Case {
     /// [`ModelError::Io`], [`ModelError::Parse`] (names the missing/unknown field, with
     /// line and column), [`ModelError::InvalidField`].
     pub fn load(path: impl AsRef<Path>) -> Result<Self, ModelError> {
-        let path = path.as_ref();
-        let shown = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| ModelError::Io {
-            path: shown.clone(),
-            reason: e.to_string(),
-        })?;
+        let (shown, text) = read_text(path.as_ref())?;
         Self::from_json(&text).map_err(|e| match e {
             ModelError::Parse { reason, .. } => ModelError::Parse {
                 path: shown,
@@ -180,6 +175,16 @@ impl Case {
 
 /// A serde_json error with the dotted path of the field it happened in (e.g.
 /// `params.mesh.eps`), found by scanning the text up to the error position.
+/// The text of a file, with the path as shown in messages.
+pub(crate) fn read_text(path: &Path) -> Result<(String, String), ModelError> {
+    let shown = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|e| ModelError::Io {
+        path: shown.clone(),
+        reason: e.to_string(),
+    })?;
+    Ok((shown, text))
+}
+
 fn describe(text: &str, e: &serde_json::Error) -> String {
     let mut msg = e.to_string();
     let path = json_path_at(text, e.line(), e.column());

@@ -431,12 +431,7 @@ impl PhysicalCase {
     /// # Errors
     /// [`ModelError::Io`], [`ModelError::Parse`], [`ModelError::InvalidField`].
     pub fn load(path: impl AsRef<Path>) -> Result<Self, ModelError> {
-        let path = path.as_ref();
-        let shown = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| ModelError::Io {
-            path: shown.clone(),
-            reason: e.to_string(),
-        })?;
+        let (shown, text) = crate::case::read_text(path.as_ref())?;
         let case: PhysicalCase = serde_json::from_str(&text).map_err(|e| ModelError::Parse {
             path: shown,
             reason: e.to_string(),
