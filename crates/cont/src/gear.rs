@@ -10,6 +10,7 @@ use crate::palc::{
 use crate::problem::{OrbitInfo, PeriodicProblem, Propagation};
 use crate::switching::switch_period_doubling;
 use crate::ContError;
+use geardyn_flow::measures::segment_root;
 use geardyn_flow::{Engine, FlowOptions, PwlSystem, Record, Segment, SteadyOptions};
 use geardyn_model::response::{contact_of, steady_response, Contact};
 use geardyn_model::{GearSystem, Params};
@@ -120,11 +121,10 @@ impl PeriodicProblem for GearProblem {
         self.sys.period()
     }
     fn adapt(&mut self) -> Result<(), ContError> {
-        let mut opts = self.flow.clone();
+        let opts = self.flow.clone();
         if opts.cells.is_some() {
             return Ok(());
         }
-        opts.cells = None;
         let e = Engine::new(&self.sys, opts).map_err(|source| ContError::Flow {
             param: self.value,
             source,
@@ -239,7 +239,7 @@ struct OrbitStats {
 }
 
 /// Extremes (at the segment ends and where the velocity changes sign inside a segment,
-/// located by Illinois on the exact in-segment flow) and the time average of coordinate
+/// located by [`segment_root`] on the exact in-segment flow) and the time average of coordinate
 /// `mean_coord` by the two-point Hermite quintic rule per segment,
 /// `int_0^h f = h (f0 + f1) / 2 + h^2 (f0' - f1') / 10 + h^3 (f0'' + f1'') / 120 + O(h^7)`,
 /// with `f' ` the velocity and `f''` the acceleration `(A z)` of the state.
@@ -276,26 +276,7 @@ fn orbit_stats(
             }
             let (v0, v1) = (seg.z0[n + q], z1[n + q]);
             if v0 * v1 < 0.0 {
-                let (mut s0, mut f0, mut s1, mut f1) = (0.0, v0, h, v1);
-                for _ in 0..100 {
-                    let s = s1 - f1 * (s1 - s0) / (f1 - f0);
-                    let s = if s > s0.min(s1) && s < s0.max(s1) {
-                        s
-                    } else {
-                        0.5 * (s0 + s1)
-                    };
-                    engine.eval(seg.region, seg.phase0, s, &seg.z0, &mut z)?;
-                    let fs = z[n + q];
-                    if fs * f1 < 0.0 {
-                        (s0, f0) = (s1, f1);
-                    } else {
-                        f0 *= 0.5;
-                    }
-                    (s1, f1) = (s, fs);
-                    if fs == 0.0 || (s1 - s0).abs() <= 1e-14 * (1.0 + h) {
-                        break;
-                    }
-                }
+                let s1 = segment_root(engine, seg, |z| z[n + q], v0, v1)?;
                 engine.eval(seg.region, seg.phase0, s1, &seg.z0, &mut z)?;
                 r.0 = r.0.min(z[q]);
                 r.1 = r.1.max(z[q]);

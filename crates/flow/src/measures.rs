@@ -75,7 +75,7 @@ pub fn coordinate_stats<S: PwlSystem + ?Sized>(
             }
             let (v0, v1) = (seg.z0[n + c], z1[n + c]);
             if v0 * v1 < 0.0 {
-                let s = find_root(engine, seg, |z| z[n + c], v0, v1)?;
+                let s = segment_root(engine, seg, |z| z[n + c], v0, v1)?;
                 engine.eval(seg.region, seg.phase0, s, &seg.z0, &mut z)?;
                 st.max = st.max.max(z[*c]);
                 st.min = st.min.min(z[*c]);
@@ -112,7 +112,12 @@ pub fn coordinate_stats<S: PwlSystem + ?Sized>(
     Ok((stats, extra_max))
 }
 
-fn find_root<S: PwlSystem + ?Sized>(
+/// Root in `[0, seg.tau]` of `g(z(s))` on the exact in-segment flow, given the end
+/// values `g0`, `g1` of opposite signs (Illinois).
+///
+/// # Errors
+/// A failed in-cell evaluation.
+pub fn segment_root<S: PwlSystem + ?Sized>(
     engine: &mut Engine<'_, S>,
     seg: &Segment,
     g: impl Fn(&DVector<f64>) -> f64,
