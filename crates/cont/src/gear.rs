@@ -11,7 +11,7 @@ use crate::problem::{OrbitInfo, PeriodicProblem, Propagation};
 use crate::switching::switch_period_doubling;
 use crate::ContError;
 use geardyn_flow::measures::segment_root;
-use geardyn_flow::{Engine, FlowOptions, PwlSystem, Record, Segment, SteadyOptions};
+use geardyn_flow::{Engine, FlowOptions, Propagators, PwlSystem, Record, Segment, SteadyOptions};
 use geardyn_model::response::{contact_of, steady_response, Contact};
 use geardyn_model::{GearSystem, Params};
 use nalgebra::{DMatrix, DVector};
@@ -44,6 +44,10 @@ pub struct GearProblem {
     sys: GearSystem,
     flow: FlowOptions,
     cells: Option<usize>,
+    /// The cell propagators of the last engine at the parameter value they belong to:
+    /// an orbit measured at the value of the last Newton iterate, or Newton at a fixed
+    /// value, reuses them instead of computing every cell again.
+    held: Option<(f64, Propagators)>,
 }
 
 fn model_err(param: f64) -> impl Fn(geardyn_model::ModelError) -> ContError {
@@ -72,6 +76,7 @@ impl GearProblem {
             sys,
             flow,
             cells: None,
+            held: None,
         })
     }
 
@@ -84,17 +89,33 @@ impl GearProblem {
     pub fn params(&self) -> &Params {
         &self.params
     }
+}
 
-    fn engine(&self) -> Result<Engine<'_, GearSystem>, ContError> {
-        let mut opts = self.flow.clone();
-        if opts.cells.is_none() {
-            opts.cells = self.cells;
-        }
-        Engine::new(&self.sys, opts).map_err(|source| ContError::Flow {
-            param: self.value,
-            source,
-        })
+/// An engine for `sys` at parameter `value`, with the `held` propagators when they
+/// belong to `value` (true in the second field).
+fn engine_at<'a>(
+    sys: &'a GearSystem,
+    flow: &FlowOptions,
+    cells: Option<usize>,
+    value: f64,
+    held: &mut Option<(f64, Propagators)>,
+) -> Result<(Engine<'a, GearSystem>, bool), ContError> {
+    let mut opts = flow.clone();
+    if opts.cells.is_none() {
+        opts.cells = cells;
     }
+    let mut engine = Engine::new(sys, opts).map_err(|source| ContError::Flow {
+        param: value,
+        source,
+    })?;
+    let reused = match held.take() {
+        Some((v, props)) if v == value => engine.reuse_propagators(props),
+        other => {
+            *held = other;
+            false
+        }
+    };
+    Ok((engine, reused))
 }
 
 impl PeriodicProblem for GearProblem {
@@ -140,7 +161,9 @@ impl PeriodicProblem for GearProblem {
     ) -> Result<Propagation, ContError> {
         let param = self.value;
         let wrap = |source| ContError::Flow { param, source };
-        let mut engine = self.engine()?;
+        let n = self.sys.n_phys();
+        let (mut engine, reused) =
+            engine_at(&self.sys, &self.flow, self.cells, param, &mut self.held)?;
         let mut st = engine.state(x.as_slice(), 0).map_err(wrap)?;
         let adv = engine
             .advance(
@@ -152,38 +175,18 @@ impl PeriodicProblem for GearProblem {
                 },
             )
             .map_err(wrap)?;
-        let n = self.sys.n_phys();
-        Ok(Propagation {
+        let out = Propagation {
             x: st.z.rows(0, n).into_owned(),
             monodromy: adv.monodromy.map(|m| engine.physical_block(&m)),
             crossings: adv.crossings.len(),
-        })
-    }
-    fn period_map_pair(
-        &mut self,
-        x: &DVector<f64>,
-        periods: usize,
-        lambdas: [f64; 2],
-    ) -> Result<[DVector<f64>; 2], ContError> {
-        // the two evaluations are independent: run them on two threads
-        let mut other = self.clone();
-        let (a, b) = std::thread::scope(|sc| {
-            let h = sc.spawn(|| {
-                other.set_param(lambdas[0])?;
-                other.propagate(x, periods, false)
-            });
-            let b = self
-                .set_param(lambdas[1])
-                .and_then(|()| self.propagate(x, periods, false));
-            let a = h.join().unwrap_or_else(|_| {
-                Err(ContError::Model {
-                    param: lambdas[0],
-                    reason: "a worker thread panicked".into(),
-                })
-            });
-            (a, b)
-        });
-        Ok([a?.x, b?.x])
+        };
+        // hold the propagators of Newton iterates (the orbit is measured there next),
+        // not those of the side evaluations of G_lambda
+        if monodromy || reused {
+            let props = engine.take_propagators();
+            self.held = Some((param, props));
+        }
+        Ok(out)
     }
     fn orbit_info(
         &mut self,
@@ -192,7 +195,7 @@ impl PeriodicProblem for GearProblem {
     ) -> Result<OrbitInfo<GearSummary>, ContError> {
         let param = self.value;
         let wrap = |source| ContError::Flow { param, source };
-        let mut engine = self.engine()?;
+        let (mut engine, _) = engine_at(&self.sys, &self.flow, self.cells, param, &mut self.held)?;
         let mut st = engine.state(x.as_slice(), 0).map_err(wrap)?;
         let adv = engine
             .advance(
@@ -204,8 +207,10 @@ impl PeriodicProblem for GearProblem {
                 },
             )
             .map_err(wrap)?;
-        let stats =
-            orbit_stats(&mut engine, &adv.segments, &st.z, self.sys.mesh_coord()).map_err(wrap)?;
+        let stats = orbit_stats(&mut engine, &adv.segments, &st.z, self.sys.mesh_coord());
+        let props = engine.take_propagators();
+        self.held = Some((param, props));
+        let stats = stats.map_err(wrap)?;
         let mut margins = Vec::new();
         for c in self.sys.clearances() {
             let (lo, hi) = stats.range[c.coord];

@@ -3,7 +3,8 @@
 //! switches, saltation, and the monodromy matrix.
 
 use crate::expm::{expm, expmv, ExpmvWork};
-use crate::magnus::{omega, MagnusWork};
+use crate::kernel::{affine_kernel, CellKernel};
+use crate::magnus::{omega, MagnusOrder, MagnusWork};
 use crate::options::FlowOptions;
 use crate::system::{state_of, with_state, PwlSystem, Region, BACK, DRIVE, FREE};
 use crate::FlowError;
@@ -84,6 +85,23 @@ pub struct FlowStats {
     pub propagators: u64,
 }
 
+/// Cell propagators detached from an engine ([`Engine::take_propagators`]), to be
+/// handed to a later engine of the same system and options
+/// ([`Engine::reuse_propagators`]) instead of being computed again.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Propagators {
+    n_cells: usize,
+    dim: usize,
+    cells: Vec<Option<Vec<DMatrix<f64>>>>,
+}
+
+impl Propagators {
+    /// Cells per period they were computed for.
+    pub fn n_cells(&self) -> usize {
+        self.n_cells
+    }
+}
+
 /// The integrator for one system and one set of options.
 pub struct Engine<'s, S: PwlSystem + ?Sized> {
     sys: &'s S,
@@ -102,6 +120,11 @@ pub struct Engine<'s, S: PwlSystem + ?Sized> {
     bounds: Vec<Vec<Boundary>>,
     /// Scratch state for the crossing search.
     scratch: DVector<f64>,
+    /// Fixed-size one-commutator kernels of the regions of an affine system (order 6).
+    kernels: Vec<Option<Box<dyn CellKernel>>>,
+    /// Scratch matrices: a cell exponential and a monodromy product.
+    cell: DMatrix<f64>,
+    prod: DMatrix<f64>,
 }
 
 /// One boundary of one clearance, as seen from a region: `d(z) >= 0` inside.
@@ -175,7 +198,11 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
             a_max: 0.0,
             bounds: Vec::new(),
             scratch: DVector::zeros(m),
+            kernels: Vec::new(),
+            cell: DMatrix::zeros(m, m),
+            prod: DMatrix::zeros(m, m),
         };
+        e.kernels = (0..sys.n_regions()).map(|r| e.region_kernel(r)).collect();
         e.a_max = e.matrix_bound();
         e.bounds = (0..sys.n_regions())
             .map(|r| e.region_boundaries(r))
@@ -186,6 +213,63 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
         };
         e.set_cells(n);
         Ok(e)
+    }
+
+    /// The affine kernel of `region` when the system offers a split that reproduces
+    /// [`PwlSystem::matrix`] (checked at 7 phases to 1e-13 relative) and the order is 6.
+    fn region_kernel(&self, region: Region) -> Option<Box<dyn CellKernel>> {
+        if self.opts.order != MagnusOrder::Six {
+            return None;
+        }
+        let m = self.sys.dim();
+        let (mut a0, mut a1, mut a) = (
+            DMatrix::zeros(m, m),
+            DMatrix::zeros(m, m),
+            DMatrix::zeros(m, m),
+        );
+        if !self.sys.affine_parts(region, &mut a0, &mut a1) {
+            return None;
+        }
+        for i in 0..7 {
+            let t = self.period * (i as f64 + 0.37) / 7.0;
+            self.sys.matrix(region, t, &mut a);
+            let split = &a0 + &a1 * self.sys.affine_coefficient(t);
+            if (&split - &a).amax() > 1e-13 * (1.0 + a.amax()) {
+                return None;
+            }
+        }
+        affine_kernel(&a0, &a1)
+    }
+
+    /// The Gauss nodes' coefficients of the affine split on `[t0, t0 + h]`.
+    fn node_coefficients(&self, t0: f64, h: f64) -> [f64; 3] {
+        let s = 15f64.sqrt() / 10.0;
+        [t0 + (0.5 - s) * h, t0 + 0.5 * h, t0 + (0.5 + s) * h]
+            .map(|t| self.sys.affine_coefficient(t))
+    }
+
+    /// `self.cell = exp(Omega)` of one step `[t0, t0 + h]` in `region`.
+    fn step_exp(&mut self, region: Region, t0: f64, h: f64) -> Result<(), FlowError> {
+        if let Some(k) = &self.kernels[region] {
+            return k.propagator(h, self.node_coefficients(t0, h), &mut self.cell);
+        }
+        omega(
+            self.sys,
+            region,
+            t0,
+            h,
+            self.opts.order,
+            &mut self.mw,
+            &mut self.om,
+        );
+        self.cell = expm(&self.om)?;
+        Ok(())
+    }
+
+    /// `mono = self.cell * mono` without allocating.
+    fn left_multiply(&mut self, mono: &mut DMatrix<f64>) {
+        self.prod.gemm(1.0, &self.cell, mono, 0.0);
+        std::mem::swap(mono, &mut self.prod);
     }
 
     fn matrix_bound(&self) -> f64 {
@@ -295,32 +379,42 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
         let mut worst = 0.0f64;
         for i in 0..8 {
             let t0 = self.period * i as f64 / 8.0;
-            let order = self.opts.order;
-            omega(self.sys, region, t0, h, order, &mut self.mw, &mut self.om);
-            let one = expm(&self.om)?;
-            omega(
-                self.sys,
-                region,
-                t0,
-                0.5 * h,
-                order,
-                &mut self.mw,
-                &mut self.om,
-            );
-            let first = expm(&self.om)?;
-            omega(
-                self.sys,
-                region,
-                t0 + 0.5 * h,
-                0.5 * h,
-                order,
-                &mut self.mw,
-                &mut self.om,
-            );
-            let two = expm(&self.om)? * first;
+            self.step_exp(region, t0, h)?;
+            let one = self.cell.clone();
+            self.step_exp(region, t0, 0.5 * h)?;
+            let first = self.cell.clone();
+            self.step_exp(region, t0 + 0.5 * h, 0.5 * h)?;
+            let two = &self.cell * first;
             worst = worst.max((&one - &two).amax() / two.amax().max(1.0));
         }
         Ok(worst)
+    }
+
+    /// Detach the cell propagators computed so far; the engine computes them again on
+    /// demand.
+    pub fn take_propagators(&mut self) -> Propagators {
+        let empty = vec![None; self.cache.len()];
+        Propagators {
+            n_cells: self.n_cells,
+            dim: self.sys.dim(),
+            cells: std::mem::replace(&mut self.cache, empty),
+        }
+    }
+
+    /// Use propagators detached from an engine of the same system and options (the
+    /// caller's promise: they are not checked entry by entry). Returns false, and
+    /// changes nothing, when their cell count, dimension or region count differs.
+    pub fn reuse_propagators(&mut self, p: Propagators) -> bool {
+        if p.n_cells != self.n_cells || p.dim != self.sys.dim() || p.cells.len() != self.cache.len()
+        {
+            return false;
+        }
+        for (mine, theirs) in self.cache.iter_mut().zip(p.cells) {
+            if mine.is_none() {
+                *mine = theirs;
+            }
+        }
+        true
     }
 
     /// Cells per period.
@@ -375,19 +469,21 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
             return Ok(());
         }
         let mut cells = Vec::with_capacity(self.n_cells);
-        for k in 0..self.n_cells {
-            omega(
-                self.sys,
-                region,
-                k as f64 * self.h,
-                self.h,
-                self.opts.order,
-                &mut self.mw,
-                &mut self.om,
-            );
-            cells.push(expm(&self.om)?);
+        if self.kernels[region]
+            .as_ref()
+            .is_some_and(|k| k.is_constant())
+        {
+            // a time-invariant region: every cell has the same propagator
+            self.step_exp(region, 0.0, self.h)?;
+            cells.resize(self.n_cells, self.cell.clone());
+            self.stats.propagators += 1;
+        } else {
+            for k in 0..self.n_cells {
+                self.step_exp(region, k as f64 * self.h, self.h)?;
+                cells.push(self.cell.clone());
+            }
+            self.stats.propagators += self.n_cells as u64;
         }
-        self.stats.propagators += self.n_cells as u64;
         self.cache[region] = Some(cells);
         Ok(())
     }
@@ -417,6 +513,9 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
         if tau == 0.0 {
             out.copy_from(z0);
             return Ok(());
+        }
+        if let Some(k) = &self.kernels[region] {
+            return k.apply(tau, self.node_coefficients(phase0, tau), z0, out);
         }
         omega(
             self.sys,
@@ -765,19 +864,12 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
                     let Some((s, bd)) = hit else {
                         if let Some(mono) = out.monodromy.as_mut() {
                             if full {
-                                *mono =
-                                    &self.cache[st.region].as_ref().expect("cached")[k] * &*mono;
+                                let p = &self.cache[st.region].as_ref().expect("cached")[k];
+                                self.prod.gemm(1.0, p, mono, 0.0);
+                                std::mem::swap(mono, &mut self.prod);
                             } else {
-                                omega(
-                                    self.sys,
-                                    st.region,
-                                    phase,
-                                    tau,
-                                    self.opts.order,
-                                    &mut self.mw,
-                                    &mut self.om,
-                                );
-                                *mono = expm(&self.om)? * &*mono;
+                                self.step_exp(st.region, phase, tau)?;
+                                self.left_multiply(mono);
                             }
                         }
                         std::mem::swap(&mut st.z, &mut z1);
@@ -788,16 +880,8 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
                     self.eval(st.region, phase, s, &z0, &mut zc)?;
                     if let Some(mono) = out.monodromy.as_mut() {
                         if s > 0.0 {
-                            omega(
-                                self.sys,
-                                st.region,
-                                phase,
-                                s,
-                                self.opts.order,
-                                &mut self.mw,
-                                &mut self.om,
-                            );
-                            *mono = expm(&self.om)? * &*mono;
+                            self.step_exp(st.region, phase, s)?;
+                            self.left_multiply(mono);
                         }
                     }
                     let from = st.region;

@@ -21,6 +21,7 @@
 mod engine;
 mod error;
 pub mod expm;
+mod kernel;
 pub mod lyapunov;
 pub mod magnus;
 pub mod measures;
@@ -28,7 +29,7 @@ mod options;
 pub mod steady;
 mod system;
 
-pub use engine::{Advance, Crossing, Engine, FlowState, FlowStats, Record, Segment};
+pub use engine::{Advance, Crossing, Engine, FlowState, FlowStats, Propagators, Record, Segment};
 pub use error::FlowError;
 pub use magnus::MagnusOrder;
 pub use options::FlowOptions;

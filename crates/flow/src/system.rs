@@ -68,6 +68,22 @@ pub trait PwlSystem: Sync {
     /// True when `A_s` does not depend on `t` in any region (then the flow is exact).
     fn is_time_invariant(&self) -> bool;
 
+    /// When every region's matrix is affine in one scalar of time,
+    /// `A_s(t) = A0_s + c(t) A1_s` with `c` = [`PwlSystem::affine_coefficient`], write
+    /// `A0_s`, `A1_s` of `region` and return true: the engine then builds its sixth-order
+    /// cells with one commutator on fixed-size matrices (it checks the split against
+    /// [`PwlSystem::matrix`] first). Default: false (the general Magnus formula).
+    fn affine_parts(&self, region: Region, a0: &mut DMatrix<f64>, a1: &mut DMatrix<f64>) -> bool {
+        let _ = (region, a0, a1);
+        false
+    }
+
+    /// The scalar `c(t)` of [`PwlSystem::affine_parts`].
+    fn affine_coefficient(&self, t: f64) -> f64 {
+        let _ = t;
+        0.0
+    }
+
     /// Number of regions: `3^(number of clearances)`.
     fn n_regions(&self) -> usize {
         3usize.pow(self.clearances().len() as u32)

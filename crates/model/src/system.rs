@@ -212,39 +212,14 @@ impl GearSystem {
     pub fn lti_matrices(&self) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
         (self.m_inv.clone(), &self.k0 + &self.k1, &self.c0 + &self.c1)
     }
-}
 
-/// `f(q)` of eq. (2g, h) with half clearance `b` (the identity for `b = 0`).
-pub fn dead_zone(q: f64, b: f64) -> f64 {
-    if q > b {
-        q - b
-    } else if q < -b {
-        q + b
-    } else {
-        0.0
-    }
-}
-
-impl PwlSystem for GearSystem {
-    fn dim(&self) -> usize {
-        self.dim
-    }
-    fn n_phys(&self) -> usize {
-        2 * self.n
-    }
-    fn period(&self) -> f64 {
-        2.0 * std::f64::consts::PI / self.params.mesh.omega
-    }
-    fn clearances(&self) -> &[Clearance] {
-        &self.clearances
-    }
-    fn matrix(&self, region: Region, t: f64, a: &mut DMatrix<f64>) {
+    /// `A_s` at the stiffness value `kap` (the matrix is affine in it).
+    fn matrix_at(&self, region: Region, kap: f64, a: &mut DMatrix<f64>) {
         let n = self.n;
         a.fill(0.0);
-        let kap = self.kappa(t);
         // D_s (contact indicator) and d_s (offset) per coordinate
-        let mut contact = vec![1.0; n];
-        let mut offset = vec![0.0; n];
+        let mut contact = [1.0; 3];
+        let mut offset = [0.0; 3];
         for (j, c) in self.clearances.iter().enumerate() {
             let s = state_of(region, j);
             contact[c.coord] = if s == FREE { 0.0 } else { 1.0 };
@@ -286,6 +261,45 @@ impl PwlSystem for GearSystem {
             a[(c, s)] = -f;
             a[(s, c)] = f;
         }
+    }
+}
+
+/// `f(q)` of eq. (2g, h) with half clearance `b` (the identity for `b = 0`).
+pub fn dead_zone(q: f64, b: f64) -> f64 {
+    if q > b {
+        q - b
+    } else if q < -b {
+        q + b
+    } else {
+        0.0
+    }
+}
+
+impl PwlSystem for GearSystem {
+    fn dim(&self) -> usize {
+        self.dim
+    }
+    fn n_phys(&self) -> usize {
+        2 * self.n
+    }
+    fn period(&self) -> f64 {
+        2.0 * std::f64::consts::PI / self.params.mesh.omega
+    }
+    fn clearances(&self) -> &[Clearance] {
+        &self.clearances
+    }
+    fn matrix(&self, region: Region, t: f64, a: &mut DMatrix<f64>) {
+        self.matrix_at(region, self.kappa(t), a);
+    }
+    fn affine_parts(&self, region: Region, a0: &mut DMatrix<f64>, a1: &mut DMatrix<f64>) -> bool {
+        // every kappa-dependent term (stiffness, eq. (12) damping, offsets) is linear in kappa
+        self.matrix_at(region, 0.0, a0);
+        self.matrix_at(region, 1.0, a1);
+        *a1 -= &*a0;
+        true
+    }
+    fn affine_coefficient(&self, t: f64) -> f64 {
+        self.kappa(t)
     }
     fn set_aux(&self, t: f64, z: &mut DVector<f64>) {
         let n = self.n;

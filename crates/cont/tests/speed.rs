@@ -1,0 +1,195 @@
+//! The engine's fast paths against the plain ones they replace:
+//!
+//! - the fixed-size one-commutator kernels of an affine system (`PwlSystem::affine_parts`)
+//!   against the general sixth-order Magnus formula on dynamic matrices, on impacting
+//!   orbits of the gear pair (dim 5, also with eq. (12) damping) and the 3-DOF rotor
+//!   (dim 9);
+//! - propagators handed from one engine to the next (`take_propagators` /
+//!   `reuse_propagators`, and `GearProblem`'s held propagators) against freshly
+//!   computed ones: bit-identical.
+
+mod common;
+
+use geardyn_cont::gear::{start_orbit, GearProblem};
+use geardyn_cont::{BranchOptions, PeriodicProblem};
+use geardyn_flow::{Clearance, Engine, FlowOptions, PwlSystem, Record, Region};
+use geardyn_model::{Case, GearSystem, Params};
+use nalgebra::{DMatrix, DVector};
+
+/// A system that hides the affine split of the one it wraps: the engine then takes
+/// the general path (three matrix evaluations, three commutators, dynamic `expm`).
+struct General<'a>(&'a GearSystem);
+
+impl PwlSystem for General<'_> {
+    fn dim(&self) -> usize {
+        self.0.dim()
+    }
+    fn n_phys(&self) -> usize {
+        self.0.n_phys()
+    }
+    fn period(&self) -> f64 {
+        self.0.period()
+    }
+    fn clearances(&self) -> &[Clearance] {
+        self.0.clearances()
+    }
+    fn matrix(&self, region: Region, t: f64, a: &mut DMatrix<f64>) {
+        self.0.matrix(region, t, a)
+    }
+    fn set_aux(&self, t: f64, z: &mut DVector<f64>) {
+        self.0.set_aux(t, z)
+    }
+    fn max_frequency(&self) -> f64 {
+        self.0.max_frequency()
+    }
+    fn is_time_invariant(&self) -> bool {
+        self.0.is_time_invariant()
+    }
+}
+
+fn case(name: &str, sets: &[(&str, f64)]) -> Params {
+    let path = format!(
+        "{}/../../data/paper/{name}.json",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let mut case = Case::load(path).expect("shipped case");
+    let sets: Vec<(String, f64)> = sets.iter().map(|(k, v)| (k.to_string(), *v)).collect();
+    case.apply_sets(&sets).expect("valid overrides");
+    case.params
+}
+
+/// March `periods` from the static state, then one period with the monodromy.
+fn run<S: PwlSystem>(
+    sys: &S,
+    x0: &[f64],
+    cells: usize,
+    periods: usize,
+) -> (DVector<f64>, DMatrix<f64>, usize) {
+    let opts = FlowOptions {
+        cells: Some(cells),
+        ..FlowOptions::default()
+    };
+    let mut e = Engine::new(sys, opts).expect("engine");
+    let mut st = e.state(x0, 0).expect("state");
+    e.advance(&mut st, periods, Record::default())
+        .expect("march");
+    let adv = e
+        .advance(
+            &mut st,
+            1,
+            Record {
+                segments: false,
+                monodromy: true,
+            },
+        )
+        .expect("period");
+    (st.z, adv.monodromy.expect("asked"), adv.crossings.len())
+}
+
+#[test]
+fn affine_kernels_agree_with_the_general_formula() {
+    for (name, sets, periods) in [
+        ("fig04", vec![("eps", 0.2), ("omega", 0.9)], 60),
+        ("fig04", vec![("eps", 0.2), ("omega", 1.6)], 60),
+        ("fig07", vec![("omega", 0.9)], 60),
+        ("fig11", vec![("eps", 0.2), ("omega", 1.3)], 40),
+    ] {
+        let p = case(name, &sets);
+        let sys = GearSystem::new(&p).expect("system");
+        let cells = Engine::new(&sys, FlowOptions::default())
+            .expect("engine")
+            .n_cells();
+        let x0 = sys.static_state();
+        let (z_fast, m_fast, c_fast) = run(&sys, &x0, cells, periods);
+        let (z_gen, m_gen, c_gen) = run(&General(&sys), &x0, cells, periods);
+        assert!(c_fast > 0, "{name} {sets:?}: the orbit must impact");
+        assert_eq!(c_fast, c_gen, "{name} {sets:?}: crossing counts");
+        let dz = (&z_fast - &z_gen).amax();
+        let dm = (&m_fast - &m_gen).amax() / m_gen.amax();
+        assert!(dz < 1e-12, "{name} {sets:?}: state differs by {dz:e}");
+        assert!(dm < 1e-12, "{name} {sets:?}: monodromy differs by {dm:e}");
+    }
+}
+
+#[test]
+fn handed_over_propagators_give_bit_identical_periods() {
+    let p = case("fig04", &[("eps", 0.2), ("omega", 0.9)]);
+    let sys = GearSystem::new(&p).expect("system");
+    let opts = FlowOptions::default();
+    let x0 = sys.static_state();
+    let mut first = Engine::new(&sys, opts.clone()).expect("engine");
+    let mut st = first.state(&x0, 0).expect("state");
+    first
+        .advance(&mut st, 50, Record::default())
+        .expect("march");
+    let rec = Record {
+        segments: true,
+        monodromy: true,
+    };
+    let mut a = st.clone();
+    let adv_a = first.advance(&mut a, 2, rec).expect("advance");
+    let props = first.take_propagators();
+    assert_eq!(props.n_cells(), first.n_cells());
+
+    let mut second = Engine::new(&sys, opts.clone()).expect("engine");
+    assert!(second.reuse_propagators(props.clone()));
+    let mut b = st.clone();
+    let adv_b = second.advance(&mut b, 2, rec).expect("advance");
+    assert_eq!(second.stats().propagators, 0, "nothing recomputed");
+    assert_eq!(a, b);
+    assert_eq!(adv_a.monodromy, adv_b.monodromy);
+    assert_eq!(adv_a.crossings, adv_b.crossings);
+    assert_eq!(adv_a.segments, adv_b.segments);
+
+    // the emptied first engine computes them again, to the same bits
+    let mut c = st.clone();
+    let adv_c = first.advance(&mut c, 2, rec).expect("advance");
+    assert_eq!(a, c);
+    assert_eq!(adv_a.monodromy, adv_c.monodromy);
+
+    // another cell count is refused and changes nothing
+    let other = FlowOptions {
+        cells: Some(first.n_cells() + 1),
+        ..opts
+    };
+    let mut third = Engine::new(&sys, other).expect("engine");
+    assert!(!third.reuse_propagators(props));
+    let mut d = st.clone();
+    third
+        .advance(&mut d, 1, Record::default())
+        .expect("advance");
+    assert!(third.stats().propagators > 0);
+}
+
+/// `GearProblem` holds the propagators of its last Newton iterate: propagating and
+/// measuring again at that value, after side evaluations at other values, gives the
+/// same bits as a fresh problem.
+#[test]
+fn held_propagators_change_no_result() {
+    let params = common::fig04(0.2);
+    let opts = BranchOptions::default();
+    let mut prob = GearProblem::new(&params, "omega", opts.flow.clone()).unwrap();
+    let sol = start_orbit(&mut prob, 0.9, &opts).unwrap();
+    assert!(sol.crossings > 0, "the orbit impacts");
+    let x = sol.x.clone();
+
+    let fresh = || {
+        let mut f = GearProblem::new(&params, "omega", opts.flow.clone()).unwrap();
+        f.set_param(0.9).unwrap();
+        f.adapt().unwrap();
+        f
+    };
+    prob.adapt().unwrap();
+    let pr = prob.propagate(&x, 1, true).unwrap();
+    // side evaluations of G_lambda at other values do not disturb what is held
+    let _ = prob
+        .period_map_pair(&x, 1, [0.9 + 1e-5, 0.9 - 1e-5])
+        .unwrap();
+    prob.set_param(0.9).unwrap();
+    let info = prob.orbit_info(&x, 1).unwrap();
+    let again = prob.propagate(&x, 1, true).unwrap();
+
+    assert_eq!(pr, fresh().propagate(&x, 1, true).unwrap());
+    assert_eq!(again, pr);
+    assert_eq!(info, fresh().orbit_info(&x, 1).unwrap());
+}
