@@ -16,7 +16,9 @@
 
 use crate::floquet::{has_unit_complex_pair, is_stable, multipliers, test_functions};
 use crate::problem::{OrbitInfo, PeriodicProblem};
-use crate::shooting::{correct, g_lambda, newton, pack, tangent, NewtonOptions, Solution};
+use crate::shooting::{
+    correct, correct_guided, g_lambda, newton, pack, tangent, NewtonOptions, Solution,
+};
 use crate::ContError;
 use nalgebra::DVector;
 use serde::{Deserialize, Serialize};
@@ -302,10 +304,19 @@ pub fn continuation<P: PeriodicProblem + ?Sized>(
         let a = br.points.last().expect("one point").clone();
         let ua = point_u(&a);
         let up = &ua + &a.tangent * ds;
-        let trial = correct(p, &up, &a.tangent, m, &opts.newton).and_then(|sol| {
-            let t = tangent(&sol, &a.tangent)?;
-            Ok((sol, t))
-        });
+        // G_lambda at the predictor, extrapolated linearly in arclength from the last two
+        // points (from the last one alone at the start)
+        let guess = match br.points.len().checked_sub(2).map(|i| &br.points[i]) {
+            Some(prev) if a.s > prev.s => {
+                &a.g_lambda + (&a.g_lambda - &prev.g_lambda) * (ds / (a.s - prev.s))
+            }
+            _ => a.g_lambda.clone(),
+        };
+        let trial =
+            correct_guided(p, &up, &a.tangent, m, &opts.newton, Some(&guess)).and_then(|sol| {
+                let t = tangent(&sol, &a.tangent)?;
+                Ok((sol, t))
+            });
         let ok = match &trial {
             Ok((sol, t)) => {
                 let dev = (pack(sol) - &up).norm();
@@ -437,12 +448,32 @@ fn detect<P: PeriodicProblem + ?Sized>(
     // fold: the parameter component of the tangent changes sign
     if changed(a.tangent[n], b.tangent[n]) {
         let f = |_: &mut P, _: &Solution, t: &DVector<f64>| Ok(t[n]);
-        let (pt, w) = locate(p, a, (a.tangent[n], b.tangent[n]), ds, m, opts, f, false)?;
+        let (pt, w) = locate(
+            p,
+            a,
+            &b.g_lambda,
+            (a.tangent[n], b.tangent[n]),
+            ds,
+            m,
+            opts,
+            f,
+            false,
+        )?;
         found.push(special(SpecialKind::Fold, pt, after, w, None, a, b));
     }
     if changed(a.tests[1], b.tests[1]) {
         let f = |_: &mut P, s: &Solution, _: &DVector<f64>| Ok(test_functions(&s.monodromy)[1]);
-        let (pt, w) = locate(p, a, (a.tests[1], b.tests[1]), ds, m, opts, f, false)?;
+        let (pt, w) = locate(
+            p,
+            a,
+            &b.g_lambda,
+            (a.tests[1], b.tests[1]),
+            ds,
+            m,
+            opts,
+            f,
+            false,
+        )?;
         found.push(special(
             SpecialKind::PeriodDoubling,
             pt,
@@ -455,7 +486,17 @@ fn detect<P: PeriodicProblem + ?Sized>(
     }
     if n >= 3 && changed(a.tests[2], b.tests[2]) {
         let f = |_: &mut P, s: &Solution, _: &DVector<f64>| Ok(test_functions(&s.monodromy)[2]);
-        let (pt, w) = locate(p, a, (a.tests[2], b.tests[2]), ds, m, opts, f, false)?;
+        let (pt, w) = locate(
+            p,
+            a,
+            &b.g_lambda,
+            (a.tests[2], b.tests[2]),
+            ds,
+            m,
+            opts,
+            f,
+            false,
+        )?;
         if has_unit_complex_pair(&pt.multipliers, 1e-6) {
             found.push(special(
                 SpecialKind::NeimarkSacker,
@@ -477,7 +518,7 @@ fn detect<P: PeriodicProblem + ?Sized>(
                 let f = move |p: &mut P, s: &Solution, _: &DVector<f64>| {
                     Ok(p.orbit_info(&s.x, m)?.margins[k])
                 };
-                let (pt, w) = locate(p, a, (fa, fb), ds, m, opts, f, false)?;
+                let (pt, w) = locate(p, a, &b.g_lambda, (fa, fb), ds, m, opts, f, false)?;
                 found.push(special(SpecialKind::Grazing, pt, after, w, Some(k), a, b));
             }
         }
@@ -486,7 +527,7 @@ fn detect<P: PeriodicProblem + ?Sized>(
             let f = move |_: &mut P, s: &Solution, _: &DVector<f64>| {
                 Ok(if s.crossings == ca { -1.0 } else { 1.0 })
             };
-            let (pt, w) = locate(p, a, (-1.0, 1.0), ds, m, opts, f, true)?;
+            let (pt, w) = locate(p, a, &b.g_lambda, (-1.0, 1.0), ds, m, opts, f, true)?;
             found.push(special(SpecialKind::Grazing, pt, after, w, None, a, b));
         }
     }
@@ -524,6 +565,7 @@ fn special<S>(
 fn locate<P, F>(
     p: &mut P,
     a: &Point<P::Summary>,
+    gl_b: &DVector<f64>,
     (fa, fb): (f64, f64),
     ds: f64,
     m: usize,
@@ -538,7 +580,9 @@ where
     let ua = point_u(a);
     let eval = |p: &mut P, s: f64| -> Result<(Solution, DVector<f64>), ContError> {
         let up = &ua + &a.tangent * s;
-        let sol = correct(p, &up, &a.tangent, m, &opts.newton)?;
+        // G_lambda interpolated between the bracketing branch points
+        let guess = &a.g_lambda + (gl_b - &a.g_lambda) * (s / ds);
+        let sol = correct_guided(p, &up, &a.tangent, m, &opts.newton, Some(&guess))?;
         let t = tangent(&sol, &a.tangent)?;
         Ok((sol, t))
     };

@@ -185,22 +185,50 @@ pub fn correct<P: PeriodicProblem + ?Sized>(
     m: usize,
     opts: &NewtonOptions,
 ) -> Result<Solution, ContError> {
+    correct_guided(p, u_p, normal, m, opts, None)
+}
+
+/// [`correct`] with a guess of `G_lambda` at the predictor `u_p` (e.g. extrapolated along
+/// the branch), used in place of central differences while the iterate stays within
+/// `gl_reuse (1 + |u|_inf)` of `u_p` — in practice for the first Newton step, which an
+/// `O(ds^2)` error in the `G_lambda` column leaves as good as exact. Later iterates and
+/// the returned solution get central differences as in [`correct`]; the converged `u`
+/// satisfies the same residual tolerance.
+///
+/// # Errors
+/// As [`correct`].
+pub fn correct_guided<P: PeriodicProblem + ?Sized>(
+    p: &mut P,
+    u_p: &DVector<f64>,
+    normal: &DVector<f64>,
+    m: usize,
+    opts: &NewtonOptions,
+    gl_guess: Option<&DVector<f64>>,
+) -> Result<Solution, ContError> {
     let n = p.dim();
     let mut u = u_p.clone();
     let mut history = Vec::new();
-    let mut held: Option<(DVector<f64>, DVector<f64>)> = None;
-    let mut gl_at =
-        |p: &mut P, u: &DVector<f64>, x: &DVector<f64>| -> Result<DVector<f64>, ContError> {
-            let radius = opts.gl_reuse * (1.0 + amax(u));
-            match &held {
-                Some((u0, gl)) if amax(&(u - u0)) <= radius => Ok(gl.clone()),
-                _ => {
-                    let gl = g_lambda(p, x, m, opts.fd_step)?;
-                    held = Some((u.clone(), gl.clone()));
-                    Ok(gl)
-                }
+    // (where, G_lambda, computed by central differences rather than guessed)
+    let mut held: Option<(DVector<f64>, DVector<f64>, bool)> = gl_guess
+        .filter(|g| g.len() == n && g.iter().all(|v| v.is_finite()))
+        .map(|g| (u_p.clone(), g.clone(), false));
+    let mut gl_at = |p: &mut P,
+                     u: &DVector<f64>,
+                     x: &DVector<f64>,
+                     exact: bool|
+     -> Result<DVector<f64>, ContError> {
+        let radius = opts.gl_reuse * (1.0 + amax(u));
+        match &held {
+            Some((u0, gl, computed)) if (*computed || !exact) && amax(&(u - u0)) <= radius => {
+                Ok(gl.clone())
             }
-        };
+            _ => {
+                let gl = g_lambda(p, x, m, opts.fd_step)?;
+                held = Some((u.clone(), gl.clone(), true));
+                Ok(gl)
+            }
+        }
+    };
     for it in 0..=opts.max_iter {
         p.set_param(u[n])?;
         let x = u.rows(0, n).into_owned();
@@ -208,7 +236,7 @@ pub fn correct<P: PeriodicProblem + ?Sized>(
         let r = amax(&g);
         history.push(r);
         if r <= tol_of(opts, &x) {
-            let gl = gl_at(p, &u, &x)?;
+            let gl = gl_at(p, &u, &x, true)?;
             return Ok(Solution {
                 x,
                 param: u[n],
@@ -222,7 +250,7 @@ pub fn correct<P: PeriodicProblem + ?Sized>(
         if it == opts.max_iter || !r.is_finite() {
             break;
         }
-        let gl = gl_at(p, &u, &x)?;
+        let gl = gl_at(p, &u, &x, false)?;
         let mut j = DMatrix::zeros(n + 1, n + 1);
         j.view_mut((0, 0), (n, n)).copy_from(&mono);
         for i in 0..n {

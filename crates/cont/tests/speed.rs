@@ -193,3 +193,44 @@ fn held_propagators_change_no_result() {
     assert_eq!(again, pr);
     assert_eq!(info, fresh().orbit_info(&x, 1).unwrap());
 }
+
+/// A guessed `G_lambda` only steers the first corrector steps: with a good guess, a bad
+/// one or none, the corrector lands on the same branch point, and the `G_lambda` it
+/// returns is the central difference at that point, never the guess.
+#[test]
+fn guessed_g_lambda_changes_no_solution() {
+    use geardyn_cont::shooting::{correct, correct_guided, g_lambda, pack, tangent};
+    let params = common::fig04(0.2);
+    let opts = BranchOptions::default();
+    let newton = &opts.cont.newton;
+    let mut prob = GearProblem::new(&params, "omega", opts.flow.clone()).unwrap();
+    let sol = start_orbit(&mut prob, 0.9, &opts).unwrap();
+    let n = sol.x.len();
+    let mut guide = DVector::zeros(n + 1);
+    guide[n] = 1.0;
+    let t = tangent(&sol, &guide).unwrap();
+    let up = pack(&sol) + &t * 0.03;
+    let gl0 = sol.g_lambda.clone().unwrap();
+    let plain = correct(&mut prob, &up, &t, 1, newton).unwrap();
+    let gl_plain = plain.g_lambda.clone().unwrap();
+    for guess in [gl0.clone(), &gl0 * 1.5, &gl0 * -1.0] {
+        let s = correct_guided(&mut prob, &up, &t, 1, newton, Some(&guess)).unwrap();
+        let tol = newton.tol * (1.0 + s.x.amax());
+        assert!(s.residual <= tol, "residual {:e}", s.residual);
+        let du = (pack(&s) - pack(&plain)).amax();
+        assert!(du < 1e-9, "another point: {du:e}");
+        let gl = s.g_lambda.clone().unwrap();
+        prob.set_param(s.param).unwrap();
+        let here = g_lambda(&mut prob, &s.x, 1, newton.fd_step).unwrap();
+        let rel = (&gl - &here).amax() / here.amax();
+        assert!(
+            rel < 1e-5,
+            "G_lambda is not the one at the solution: {rel:e}"
+        );
+        let off = (&gl - &gl_plain).amax() / gl_plain.amax();
+        assert!(
+            off < 1e-5,
+            "G_lambda differs from the unguided one: {off:e}"
+        );
+    }
+}

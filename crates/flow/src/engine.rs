@@ -478,9 +478,11 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
             cells.resize(self.n_cells, self.cell.clone());
             self.stats.propagators += 1;
         } else {
+            let m = self.sys.dim();
             for k in 0..self.n_cells {
                 self.step_exp(region, k as f64 * self.h, self.h)?;
-                cells.push(self.cell.clone());
+                // keep the result, give the scratch a fresh buffer (no copy)
+                cells.push(std::mem::replace(&mut self.cell, DMatrix::zeros(m, m)));
             }
             self.stats.propagators += self.n_cells as u64;
         }

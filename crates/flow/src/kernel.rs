@@ -167,10 +167,11 @@ fn pade<const D: usize>(a: &SMatrix<f64, D, D>, m: usize) -> SMatrix<f64, D, D> 
     let id = SMatrix::<f64, D, D>::identity();
     let a2 = a * a;
     let (u, v) = if m < 13 {
-        let mut pow = id;
-        let mut u_even = id * c[1];
-        let mut v = id * c[0];
-        for k in 1..=m / 2 {
+        // U = A * sum c_{2k+1} A^{2k}, V = sum c_{2k} A^{2k}
+        let mut pow = a2;
+        let mut u_even = id * c[1] + a2 * c[3];
+        let mut v = id * c[0] + a2 * c[2];
+        for k in 2..=m / 2 {
             pow *= a2;
             u_even += pow * c[2 * k + 1];
             v += pow * c[2 * k];
