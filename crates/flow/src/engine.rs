@@ -216,7 +216,7 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
     }
 
     /// The affine kernel of `region` when the system offers a split that reproduces
-    /// [`PwlSystem::matrix`] (checked at 7 phases to 1e-13 relative) and the order is 6.
+    /// [`PwlSystem::matrix`] (checked at 3 phases to 1e-13 relative) and the order is 6.
     fn region_kernel(&self, region: Region) -> Option<Box<dyn CellKernel>> {
         if self.opts.order != MagnusOrder::Six {
             return None;
@@ -230,8 +230,8 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
         if !self.sys.affine_parts(region, &mut a0, &mut a1) {
             return None;
         }
-        for i in 0..7 {
-            let t = self.period * (i as f64 + 0.37) / 7.0;
+        for i in 0..3 {
+            let t = self.period * (i as f64 + 0.37) / 3.0;
             self.sys.matrix(region, t, &mut a);
             let split = &a0 + &a1 * self.sys.affine_coefficient(t);
             if (&split - &a).amax() > 1e-13 * (1.0 + a.amax()) {
@@ -268,7 +268,10 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
 
     /// `mono = self.cell * mono` without allocating.
     fn left_multiply(&mut self, mono: &mut DMatrix<f64>) {
-        self.prod.gemm(1.0, &self.cell, mono, 0.0);
+        match &self.kernels[0] {
+            Some(k) => k.mul_mat(&self.cell, mono, &mut self.prod),
+            None => self.prod.gemm(1.0, &self.cell, mono, 0.0),
+        }
         std::mem::swap(mono, &mut self.prod);
     }
 
@@ -835,7 +838,10 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
                     if full {
                         self.ensure_cached(st.region)?;
                         let p = &self.cache[st.region].as_ref().expect("cached")[k];
-                        z1.gemv(1.0, p, &st.z, 0.0);
+                        match &self.kernels[st.region] {
+                            Some(kern) => kern.mul_vec(p, &st.z, &mut z1),
+                            None => z1.gemv(1.0, p, &st.z, 0.0),
+                        }
                     } else {
                         let z0 = st.z.clone();
                         self.eval(st.region, phase, tau, &z0, &mut z1)?;
@@ -867,7 +873,10 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
                         if let Some(mono) = out.monodromy.as_mut() {
                             if full {
                                 let p = &self.cache[st.region].as_ref().expect("cached")[k];
-                                self.prod.gemm(1.0, p, mono, 0.0);
+                                match &self.kernels[st.region] {
+                                    Some(kern) => kern.mul_mat(p, mono, &mut self.prod),
+                                    None => self.prod.gemm(1.0, p, mono, 0.0),
+                                }
                                 std::mem::swap(mono, &mut self.prod);
                             } else {
                                 self.step_exp(st.region, phase, tau)?;

@@ -10,7 +10,7 @@
 
 use crate::expm::{pade_coefficients, MAX_SQUARINGS, THETA};
 use crate::FlowError;
-use nalgebra::{DMatrix, DVector, SMatrix};
+use nalgebra::{DMatrix, DVector, SMatrix, SMatrixView, SVectorView};
 
 /// One region's affine kernel, behind a size-erased interface.
 pub(crate) trait CellKernel: Send + Sync {
@@ -29,6 +29,10 @@ pub(crate) trait CellKernel: Send + Sync {
     fn omega(&self, h: f64, c: [f64; 3], out: &mut DMatrix<f64>);
     /// `A1 = 0`: the region's matrix does not depend on time.
     fn is_constant(&self) -> bool;
+    /// `out = p z` for `dim x dim` matrices, at the kernel's fixed size.
+    fn mul_vec(&self, p: &DMatrix<f64>, z: &DVector<f64>, out: &mut DVector<f64>);
+    /// `out = p q`, at the kernel's fixed size.
+    fn mul_mat(&self, p: &DMatrix<f64>, q: &DMatrix<f64>, out: &mut DMatrix<f64>);
 }
 
 /// The matrices of one region and their commutators.
@@ -105,6 +109,16 @@ impl<const D: usize> CellKernel for Affine<D> {
     }
     fn is_constant(&self) -> bool {
         self.constant
+    }
+    fn mul_vec(&self, p: &DMatrix<f64>, z: &DVector<f64>, out: &mut DVector<f64>) {
+        let p = SMatrixView::<f64, D, D>::from_slice(p.as_slice());
+        let z = SVectorView::<f64, D>::from_slice(z.as_slice());
+        out.as_mut_slice().copy_from_slice((p * z).as_slice());
+    }
+    fn mul_mat(&self, p: &DMatrix<f64>, q: &DMatrix<f64>, out: &mut DMatrix<f64>) {
+        let p = SMatrixView::<f64, D, D>::from_slice(p.as_slice());
+        let q = SMatrixView::<f64, D, D>::from_slice(q.as_slice());
+        out.as_mut_slice().copy_from_slice((p * q).as_slice());
     }
 }
 
