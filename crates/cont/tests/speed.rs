@@ -234,3 +234,46 @@ fn guessed_g_lambda_changes_no_solution() {
         );
     }
 }
+
+/// Cells computed on first use give the same bits as all cells computed up front, and
+/// an impacting orbit skips the drive-contact cells it spends separated.
+#[test]
+fn lazy_cells_equal_eager_cells() {
+    let p = case("fig04", &[("eps", 0.2), ("omega", 0.9)]);
+    let sys = GearSystem::new(&p).expect("system");
+    let opts = FlowOptions::default();
+    let drive = geardyn_flow::uniform_region(1, geardyn_flow::DRIVE);
+    let free = geardyn_flow::uniform_region(1, geardyn_flow::FREE);
+    let mut march = Engine::new(&sys, opts.clone()).expect("engine");
+    let mut st = march.state(&sys.static_state(), 0).expect("state");
+    march
+        .advance(&mut st, 60, Record::default())
+        .expect("march");
+    let rec = Record {
+        segments: true,
+        monodromy: true,
+    };
+
+    let mut eager = Engine::new(&sys, opts.clone()).expect("engine");
+    let n = eager.n_cells();
+    for r in [drive, free] {
+        assert_eq!(eager.cell_propagators(r).expect("cells").len(), n);
+    }
+    let mut a = st.clone();
+    let adv_a = eager.advance(&mut a, 1, rec).expect("advance");
+
+    let mut lazy = Engine::new(&sys, opts).expect("engine");
+    let mut b = st.clone();
+    let adv_b = lazy.advance(&mut b, 1, rec).expect("advance");
+    assert_eq!(a, b);
+    assert_eq!(adv_a.monodromy, adv_b.monodromy);
+    assert_eq!(adv_a.segments, adv_b.segments);
+    assert!(adv_b.crossings.len() >= 2, "separates and re-contacts");
+    // drive cells used, plus one exponential for the time-invariant separated region
+    let used = lazy.stats().propagators;
+    assert!(used < n as u64, "{used} of {n} drive cells computed");
+    for r in [drive, free] {
+        let all = lazy.cell_propagators(r).expect("cells").to_vec();
+        assert_eq!(all, eager.cell_propagators(r).expect("cells"));
+    }
+}

@@ -92,7 +92,15 @@ pub struct FlowStats {
 pub struct Propagators {
     n_cells: usize,
     dim: usize,
-    cells: Vec<Option<Vec<DMatrix<f64>>>>,
+    cells: Vec<Option<RegionCells>>,
+}
+
+/// The cell propagators of one region, each computed on first use (a trajectory that
+/// spends part of the period in another region never pays for the cells it skips).
+#[derive(Debug, Clone, PartialEq)]
+struct RegionCells {
+    cells: Vec<DMatrix<f64>>,
+    filled: Vec<bool>,
 }
 
 impl Propagators {
@@ -109,7 +117,7 @@ pub struct Engine<'s, S: PwlSystem + ?Sized> {
     n_cells: usize,
     h: f64,
     period: f64,
-    cache: Vec<Option<Vec<DMatrix<f64>>>>,
+    cache: Vec<Option<RegionCells>>,
     mw: MagnusWork,
     om: DMatrix<f64>,
     ev: ExpmvWork,
@@ -413,8 +421,17 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
             return false;
         }
         for (mine, theirs) in self.cache.iter_mut().zip(p.cells) {
-            if mine.is_none() {
-                *mine = theirs;
+            match (mine.as_mut(), theirs) {
+                (None, theirs) => *mine = theirs,
+                (Some(m), Some(t)) => {
+                    for (k, (cell, filled)) in t.cells.into_iter().zip(t.filled).enumerate() {
+                        if filled && !m.filled[k] {
+                            m.cells[k] = cell;
+                            m.filled[k] = true;
+                        }
+                    }
+                }
+                (Some(_), None) => {}
             }
         }
         true
@@ -467,29 +484,34 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
         })
     }
 
-    fn ensure_cached(&mut self, region: Region) -> Result<(), FlowError> {
-        if self.cache[region].is_some() {
+    /// Compute the propagator of cell `k` of `region` unless it is there.
+    fn ensure_cell(&mut self, region: Region, k: usize) -> Result<(), FlowError> {
+        if self.cache[region].as_ref().is_some_and(|c| c.filled[k]) {
             return Ok(());
         }
-        let mut cells = Vec::with_capacity(self.n_cells);
-        if self.kernels[region]
+        let (m, n) = (self.sys.dim(), self.n_cells);
+        let constant = self.kernels[region]
             .as_ref()
-            .is_some_and(|k| k.is_constant())
-        {
+            .is_some_and(|k| k.is_constant());
+        if constant {
             // a time-invariant region: every cell has the same propagator
             self.step_exp(region, 0.0, self.h)?;
-            cells.resize(self.n_cells, self.cell.clone());
+            self.cache[region] = Some(RegionCells {
+                cells: vec![self.cell.clone(); n],
+                filled: vec![true; n],
+            });
             self.stats.propagators += 1;
-        } else {
-            let m = self.sys.dim();
-            for k in 0..self.n_cells {
-                self.step_exp(region, k as f64 * self.h, self.h)?;
-                // keep the result, give the scratch a fresh buffer (no copy)
-                cells.push(std::mem::replace(&mut self.cell, DMatrix::zeros(m, m)));
-            }
-            self.stats.propagators += self.n_cells as u64;
+            return Ok(());
         }
-        self.cache[region] = Some(cells);
+        self.step_exp(region, k as f64 * self.h, self.h)?;
+        let rc = self.cache[region].get_or_insert_with(|| RegionCells {
+            cells: vec![DMatrix::zeros(m, m); n],
+            filled: vec![false; n],
+        });
+        // keep the result, give the scratch the empty buffer (no copy)
+        std::mem::swap(&mut rc.cells[k], &mut self.cell);
+        rc.filled[k] = true;
+        self.stats.propagators += 1;
         Ok(())
     }
 
@@ -498,8 +520,10 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
     /// # Errors
     /// A failed matrix exponential.
     pub fn cell_propagators(&mut self, region: Region) -> Result<&[DMatrix<f64>], FlowError> {
-        self.ensure_cached(region)?;
-        Ok(self.cache[region].as_deref().unwrap_or(&[]))
+        for k in 0..self.n_cells {
+            self.ensure_cell(region, k)?;
+        }
+        Ok(self.cache[region].as_ref().map_or(&[], |c| &c.cells[..]))
     }
 
     /// `z(phase0 + tau)` from `z0` at `phase0`, staying in `region` (one Magnus step).
@@ -836,8 +860,8 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
                     let tau = cell_end - phase;
                     let full = phase == cell_start;
                     if full {
-                        self.ensure_cached(st.region)?;
-                        let p = &self.cache[st.region].as_ref().expect("cached")[k];
+                        self.ensure_cell(st.region, k)?;
+                        let p = &self.cache[st.region].as_ref().expect("cached").cells[k];
                         match &self.kernels[st.region] {
                             Some(kern) => kern.mul_vec(p, &st.z, &mut z1),
                             None => z1.gemv(1.0, p, &st.z, 0.0),
@@ -872,7 +896,7 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
                     let Some((s, bd)) = hit else {
                         if let Some(mono) = out.monodromy.as_mut() {
                             if full {
-                                let p = &self.cache[st.region].as_ref().expect("cached")[k];
+                                let p = &self.cache[st.region].as_ref().expect("cached").cells[k];
                                 match &self.kernels[st.region] {
                                     Some(kern) => kern.mul_mat(p, mono, &mut self.prod),
                                     None => self.prod.gemm(1.0, p, mono, 0.0),
