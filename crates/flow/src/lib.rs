@@ -11,7 +11,8 @@
 //! | [`PwlSystem`] | the system: augmented matrices per region, clearances, period |
 //! | [`magnus`] | Magnus `Omega` of order 4 and 6 on Gauss–Legendre nodes |
 //! | [`expm`] | Padé scaling-and-squaring `exp(A)`, Taylor `exp(A) v` |
-//! | [`Engine`] | cell propagators per region (computed once, reused every period), crossings, saltation, monodromy |
+//! | [`Engine`] | cell propagators per region (each computed on first use, reused every period; [`Propagators`] hands them to a later engine of the same system), crossings, saltation, monodromy |
+//! | kernels | for systems affine in one scalar ([`PwlSystem::affine_parts`]): sixth-order cells with one commutator on fixed-size matrices, one exponential for a time-invariant region |
 //! | [`steady`] | march to a steady state, detect period k |
 //! | [`measures`] | exact extrema, averages and samples of recorded segments |
 //!
