@@ -27,7 +27,7 @@
 //! | what | rule |
 //! |---|---|
 //! | shooting residual | `|phi_{mT}(x) - x|_inf <= 1e-11 (1 + |x|_inf)` ([`NewtonOptions::tol`]) |
-//! | `G_lambda` | central differences, `h = 1e-5 (1 + |lambda|)`; reused inside one corrector while the iterate moves less than `1e-6 (1 + |u|_inf)` |
+//! | `G_lambda` | central differences, `h = 1e-5 (1 + |lambda|)`; reused inside one corrector while the iterate moves less than `1e-6 (1 + |u|_inf)`; the first corrector step of a continuation step uses `G_lambda` extrapolated along the branch (`correct_guided`), the later ones and the returned solution the central difference |
 //! | special points | Illinois on arclength until the parameter bracket is `<= 1e-11` and the arclength bracket `<= 1e-7` (each reported with its `param_bracket`) |
 //! | step control | reject when Newton fails, the tangent turns by more than `acos(0.97)` or the corrected point lies more than `0.5 ds` from the predictor; adapt towards 0.12 rad per step; `1e-7 <= ds <= 0.08` |
 //! | integrator | the engine's `FlowOptions::tol` (1e-12) chooses the cell count at every accepted point; it is held fixed until the next, so the period map is smooth in `lambda` |
