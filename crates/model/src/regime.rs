@@ -1,0 +1,329 @@
+//! Regime grids: the response regime of every cell of a two-parameter grid, by brute
+//! force. For each row `y = y_j`, the parameter `x` is swept up and down over the grid
+//! values, each point marched to its steady state from the previous point's final state
+//! (the paper's sweep method, for any parameter name of [`Params::set`]). A cell is
+//! classified by the two attractors reached at it:
+//!
+//! - **contact**: the most severe contact pattern of the two (`no_impact` <
+//!   `single_sided` < `no_contact` < `double_sided`);
+//! - **multi-valued**: the up and down sweeps reached different attractors (different
+//!   periodicity, or `p_max`, `p_min`, `p_m` differing by more than `same_tol (1 + |p|)`);
+//!   unknown (`None`) when neither is periodic, since two samples of one non-periodic
+//!   attractor differ anyway;
+//! - **periodicity**: `not_periodic` if either is not periodic, else `period_k` with the
+//!   larger period, else `period_1_stable` (a marched steady state is an attractor,
+//!   hence stable).
+//!
+//! Rows run in parallel (rayon); a row depends only on its own inputs, so the result does
+//! not depend on the thread count.
+
+use crate::params::Params;
+use crate::response::{steady_response, Contact, Response};
+use crate::sweep::SweepFailure;
+use crate::system::GearSystem;
+use crate::ModelError;
+use geardyn_flow::{FlowOptions, Periodicity, SteadyOptions};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// Most points per grid axis.
+pub const MAX_GRID_POINTS: usize = 2000;
+
+/// One grid axis: `n` equally spaced values of parameter `name` from `from` to `to`
+/// (both included).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GridAxis {
+    /// A parameter name of [`Params::set`].
+    pub name: String,
+    /// First value.
+    pub from: f64,
+    /// Last value.
+    pub to: f64,
+    /// Number of values, 2 ..= [`MAX_GRID_POINTS`].
+    pub n: usize,
+}
+
+impl GridAxis {
+    /// The values `from + (to - from) i / (n - 1)`, the last exactly `to`.
+    pub fn values(&self) -> Vec<f64> {
+        let d = self.to - self.from;
+        (0..self.n)
+            .map(|i| {
+                if i + 1 == self.n {
+                    self.to
+                } else {
+                    self.from + d * i as f64 / (self.n - 1) as f64
+                }
+            })
+            .collect()
+    }
+}
+
+/// Settings of a regime grid.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RegimeOptions {
+    /// Engine options of every march.
+    pub flow: FlowOptions,
+    /// Steady-state detection of every march.
+    pub steady: SteadyOptions,
+    /// Relative tolerance for two steady states to be the same attractor (default 1e-6:
+    /// well above the march's repeat tolerance, far below the distance of coexisting
+    /// orbits).
+    pub same_tol: f64,
+}
+
+impl Default for RegimeOptions {
+    fn default() -> Self {
+        Self {
+            flow: FlowOptions::default(),
+            steady: SteadyOptions::default(),
+            same_tol: 1e-6,
+        }
+    }
+}
+
+/// The periodicity class of a cell.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum CellPeriodicity {
+    /// Every attractor found is a period-1 orbit.
+    #[serde(rename = "period_1_stable")]
+    Period1Stable,
+    /// The longest period found is `k > 1` mesh periods.
+    PeriodK {
+        /// The period in mesh periods.
+        k: usize,
+    },
+    /// An attractor did not repeat within the march budget.
+    NotPeriodic,
+}
+
+/// One attractor reached at a cell (by the up or the down sweep).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Attractor {
+    /// `periodic` (with `period`) or `not_periodic`.
+    #[serde(flatten)]
+    pub periodicity: Periodicity,
+    /// Contact pattern.
+    pub contact: Contact,
+    /// Amplitude of p.
+    pub p_a: f64,
+    /// Mean of p.
+    pub p_m: f64,
+    /// Max of p.
+    pub p_max: f64,
+    /// Min of p.
+    pub p_min: f64,
+}
+
+impl Attractor {
+    fn of(r: &Response) -> Self {
+        Self {
+            periodicity: r.periodicity,
+            contact: r.contact,
+            p_a: r.p_a,
+            p_m: r.p_m,
+            p_max: r.p_max,
+            p_min: r.p_min,
+        }
+    }
+
+    /// Same attractor, to `tol` relative.
+    fn same(&self, o: &Self, tol: f64) -> bool {
+        let scale = 1.0 + self.p_max.abs().max(self.p_min.abs());
+        self.periodicity == o.periodicity
+            && [
+                (self.p_max, o.p_max),
+                (self.p_min, o.p_min),
+                (self.p_m, o.p_m),
+            ]
+            .iter()
+            .all(|(a, b)| (a - b).abs() <= tol * scale)
+    }
+}
+
+fn severity(c: Contact) -> u8 {
+    match c {
+        Contact::NoImpact => 0,
+        Contact::SingleSided => 1,
+        Contact::NoContact => 2,
+        Contact::DoubleSided => 3,
+    }
+}
+
+/// The regime of one cell.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Cell {
+    /// The x value.
+    pub x: f64,
+    /// The most severe contact pattern of the attractors.
+    pub contact: Contact,
+    /// Up and down sweeps reached different attractors (`null`: both not periodic, so
+    /// undecided).
+    pub multi_valued: Option<bool>,
+    /// Periodicity class.
+    pub periodicity: CellPeriodicity,
+    /// Reached by the up sweep.
+    pub up: Attractor,
+    /// Reached by the down sweep.
+    pub down: Attractor,
+}
+
+/// Classify a cell from its up- and down-sweep steady states.
+pub fn classify(x: f64, up: &Response, down: &Response, opts: &RegimeOptions) -> Cell {
+    let (u, d) = (Attractor::of(up), Attractor::of(down));
+    let contact = if severity(d.contact) > severity(u.contact) {
+        d.contact
+    } else {
+        u.contact
+    };
+    let periodic = |a: &Attractor| match a.periodicity {
+        Periodicity::Periodic { period } => Some(period),
+        Periodicity::NotPeriodic => None,
+    };
+    let multi_valued = match (periodic(&u), periodic(&d)) {
+        (None, None) => None,
+        _ => Some(!u.same(&d, opts.same_tol)),
+    };
+    let periodicity = match (periodic(&u), periodic(&d)) {
+        (Some(a), Some(b)) if a.max(b) == 1 => CellPeriodicity::Period1Stable,
+        (Some(a), Some(b)) => CellPeriodicity::PeriodK { k: a.max(b) },
+        _ => CellPeriodicity::NotPeriodic,
+    };
+    Cell {
+        x,
+        contact,
+        multi_valued,
+        periodicity,
+        up: u,
+        down: d,
+    }
+}
+
+/// One grid row: `y = y_j`, every x.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Row {
+    /// Row index j.
+    pub j: usize,
+    /// The y value.
+    pub y: f64,
+    /// The cells in increasing x.
+    pub cells: Vec<Cell>,
+}
+
+/// A row that failed: which, and why.
+#[derive(Debug, Clone)]
+pub struct RowFailure {
+    /// Row index.
+    pub j: usize,
+    /// The y value.
+    pub y: f64,
+    /// `up` or `down`.
+    pub direction: &'static str,
+    /// The x value of the failed point.
+    pub x: f64,
+    /// The failure.
+    pub error: ModelError,
+}
+
+/// Sweep parameter `name` of `params` over `values` in the given order, each point
+/// marched from the previous point's final state (the first from `x_start`, else the
+/// static state); `progress` is called after each point.
+///
+/// # Errors
+/// [`SweepFailure`] with the points done so far; an unknown name or an invalid value
+/// fails at the first point.
+pub fn sweep_param(
+    params: &Params,
+    name: &str,
+    values: &[f64],
+    flow: &FlowOptions,
+    steady: &SteadyOptions,
+    x_start: Option<&[f64]>,
+) -> Result<Vec<Response>, SweepFailure> {
+    let mut points: Vec<Response> = Vec::with_capacity(values.len());
+    let mut x: Option<Vec<f64>> = x_start.map(<[f64]>::to_vec);
+    for &v in values {
+        let mut p = params.clone();
+        let res = p
+            .set(name, v)
+            .and_then(|()| p.validate())
+            .and_then(|()| GearSystem::new(&p))
+            .and_then(|sys| {
+                let x0 = x.clone().unwrap_or_else(|| sys.static_state());
+                steady_response(&sys, &x0, flow, steady)
+            });
+        match res {
+            Ok(r) => {
+                x = Some(r.state.clone());
+                points.push(r);
+            }
+            Err(error) => return Err(SweepFailure { points, error }),
+        }
+    }
+    Ok(points)
+}
+
+/// The regime row `y = ys[j]`: sweep x up, then down, and classify each cell.
+///
+/// # Errors
+/// [`RowFailure`] for the first point that fails.
+pub fn regime_row(
+    params: &Params,
+    x: &GridAxis,
+    y: &GridAxis,
+    j: usize,
+    opts: &RegimeOptions,
+) -> Result<Row, RowFailure> {
+    let (flow, steady) = (&opts.flow, &opts.steady);
+    let yv = y.values()[j];
+    let xs = x.values();
+    let fail = |direction, f: SweepFailure, order: &[f64]| RowFailure {
+        j,
+        y: yv,
+        direction,
+        x: order[f.points.len().min(order.len() - 1)],
+        error: f.error,
+    };
+    let mut base = params.clone();
+    if let Err(error) = base.set(&y.name, yv) {
+        return Err(RowFailure {
+            j,
+            y: yv,
+            direction: "up",
+            x: xs[0],
+            error,
+        });
+    }
+    let up =
+        sweep_param(&base, &x.name, &xs, flow, steady, None).map_err(|f| fail("up", f, &xs))?;
+    let rev: Vec<f64> = xs.iter().rev().copied().collect();
+    let mut down =
+        sweep_param(&base, &x.name, &rev, flow, steady, None).map_err(|f| fail("down", f, &rev))?;
+    down.reverse();
+    let cells = xs
+        .iter()
+        .zip(up.iter().zip(&down))
+        .map(|(&xv, (u, d))| classify(xv, u, d, opts))
+        .collect();
+    Ok(Row { j, y: yv, cells })
+}
+
+/// The rows `rows` of the regime grid, in parallel (rayon), in the order given;
+/// `progress` is called after each row.
+pub fn regime_rows(
+    params: &Params,
+    x: &GridAxis,
+    y: &GridAxis,
+    rows: &[usize],
+    opts: &RegimeOptions,
+    progress: &(dyn Fn() + Sync),
+) -> Vec<Result<Row, RowFailure>> {
+    rows.par_iter()
+        .map(|&j| {
+            let r = regime_row(params, x, y, j, opts);
+            progress();
+            r
+        })
+        .collect()
+}
