@@ -302,6 +302,57 @@ bad_args! {
     map_nan_axis: "floquet-map" ["--omega", "nan:2:10"] => ["axis `omega` range NaN:2 must be finite"];
     map_same_axes: "floquet-map" ["--x", "eps:0:0.5:10", "--y", "eps:0:0.5:10"] => ["both axes are `eps`"];
     branch_zero_max_steps: "branch" ["--max-steps", "0"] => ["continuation option `max_steps`", "must be >= 1"];
+    chart_unknown_param: "chart" ["--x", "nosuch:0:1", "--y", "eps:0:0.5"] => ["--x", "unknown parameter `nosuch` for model gear_pair"];
+    chart_reversed_axis: "chart" ["--x", "omega:2:1", "--y", "eps:0:0.5"] => ["--x \"omega:2:1\"", "FROM = 2 must be < TO = 1"];
+    chart_equal_ends: "chart" ["--x", "omega:0.2:2", "--y", "eps:0.5:0.5"] => ["--y \"eps:0.5:0.5\"", "must be < TO"];
+    chart_axis_syntax: "chart" ["--x", "omega:0.2", "--y", "eps:0:0.5"] => ["--x \"omega:0.2\"", "expected NAME:FROM:TO"];
+    chart_axis_not_a_number: "chart" ["--x", "omega:a:2", "--y", "eps:0:0.5"] => ["--x \"omega:a:2\"", "\"a\" is not a number"];
+    chart_nan_axis: "chart" ["--x", "omega:nan:2", "--y", "eps:0:0.5"] => ["--x \"omega:nan:2\"", "must be finite"];
+    chart_same_axes: "chart" ["--x", "eps:0:0.2", "--y", "eps:0:0.5"] => ["--x and --y are both `eps`"];
+    chart_invalid_point: "chart" ["--x", "omega:0:2", "--y", "eps:0:0.5"] => ["--x omega:0:2: at omega = 0", "the mesh frequency must be > 0"];
+    chart_invalid_y_point: "chart" ["--x", "omega:0.2:2", "--y", "eps:0:1.5"] => ["--y eps:0:1.5", "the mesh stiffness must stay positive"];
+    chart_grid_too_small: "chart" ["--x", "omega:0.2:2", "--y", "eps:0:0.5", "--grid", "1:5"] => ["--grid \"1:5\"", "NX = 1 must be between 2 and 2000"];
+    chart_grid_too_big: "chart" ["--x", "omega:0.2:2", "--y", "eps:0:0.5", "--grid", "5:100000"] => ["--grid \"5:100000\"", "NY = 100000 must be between 2 and 2000"];
+    chart_grid_syntax: "chart" ["--x", "omega:0.2:2", "--y", "eps:0:0.5", "--grid", "46"] => ["--grid \"46\"", "expected NX:NY"];
+    chart_grid_not_a_number: "chart" ["--x", "omega:0.2:2", "--y", "eps:0:0.5", "--grid", "a:5"] => ["--grid \"a:5\"", "NX must be a whole number"];
+    chart_shard_zero: "chart" ["--x", "omega:0.2:2", "--y", "eps:0:0.5", "--shard", "0/3"] => ["--shard \"0/3\"", "K must be between 1 and N"];
+    chart_shard_beyond: "chart" ["--x", "omega:0.2:2", "--y", "eps:0:0.5", "--shard", "4/3"] => ["--shard \"4/3\"", "K must be between 1 and N"];
+    chart_shard_syntax: "chart" ["--x", "omega:0.2:2", "--y", "eps:0:0.5", "--shard", "2"] => ["--shard \"2\"", "expected K/N"];
+    chart_shard_zero_n: "chart" ["--x", "omega:0.2:2", "--y", "eps:0:0.5", "--shard", "0/0"] => ["--shard \"0/0\"", "N must be between 1 and 100000"];
+    chart_svg_with_shard: "chart" ["--x", "omega:0.2:2", "--y", "eps:0:0.5", "--shard", "1/2", "--svg", "x.svg"] => ["--svg with --shard", "geardyn merge --svg"];
+    sweep_bad_shard: "sweep" ["--shard", "3/2"] => ["--shard \"3/2\"", "K must be between 1 and N"];
+    sweep_shard_not_a_number: "sweep" ["--shard", "a/2"] => ["--shard \"a/2\"", "K must be a whole number"];
+}
+
+#[test]
+fn merge_not_a_shard_output() {
+    assert_bad(
+        &["merge", &shipped("fig04.json")],
+        &["merge:", "fig04.json", "not a chart or sweep output"],
+    );
+}
+
+#[test]
+fn merge_missing_file() {
+    let missing = scratch_dir().join("no-shard.json").display().to_string();
+    assert_bad(
+        &["merge", &missing],
+        &["merge: cannot read", "no-shard.json", "No such file"],
+    );
+}
+
+#[test]
+fn merge_not_json() {
+    let file = scratch("shard_text.json", b"not json");
+    assert_bad(
+        &["merge", &file],
+        &["merge:", "shard_text.json", "not JSON"],
+    );
+}
+
+#[test]
+fn usage_merge_without_files() {
+    assert_bad_usage(&["merge"], &["<FILE>"]);
 }
 
 #[test]

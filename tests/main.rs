@@ -1,5 +1,6 @@
 //! Integration tests of geardyn: one test binary (see Cargo.toml).
 
+mod chart;
 mod cli;
 mod common;
 mod engine_brute_force;

@@ -31,6 +31,13 @@ pub enum Command {
     /// A figure of the paper (or `all`): sweeps up and down for every eps, the
     /// continuation branch and jumps for the 1-DOF backlash figures; JSON and SVG.
     Paper(PaperArgs),
+    /// Regime chart over two parameters: the response regime of every cell of a coarse
+    /// grid (by sweeps up and down), the curves of special points and codimension-two
+    /// points; JSON and SVG.
+    Chart(ChartArgs),
+    /// Merge the shard outputs of one `chart`, `floquet-map` or `sweep` run (`--shard K/N`)
+    /// into the JSON a single run writes.
+    Merge(MergeArgs),
 }
 
 /// Options every subcommand takes.
@@ -120,6 +127,10 @@ pub struct SweepArgs {
     /// Which way(s) to sweep.
     #[arg(long, default_value = "both")]
     pub direction: DirectionArg,
+    /// Compute only shard K of N (the sweep directions are dealt out in turn: each
+    /// sweep is one continuation chain); join the shards with `geardyn merge`.
+    #[arg(long, value_name = "K/N")]
+    pub shard: Option<String>,
 }
 
 /// Continuation settings shared by `branch` and `jumps`.
@@ -195,6 +206,50 @@ pub struct FloquetMapArgs {
     /// Also write an SVG heat map with the boundaries drawn.
     #[arg(long, value_name = "FILE")]
     pub svg: Option<std::path::PathBuf>,
+    /// Compute only shard K of N (the x lines are dealt out in turn); the boundaries
+    /// need the whole grid, so `geardyn merge` traces them.
+    #[arg(long, value_name = "K/N")]
+    pub shard: Option<String>,
+}
+
+/// `geardyn chart`.
+#[derive(Debug, Args)]
+pub struct ChartArgs {
+    #[command(flatten)]
+    pub common: CommonArgs,
+    /// Horizontal axis NAME:FROM:TO (a parameter name of --set), e.g. omega:0.2:2.
+    #[arg(long, value_name = "NAME:FROM:TO")]
+    pub x: String,
+    /// Vertical axis NAME:FROM:TO, e.g. eps:0:0.5.
+    #[arg(long, value_name = "NAME:FROM:TO")]
+    pub y: String,
+    /// Grid points NX:NY of the regime grid (each row is swept up and down in x).
+    #[arg(long, value_name = "NX:NY", default_value = "46:26")]
+    pub grid: String,
+    /// Also write an SVG: regions shaded, curves and codimension-two points drawn.
+    #[arg(long, value_name = "FILE")]
+    pub svg: Option<PathBuf>,
+    /// Compute only shard K of N (the grid rows are dealt out in turn; shard 1 also
+    /// traces the curves); join the shards with `geardyn merge`.
+    #[arg(long, value_name = "K/N")]
+    pub shard: Option<String>,
+    /// Skip the two-parameter continuation of the curves (grid only).
+    #[arg(long)]
+    pub no_curves: bool,
+}
+
+/// `geardyn merge`.
+#[derive(Debug, Args)]
+pub struct MergeArgs {
+    /// The shard outputs (JSON), in any order: every K of 1..=N exactly once.
+    #[arg(required = true, value_name = "FILE")]
+    pub files: Vec<PathBuf>,
+    /// Write the merged JSON here instead of stdout.
+    #[arg(long, value_name = "FILE")]
+    pub out: Option<PathBuf>,
+    /// Also write the SVG of the merged chart or Floquet map.
+    #[arg(long, value_name = "FILE")]
+    pub svg: Option<PathBuf>,
 }
 
 /// `geardyn paper`.

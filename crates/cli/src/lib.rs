@@ -8,6 +8,7 @@ pub mod args;
 mod commands;
 mod output;
 mod plot;
+mod shard;
 
 pub use commands::run;
 pub use output::{exit_code, message};

@@ -1,7 +1,9 @@
 //! One module per subcommand; shared setup (case loading, overrides, solver options).
 
 mod branch;
+mod chart;
 mod floquet_map;
+mod merge;
 mod paper;
 mod simulate;
 mod sweep;
@@ -10,7 +12,7 @@ use crate::args::{Cli, Command, CommonArgs, MagnusArg};
 use crate::output::InputError;
 use geardyn_flow::{FlowOptions, MagnusOrder, SteadyOptions};
 use geardyn_model::Case;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// Run a parsed command line.
 ///
@@ -24,6 +26,8 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Jumps(a) => branch::run_jumps(&a),
         Command::FloquetMap(a) => floquet_map::run(&a),
         Command::Paper(a) => paper::run(&a),
+        Command::Chart(a) => chart::run(&a),
+        Command::Merge(a) => merge::run(&a),
     }
 }
 
@@ -45,7 +49,7 @@ fn parse_sets(sets: &[String]) -> Result<Vec<(String, f64)>, InputError> {
 }
 
 /// The solver settings of a run, validated and echoed into every output.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub(crate) struct Solver {
     pub flow: FlowOptions,
     pub steady: SteadyOptions,

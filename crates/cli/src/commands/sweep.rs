@@ -2,36 +2,44 @@
 
 use super::{progress, require_damping, setup, Solver};
 use crate::args::{DirectionArg, SweepArgs};
-use crate::output::{write_json, InputError, Schema, SolverFailure};
+use crate::output::{write_json, InputError, SolverFailure};
+use crate::shard::{units, DocSchema, Shard};
 use geardyn_model::response::Response;
 use geardyn_model::sweep::{grid, sweep, SweepFailure};
 use geardyn_model::Params;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
-#[derive(Serialize)]
-struct Failure {
-    direction: &'static str,
+/// Schema name of the sweep output.
+pub(crate) const SWEEP_SCHEMA: &str = "geardyn.sweep";
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub(crate) struct Failure {
+    direction: String,
     reason: String,
 }
 
-#[derive(Serialize)]
-struct SweepDoc<'a> {
-    schema: Schema,
-    case: &'a str,
-    model: geardyn_model::ModelKind,
-    params: &'a Params,
-    solver: &'a Solver,
+/// The sweep document (written by `sweep`, read back by `merge`).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub(crate) struct SweepDoc {
+    pub schema: DocSchema,
+    pub case: String,
+    pub model: geardyn_model::ModelKind,
+    pub params: Params,
+    pub solver: Solver,
     /// `ok`, or `failed` with `failure`.
-    status: &'static str,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    failure: Option<Failure>,
-    grid: GridDoc,
-    up: Vec<Response>,
-    down: Vec<Response>,
+    pub status: String,
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub failure: Option<Failure>,
+    pub grid: GridDoc,
+    /// This document's part of a sharded run (absent for a whole run).
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub shard: Option<Shard>,
+    pub up: Vec<Response>,
+    pub down: Vec<Response>,
 }
 
-#[derive(Serialize)]
-struct GridDoc {
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub(crate) struct GridDoc {
     from: f64,
     to: f64,
     step: f64,
@@ -40,6 +48,7 @@ struct GridDoc {
 pub(crate) fn run(a: &SweepArgs) -> anyhow::Result<()> {
     let (case, solver) = setup(&a.common)?;
     require_damping(&case)?;
+    let shard = Shard::from_arg(a.shard.as_deref())?;
     let range = case.figure.as_ref().map(|f| f.omega_range);
     let from = a.from.or(range.map(|r| r[0])).ok_or_else(|| {
         InputError("--from is required: the case has no figure.omega_range".into())
@@ -54,27 +63,30 @@ pub(crate) fn run(a: &SweepArgs) -> anyhow::Result<()> {
         DirectionArg::Down => &[("down", false)],
         DirectionArg::Both => &[("up", true), ("down", false)],
     };
+    // each direction is one continuation chain: the unit of a shard
+    let dirs: Vec<(&'static str, bool)> = units(shard, dirs.len())
+        .into_iter()
+        .map(|u| dirs[u])
+        .collect();
     let bar = progress((ws.len() * dirs.len()) as u64);
     let mut doc = SweepDoc {
-        schema: Schema {
-            name: "geardyn.sweep",
-            version: 1,
-        },
-        case: &case.name,
+        schema: DocSchema::new(SWEEP_SCHEMA, 1),
+        case: case.name.clone(),
         model: case.model,
-        params: &case.params,
-        solver: &solver,
-        status: "ok",
+        params: case.params.clone(),
+        solver,
+        status: "ok".into(),
         failure: None,
         grid: GridDoc {
             from,
             to,
             step: a.step,
         },
+        shard,
         up: Vec::new(),
         down: Vec::new(),
     };
-    for &(name, up) in dirs {
+    for &(name, up) in &dirs {
         let order: Vec<f64> = if up {
             ws.clone()
         } else {
@@ -88,8 +100,8 @@ pub(crate) fn run(a: &SweepArgs) -> anyhow::Result<()> {
         let (points, failed) = match sweep(
             &case.params,
             &order,
-            &solver.flow,
-            &solver.steady,
+            &doc.solver.flow,
+            &doc.solver.steady,
             None,
             &mut tick,
         ) {
@@ -102,10 +114,10 @@ pub(crate) fn run(a: &SweepArgs) -> anyhow::Result<()> {
             doc.down = points;
         }
         if let Some(e) = failed {
-            doc.status = "failed";
+            doc.status = "failed".into();
             let reason = e.to_string();
             doc.failure = Some(Failure {
-                direction: name,
+                direction: name.into(),
                 reason: reason.clone(),
             });
             write_json(&doc, a.common.out.as_deref())?;

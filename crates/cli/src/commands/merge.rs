@@ -1,0 +1,228 @@
+//! `geardyn merge`: join the shard outputs of one sharded `chart` or `sweep` run into
+//! the document a single run writes. The shards must belong together: the same schema,
+//! and every field but `shard` and the computed parts equal (case, params, solver,
+//! options, axes), the same N, every K of 1..=N exactly once, each `ok`.
+
+use super::chart::{self, ChartDoc, CHART_SCHEMA};
+use super::sweep::{SweepDoc, SWEEP_SCHEMA};
+use crate::args::MergeArgs;
+use crate::output::{write_json, InputError};
+use crate::shard::Shard;
+use serde_json::Value;
+use std::path::PathBuf;
+
+/// One shard file, parsed.
+struct ShardFile {
+    path: PathBuf,
+    doc: Value,
+    shard: Shard,
+}
+
+fn read(path: &PathBuf) -> Result<Value, InputError> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| InputError(format!("merge: cannot read {}: {e}", path.display())))?;
+    serde_json::from_str(&text)
+        .map_err(|e| InputError(format!("merge: {}: not JSON: {e}", path.display())))
+}
+
+fn schema_of(v: &Value) -> String {
+    format!(
+        "{}/{}",
+        v["schema"]["name"].as_str().unwrap_or("?"),
+        v["schema"]["version"]
+    )
+}
+
+/// Check that the files are the shards 1..=N of one run; `parts` are the fields a shard
+/// computes (excluded from the comparison).
+fn check(files: Vec<(PathBuf, Value)>, parts: &[&str]) -> Result<Vec<ShardFile>, InputError> {
+    let mut out: Vec<ShardFile> = Vec::new();
+    for (path, doc) in files {
+        let shard: Shard = serde_json::from_value(doc["shard"].clone()).map_err(|_| {
+            InputError(format!(
+                "merge: {}: not a shard (no \"shard\": {{\"k\", \"n\"}}: written without --shard)",
+                path.display()
+            ))
+        })?;
+        if doc["status"] != "ok" {
+            return Err(InputError(format!(
+                "merge: {}: shard {}/{} has status {} (failure: {}); rerun it",
+                path.display(),
+                shard.k,
+                shard.n,
+                doc["status"],
+                doc["failure"]
+            )));
+        }
+        out.push(ShardFile { path, doc, shard });
+    }
+    let envelope = |v: &Value| {
+        let mut e = v.clone();
+        if let Some(o) = e.as_object_mut() {
+            o.remove("shard");
+            for p in parts {
+                o.remove(*p);
+            }
+        }
+        e
+    };
+    let first = &out[0];
+    let e0 = envelope(&first.doc);
+    for f in &out[1..] {
+        if f.shard.n != first.shard.n {
+            return Err(InputError(format!(
+                "merge: {} is shard {}/{} but {} is shard {}/{}: not one run",
+                f.path.display(),
+                f.shard.k,
+                f.shard.n,
+                first.path.display(),
+                first.shard.k,
+                first.shard.n
+            )));
+        }
+        let e = envelope(&f.doc);
+        if e != e0 {
+            let key = e0
+                .as_object()
+                .and_then(|o| {
+                    o.keys()
+                        .find(|k| e.get(k.as_str()) != o.get(k.as_str()))
+                        .cloned()
+                })
+                .or_else(|| {
+                    e.as_object()
+                        .and_then(|o| o.keys().find(|k| e0.get(k.as_str()).is_none()).cloned())
+                })
+                .unwrap_or_default();
+            return Err(InputError(format!(
+                "merge: {} and {} differ in `{key}`: not shards of one run",
+                first.path.display(),
+                f.path.display()
+            )));
+        }
+    }
+    let n = first.shard.n;
+    for k in 1..=n {
+        let with: Vec<&ShardFile> = out.iter().filter(|f| f.shard.k == k).collect();
+        match with.len() {
+            0 => return Err(InputError(format!("merge: shard {k}/{n} is missing"))),
+            1 => {}
+            _ => {
+                return Err(InputError(format!(
+                    "merge: shard {k}/{n} is given twice ({}, {})",
+                    with[0].path.display(),
+                    with[1].path.display()
+                )))
+            }
+        }
+    }
+    out.sort_by_key(|f| f.shard.k);
+    Ok(out)
+}
+
+fn typed<T: serde::de::DeserializeOwned>(f: &ShardFile) -> Result<T, InputError> {
+    serde_json::from_value(f.doc.clone()).map_err(|e| {
+        InputError(format!(
+            "merge: {}: not a {} document: {e}",
+            f.path.display(),
+            schema_of(&f.doc)
+        ))
+    })
+}
+
+fn merge_chart(shards: &[ShardFile]) -> Result<ChartDoc, InputError> {
+    let mut docs: Vec<ChartDoc> = shards.iter().map(typed).collect::<Result<_, _>>()?;
+    for (f, d) in shards.iter().zip(&docs) {
+        let want = f.shard.units(d.y.n);
+        let got: Vec<usize> = d.rows.iter().map(|r| r.j).collect();
+        if got != want {
+            return Err(InputError(format!(
+                "merge: {}: shard {}/{} holds rows {got:?}, expected {want:?}",
+                f.path.display(),
+                f.shard.k,
+                f.shard.n
+            )));
+        }
+        if f.shard.k > 1 && d.curves.is_some() {
+            return Err(InputError(format!(
+                "merge: {}: only shard 1 traces the curves",
+                f.path.display()
+            )));
+        }
+    }
+    let mut merged = docs.remove(0);
+    for d in docs {
+        merged.rows.extend(d.rows);
+    }
+    merged.rows.sort_by_key(|r| r.j);
+    merged.shard = None;
+    Ok(merged)
+}
+
+fn merge_sweep(shards: &[ShardFile]) -> Result<SweepDoc, InputError> {
+    let mut docs: Vec<SweepDoc> = shards.iter().map(typed).collect::<Result<_, _>>()?;
+    let (mut up, mut down) = (None, None);
+    for (f, d) in shards.iter().zip(&docs) {
+        for (name, list, slot) in [("up", &d.up, &mut up), ("down", &d.down, &mut down)] {
+            if list.is_empty() {
+                continue;
+            }
+            if let Some(k) = slot.replace(f.shard.k) {
+                return Err(InputError(format!(
+                    "merge: the {name} sweep is in shard {k} and in shard {} ({}): not one run",
+                    f.shard.k,
+                    f.path.display()
+                )));
+            }
+        }
+    }
+    let mut merged = docs.remove(0);
+    for d in docs {
+        merged.up.extend(d.up);
+        merged.down.extend(d.down);
+    }
+    merged.shard = None;
+    Ok(merged)
+}
+
+pub(crate) fn run(a: &MergeArgs) -> anyhow::Result<()> {
+    let files: Vec<(PathBuf, Value)> = a
+        .files
+        .iter()
+        .map(|p| Ok((p.clone(), read(p)?)))
+        .collect::<Result<_, InputError>>()?;
+    let schema = schema_of(&files[0].1);
+    if let Some((p, v)) = files.iter().find(|(_, v)| schema_of(v) != schema) {
+        return Err(InputError(format!(
+            "merge: {} is {} but {} is {schema}: not shards of one run",
+            p.display(),
+            schema_of(v),
+            files[0].0.display()
+        ))
+        .into());
+    }
+    if a.svg.is_some() && schema != format!("{CHART_SCHEMA}/1") {
+        return Err(InputError(format!(
+            "merge --svg: only a chart has an SVG, not {schema}"
+        ))
+        .into());
+    }
+    match schema.as_str() {
+        s if s == format!("{CHART_SCHEMA}/1") => {
+            let doc = merge_chart(&check(files, &["rows", "curves"])?)?;
+            if let Some(path) = &a.svg {
+                chart::write_svg(&doc, path)?;
+            }
+            write_json(&doc, a.out.as_deref())
+        }
+        s if s == format!("{SWEEP_SCHEMA}/1") => {
+            let doc = merge_sweep(&check(files, &["up", "down"])?)?;
+            write_json(&doc, a.out.as_deref())
+        }
+        other => Err(InputError(format!(
+            "merge: {}: not a chart or sweep output (schema {other}); merge joins geardyn.chart/1 and geardyn.sweep/1 shards",
+            a.files[0].display()
+        ))
+        .into()),
+    }
+}

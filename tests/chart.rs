@@ -1,0 +1,309 @@
+//! Regime grids and `geardyn chart` / `--shard` / `geardyn merge`: the classification on
+//! cases with known answers (the linear closed form, the jump frequencies of Fig. 4),
+//! thread-count independence, shard/merge byte identity, merge rejecting shards that do
+//! not belong together, and the shape of the chart JSON.
+
+use crate::common::case_params;
+use geardyn_flow::Periodicity;
+use geardyn_model::regime::{regime_row, CellPeriodicity, GridAxis, RegimeOptions};
+use geardyn_model::{Contact, Params};
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn axis(name: &str, from: f64, to: f64, n: usize) -> GridAxis {
+    GridAxis {
+        name: name.into(),
+        from,
+        to,
+        n,
+    }
+}
+
+/// Steady amplitude of the linear oscillator p'' + 2 zeta p' + p = fm + fah W^2 cos(W t)
+/// (as in engine_closed_form.rs).
+fn linear_amplitude(p: &Params) -> f64 {
+    let (w, z, f) = (p.mesh.omega, p.mesh.zeta, p.mesh.fah[0]);
+    f * w * w / ((1.0 - w * w).powi(2) + (2.0 * z * w).powi(2)).sqrt()
+}
+
+/// eps = 0, b = 0: the LTI oscillator. Every cell is single-valued, period 1, without
+/// impact, and both sweeps reach the closed-form amplitude, even where it exceeds F_m.
+#[test]
+fn lti_case_is_single_valued_and_matches_the_closed_form() {
+    let base = case_params("paper/fig04.json", &[("eps", 0.0), ("b", 0.0)]);
+    let (x, y) = (axis("omega", 0.5, 1.5, 11), axis("fah", 0.01, 0.05, 2));
+    for j in 0..2 {
+        let row = regime_row(&base, &x, &y, j, &RegimeOptions::default()).expect("row");
+        for c in &row.cells {
+            assert_eq!(c.contact, Contact::NoImpact, "{c:?}");
+            assert_eq!(c.multi_valued, Some(false), "{c:?}");
+            assert_eq!(c.periodicity, CellPeriodicity::Period1Stable);
+            let mut p = base.clone();
+            p.mesh.omega = c.x;
+            p.mesh.fah[0] = row.y;
+            let exact = linear_amplitude(&p);
+            for a in [&c.up, &c.down] {
+                assert!(
+                    (a.p_a - exact).abs() <= 1e-8 * exact,
+                    "W = {}: p_a {} vs closed form {exact}",
+                    c.x,
+                    a.p_a
+                );
+            }
+        }
+    }
+    // the second row reaches amplitudes above F_m = 0.1 (W = 1: 0.05 / 0.1 = 0.5)
+    let mut p = base.clone();
+    p.mesh.fah[0] = 0.05;
+    assert!(linear_amplitude(&p) > 4.0 * p.mesh.fm);
+}
+
+/// eps = 0 with backlash: where the linear amplitude is below F_m (less 5 %), the
+/// no-impact orbit exists; at small forcing it is the only attractor the sweeps find,
+/// with the closed-form amplitude. Where it exceeds F_m (plus 5 %), every attractor
+/// found separates.
+#[test]
+fn backlash_eps0_no_impact_exactly_where_the_linear_amplitude_is_below_fm() {
+    let base = case_params("paper/fig04.json", &[("eps", 0.0)]);
+    let (x, y) = (axis("omega", 0.3, 1.8, 16), axis("fah", 0.005, 0.05, 2));
+    let small = regime_row(&base, &x, &y, 0, &RegimeOptions::default()).expect("row 0");
+    for c in &small.cells {
+        assert_eq!(c.contact, Contact::NoImpact, "fah 0.005, W = {}", c.x);
+        assert_eq!(c.multi_valued, Some(false), "fah 0.005, W = {}", c.x);
+        assert_eq!(c.periodicity, CellPeriodicity::Period1Stable);
+    }
+    let big = regime_row(&base, &x, &y, 1, &RegimeOptions::default()).expect("row 1");
+    let (mut above, mut below) = (0, 0);
+    for c in &big.cells {
+        let mut p = base.clone();
+        p.mesh.omega = c.x;
+        p.mesh.fah[0] = 0.05;
+        let lin = linear_amplitude(&p);
+        if lin > 1.05 * p.mesh.fm {
+            above += 1;
+            for a in [&c.up, &c.down] {
+                assert_ne!(a.contact, Contact::NoImpact, "W = {}: {a:?}", c.x);
+            }
+        }
+        if lin < 0.95 * p.mesh.fm {
+            below += 1;
+            for a in [&c.up, &c.down] {
+                if a.contact == Contact::NoImpact {
+                    assert!((a.p_a - lin).abs() <= 1e-8 * lin, "W = {}", c.x);
+                }
+            }
+        }
+    }
+    assert!(
+        above >= 3 && below >= 3,
+        "both kinds of cell: {above}, {below}"
+    );
+}
+
+/// Fig. 4, eps = 0.2: the jumps are at W = 0.6055 (down sweep) and 0.7562 (up sweep);
+/// cells strictly between are multi-valued (a no-impact and an impacting orbit), cells
+/// outside by a margin are single-valued.
+#[test]
+fn fig04_eps02_multi_valued_between_the_jumps() {
+    let base = case_params("paper/fig04.json", &[]);
+    let (x, y) = (axis("omega", 0.45, 0.95, 21), axis("eps", 0.2, 0.3, 2));
+    let row = regime_row(&base, &x, &y, 0, &RegimeOptions::default()).expect("row");
+    assert_eq!(row.y, 0.2);
+    let mut inside = 0;
+    for c in &row.cells {
+        if c.x > 0.6055 + 0.01 && c.x < 0.7562 - 0.01 {
+            inside += 1;
+            assert_eq!(c.multi_valued, Some(true), "W = {}: {c:?}", c.x);
+            assert_eq!(c.up.contact, Contact::NoImpact, "W = {}", c.x);
+            assert_eq!(c.down.contact, Contact::SingleSided, "W = {}", c.x);
+            assert_eq!(c.contact, Contact::SingleSided);
+            assert!(c.down.p_a > 2.0 * c.up.p_a, "W = {}", c.x);
+        } else if c.x < 0.6055 - 0.01 || c.x > 0.7562 + 0.01 {
+            assert_eq!(c.multi_valued, Some(false), "W = {}: {c:?}", c.x);
+        }
+        assert_eq!(c.up.periodicity, Periodicity::Periodic { period: 1 });
+    }
+    assert_eq!(inside, 5, "W = 0.625 .. 0.725");
+}
+
+fn geardyn(args: &[&str], threads: Option<&str>) -> Output {
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_geardyn"));
+    cmd.args(args);
+    if let Some(t) = threads {
+        cmd.env("RAYON_NUM_THREADS", t);
+    }
+    cmd.output().expect("the geardyn binary runs")
+}
+
+fn fig04() -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("data/paper/fig04.json")
+        .display()
+        .to_string()
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("geardyn-chart-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("scratch directory");
+    dir.join(name)
+}
+
+fn ok(out: &Output) -> Vec<u8> {
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out.stdout.clone()
+}
+
+/// Exit 2 with one line naming `needle`.
+fn bad(out: &Output, needle: &str) {
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(out.stdout.is_empty());
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(err.contains(needle), "{err:?} lacks {needle:?}");
+}
+
+const CHART: [&str; 7] = [
+    "--x",
+    "omega:0.5:1.2",
+    "--y",
+    "eps:0:0.3",
+    "--grid",
+    "8:4",
+    "--no-curves",
+];
+
+/// Run `base` sharded into `n`, write the shard files, merge them, return the merged
+/// bytes (and the shard paths).
+fn sharded(base: &[&str], n: usize, tag: &str) -> (Vec<u8>, Vec<String>) {
+    let mut paths = Vec::new();
+    for k in 1..=n {
+        let path = scratch(&format!("{tag}-{k}of{n}.json"))
+            .display()
+            .to_string();
+        let spec = format!("{k}/{n}");
+        let mut args: Vec<&str> = base.to_vec();
+        args.extend(["--shard", &spec, "--out", &path]);
+        ok(&geardyn(&args, None));
+        paths.push(path);
+    }
+    let mut args = vec!["merge"];
+    // merge takes the shards in any order
+    args.extend(paths.iter().rev().map(String::as_str));
+    (ok(&geardyn(&args, None)), paths)
+}
+
+#[test]
+fn chart_json_shape_and_thread_independence() {
+    let case = fig04();
+    let mut args = vec!["chart", case.as_str()];
+    args.extend(CHART);
+    let one = ok(&geardyn(&args, Some("1")));
+    assert!(
+        one == ok(&geardyn(&args, Some("2"))),
+        "1 and 2 threads differ"
+    );
+    let v: Value = serde_json::from_slice(&one).expect("JSON");
+    assert_eq!(v["schema"]["name"], "geardyn.chart");
+    assert_eq!(v["schema"]["version"], 1);
+    for k in ["case", "model", "params", "solver", "options", "status"] {
+        assert!(v.get(k).is_some(), "missing {k}");
+    }
+    assert!(v.get("shard").is_none());
+    assert_eq!(v["x"]["name"], "omega");
+    assert_eq!(v["y"]["n"], 4);
+    assert!(v["curves"].is_null());
+    let rows = v["rows"].as_array().expect("rows");
+    assert_eq!(rows.len(), 4);
+    for (j, r) in rows.iter().enumerate() {
+        assert_eq!(r["j"], j);
+        let cells = r["cells"].as_array().expect("cells");
+        assert_eq!(cells.len(), 8);
+        for c in cells {
+            assert!(c["contact"].is_string());
+            assert!(c["periodicity"]["kind"].is_string());
+            assert!(c["up"]["p_a"].is_number() && c["down"]["status"].is_string());
+        }
+    }
+    assert_eq!(rows[3]["y"], 0.3);
+    assert_eq!(rows[0]["cells"][7]["x"], 1.2);
+}
+
+#[test]
+fn chart_shards_merge_to_the_unsharded_bytes() {
+    let case = fig04();
+    let mut base = vec!["chart", case.as_str()];
+    base.extend(CHART);
+    let whole = ok(&geardyn(&base, None));
+    let (merged, paths) = sharded(&base, 3, "chart");
+    assert!(merged == whole, "merged chart differs from the single run");
+    let svg = scratch("merged.svg").display().to_string();
+    let mut args = vec!["merge", "--svg", svg.as_str()];
+    args.extend(paths.iter().map(String::as_str));
+    assert!(ok(&geardyn(&args, None)) == whole);
+    let text = std::fs::read_to_string(&svg).expect("svg written");
+    assert!(text.contains("<svg") && text.contains("single-sided impact"));
+}
+
+#[test]
+fn sweep_shards_merge_to_the_unsharded_bytes() {
+    let case = fig04();
+    let base = [
+        "sweep", &case, "--from", "0.5", "--to", "0.8", "--step", "0.05",
+    ];
+    let whole = ok(&geardyn(&base, None));
+    let (merged, _) = sharded(&base, 3, "sweep");
+    assert!(merged == whole, "merged sweep differs from the single run");
+}
+
+#[test]
+fn merge_rejects_shards_that_do_not_belong_together() {
+    let case = fig04();
+    let mut base = vec!["chart", case.as_str()];
+    base.extend(["--x", "omega:0.5:0.7", "--y", "eps:0:0.2", "--grid", "3:3"]);
+    base.push("--no-curves");
+    let (_, p) = sharded(&base, 3, "small");
+    let other = scratch("other-2of3.json").display().to_string();
+    let mut args = base.clone();
+    args.extend(["--set", "zeta=0.06", "--shard", "2/3", "--out", &other]);
+    ok(&geardyn(&args, None));
+    bad(
+        &geardyn(&["merge", &p[0], &other, &p[2]], None),
+        "differ in `params`",
+    );
+    bad(
+        &geardyn(&["merge", &p[0], &p[2]], None),
+        "shard 2/3 is missing",
+    );
+    bad(
+        &geardyn(&["merge", &p[0], &p[1], &p[1], &p[2]], None),
+        "shard 2/3 is given twice",
+    );
+    let whole = scratch("whole.json").display().to_string();
+    let mut args = base.clone();
+    args.extend(["--out", &whole]);
+    ok(&geardyn(&args, None));
+    bad(&geardyn(&["merge", &whole], None), "not a shard");
+    let sweep = scratch("sweep-1of2.json").display().to_string();
+    ok(&geardyn(
+        &[
+            "sweep", &case, "--from", "0.5", "--to", "0.6", "--step", "0.05", "--shard", "1/2",
+            "--out", &sweep,
+        ],
+        None,
+    ));
+    bad(
+        &geardyn(&["merge", &p[0], &sweep], None),
+        "not shards of one run",
+    );
+    let n2 = scratch("n2-1of2.json").display().to_string();
+    let mut args = base.clone();
+    args.extend(["--shard", "1/2", "--out", &n2]);
+    ok(&geardyn(&args, None));
+    bad(&geardyn(&["merge", &p[0], &p[1], &n2], None), "not one run");
+}
