@@ -262,6 +262,30 @@ fn sweep_shards_merge_to_the_unsharded_bytes() {
 }
 
 #[test]
+fn floquet_map_shards_merge_to_the_unsharded_bytes() {
+    let case = fig04();
+    let base = [
+        "floquet-map",
+        &case,
+        "--omega",
+        "0.5:2.5:24",
+        "--eps",
+        "0:0.8:12",
+    ];
+    let whole = ok(&geardyn(&base, None));
+    let v: Value = serde_json::from_slice(&whole).expect("JSON");
+    assert!(
+        v["boundaries"].as_array().is_some_and(|b| !b.is_empty()),
+        "the map has boundaries to trace across shards"
+    );
+    let (merged, _) = sharded(&base, 3, "map");
+    assert!(
+        merged == whole,
+        "merged Floquet map differs from the single run"
+    );
+}
+
+#[test]
 fn merge_rejects_shards_that_do_not_belong_together() {
     let case = fig04();
     let mut base = vec!["chart", case.as_str()];

@@ -328,7 +328,11 @@ bad_args! {
 fn merge_not_a_shard_output() {
     assert_bad(
         &["merge", &shipped("fig04.json")],
-        &["merge:", "fig04.json", "not a chart or sweep output"],
+        &[
+            "merge:",
+            "fig04.json",
+            "not a chart, floquet-map or sweep output",
+        ],
     );
 }
 

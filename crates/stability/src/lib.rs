@@ -11,6 +11,7 @@
 //! |---|---|
 //! | [`floquet_map`] | spectral radius of `M` on a grid of two named parameters, tongue boundaries as labelled polylines |
 //! | [`Axis`], [`MapOptions`] | the grid and the solver settings (validated) |
+//! | [`floquet_map_lines`], [`floquet_map_from_lines`] | the same map in parts: grid lines computed apart (shards), then assembled and traced |
 //! | [`FloquetMap`], [`Boundary`] | serde output: axes, `spectral_radius[y][x]`, `boundaries` |
 //! | [`BoundaryTest`], [`test_function`] | smooth test functions `det(M ∓ I)`, `det(M ⊙ M - I)`, Krein discriminant |
 //! | [`monodromy`], [`Homogeneous`] | the monodromy at one point (order-6 Magnus cells, cell count from a tolerance) |
@@ -55,7 +56,8 @@ mod tests_fn;
 pub use error::{StabilityError, MAX_AXIS_POINTS};
 pub use ltv::Homogeneous;
 pub use map::{
-    floquet_map, monodromy, Axis, Boundary, FloquetMap, MapOptions, MapStats, Monodromy, MAP_SCHEMA,
+    floquet_map, floquet_map_from_lines, floquet_map_lines, monodromy, Axis, Boundary, FloquetMap,
+    MapLine, MapOptions, MapStats, Monodromy, MAP_SCHEMA,
 };
 pub use svg::heat_map_svg;
 pub use tests_fn::{multipliers, slog, spectral_radius, test_function, BoundaryTest};

@@ -557,6 +557,35 @@ pub fn floquet_map(
     y: &Axis,
     opts: &MapOptions,
 ) -> Result<FloquetMap, StabilityError> {
+    let all: Vec<usize> = (0..x.n).collect();
+    let lines = floquet_map_lines(params, x, y, opts, &all)?;
+    floquet_map_from_lines(params, x, y, opts, lines)
+}
+
+/// One computed grid line `x = x_i` of a map (all `y_j`): the part of [`floquet_map`]
+/// that a shard of a split run computes ([`floquet_map_lines`]); each line depends only
+/// on its own inputs.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MapLine {
+    /// The index i of the x value.
+    pub i: usize,
+    /// Cells per period of the line.
+    pub cells: usize,
+    /// Monodromies computed for it (cell selection included).
+    pub monodromies: u64,
+    /// Spectral radius at `(x_i, y_j)`.
+    pub radius: Vec<f64>,
+    /// Test-function values at `(x_i, y_j)`, by slot (`null` where a test does not apply).
+    pub g: Vec<[Option<f64>; 3]>,
+}
+
+/// The validated plane of a map, and the system at the base parameters.
+fn plane_of<'a>(
+    params: &'a Params,
+    x: &'a Axis,
+    y: &'a Axis,
+    opts: &'a MapOptions,
+) -> Result<(Plane<'a>, Homogeneous), StabilityError> {
     x.validate()?;
     y.validate()?;
     opts.validate()?;
@@ -575,20 +604,102 @@ pub fn floquet_map(
         opts,
         fixed,
     };
+    Ok((plane, base_sys))
+}
+
+/// The grid lines `lines` (indices of x values) of the map [`floquet_map`] computes, in
+/// parallel (rayon), in the order given.
+///
+/// # Errors
+/// As [`floquet_map`]; an index beyond the x axis is [`StabilityError::InvalidOption`].
+pub fn floquet_map_lines(
+    params: &Params,
+    x: &Axis,
+    y: &Axis,
+    opts: &MapOptions,
+    lines: &[usize],
+) -> Result<Vec<MapLine>, StabilityError> {
+    let (plane, _) = plane_of(params, x, y, opts)?;
+    if let Some(&i) = lines.iter().find(|&&i| i >= x.n) {
+        return Err(StabilityError::InvalidOption {
+            name: "lines",
+            why: format!("line {i} is beyond the {} x values", x.n),
+        });
+    }
     let xs = x.values();
     let ys = y.values();
-    let lines: Vec<Result<_, _>> = xs.par_iter().map(|&xv| plane.line(xv, &ys)).collect();
+    let done: Vec<Result<MapLine, StabilityError>> = lines
+        .par_iter()
+        .map(|&i| {
+            let (vals, cells, monodromies) = plane.line(xs[i], &ys)?;
+            Ok(MapLine {
+                i,
+                cells,
+                monodromies,
+                radius: vals.iter().map(|v| v.radius).collect(),
+                g: vals
+                    .iter()
+                    .map(|v| v.g.map(|g| (!g.is_nan()).then_some(g)))
+                    .collect(),
+            })
+        })
+        .collect();
+    // the first failure in line order, whatever the thread count
+    done.into_iter().collect()
+}
+
+/// The map from all its grid lines (as [`floquet_map_lines`] computes them, in any
+/// order): assembles the grid and traces the boundaries. `floquet_map` is exactly this
+/// on the lines of one run.
+///
+/// # Errors
+/// As [`floquet_map`]; lines that are not every x index once, or of the wrong length,
+/// are [`StabilityError::InvalidOption`].
+pub fn floquet_map_from_lines(
+    params: &Params,
+    x: &Axis,
+    y: &Axis,
+    opts: &MapOptions,
+    mut lines: Vec<MapLine>,
+) -> Result<FloquetMap, StabilityError> {
+    let (plane, base_sys) = plane_of(params, x, y, opts)?;
+    let xs = x.values();
+    let ys = y.values();
+    lines.sort_by_key(|l| l.i);
+    let complete = lines.len() == xs.len()
+        && lines
+            .iter()
+            .enumerate()
+            .all(|(i, l)| l.i == i && l.radius.len() == ys.len() && l.g.len() == ys.len());
+    if !complete {
+        return Err(StabilityError::InvalidOption {
+            name: "lines",
+            why: format!(
+                "need every x line 0..{} once, each with {} values",
+                xs.len(),
+                ys.len()
+            ),
+        });
+    }
     let mut cols = Vec::with_capacity(xs.len());
     let mut stats = MapStats {
         cells_min: usize::MAX,
         ..MapStats::default()
     };
     for l in lines {
-        let (vals, n, count) = l?;
-        stats.cells_min = stats.cells_min.min(n);
-        stats.cells_max = stats.cells_max.max(n);
-        stats.monodromies += count;
-        stats.grid_cells += (n * ys.len()) as u64;
+        stats.cells_min = stats.cells_min.min(l.cells);
+        stats.cells_max = stats.cells_max.max(l.cells);
+        stats.monodromies += l.monodromies;
+        stats.grid_cells += (l.cells * ys.len()) as u64;
+        let vals: Vec<PointValues> = l
+            .radius
+            .iter()
+            .zip(&l.g)
+            .map(|(&radius, g)| PointValues {
+                radius,
+                g: g.map(|v| v.unwrap_or(f64::NAN)),
+            })
+            .collect();
         cols.push(vals);
     }
     let (nx, ny) = (xs.len(), ys.len());

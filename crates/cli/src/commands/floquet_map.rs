@@ -3,9 +3,34 @@
 use super::{setup, Solver};
 use crate::args::FloquetMapArgs;
 use crate::output::{write_json, InputError, Schema};
+use crate::shard::{units, DocSchema, Shard};
 use geardyn_model::Params;
-use geardyn_stability::{floquet_map, Axis, FloquetMap, MapOptions};
-use serde::Serialize;
+use geardyn_stability::{
+    floquet_map_from_lines, floquet_map_lines, Axis, FloquetMap, MapLine, MapOptions,
+    StabilityError,
+};
+use serde::{Deserialize, Serialize};
+
+/// Schema name of the Floquet map output.
+pub(crate) const MAP_DOC_SCHEMA: &str = "geardyn.floquet_map";
+
+/// A shard of a split map: the envelope of the whole map, the axes, and the x lines
+/// (`x_i`, every `y_j`) this shard computed. `geardyn merge` assembles the lines and
+/// traces the boundaries (they need the whole grid).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub(crate) struct MapShardDoc {
+    pub schema: DocSchema,
+    pub case: String,
+    pub model: geardyn_model::ModelKind,
+    pub params: Params,
+    pub solver: Solver,
+    pub options: MapOptions,
+    pub x_axis: Axis,
+    pub y_axis: Axis,
+    pub shard: Shard,
+    pub status: String,
+    pub lines: Vec<MapLine>,
+}
 
 #[derive(Serialize)]
 struct MapDoc<'a> {
@@ -54,8 +79,77 @@ fn axis(
     }
 }
 
+/// Bad input in a stability error is an input error (exit 2).
+fn classify(e: StabilityError) -> anyhow::Error {
+    match e {
+        StabilityError::Model(m) => anyhow::Error::new(m),
+        other => match other {
+            StabilityError::BadValue { .. }
+            | StabilityError::SameParameter { .. }
+            | StabilityError::InvalidOption { .. }
+            | StabilityError::InvalidRegion { .. } => InputError(other.to_string()).into(),
+            e => anyhow::Error::new(e),
+        },
+    }
+}
+
+/// The whole map's document, and its SVG if asked for.
+fn finish(
+    shard: MapShardDoc,
+    svg: Option<&std::path::Path>,
+    out: Option<&std::path::Path>,
+) -> anyhow::Result<()> {
+    let map = floquet_map_from_lines(
+        &shard.params,
+        &shard.x_axis,
+        &shard.y_axis,
+        &shard.options,
+        shard.lines,
+    )
+    .map_err(classify)?;
+    if let Some(path) = svg {
+        let svg = geardyn_stability::heat_map_svg(&map, 900, 600)?;
+        std::fs::write(path, svg)
+            .map_err(|e| anyhow::anyhow!("writing {}: {e}", path.display()))?;
+    }
+    let doc = MapDoc {
+        schema: Schema {
+            name: MAP_DOC_SCHEMA,
+            version: 1,
+        },
+        case: &shard.case,
+        model: shard.model,
+        params: &shard.params,
+        solver: &shard.solver,
+        options: &shard.options,
+        map: map_fields(&map)?,
+    };
+    write_json(&doc, out)
+}
+
+/// Merge the shards (checked to belong together, sorted by K) into the whole map.
+pub(crate) fn merge(
+    mut shards: Vec<MapShardDoc>,
+    svg: Option<&std::path::Path>,
+    out: Option<&std::path::Path>,
+) -> anyhow::Result<()> {
+    let mut whole = shards.remove(0);
+    for s in shards {
+        whole.lines.extend(s.lines);
+    }
+    finish(whole, svg, out)
+}
+
 pub(crate) fn run(a: &FloquetMapArgs) -> anyhow::Result<()> {
     let (case, solver) = setup(&a.common)?;
+    let shard = Shard::from_arg(a.shard.as_deref())?;
+    if a.svg.is_some() && shard.is_some_and(|s| s.n > 1) {
+        return Err(InputError(
+            "--svg with --shard: a shard holds part of the grid; draw the SVG with `geardyn merge --svg`"
+                .into(),
+        )
+        .into());
+    }
     let x = axis(a.x.as_deref(), a.omega.as_deref(), "omega", "0.1:3:200")?;
     let y = axis(a.y.as_deref(), a.eps.as_deref(), "eps", "0:1:200")?;
     for ax in [&x, &y] {
@@ -68,34 +162,23 @@ pub(crate) fn run(a: &FloquetMapArgs) -> anyhow::Result<()> {
         boundaries: !a.no_boundaries,
         ..MapOptions::default()
     };
-    let map = floquet_map(&case.params, &x, &y, &opts).map_err(|e| match e {
-        geardyn_stability::StabilityError::Model(m) => anyhow::Error::new(m),
-        other => match other {
-            geardyn_stability::StabilityError::BadValue { .. }
-            | geardyn_stability::StabilityError::SameParameter { .. }
-            | geardyn_stability::StabilityError::InvalidOption { .. }
-            | geardyn_stability::StabilityError::InvalidRegion { .. } => {
-                InputError(other.to_string()).into()
-            }
-            e => anyhow::Error::new(e),
-        },
-    })?;
-    if let Some(path) = &a.svg {
-        let svg = geardyn_stability::heat_map_svg(&map, 900, 600)?;
-        std::fs::write(path, svg)
-            .map_err(|e| anyhow::anyhow!("writing {}: {e}", path.display()))?;
-    }
-    let doc = MapDoc {
-        schema: Schema {
-            name: "geardyn.floquet_map",
-            version: 1,
-        },
-        case: &case.name,
+    let lines =
+        floquet_map_lines(&case.params, &x, &y, &opts, &units(shard, x.n)).map_err(classify)?;
+    let doc = MapShardDoc {
+        schema: DocSchema::new(MAP_DOC_SCHEMA, 1),
+        case: case.name.clone(),
         model: case.model,
-        params: &case.params,
-        solver: &solver,
-        options: &opts,
-        map: map_fields(&map)?,
+        params: case.params.clone(),
+        solver,
+        options: opts,
+        x_axis: x,
+        y_axis: y,
+        shard: shard.unwrap_or(Shard { k: 1, n: 1 }),
+        status: "ok".into(),
+        lines,
     };
-    write_json(&doc, a.common.out.as_deref())
+    match shard {
+        Some(_) => write_json(&doc, a.common.out.as_deref()),
+        None => finish(doc, a.svg.as_deref(), a.common.out.as_deref()),
+    }
 }

@@ -1,9 +1,11 @@
-//! `geardyn merge`: join the shard outputs of one sharded `chart` or `sweep` run into
-//! the document a single run writes. The shards must belong together: the same schema,
+//! `geardyn merge`: join the shard outputs of one sharded `chart`, `floquet-map` or
+//! `sweep` run into the document a single run writes (for a Floquet map, the boundaries
+//! are traced here: they need the whole grid). The shards must belong together: the same schema,
 //! and every field but `shard` and the computed parts equal (case, params, solver,
 //! options, axes), the same N, every K of 1..=N exactly once, each `ok`.
 
 use super::chart::{self, ChartDoc, CHART_SCHEMA};
+use super::floquet_map::{self, MapShardDoc, MAP_DOC_SCHEMA};
 use super::sweep::{SweepDoc, SWEEP_SCHEMA};
 use crate::args::MergeArgs;
 use crate::output::{write_json, InputError};
@@ -159,6 +161,23 @@ fn merge_chart(shards: &[ShardFile]) -> Result<ChartDoc, InputError> {
     Ok(merged)
 }
 
+fn map_shards(shards: &[ShardFile]) -> Result<Vec<MapShardDoc>, InputError> {
+    let docs: Vec<MapShardDoc> = shards.iter().map(typed).collect::<Result<_, _>>()?;
+    for (f, d) in shards.iter().zip(&docs) {
+        let want = f.shard.units(d.x_axis.n);
+        let got: Vec<usize> = d.lines.iter().map(|l| l.i).collect();
+        if got != want {
+            return Err(InputError(format!(
+                "merge: {}: shard {}/{} holds x lines {got:?}, expected {want:?}",
+                f.path.display(),
+                f.shard.k,
+                f.shard.n
+            )));
+        }
+    }
+    Ok(docs)
+}
+
 fn merge_sweep(shards: &[ShardFile]) -> Result<SweepDoc, InputError> {
     let mut docs: Vec<SweepDoc> = shards.iter().map(typed).collect::<Result<_, _>>()?;
     let (mut up, mut down) = (None, None);
@@ -215,12 +234,16 @@ pub(crate) fn run(a: &MergeArgs) -> anyhow::Result<()> {
             }
             write_json(&doc, a.out.as_deref())
         }
+        s if s == format!("{MAP_DOC_SCHEMA}/1") => {
+            let docs = map_shards(&check(files, &["lines"])?)?;
+            floquet_map::merge(docs, a.svg.as_deref(), a.out.as_deref())
+        }
         s if s == format!("{SWEEP_SCHEMA}/1") => {
             let doc = merge_sweep(&check(files, &["up", "down"])?)?;
             write_json(&doc, a.out.as_deref())
         }
         other => Err(InputError(format!(
-            "merge: {}: not a chart or sweep output (schema {other}); merge joins geardyn.chart/1 and geardyn.sweep/1 shards",
+            "merge: {}: not a chart, floquet-map or sweep output (schema {other}); merge joins shards of geardyn.chart/1, geardyn.floquet_map/1, geardyn.sweep/1",
             a.files[0].display()
         ))
         .into()),
