@@ -28,11 +28,11 @@ fn read(path: &PathBuf) -> Result<Value, InputError> {
 }
 
 fn schema_of(v: &Value) -> String {
-    format!(
-        "{}/{}",
-        v["schema"]["name"].as_str().unwrap_or("?"),
-        v["schema"]["version"]
-    )
+    match &v["schema"] {
+        // a case file's schema is one string
+        Value::String(s) => s.clone(),
+        s => format!("{}/{}", s["name"].as_str().unwrap_or("?"), s["version"]),
+    }
 }
 
 /// Check that the files are the shards 1..=N of one run; `parts` are the fields a shard
