@@ -17,10 +17,11 @@
 //! | [`floquet`] | multipliers (faer), stability, test functions |
 //! | [`switching`] | branch switching at a period doubling |
 //! | [`samples`] | reference problems with closed forms |
+//! | [`curves`] | two-parameter continuation of fold, period-doubling, Neimark–Sacker and grazing curves, codimension-two points |
 //! | [`gear`] | the adapter to `geardyn-model` and the CLI entry points [`branch`], [`jumps`] |
 //!
 //! The core modules (`problem`, `shooting`, `palc`, `floquet`, `switching`, `linalg`)
-//! do not use `geardyn-model`; only [`gear`] does.
+//! do not use `geardyn-model`; only [`gear`] and [`curves`] do.
 //!
 //! ## Tolerances (defaults)
 //!
@@ -35,6 +36,7 @@
 //! Measured on Fig. 4 (eps = 0.2): halving the integrator tolerance from 1e-12 moves the
 //! two folds by 1.9e-15 and 5.8e-15 (from 1e-10: 4.8e-14 and 4.3e-13).
 
+pub mod curves;
 mod error;
 pub mod floquet;
 pub mod gear;

@@ -126,7 +126,8 @@ pub(crate) const MAX_HARMONICS: usize = 32;
 /// Largest dimensionless mesh frequency W.
 pub(crate) const OMEGA_MAX: f64 = 1e4;
 
-const MESH_NAMES: &str = "omega, eps, epsN (ratio of harmonic N), fm, fah, fahN, zeta, b";
+const MESH_NAMES: &str =
+    "omega, eps, epsN (ratio of harmonic N), fm, fah, fahN, zeta, b, load_ratio (fm / fah1)";
 const BEARING_NAMES: &str =
     "zeta11, zeta22, zeta13, zeta23, kappa11, kappa22, kappa13, kappa23, fb1, fb2, bb1, bb2, fat, fatN, omega_t";
 
@@ -158,12 +159,33 @@ impl Params {
     }
 
     /// Set a scalar parameter by name (`--set NAME=VALUE`). List entries by suffix:
-    /// `fah2` is F_ah2, `eps2` the ratio eps_2 / eps_1, `fat1` is F_aT1.
+    /// `fah2` is F_ah2, `eps2` the ratio eps_2 / eps_1, `fat1` is F_aT1. `load_ratio` is
+    /// `F_m / F_ah1`: setting it changes `fm` and keeps `fah1`.
     ///
     /// # Errors
     /// [`ModelError::UnknownParameter`] for a name the model does not have,
-    /// [`ModelError::InvalidField`] for a harmonic index above `MAX_HARMONICS`.
+    /// [`ModelError::InvalidField`] for a harmonic index above `MAX_HARMONICS`, or a
+    /// `load_ratio` that is not finite or is set while `fah1` is 0 or not finite.
     pub fn set(&mut self, name: &str, value: f64) -> Result<(), ModelError> {
+        if name == "load_ratio" {
+            let fah1 = self.mesh.fah.first().copied().unwrap_or(0.0);
+            if !(fah1.is_finite() && fah1 != 0.0) {
+                return Err(ModelError::InvalidField {
+                    field: "load_ratio".into(),
+                    value: value.to_string(),
+                    rule: format!("fm / fah1 needs a finite fah1 != 0 (fah1 = {fah1})"),
+                });
+            }
+            if !value.is_finite() {
+                return Err(ModelError::field(
+                    "load_ratio",
+                    value,
+                    "must be a finite number",
+                ));
+            }
+            self.mesh.fm = value * fah1;
+            return Ok(());
+        }
         if let (base @ ("fah" | "eps" | "fat"), Some(r)) = split_index(name) {
             if r > MAX_HARMONICS {
                 return Err(ModelError::InvalidField {
@@ -238,6 +260,18 @@ impl Params {
     /// # Errors
     /// [`ModelError::UnknownParameter`].
     pub fn get(&self, name: &str) -> Result<f64, ModelError> {
+        if name == "load_ratio" {
+            let fah1 = self.mesh.fah.first().copied().unwrap_or(0.0);
+            return if fah1 != 0.0 && fah1.is_finite() {
+                Ok(self.mesh.fm / fah1)
+            } else {
+                Err(ModelError::InvalidField {
+                    field: "load_ratio".into(),
+                    value: format!("fm = {}, fah1 = {fah1}", self.mesh.fm),
+                    rule: "fm / fah1 needs a finite fah1 != 0".into(),
+                })
+            };
+        }
         let mut probe = self.clone();
         // set a sentinel and find which field changed: keeps get and set on one name table
         let sentinel = -1.234_567_890_123e300;
@@ -474,6 +508,26 @@ mod tests {
             p.set("kappa11", 1.0),
             Err(ModelError::UnknownParameter { .. })
         ));
+    }
+
+    #[test]
+    fn load_ratio_sets_fm_and_keeps_fah() {
+        let mut p = pair();
+        assert!((p.get("load_ratio").unwrap() - 2.0).abs() < 1e-15);
+        p.set("load_ratio", 10.0).unwrap();
+        assert!((p.mesh.fm - 0.5).abs() < 1e-15);
+        assert_eq!(p.mesh.fah, vec![0.05]);
+        assert!((p.get("load_ratio").unwrap() - 10.0).abs() < 1e-15);
+        let e = p.set("load_ratio", f64::NAN).unwrap_err().to_string();
+        assert!(e.contains("load_ratio"), "{e}");
+        p.mesh.fah = vec![0.0];
+        let e = p.set("load_ratio", 1.0).unwrap_err().to_string();
+        assert!(e.contains("load_ratio") && e.contains("fah1"), "{e}");
+        assert!(p.get("load_ratio").is_err());
+        assert!(
+            (p.mesh.fm - 0.5).abs() < 1e-15,
+            "a rejected set changes nothing"
+        );
     }
 
     #[test]
