@@ -1138,6 +1138,74 @@ impl<'a> Tracer<'a> {
     }
 }
 
+/// The scalar condition `h` of a curve kind and its gradient in `u = (x, a, b)` at one
+/// point (for checks of the derivatives; [`trace_curves`] uses the same evaluation).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TestFunction {
+    /// `h(u)`: the bordered `g` (fold, PD, NS) or the margin (grazing).
+    pub value: f64,
+    /// `dh / du`, `n + 2` entries (state, then the x and y parameters).
+    pub gradient: Vec<f64>,
+    /// `|phi_T(x) - x|_inf`.
+    pub residual: f64,
+    /// The borders `(b, c)` used (the smallest singular vectors of `S` when not given).
+    pub borders: Option<(Vec<f64>, Vec<f64>)>,
+    /// The fold's quadratic coefficient up to a positive factor (NaN for other kinds).
+    pub quadratic: f64,
+}
+
+/// Evaluate the test function of `kind` at `u = (state, x value, y value)` with the
+/// derivative step `opts.fd_step`, the borders given (or chosen at `u`), and the cell
+/// count chosen at `u`. `margin` selects the margin of a grazing curve.
+///
+/// # Errors
+/// Bad names, parameters or state length; engine failures.
+pub fn test_function(
+    params: &Params,
+    names: (&str, &str),
+    u: &[f64],
+    kind: CurveKind,
+    margin: Option<usize>,
+    borders: Option<&(Vec<f64>, Vec<f64>)>,
+    opts: &CurveOptions,
+) -> Result<TestFunction, ContError> {
+    let mut plane = Plane::new(
+        params,
+        &canonical(names.0),
+        &canonical(names.1),
+        &opts.branch.flow,
+    )?;
+    let n = plane.n;
+    if u.len() != n + 2 {
+        return Err(ContError::InvalidOption {
+            name: "u",
+            why: format!("need {} entries (state, x, y), got {}", n + 2, u.len()),
+        });
+    }
+    let u = DVector::from_column_slice(u);
+    plane.adapt(u[n], u[n + 1])?;
+    let mut sys = System {
+        plane,
+        kind,
+        margin,
+        borders: borders
+            .map(|(b, c)| (DVector::from_column_slice(b), DVector::from_column_slice(c))),
+        scale: DVector::from_element(n + 2, 1.0),
+        opts,
+        propagations: 0,
+    };
+    let ev = sys.eval(&u)?;
+    Ok(TestFunction {
+        value: ev.f[n],
+        gradient: ev.jac.row(n).iter().copied().collect(),
+        residual: amax(&ev.f.rows(0, n).into_owned()),
+        borders: sys
+            .borders
+            .map(|(b, c)| (b.iter().copied().collect(), c.iter().copied().collect())),
+        quadratic: ev.quadratic(n),
+    })
+}
+
 /// Trace, in the rectangle x in [x.1, x.2], y in [y.1, y.2], every curve of special points
 /// (fold, period doubling, Neimark–Sacker, grazing) of the period-1 branch, seeded from
 /// one-parameter branches in x at a few y values, plus the codimension-two points on them.
