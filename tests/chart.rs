@@ -331,3 +331,73 @@ fn merge_rejects_shards_that_do_not_belong_together() {
     ok(&geardyn(&args, None));
     bad(&geardyn(&["merge", &p[0], &p[1], &n2], None), "not one run");
 }
+
+/// x where a polyline crosses the level `y` (linear interpolation), if it does.
+fn crossing_at(points: &[Value], y: f64) -> Option<f64> {
+    let p: Vec<(f64, f64)> = points
+        .iter()
+        .filter_map(|q| Some((q[0].as_f64()?, q[1].as_f64()?)))
+        .collect();
+    p.windows(2).find_map(|w| {
+        let ((x0, y0), (x1, y1)) = (w[0], w[1]);
+        ((y0 - y) * (y1 - y) <= 0.0 && y0 != y1).then(|| x0 + (x1 - x0) * (y - y0) / (y1 - y0))
+    })
+}
+
+/// The two independent methods of a chart agree: on every row, the grid cells (brute
+/// force, sweeps) are multi-valued exactly between the two fold curves (continuation)
+/// of Fig. 4's jump pair. The curves survive sharding (shard 1 traces them) and the
+/// merge is byte-identical with them too.
+#[test]
+fn chart_grid_agrees_with_the_fold_curves_and_shards_keep_them() {
+    let case = fig04();
+    let base = [
+        "chart",
+        case.as_str(),
+        "--x",
+        "omega:0.55:0.8",
+        "--y",
+        "eps:0.15:0.25",
+        "--grid",
+        "6:2",
+    ];
+    let whole = ok(&geardyn(&base, None));
+    let v: Value = serde_json::from_slice(&whole).expect("JSON");
+    assert_eq!(v["options"]["curves"], true);
+    let curves = v["curves"]["curves"].as_array().expect("curves");
+    let folds: Vec<&Value> = curves.iter().filter(|c| c["kind"] == "fold").collect();
+    assert_eq!(folds.len(), 2, "the jump pair: {curves:?}");
+    for c in curves {
+        assert!(c["sides"].as_array().is_some_and(|s| s.len() == 2));
+        for p in c["points"].as_array().expect("points") {
+            let (x, y) = (p[0].as_f64().expect("x"), p[1].as_f64().expect("y"));
+            assert!((0.55 - 1e-9..=0.8 + 1e-9).contains(&x), "{x}");
+            assert!((0.15 - 1e-9..=0.25 + 1e-9).contains(&y), "{y}");
+        }
+    }
+    let mut checked = 0;
+    for row in v["rows"].as_array().expect("rows") {
+        let y = row["y"].as_f64().expect("y");
+        let mut xs: Vec<f64> = folds
+            .iter()
+            .map(|f| crossing_at(f["points"].as_array().expect("points"), y).expect("crosses"))
+            .collect();
+        xs.sort_by(f64::total_cmp);
+        for c in row["cells"].as_array().expect("cells") {
+            let x = c["x"].as_f64().expect("x");
+            if xs.iter().any(|f| (x - f).abs() < 0.01) {
+                continue;
+            }
+            let between = x > xs[0] && x < xs[1];
+            assert_eq!(
+                c["multi_valued"],
+                Value::Bool(between),
+                "eps {y}, W {x}: folds at {xs:?}"
+            );
+            checked += 1;
+        }
+    }
+    assert!(checked >= 8, "{checked} cells checked");
+    let (merged, _) = sharded(&base, 2, "curves");
+    assert!(merged == whole, "merged chart with curves differs");
+}

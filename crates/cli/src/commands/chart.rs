@@ -9,6 +9,7 @@ use crate::args::ChartArgs;
 use crate::output::{write_json, InputError, SolverFailure};
 use crate::shard::{units, DocSchema, Shard};
 use anyhow::Context;
+use geardyn_cont::curves::{trace_curves, CurveOptions};
 use geardyn_model::regime::{
     regime_rows, CellPeriodicity, GridAxis, RegimeOptions, Row, MAX_GRID_POINTS,
 };
@@ -24,8 +25,11 @@ pub(crate) const CHART_SCHEMA: &str = "geardyn.chart";
 pub(crate) struct ChartOptions {
     /// Relative tolerance for up and down sweeps to have reached the same attractor.
     pub same_tol: f64,
-    /// Whether the curves were traced.
+    /// Whether the curves are traced (by the whole run, or by shard 1).
     pub curves: bool,
+    /// The options of the curve tracing (with the run's solver settings).
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub curve_options: Option<CurveOptions>,
 }
 
 /// Where a chart run failed.
@@ -185,6 +189,15 @@ pub(crate) fn run(a: &ChartArgs) -> anyhow::Result<()> {
         steady: solver.steady.clone(),
         ..RegimeOptions::default()
     };
+    let curve_opts = (!a.no_curves).then(|| {
+        let mut c = CurveOptions::default();
+        c.branch.flow = solver.flow.clone();
+        c.branch.steady = solver.steady.clone();
+        c
+    });
+    if let Some(c) = &curve_opts {
+        c.validate()?;
+    }
     let rows = units(shard, ny);
     let bar = progress(rows.len() as u64);
     let tick = || {
@@ -204,8 +217,8 @@ pub(crate) fn run(a: &ChartArgs) -> anyhow::Result<()> {
         solver,
         options: ChartOptions {
             same_tol: opts.same_tol,
-            // the curves join when geardyn_cont::curves lands (branch `curves`)
-            curves: false,
+            curves: curve_opts.is_some(),
+            curve_options: curve_opts.clone(),
         },
         x,
         y,
@@ -229,6 +242,27 @@ pub(crate) fn run(a: &ChartArgs) -> anyhow::Result<()> {
                 });
             }
             Err(_) => {}
+        }
+    }
+    // the curves are one continuation, not split: shard 1 traces them
+    let tracer = shard.is_none_or(|s| s.k == 1);
+    if let (Some(c), true, None) = (&curve_opts, tracer, &doc.failure) {
+        let (x, y) = (&doc.x, &doc.y);
+        match trace_curves(
+            &doc.params,
+            (&x.name, x.from, x.to),
+            (&y.name, y.from, y.to),
+            c,
+        ) {
+            Ok(set) => doc.curves = Some(serde_json::to_value(&set)?),
+            Err(e @ geardyn_cont::ContError::InvalidOption { .. }) => return Err(e.into()),
+            Err(e) => {
+                doc.failure = Some(ChartFailure {
+                    stage: "curves".into(),
+                    row: None,
+                    reason: format!("tracing the curves: {e}"),
+                });
+            }
         }
     }
     if let Some(f) = &doc.failure {
@@ -363,10 +397,7 @@ pub(crate) fn chart_svg(doc: &ChartDoc) -> anyhow::Result<String> {
             .margin(12)
             .x_label_area_size(44)
             .y_label_area_size(64)
-            .build_cartesian_2d(
-                (x.from - 0.5 * dx)..(x.to + 0.5 * dx),
-                (y.from - 0.5 * dy)..(y.to + 0.5 * dy),
-            )
+            .build_cartesian_2d(x.from..x.to, y.from..y.to)
             .map_err(|e| draw(&e))?;
         chart
             .configure_mesh()
@@ -385,10 +416,11 @@ pub(crate) fn chart_svg(doc: &ChartDoc) -> anyhow::Result<String> {
                 if !classes.contains(&(c.contact, multi)) {
                     classes.push((c.contact, multi));
                 }
+                // each cell is centred on its grid point, cut at the rectangle's edges
                 let rect = Rectangle::new(
                     [
-                        (c.x - 0.5 * dx, row.y - 0.5 * dy),
-                        (c.x + 0.5 * dx, row.y + 0.5 * dy),
+                        ((c.x - 0.5 * dx).max(x.from), (row.y - 0.5 * dy).max(y.from)),
+                        ((c.x + 0.5 * dx).min(x.to), (row.y + 0.5 * dy).min(y.to)),
                     ],
                     fill(c.contact, multi).filled(),
                 );
