@@ -32,12 +32,12 @@
 //! onto the curve): a cusp where the fold's quadratic coefficient `w^T B(v, v)`
 //! (`= -(grad_x g) . v`) changes sign; a fold-grazing point where a margin of the fold
 //! orbit changes sign; a PD turning point where a parameter component of the PD curve's
-//! tangent changes sign.
+//! tangent changes sign; a PD-grazing point where a margin of the PD orbit does.
 //!
-//! **Regimes** on each side of a curve: the one-parameter branch in `a` over the
-//! chart's range at the probe's `b`, from the attractor at the range's start, and every
-//! orbit of it at the probe's `a` (corrected there), with its stability and contact.
-//! Orbits on branches not connected to that one are not seen.
+//! **Regimes** on each side of a curve: on the seed's one-parameter branch in `a` (over
+//! the chart's range from the attractor at its start), at a probe on each side of the
+//! seed, every orbit of the branch at the probe (corrected there), with its stability
+//! and contact. Orbits on branches not connected to that one are not seen.
 
 use crate::floquet::{is_stable, multipliers};
 use crate::gear::{core_branch, BranchOptions, GearProblem, GearSummary};
@@ -167,8 +167,9 @@ pub struct Curve {
     /// The regime on each side (computed at the two probes of `side_regimes`; empty
     /// strings when [`CurveOptions::sides`] is off).
     pub sides: [String; 2],
-    /// The probes behind `sides`: offset from the curve's middle point along its normal,
-    /// `sides[0]` to the left of the direction of `points`.
+    /// The probes behind `sides`, on the seed's branch (at the seed's y): `sides[0]` at
+    /// the smaller x, `sides[1]` at the larger, each `side_offset` times the x range
+    /// from the seed (or less, to stay nearer the seed than any other special point).
     pub side_regimes: Vec<Regime>,
     /// Section state of the orbit at each point.
     pub states: Vec<Vec<f64>>,
@@ -193,6 +194,8 @@ pub enum Codim2Kind {
     FoldGrazing,
     /// The period-doubling curve turns in x or in y.
     PdTurning,
+    /// The period-doubling orbit touches a clearance boundary.
+    PdGrazing,
 }
 
 /// A located codimension-two point.
@@ -208,8 +211,8 @@ pub struct Codim2Point {
     pub curve: usize,
     /// Section state of the orbit.
     pub state: Vec<f64>,
-    /// For `fold_grazing`: which margin vanishes; for `pd_turning`: 0 when x turns, 1
-    /// when y turns.
+    /// For `fold_grazing` and `pd_grazing`: which margin vanishes; for `pd_turning`: 0
+    /// when x turns, 1 when y turns.
     pub index: Option<usize>,
     /// The test function at the located point (|value| shows how well it is located).
     pub test_value: f64,
@@ -220,7 +223,7 @@ pub struct Codim2Point {
 /// Counters of a [`trace_curves`] run.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
 pub struct CurveStats {
-    /// One-parameter branches computed (seeds and side probes).
+    /// One-parameter seed branches computed.
     pub branches: usize,
     /// Seed special points found on the seed branches.
     pub seeds: usize,
@@ -282,9 +285,14 @@ pub struct CurveOptions {
     pub min_cos: f64,
     /// Step adaptation target angle in radians (default 0.1).
     pub target_angle: f64,
+    /// A curve whose steps stay below `creep_ds` (scaled) for `creep_steps` accepted
+    /// steps ends as failed: it is creeping towards a non-smooth point (default 1e-4).
+    pub creep_ds: f64,
+    /// See `creep_ds` (default 25).
+    pub creep_steps: usize,
     /// Compute the regimes on the two sides of every curve (default true).
     pub sides: bool,
-    /// Offset of the side probes from the curve, scaled units (default 0.02).
+    /// Offset of the side probes from the seed in x, relative to the x range (default 0.02).
     pub side_offset: f64,
     /// Threads for the finite differences (default 2).
     pub threads: usize,
@@ -311,6 +319,8 @@ impl Default for CurveOptions {
             fd_step: 1e-5,
             min_cos: 0.95,
             target_angle: 0.1,
+            creep_ds: 1e-4,
+            creep_steps: 25,
             sides: true,
             side_offset: 0.02,
             threads: 2,
@@ -364,6 +374,12 @@ impl CurveOptions {
         }
         if !(self.side_offset.is_finite() && self.side_offset > 0.0 && self.side_offset < 0.5) {
             return bad("side_offset", "must be in (0, 0.5)");
+        }
+        if !(self.creep_ds.is_finite() && self.creep_ds >= 0.0) || self.creep_steps == 0 {
+            return bad(
+                "creep_ds/creep_steps",
+                "need creep_ds >= 0 and creep_steps >= 1",
+            );
         }
         if !(1..=64).contains(&self.threads) {
             return bad("threads", "must be between 1 and 64");
@@ -457,32 +473,38 @@ impl Plane {
         Ok(())
     }
 
-    /// `phi_T(x)` and (optionally) the monodromy at `u = (x, a, b)`.
-    fn propagate(
+    /// `phi_T(x)` and (optionally) the monodromy of every state of `xs` at `(a, b)`,
+    /// with one engine.
+    #[allow(clippy::type_complexity)]
+    fn propagate_states(
         &self,
-        u: &DVector<f64>,
+        a: f64,
+        b: f64,
+        xs: &[DVector<f64>],
         monodromy: bool,
-    ) -> Result<(DVector<f64>, Option<DMatrix<f64>>), ContError> {
+    ) -> Result<Vec<(DVector<f64>, Option<DMatrix<f64>>)>, ContError> {
         let n = self.n;
-        let (a, b) = (u[n], u[n + 1]);
         let sys = self.system(a, b)?;
         let mut engine = Engine::new(&sys, self.flow_opts()).map_err(flow_err(a))?;
-        let x = u.rows(0, n).into_owned();
-        let mut st = engine.state(x.as_slice(), 0).map_err(flow_err(a))?;
-        let adv = engine
-            .advance(
-                &mut st,
-                1,
-                Record {
-                    segments: false,
-                    monodromy,
-                },
-            )
-            .map_err(flow_err(a))?;
-        Ok((
-            st.z.rows(0, n).into_owned(),
-            adv.monodromy.map(|m| engine.physical_block(&m)),
-        ))
+        xs.iter()
+            .map(|x| {
+                let mut st = engine.state(x.as_slice(), 0).map_err(flow_err(a))?;
+                let adv = engine
+                    .advance(
+                        &mut st,
+                        1,
+                        Record {
+                            segments: false,
+                            monodromy,
+                        },
+                    )
+                    .map_err(flow_err(a))?;
+                Ok((
+                    st.z.rows(0, n).into_owned(),
+                    adv.monodromy.map(|m| engine.physical_block(&m)),
+                ))
+            })
+            .collect()
     }
 
     fn orbit_info(&self, u: &DVector<f64>) -> Result<OrbitInfo<GearSummary>, ContError> {
@@ -621,47 +643,82 @@ impl System<'_> {
         let n = self.n();
         let (kind, fd, threads) = (self.kind, self.opts.fd_step, self.opts.threads);
         let h: Vec<f64> = (0..n + 2).map(|j| fd * (1.0 + u[j].abs())).collect();
-        let (phi, mono) = self.plane.propagate(u, true)?;
-        let mono = mono.ok_or(ContError::Singular { param: u[n] })?;
+        let x = u.rows(0, n).into_owned();
+        let (a, b) = (u[n], u[n + 1]);
+        let grazing = kind == CurveKind::Grazing;
+        // the base point and its state perturbations share one engine (its cell
+        // propagators are computed once); the parameter perturbations run beside them
+        let mut states = vec![x.clone()];
+        if !grazing {
+            for j in 0..n {
+                for sign in [1.0, -1.0] {
+                    let mut xp = x.clone();
+                    xp[j] += sign * h[j];
+                    states.push(xp);
+                }
+            }
+        }
+        let shifts = [
+            (a + h[n], b),
+            (a - h[n], b),
+            (a, b + h[n + 1]),
+            (a, b - h[n + 1]),
+        ];
+        let plane = &self.plane;
+        let at_shifts = || -> Result<Vec<_>, ContError> {
+            shifts
+                .iter()
+                .map(|&(pa, pb)| plane.propagate_states(pa, pb, std::slice::from_ref(&x), !grazing))
+                .map(|r| r.map(|mut v| v.remove(0)))
+                .collect()
+        };
+        let (xres, pres) = if threads >= 2 {
+            std::thread::scope(|sc| {
+                let hd = sc.spawn(at_shifts);
+                let xr = plane.propagate_states(a, b, &states, true);
+                (
+                    xr,
+                    hd.join().unwrap_or_else(|e| std::panic::resume_unwind(e)),
+                )
+            })
+        } else {
+            (plane.propagate_states(a, b, &states, true), at_shifts())
+        };
+        self.propagations += states.len() + shifts.len();
+        let (mut xres, mut pres) = (xres?, pres?);
+        let (phi, mono) = std::mem::take(&mut xres[0]);
+        let mono = mono.ok_or(ContError::Singular { param: a })?;
         let mut f = DVector::zeros(n + 1);
-        f.rows_mut(0, n).copy_from(&(&phi - u.rows(0, n)));
+        f.rows_mut(0, n).copy_from(&(&phi - &x));
         let mut jac = DMatrix::zeros(n + 1, n + 2);
         jac.view_mut((0, 0), (n, n)).copy_from(&mono);
         for i in 0..n {
             jac[(i, i)] -= 1.0;
         }
-        let plane = &self.plane;
-        let grazing = kind == CurveKind::Grazing;
-        let margin = self.margin;
-        // job 2j: u + h_j e_j, job 2j + 1: u - h_j e_j
-        type Job = Result<(DVector<f64>, Option<DMatrix<f64>>, f64), ContError>;
-        let jobs: Vec<Job> = par_map(2 * (n + 2), threads, |k| {
-            let (j, sign) = (k / 2, if k % 2 == 0 { 1.0 } else { -1.0 });
-            let mut up = u.clone();
-            up[j] += sign * h[j];
-            if grazing {
-                let m = margin_of(&plane.orbit_info(&up)?, margin.unwrap_or(0))?;
-                let phi = if j >= n {
-                    plane.propagate(&up, false)?.0
-                } else {
-                    DVector::zeros(n)
-                };
-                Ok((phi, None, m))
-            } else {
-                let (phi, m) = plane.propagate(&up, true)?;
-                Ok((phi, m, 0.0))
-            }
-        });
-        self.propagations += 1 + 2 * (n + 2);
-        let mut jobs = jobs.into_iter().collect::<Result<Vec<_>, _>>()?;
-        for j in n..n + 2 {
-            let col = (&jobs[2 * j].0 - &jobs[2 * j + 1].0) / (2.0 * h[j]);
-            jac.view_mut((0, j), (n, 1)).copy_from(&col);
+        for k in 0..2 {
+            let col = (&pres[2 * k].0 - &pres[2 * k + 1].0) / (2.0 * h[n + k]);
+            jac.view_mut((0, n + k), (n, 1)).copy_from(&col);
         }
+        // monodromies at u +- h_j e_j: entries 2j (plus) and 2j + 1 (minus)
+        let mut pm: Vec<Option<DMatrix<f64>>> = Vec::with_capacity(2 * (n + 2));
+        if !grazing {
+            pm.extend(xres.iter_mut().skip(1).map(|r| r.1.take()));
+        }
+        pm.extend(pres.iter_mut().map(|r| r.1.take()));
         if grazing {
-            f[n] = margin_of(&self.plane.orbit_info(u)?, self.margin.unwrap_or(0))?;
+            let k = self.margin.unwrap_or(0);
+            let margins = par_map(2 * (n + 2) + 1, threads, |i| {
+                let mut up = u.clone();
+                if i > 0 {
+                    let j = (i - 1) / 2;
+                    up[j] += if i % 2 == 1 { h[j] } else { -h[j] };
+                }
+                margin_of(&plane.orbit_info(&up)?, k)
+            });
+            let m = margins.into_iter().collect::<Result<Vec<_>, _>>()?;
+            f[n] = m[0];
             for j in 0..n + 2 {
-                jac[(n, j)] = (jobs[2 * j].2 - jobs[2 * j + 1].2) / (2.0 * h[j]);
+                jac[(n, j)] = (m[1 + 2 * j] - m[2 + 2 * j]) / (2.0 * h[j]);
             }
             return Ok(Eval { f, jac, vw: None });
         }
@@ -676,7 +733,7 @@ impl System<'_> {
         let (v, g, w) = bordered(&s0, bb, cc).ok_or(ContError::Singular { param: u[n] })?;
         f[n] = g;
         for j in 0..n + 2 {
-            let (mp, mm) = (jobs[2 * j].1.take(), jobs[2 * j + 1].1.take());
+            let (mp, mm) = (pm[2 * j].take(), pm[2 * j + 1].take());
             let (mp, mm) = mp.zip(mm).ok_or(ContError::Singular { param: u[n] })?;
             let ds = (shifted(kind, &mp) - shifted(kind, &mm)) / (2.0 * h[j]);
             jac[(n, j)] = -w.dot(&(&ds * &v));
@@ -712,7 +769,9 @@ impl System<'_> {
         normal: &DVector<f64>,
     ) -> Result<(DVector<f64>, Eval, usize), ContError> {
         let n = self.n();
-        let max_iter = self.opts.branch.cont.newton.max_iter;
+        // twice the branch's budget: near a grazing the monodromy is only continuous, the
+        // difference Jacobian is less accurate and Newton converges linearly
+        let max_iter = 2 * self.opts.branch.cont.newton.max_iter;
         let mut z = z_p.clone();
         let mut history = Vec::new();
         for it in 0..=max_iter {
@@ -878,6 +937,7 @@ impl<'a> Tracer<'a> {
             rejected: 0,
         };
         let mut ds = opts.ds;
+        let mut creeping = 0;
         while out.pts.len() < opts.max_points {
             let a = out.pts.last().expect("a point").clone();
             let za = self.z(&a.u);
@@ -915,6 +975,9 @@ impl<'a> Tracer<'a> {
             let step = (|| -> Result<(CPt, bool), ContError> {
                 let mut b = self.point(u, &ev, t)?;
                 let outside = !self.inside(&b.u);
+                if outside && self.on_boundary_towards(&a, &b) {
+                    return Ok((a.clone(), true));
+                }
                 if outside {
                     b = self.to_boundary(&a, &b)?;
                 }
@@ -923,6 +986,11 @@ impl<'a> Tracer<'a> {
                 Ok((b, outside))
             })();
             let (b, outside) = match step {
+                Ok((b, true)) if b.u == a.u => {
+                    // `a` lies on the boundary and the curve leaves through it
+                    out.end = CurveEnd::Boundary;
+                    return out;
+                }
                 Ok(s) => s,
                 Err(e) => {
                     out.end = CurveEnd::Failed {
@@ -953,6 +1021,24 @@ impl<'a> Tracer<'a> {
                 out.end = CurveEnd::Closed;
                 return out;
             }
+            creeping = if ds < opts.creep_ds { creeping + 1 } else { 0 };
+            if creeping >= opts.creep_steps {
+                let last = out.pts.last().expect("pushed");
+                let closest = last
+                    .margins
+                    .iter()
+                    .map(|m| m.abs())
+                    .fold(f64::INFINITY, f64::min);
+                out.end = CurveEnd::Failed {
+                    reason: format!(
+                        "the curve creeps: {} steps below {:e} (a non-smooth point, e.g. the \
+                         orbit grazing a boundary: smallest |margin| here {closest:e})",
+                        opts.creep_steps, opts.creep_ds
+                    ),
+                    at: self.xy(&last.u),
+                };
+                return out;
+            }
             let angle = cos.clamp(-1.0, 1.0).acos().max(1e-6);
             let mut factor = (opts.target_angle / angle).sqrt().clamp(0.5, 1.6);
             if iters >= 5 {
@@ -961,6 +1047,15 @@ impl<'a> Tracer<'a> {
             ds = (ds * factor).clamp(opts.ds_min, opts.ds_max);
         }
         out
+    }
+
+    /// `a` lies on a side of the rectangle that `b` is beyond.
+    fn on_boundary_towards(&self, a: &CPt, b: &CPt) -> bool {
+        let (pa, pb) = (self.xy(&a.u), self.xy(&b.u));
+        (0..2).any(|k| {
+            let (lo, hi) = self.rect[k];
+            (pa[k] == lo && pb[k] < lo) || (pa[k] == hi && pb[k] > hi)
+        })
     }
 
     /// The point where the segment `a -> b` leaves the rectangle, corrected there.
@@ -1058,6 +1153,18 @@ impl<'a> Tracer<'a> {
                 }
             }
             CurveKind::PeriodDoubling => {
+                for k in 0..a.margins.len().min(b.margins.len()) {
+                    if changed(a.margins[k], b.margins[k]) {
+                        let p = self.locate(a, b, (a.margins[k], b.margins[k]), |s, u, _, _| {
+                            margin_of(&s.plane.orbit_info(u)?, k)
+                        })?;
+                        out.push(Codim2Point {
+                            kind: Codim2Kind::PdGrazing,
+                            index: Some(k),
+                            ..p
+                        });
+                    }
+                }
                 for k in 0..2 {
                     let (fa, fb) = (a.t[n + k], b.t[n + k]);
                     if changed(fa, fb) {
@@ -1283,6 +1390,7 @@ pub fn trace_curves(
         status: Vec::new(),
         stats: CurveStats::default(),
     };
+    let mut branches: Vec<(f64, CoreBranch<GearSummary>)> = Vec::new();
     for &ys in &seeds {
         let core = match seed_branch(&plane, ys, x.1, x.2, &opts.branch) {
             Ok(c) => c,
@@ -1358,14 +1466,26 @@ pub fn trace_curves(
             }
             set.stats.propagations += tr.sys.propagations;
         }
+        branches.push((ys, core));
     }
     if opts.sides {
-        let mut cache: Vec<(f64, CoreBranch<GearSummary>)> = Vec::new();
         for c in 0..set.curves.len() {
-            let probes = side_probes(&set.curves[c], rect, opts.side_offset);
+            let [xs, ys] = set.curves[c].seed;
+            let Some((_, br)) = branches.iter().find(|(v, _)| *v == ys) else {
+                continue;
+            };
+            // stay closer to the seed than to any other special point of its branch
+            let nearest = br
+                .specials
+                .iter()
+                .map(|sp| (sp.point.param - xs).abs())
+                .filter(|d| *d > 1e-9 * (1.0 + xs.abs()))
+                .fold(f64::INFINITY, f64::min);
+            let dx = (opts.side_offset * (x.2 - x.1)).min(0.45 * nearest);
             let mut regimes = Vec::new();
-            for p in probes {
-                match regime_at(&plane, p, rect[0], &opts.branch, &mut cache) {
+            for px in [xs - dx, xs + dx] {
+                let p = [px.clamp(x.1, x.2), ys];
+                match regime_at(&plane, p, br, &opts.branch) {
                     Ok(r) => regimes.push(r),
                     Err(e) => set.status.push(format!(
                         "sides of curve {c}: no regime at ({}, {}): {e}",
@@ -1379,7 +1499,6 @@ pub fn trace_curves(
             }
             curve.side_regimes = regimes;
         }
-        set.stats.branches += cache.len();
     }
     Ok(set)
 }
@@ -1462,52 +1581,15 @@ fn trace_from(
     Ok((curve, codim2, rejected))
 }
 
-/// Two probe points on either side of the curve's middle, `offset` (scaled) along the
-/// normal, clipped into the rectangle.
-fn side_probes(c: &Curve, rect: [(f64, f64); 2], offset: f64) -> Vec<[f64; 2]> {
-    let k = c.points.len();
-    if k < 2 {
-        return Vec::new();
-    }
-    let i = (k / 2).min(k - 2);
-    let (wx, wy) = (rect[0].1 - rect[0].0, rect[1].1 - rect[1].0);
-    let (p, q) = (c.points[i], c.points[i + 1]);
-    let mid = [0.5 * (p[0] + q[0]), 0.5 * (p[1] + q[1])];
-    let (dx, dy) = ((q[0] - p[0]) / wx, (q[1] - p[1]) / wy);
-    let norm = dx.hypot(dy);
-    if !(norm > 0.0) {
-        return Vec::new();
-    }
-    let (nx, ny) = (-dy / norm, dx / norm);
-    [1.0, -1.0]
-        .iter()
-        .map(|s| {
-            [
-                (mid[0] + s * offset * nx * wx).clamp(rect[0].0, rect[0].1),
-                (mid[1] + s * offset * ny * wy).clamp(rect[1].0, rect[1].1),
-            ]
-        })
-        .collect()
-}
-
-/// The period-1 orbits at `at` on the x branch over `xr` at `at[1]`, from the attractor
-/// at `xr.0`.
+/// The period-1 orbits at `at` on the x branch `br` computed at `at[1]` (corrected at
+/// `at[0]` from the branch points that bracket it).
 fn regime_at(
     plane: &Plane,
     at: [f64; 2],
-    xr: (f64, f64),
+    br: &CoreBranch<GearSummary>,
     opts: &BranchOptions,
-    cache: &mut Vec<(f64, CoreBranch<GearSummary>)>,
 ) -> Result<Regime, ContError> {
     let [x, y] = at;
-    let idx = match cache.iter().position(|(v, _)| *v == y) {
-        Some(i) => i,
-        None => {
-            cache.push((y, seed_branch(plane, y, xr.0, xr.1, opts)?));
-            cache.len() - 1
-        }
-    };
-    let br = &cache[idx].1;
     let p = plane.params_at(x, y)?;
     let mut prob = GearProblem::new(&p, &plane.names[0], opts.flow.clone())?;
     prob.adapt()?;
