@@ -314,6 +314,16 @@ fn fill(contact: Contact, multi: bool) -> RGBColor {
     }
 }
 
+/// Legend order of the contact patterns.
+fn rank(c: Contact) -> u8 {
+    match c {
+        Contact::NoImpact => 0,
+        Contact::SingleSided => 1,
+        Contact::NoContact => 2,
+        Contact::DoubleSided => 3,
+    }
+}
+
 fn contact_name(c: Contact) -> &'static str {
     match c {
         Contact::NoImpact => "no impact",
@@ -408,6 +418,7 @@ pub(crate) fn chart_svg(doc: &ChartDoc) -> anyhow::Result<String> {
             .axis_desc_style(("sans-serif", 16))
             .draw()
             .map_err(|e| draw(&e))?;
+        let roomy = x.n <= 60 && y.n <= 40;
         let mut classes: Vec<(Contact, bool)> = Vec::new();
         let (mut period_k, mut chaotic) = (false, false);
         for row in &doc.rows {
@@ -426,7 +437,8 @@ pub(crate) fn chart_svg(doc: &ChartDoc) -> anyhow::Result<String> {
                 );
                 chart.draw_series([rect]).map_err(|e| draw(&e))?;
                 match c.periodicity {
-                    CellPeriodicity::PeriodK { k } => {
+                    // the period as a number where a cell has room for it, else a ring
+                    CellPeriodicity::PeriodK { k } if roomy => {
                         period_k = true;
                         chart
                             .draw_series([Text::new(
@@ -434,6 +446,12 @@ pub(crate) fn chart_svg(doc: &ChartDoc) -> anyhow::Result<String> {
                                 (c.x - 0.2 * dx, row.y + 0.3 * dy),
                                 ("sans-serif", 11).into_font(),
                             )])
+                            .map_err(|e| draw(&e))?;
+                    }
+                    CellPeriodicity::PeriodK { .. } => {
+                        period_k = true;
+                        chart
+                            .draw_series([Circle::new((c.x, row.y), 2, BLACK.stroke_width(1))])
                             .map_err(|e| draw(&e))?;
                     }
                     CellPeriodicity::NotPeriodic => {
@@ -490,7 +508,7 @@ pub(crate) fn chart_svg(doc: &ChartDoc) -> anyhow::Result<String> {
             yy += 24;
             Ok::<(), anyhow::Error>(())
         };
-        classes.sort_by_key(|&(c, m)| (contact_name(c), m));
+        classes.sort_by_key(|&(c, m)| (rank(c), m));
         for &(c, m) in &classes {
             let text = format!(
                 "{}{}",
@@ -508,13 +526,21 @@ pub(crate) fn chart_svg(doc: &ChartDoc) -> anyhow::Result<String> {
                 text,
             )?;
         }
-        if period_k {
+        if period_k && roomy {
             entry(
                 &|yy| {
                     side.draw(&Text::new("k", (16, yy - 7), font.clone()))
                         .map_err(|e| draw(&e))
                 },
                 "period k (k > 1)".into(),
+            )?;
+        } else if period_k {
+            entry(
+                &|yy| {
+                    side.draw(&Circle::new((20, yy), 3, BLACK.stroke_width(1)))
+                        .map_err(|e| draw(&e))
+                },
+                "period k > 1".into(),
             )?;
         }
         if chaotic {
