@@ -979,7 +979,7 @@ impl<'a> Tracer<'a> {
                     return Ok((a.clone(), true));
                 }
                 if outside {
-                    b = self.to_boundary(&a, &b)?;
+                    b = self.boundary_point(&a, &b)?;
                 }
                 self.levels_between(&a, &b, &mut out.crossings)?;
                 self.codim2_between(&a, &b, &mut out.codim2)?;
@@ -1059,7 +1059,7 @@ impl<'a> Tracer<'a> {
     }
 
     /// The point where the segment `a -> b` leaves the rectangle, corrected there.
-    fn to_boundary(&mut self, a: &CPt, b: &CPt) -> Result<CPt, ContError> {
+    fn boundary_point(&mut self, a: &CPt, b: &CPt) -> Result<CPt, ContError> {
         let n = self.n();
         let (pa, pb) = (self.xy(&a.u), self.xy(&b.u));
         let mut best: Option<(f64, usize, f64)> = None;
