@@ -39,7 +39,7 @@
 //! seed, every orbit of the branch at the probe (corrected there), with its stability
 //! and contact. Orbits on branches not connected to that one are not seen.
 
-use crate::floquet::{is_stable, multipliers};
+use crate::floquet::{has_unit_complex_pair, is_stable, multipliers};
 use crate::gear::{core_branch, BranchOptions, GearProblem, GearSummary};
 use crate::linalg::{amax, second_compound, solve};
 use crate::palc::{CoreBranch, SpecialKind, Stop};
@@ -973,6 +973,21 @@ impl<'a> Tracer<'a> {
             }
             let (u, ev, iters, t) = trial.expect("checked");
             let step = (|| -> Result<(CPt, bool), ContError> {
+                if self.sys.kind == CurveKind::NeimarkSacker {
+                    // the bialternate g also vanishes at a neutral saddle (real mu_i mu_j = 1)
+                    let k = ev.jac.nrows() - 1;
+                    let m = ev.jac.view((0, 0), (k, k)) + DMatrix::identity(k, k);
+                    let mu = multipliers(&m, u[k])?;
+                    if !has_unit_complex_pair(&mu, 1e-6) {
+                        return Err(ContError::InvalidOption {
+                            name: "neimark_sacker",
+                            why: format!(
+                                "no complex pair on the unit circle (multipliers {mu:?}): \
+                                 a neutral saddle, not a Neimark-Sacker point"
+                            ),
+                        });
+                    }
+                }
                 let mut b = self.point(u, &ev, t)?;
                 let outside = !self.inside(&b.u);
                 if outside && self.on_boundary_towards(&a, &b) {
@@ -1631,4 +1646,45 @@ fn regime_at(
         unstable,
         branch_status,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `P R(r, theta) P^-1` with `R` = rotation-dilation `r e^{+-i theta}` and 1/2.
+    fn ns_matrix(r: f64, theta: f64) -> DMatrix<f64> {
+        let (c, s) = (r * theta.cos(), r * theta.sin());
+        let m = DMatrix::from_row_slice(3, 3, &[c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 0.5]);
+        let p = DMatrix::from_row_slice(3, 3, &[1.0, 0.3, -0.2, 0.1, 1.0, 0.4, 0.5, -0.1, 1.0]);
+        let pinv = p.clone().try_inverse().unwrap();
+        p * m * pinv
+    }
+
+    /// The bordered Neimark–Sacker function (second compound) vanishes where the pair
+    /// crosses the unit circle, changes sign there, and its gradient formula
+    /// `dg/dr = -w^T (dS/dr) v` equals the central difference of `g` itself.
+    #[test]
+    fn neimark_sacker_bordered_function_and_gradient() {
+        let theta = 0.7;
+        let kind = CurveKind::NeimarkSacker;
+        let (bb, cc) = initial_borders(&shifted(kind, &ns_matrix(1.0, theta))).unwrap();
+        let g = |r: f64| bordered(&shifted(kind, &ns_matrix(r, theta)), &bb, &cc).unwrap();
+        assert!(g(1.0).1.abs() < 1e-13, "{}", g(1.0).1);
+        assert!(g(0.9).1 * g(1.1).1 < 0.0);
+        for r in [0.9, 1.0, 1.07] {
+            let (v, _, w) = g(r);
+            let h = 1e-5;
+            let ds = (shifted(kind, &ns_matrix(r + h, theta))
+                - shifted(kind, &ns_matrix(r - h, theta)))
+                / (2.0 * h);
+            let formula = -w.dot(&(&ds * &v));
+            let fd = (g(r + h).1 - g(r - h).1) / (2.0 * h);
+            assert!(
+                (formula - fd).abs() < 1e-8 * fd.abs().max(1.0),
+                "r = {r}: {formula} vs {fd}"
+            );
+            assert!(formula.abs() > 1e-3, "a transversal crossing");
+        }
+    }
 }
