@@ -200,7 +200,7 @@ pub struct FloquetMapArgs {
 /// `geardyn paper`.
 #[derive(Debug, Args)]
 pub struct PaperArgs {
-    /// Figure number (3, 4, 5, 6, 7, 9, 10, 11, 12, 13, 14) or `all`.
+    /// Figure number (3, 4, 5, 6, 7, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19) or `all`.
     pub fig: String,
     /// Output folder for figNN.json and figNN.svg (created if missing).
     #[arg(long, value_name = "DIR")]
@@ -211,6 +211,9 @@ pub struct PaperArgs {
     /// Folder of the figure case files figNN.json.
     #[arg(long, value_name = "DIR", default_value = "data/paper")]
     pub data: PathBuf,
+    /// Folder of the physical case files of Figs 15-19 (kubo.json, munro-NN.json).
+    #[arg(long, value_name = "DIR", default_value = "data/experiments")]
+    pub experiments: PathBuf,
     /// Tolerance on the one-period propagator (chooses the cell count).
     #[arg(long, default_value_t = 1e-12)]
     pub tol: f64,

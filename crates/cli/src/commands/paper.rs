@@ -11,7 +11,11 @@ use crate::plot::{figure_svg, Panel, Series, Style};
 use geardyn_cont::gear::{core_branch, jumps_of, to_branch, Branch, BranchOptions, Jump};
 use geardyn_cont::Stop;
 use geardyn_flow::measures::sample;
-use geardyn_flow::{march_to_steady, Engine, Periodicity, PwlSystem, Record};
+use geardyn_flow::{
+    march_to_steady, Engine, FlowOptions, MagnusOrder, Periodicity, PwlSystem, Record,
+    SteadyOptions,
+};
+use geardyn_model::physical::{Comparison, Conversion, PhysicalCase};
 use geardyn_model::response::Response;
 use geardyn_model::sweep::{grid, sweep, SweepFailure};
 use geardyn_model::{Case, GearSystem, MeshDamping, ModelError, Params};
@@ -21,7 +25,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
 /// The figures `paper all` computes, in order.
-const FIGURES: [u32; 11] = [3, 4, 5, 6, 7, 9, 10, 11, 12, 13, 14];
+const FIGURES: [u32; 16] = [3, 4, 5, 6, 7, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19];
 
 /// Figures with a continuation branch and its jumps (1-DOF with backlash).
 const WITH_BRANCH: [u32; 3] = [4, 6, 9];
@@ -48,6 +52,9 @@ struct Curve {
     branch: Option<Branch>,
     #[serde(skip_serializing_if = "Vec::is_empty")]
     jumps: Vec<Jump>,
+    /// W values with no bounded response (linear system inside an instability tongue).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    unbounded: Vec<Unbounded>,
     failures: Vec<FailureDoc>,
 }
 
@@ -189,7 +196,7 @@ enum Job {
 }
 
 enum JobOut {
-    Sweep(Vec<Response>, Vec<String>),
+    Sweep(Vec<Response>, Vec<String>, Vec<Unbounded>),
     Branch(Result<(Branch, Vec<Jump>), String>),
 }
 
@@ -223,9 +230,27 @@ fn variants(case: &Case, eps_values: &[f64]) -> Result<Vec<Variant>, ModelError>
     Ok(out)
 }
 
-/// A sweep over `ws` in the given direction; a point where the solver fails (e.g. a
-/// linear system that is parametrically unstable, so the motion grows without bound)
-/// is recorded and skipped, and the sweep resumes from the static state.
+/// A W where the linear time-varying system (no clearance) is parametrically unstable:
+/// the response grows without bound, so there is no steady state to measure.
+#[derive(Serialize, Clone, Copy)]
+struct Unbounded {
+    omega: f64,
+    /// Spectral radius of the one-period monodromy of the homogeneous system (> 1).
+    spectral_radius: f64,
+}
+
+/// No clearance anywhere: eq. (6) or the LTV form of eq. (3a).
+fn is_linear(p: &Params) -> bool {
+    p.mesh.b == 0.0
+        && p.bearings
+            .as_ref()
+            .is_none_or(|b| b.bb1 == 0.0 && b.bb2 == 0.0)
+}
+
+/// A sweep over `ws` in the given direction; a point where the solver fails is recorded
+/// and skipped, and the sweep resumes from the static state. For a linear system the
+/// points inside an instability tongue (Floquet spectral radius > 1) are not marched
+/// (the motion would grow until it overflows) but listed as unbounded.
 fn run_sweep(p: &Params, ws: &[f64], up: bool, solver: &Solver) -> JobOut {
     let order: Vec<f64> = if up {
         ws.to_vec()
@@ -234,26 +259,50 @@ fn run_sweep(p: &Params, ws: &[f64], up: bool, solver: &Solver) -> JobOut {
     };
     let mut points = Vec::with_capacity(order.len());
     let mut failures = Vec::new();
-    let mut rest: &[f64] = &order;
-    while !rest.is_empty() {
-        match sweep(p, rest, &solver.flow, &solver.steady, None, &mut || {}) {
-            Ok(done) => {
-                points.extend(done);
-                break;
+    let mut unbounded = Vec::new();
+    let mut runs: Vec<Vec<f64>> = vec![Vec::new()];
+    for &w in &order {
+        if is_linear(p) {
+            let mut q = p.clone();
+            q.mesh.omega = w;
+            // a failed monodromy leaves the point to the sweep, which reports its own error
+            if let Ok(m) = geardyn_stability::monodromy(&q, None, solver.flow.tol) {
+                if m.spectral_radius > 1.0 {
+                    unbounded.push(Unbounded {
+                        omega: w,
+                        spectral_radius: m.spectral_radius,
+                    });
+                    runs.push(Vec::new());
+                    continue;
+                }
             }
-            Err(SweepFailure {
-                points: done,
-                error,
-            }) => {
-                let skip = done.len() + 1;
-                points.extend(done);
-                failures.push(error.to_string());
-                // skip the failed point and restart from the static state
-                rest = &rest[skip.min(rest.len())..];
+        }
+        if let Some(run) = runs.last_mut() {
+            run.push(w);
+        }
+    }
+    for run in &runs {
+        let mut rest: &[f64] = run;
+        while !rest.is_empty() {
+            match sweep(p, rest, &solver.flow, &solver.steady, None, &mut || {}) {
+                Ok(done) => {
+                    points.extend(done);
+                    break;
+                }
+                Err(SweepFailure {
+                    points: done,
+                    error,
+                }) => {
+                    let skip = done.len() + 1;
+                    points.extend(done);
+                    failures.push(error.to_string());
+                    // skip the failed point and restart from the static state
+                    rest = &rest[skip.min(rest.len())..];
+                }
             }
         }
     }
-    JobOut::Sweep(points, failures)
+    JobOut::Sweep(points, failures, unbounded)
 }
 
 fn run_branch(p: &Params, range: [f64; 2], max_steps: usize, solver: &Solver) -> JobOut {
@@ -523,14 +572,18 @@ fn figure(
                 down: Vec::new(),
                 branch: None,
                 jumps: Vec::new(),
+                unbounded: Vec::new(),
                 failures: Vec::new(),
             })
             .collect();
         for (job, res) in jobs.iter().zip(results) {
             match (job, res) {
-                (Job::Sweep { variant, up }, JobOut::Sweep(points, fail)) => {
+                (Job::Sweep { variant, up }, JobOut::Sweep(points, fail, unb)) => {
                     let c = &mut doc.curves[*variant];
                     let what = if *up { "up" } else { "down" };
+                    if *up {
+                        c.unbounded = unb;
+                    }
                     c.failures
                         .extend(fail.into_iter().map(|reason| FailureDoc { what, reason }));
                     if *up {
@@ -622,6 +675,24 @@ pub(crate) fn run(a: &PaperArgs) -> anyhow::Result<()> {
     std::fs::create_dir_all(&a.out)
         .map_err(|e| InputError(format!("--out {}: {e}", a.out.display())))?;
     for n in numbers {
+        if let Some((_, stem)) = PHYSICAL_FIGURES.iter().find(|(f, _)| *f == n) {
+            let common = CommonArgs {
+                case: a.experiments.join(format!("{stem}.json")),
+                sets: Vec::new(),
+                out: None,
+                order: MagnusArg::Six,
+                tol: a.tol,
+                cells: None,
+                steady_tol: a.steady_tol,
+                max_periods: a.max_periods,
+            };
+            let solver = solver_of(&common)?;
+            let pc = PhysicalCase::load(&common.case)?;
+            let t = Instant::now();
+            let failures = physical_figure(n, &pc, &solver, a.step, &a.out)?;
+            report(n, t, failures, &a.out);
+            continue;
+        }
         let common = CommonArgs {
             case: a.data.join(format!("fig{n:02}.json")),
             sets: Vec::new(),
@@ -635,16 +706,484 @@ pub(crate) fn run(a: &PaperArgs) -> anyhow::Result<()> {
         let (case, solver) = setup(&common)?;
         let t = Instant::now();
         let failures = figure(&case, &solver, a.step, a.max_steps, &a.out)?;
-        let note = if failures > 0 {
-            format!(" ({failures} failed computations recorded in the JSON)")
-        } else {
-            String::new()
-        };
-        eprintln!(
-            "fig{n:02}: {:.1} s -> {}{note}",
-            t.elapsed().as_secs_f64(),
-            a.out.join(format!("fig{n:02}.{{json,svg}}")).display()
-        );
+        report(n, t, failures, &a.out);
     }
     Ok(())
+}
+
+/// The solver settings of `common` (as `setup` builds them, without a case file).
+fn solver_of(c: &CommonArgs) -> anyhow::Result<Solver> {
+    let flow = FlowOptions {
+        order: MagnusOrder::Six,
+        tol: c.tol,
+        cells: c.cells,
+        ..FlowOptions::default()
+    };
+    flow.validate().map_err(|e| InputError(e.to_string()))?;
+    let steady = SteadyOptions {
+        tol: c.steady_tol,
+        max_periods: c.max_periods,
+        ..SteadyOptions::default()
+    };
+    steady.validate().map_err(|e| InputError(e.to_string()))?;
+    Ok(Solver { flow, steady })
+}
+
+fn report(n: u32, t: Instant, failures: usize, out: &Path) {
+    let note = if failures > 0 {
+        format!(" ({failures} failed computations recorded in the JSON)")
+    } else {
+        String::new()
+    };
+    eprintln!(
+        "fig{n:02}: {:.1} s -> {}{note}",
+        t.elapsed().as_secs_f64(),
+        out.join(format!("fig{n:02}.{{json,svg}}")).display()
+    );
+}
+
+// ---------------------------------------------------------------------------------
+// Figs 15–19: the experimental validation, computed from the physical cases.
+
+/// Figures computed from a physical case in `--experiments` (Tables 2 and 3).
+const PHYSICAL_FIGURES: [(u32, &str); 5] = [
+    (15, "kubo"),
+    (16, "munro-100"),
+    (17, "munro-75"),
+    (18, "munro-50"),
+    (19, "munro-25"),
+];
+
+/// eps_1 of the time-varying predictions of Figs 15–19. The text does not give it (the
+/// paper took k_h(t) from an elastic gear model [36]); 0.2 is the middle of the range
+/// its own parameter studies use (Figs 3–14: 0.1, 0.2, 0.4).
+pub const PHYSICAL_EPS: f64 = 0.2;
+
+/// `eps_r / eps_1` of the periodic mesh stiffness, as in the paper's periodic studies
+/// (Figs 9 and 14: eps_1 / eps_2 = 2, eps_1 / eps_3 = 4).
+const PERIODIC_EPS_RATIOS: [f64; 3] = [1.0, 0.5, 0.25];
+
+/// `e_r / e_1` of Kubo's periodic transmission error, as in Fig. 9
+/// (F_ah = 0.05, 0.02, 0.01).
+const PERIODIC_E_RATIOS: [f64; 3] = [1.0, 0.4, 0.2];
+
+/// W range of Figs 15–19 (the paper's axis ranges are not in the text): both LTI
+/// coupled modes of Munro's rig (W = 0.70, 1.39) and Kubo's resonance (W = 1).
+const PHYSICAL_RANGE: [f64; 2] = [0.3, 2.0];
+
+/// Samples per response period for the DTE amplitude (the sampled extremes are within
+/// about (pi / 720)^2 / 2 = 1e-5 of the exact ones, relative).
+const DTE_SAMPLES: usize = 720;
+
+/// One sweep point of a physical figure: the dimensionless response and its values in
+/// physical units.
+#[derive(Serialize)]
+struct PhysPoint {
+    #[serde(flatten)]
+    response: Response,
+    /// Pinion speed (rpm) at this W: mesh frequency = teeth_1 rpm / 60.
+    speed_rpm: f64,
+    /// Mesh frequency (Hz): W omega_n / 2 pi.
+    mesh_frequency_hz: f64,
+    /// `p_a b_c` in micrometres (p: dynamic minus static transmission error, eq. 2b).
+    p_a_um: f64,
+    /// Alternating amplitude (max - min) / 2 of the dynamic transmission error
+    /// `p + e(t)` in micrometres (null when its evaluation failed).
+    dte_a_um: Option<f64>,
+}
+
+/// The largest value of a curve.
+#[derive(Serialize, Clone, Copy)]
+struct Peak {
+    omega: f64,
+    /// In the figure's horizontal unit (rpm or Hz).
+    x: f64,
+    value: f64,
+}
+
+#[derive(Serialize)]
+struct PhysSummary {
+    peak_up: Option<Peak>,
+    peak_down: Option<Peak>,
+    /// Intervals `[x_from, x_to]` (figure units) where the up and down sweeps differ by
+    /// more than 1% in the plotted quantity: the multi-valued regions bounded by the
+    /// jumps (a non-periodic point can also differ).
+    dual_valued: Vec<[f64; 2]>,
+}
+
+#[derive(Serialize)]
+struct PhysCurve {
+    label: String,
+    eps: f64,
+    eps_ratios: Vec<f64>,
+    fah: Vec<f64>,
+    up: Vec<PhysPoint>,
+    down: Vec<PhysPoint>,
+    summary: PhysSummary,
+    failures: Vec<FailureDoc>,
+}
+
+#[derive(Serialize)]
+struct PhysDoc<'a> {
+    schema: Schema,
+    figure: u32,
+    case: &'a str,
+    title: String,
+    source: &'a str,
+    model: geardyn_model::ModelKind,
+    /// `speed_rpm` (Fig. 15) or `mesh_frequency_hz` (Figs 16–19).
+    x_axis: &'static str,
+    /// `dynamic_factor` (Fig. 15) or `dte_a_um` (Figs 16–19).
+    y_axis: &'static str,
+    /// The physical-to-dimensionless conversion (eq. 2c–e, 3b–3o).
+    conversion: &'a Conversion,
+    /// Computed beside listed values (Tables 2, 3).
+    comparison: &'a Comparison,
+    /// What the paper does not state and geardyn assumed.
+    assumptions: Vec<String>,
+    experiment: &'static str,
+    /// The converted parameters (eps = 0; each curve sets its harmonics).
+    params: &'a Params,
+    solver: &'a Solver,
+    status: &'static str,
+    omega_range: [f64; 2],
+    step: f64,
+    curves: Vec<PhysCurve>,
+}
+
+/// The curve families of a physical figure: the paper's predictions.
+fn physical_variants(number: u32, base: &Params) -> Result<Vec<Variant>, ModelError> {
+    let with = |eps: f64, ratios: &[f64], e_ratios: &[f64]| -> Result<Params, ModelError> {
+        let mut p = base.clone();
+        p.mesh.eps = eps;
+        p.mesh.eps_ratios = ratios.to_vec();
+        p.mesh.eps_phases = vec![std::f64::consts::PI; ratios.len()];
+        let e1 = base.mesh.fah[0];
+        p.mesh.fah = e_ratios.iter().map(|r| r * e1).collect();
+        p.mesh.fah_phases = vec![0.0; e_ratios.len()];
+        p.validate()?;
+        Ok(p)
+    };
+    let e = PHYSICAL_EPS;
+    let out = if number == 15 {
+        vec![
+            Variant {
+                label: "k_h constant, sinusoidal e(t)".into(),
+                params: with(0.0, &[1.0], &[1.0])?,
+            },
+            Variant {
+                label: format!("sinusoidal k_h(t) (eps = {e}) and e(t)"),
+                params: with(e, &[1.0], &[1.0])?,
+            },
+            Variant {
+                label: format!(
+                    "periodic k_h(t) (eps_r = {e}, {}, {}) and e(t) (e_r / e_1 = 1, 0.4, 0.2)",
+                    e / 2.0,
+                    e / 4.0
+                ),
+                params: with(e, &PERIODIC_EPS_RATIOS, &PERIODIC_E_RATIOS)?,
+            },
+        ]
+    } else {
+        vec![
+            Variant {
+                label: format!(
+                    "time-varying k_h(t) (eps_r = {e}, {}, {})",
+                    e / 2.0,
+                    e / 4.0
+                ),
+                params: with(e, &PERIODIC_EPS_RATIOS, &[1.0])?,
+            },
+            Variant {
+                label: "time-invariant k_h".into(),
+                params: with(0.0, &[1.0], &[1.0])?,
+            },
+        ]
+    };
+    Ok(out)
+}
+
+/// The alternating amplitude of the dynamic transmission error `p + e(t) / b_c`
+/// (dimensionless) over the response period of `r`, sampled.
+fn dte_amplitude(p: &Params, r: &Response, solver: &Solver) -> Result<f64, ModelError> {
+    let mut p = p.clone();
+    p.mesh.omega = r.omega;
+    let sys = GearSystem::new(&p)?;
+    let wrap = |source| ModelError::Flow {
+        omega: r.omega,
+        source,
+    };
+    let mut engine = Engine::new(&sys, solver.flow.clone()).map_err(wrap)?;
+    let mut s = engine.state(&r.state, 0).map_err(wrap)?;
+    let k = match r.periodicity {
+        Periodicity::Periodic { period } => period,
+        Periodicity::NotPeriodic => solver.steady.max_subharmonic,
+    };
+    let adv = engine
+        .advance(
+            &mut s,
+            k,
+            Record {
+                segments: true,
+                monodromy: false,
+            },
+        )
+        .map_err(wrap)?;
+    let t_end = k as f64 * sys.period();
+    let n = k * DTE_SAMPLES;
+    let times: Vec<f64> = (0..=n).map(|i| t_end * i as f64 / n as f64).collect();
+    let states = sample(&mut engine, &adv.segments, &times).map_err(wrap)?;
+    let pc = sys.mesh_coord();
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for (t, z) in times.iter().zip(&states) {
+        // e(t) / b_c = sum_r F_ahr cos(r W t + phi_er), eq. (3b, c)
+        let e: f64 = p
+            .forcing_harmonics()
+            .enumerate()
+            .map(|(i, (a, ph))| a * ((i + 1) as f64 * r.omega * t + ph).cos())
+            .sum();
+        let v = z[pc] + e;
+        lo = lo.min(v);
+        hi = hi.max(v);
+    }
+    Ok(0.5 * (hi - lo))
+}
+
+fn phys_point(
+    p: &Params,
+    r: Response,
+    conv: &Conversion,
+    solver: &Solver,
+) -> (PhysPoint, Option<String>) {
+    let (dte, fail) = match dte_amplitude(p, &r, solver) {
+        Ok(a) => (Some(conv.micrometres(a)), None),
+        Err(e) => (None, Some(format!("DTE at omega = {}: {e}", r.omega))),
+    };
+    let point = PhysPoint {
+        speed_rpm: conv.speed_rpm(r.omega),
+        mesh_frequency_hz: conv.mesh_frequency_hz(r.omega),
+        p_a_um: conv.micrometres(r.p_a),
+        dte_a_um: dte,
+        response: r,
+    };
+    (point, fail)
+}
+
+fn phys_x(pt: &PhysPoint, rpm: bool) -> f64 {
+    if rpm {
+        pt.speed_rpm
+    } else {
+        pt.mesh_frequency_hz
+    }
+}
+
+fn phys_y(pt: &PhysPoint, rpm: bool) -> Option<f64> {
+    if rpm {
+        pt.response.dynamic_factor
+    } else {
+        pt.dte_a_um
+    }
+}
+
+fn peak(pts: &[PhysPoint], rpm: bool) -> Option<Peak> {
+    pts.iter()
+        .filter_map(|pt| {
+            phys_y(pt, rpm).filter(|v| v.is_finite()).map(|value| Peak {
+                omega: pt.response.omega,
+                x: phys_x(pt, rpm),
+                value,
+            })
+        })
+        .max_by(|a, b| a.value.total_cmp(&b.value))
+}
+
+/// Where the up and down sweeps differ by more than 1 %, as intervals of x.
+fn dual_valued(up: &[PhysPoint], down: &[PhysPoint], rpm: bool) -> Vec<[f64; 2]> {
+    let mut out: Vec<[f64; 2]> = Vec::new();
+    let mut open = false;
+    for u in up {
+        let d = down
+            .iter()
+            .find(|d| (d.response.omega - u.response.omega).abs() < 1e-9);
+        let differ = match (phys_y(u, rpm), d.and_then(|d| phys_y(d, rpm))) {
+            (Some(a), Some(b)) => (a - b).abs() > 0.01 * a.abs().max(b.abs()),
+            _ => false,
+        };
+        let x = phys_x(u, rpm);
+        match (differ, open, out.last_mut()) {
+            (true, true, Some(last)) => last[1] = x,
+            (true, _, _) => out.push([x, x]),
+            _ => {}
+        }
+        open = differ;
+    }
+    out
+}
+
+/// Compute physical figure `number` from `pc` and write `figNN.json` and `figNN.svg`.
+fn physical_figure(
+    number: u32,
+    pc: &PhysicalCase,
+    solver: &Solver,
+    step: f64,
+    out: &Path,
+) -> anyhow::Result<usize> {
+    let conv = pc.convert()?;
+    let comparison = pc.compare()?;
+    let base = pc.to_params(1.0)?;
+    let variants = physical_variants(number, &base)?;
+    let rpm = number == 15;
+    let ws = grid(PHYSICAL_RANGE[0], PHYSICAL_RANGE[1], step)?;
+    let jobs: Vec<(usize, bool)> = (0..variants.len())
+        .flat_map(|i| [(i, true), (i, false)])
+        .collect();
+    let results = par_map(&jobs, |&(i, up)| {
+        let p = &variants[i].params;
+        let JobOut::Sweep(points, mut fail, _) = run_sweep(p, &ws, up, solver) else {
+            unreachable!("a sweep yields a sweep")
+        };
+        let mut pts = Vec::with_capacity(points.len());
+        for r in points {
+            let (pt, f) = phys_point(p, r, &conv, solver);
+            fail.extend(f);
+            pts.push(pt);
+        }
+        (pts, fail)
+    });
+    let mut curves: Vec<PhysCurve> = variants
+        .iter()
+        .map(|v| PhysCurve {
+            label: v.label.clone(),
+            eps: v.params.mesh.eps,
+            eps_ratios: v.params.mesh.eps_ratios.clone(),
+            fah: v.params.mesh.fah.clone(),
+            up: Vec::new(),
+            down: Vec::new(),
+            summary: PhysSummary {
+                peak_up: None,
+                peak_down: None,
+                dual_valued: Vec::new(),
+            },
+            failures: Vec::new(),
+        })
+        .collect();
+    for (&(i, up), (pts, fail)) in jobs.iter().zip(results) {
+        let c = &mut curves[i];
+        let what = if up { "up" } else { "down" };
+        c.failures
+            .extend(fail.into_iter().map(|reason| FailureDoc { what, reason }));
+        if up {
+            c.up = pts;
+        } else {
+            c.down = pts;
+        }
+    }
+    for c in &mut curves {
+        c.summary = PhysSummary {
+            peak_up: peak(&c.up, rpm),
+            peak_down: peak(&c.down, rpm),
+            dual_valued: dual_valued(&c.up, &c.down, rpm),
+        };
+    }
+    let failures: usize = curves.iter().map(|c| c.failures.len()).sum();
+    let figure_title = if rpm {
+        format!("Fig. {number}: {} - predicted dynamic factor", pc.title)
+    } else {
+        format!(
+            "Fig. {number}: {} - predicted dynamic transmission error",
+            pc.title
+        )
+    };
+    let mut assumptions = vec![
+        format!(
+            "eps_1 = {PHYSICAL_EPS} for the time-varying predictions (the text does not give k_h(t) of the rig)"
+        ),
+        "periodic k_h(t): eps_1 / eps_2 = 2, eps_1 / eps_3 = 4 (as in Figs 9 and 14), phases pi".into(),
+        format!(
+            "W from {} to {} (the paper's axis ranges are not in the text)",
+            PHYSICAL_RANGE[0], PHYSICAL_RANGE[1]
+        ),
+    ];
+    if rpm {
+        assumptions.push(
+            "periodic e(t): e_2 / e_1 = 0.4, e_3 / e_1 = 0.2 (as in Fig. 9), phases 0".into(),
+        );
+        assumptions.push(
+            "dynamic factor: max over the orbit of the elastic mesh force kappa(t) f_h(p) over F_m"
+                .into(),
+        );
+    } else {
+        assumptions.push("e(t) sinusoidal (Table 3 lists one e)".into());
+        assumptions.push(
+            "DTE: the dynamic transmission error p + e(t) (eq. 2b), alternating amplitude (max - min) / 2; p_a_um is p alone".into(),
+        );
+    }
+    let doc = PhysDoc {
+        schema: Schema {
+            name: "geardyn.paper",
+            version: 1,
+        },
+        figure: number,
+        case: &pc.name,
+        title: figure_title.clone(),
+        source: &pc.source,
+        model: pc.model(),
+        x_axis: if rpm {
+            "speed_rpm"
+        } else {
+            "mesh_frequency_hz"
+        },
+        y_axis: if rpm { "dynamic_factor" } else { "dte_a_um" },
+        conversion: &conv,
+        comparison: &comparison,
+        assumptions,
+        experiment: "not drawn: the measured curves are not in the paper's text",
+        params: &base,
+        solver,
+        status: if failures > 0 { "partial" } else { "ok" },
+        omega_range: PHYSICAL_RANGE,
+        step,
+        curves,
+    };
+    let mut series = Vec::new();
+    for (i, c) in doc.curves.iter().enumerate() {
+        let pts = |v: &[PhysPoint]| -> Vec<(f64, f64)> {
+            v.iter()
+                .filter_map(|pt| phys_y(pt, rpm).map(|y| (phys_x(pt, rpm), y)))
+                .collect()
+        };
+        series.push(Series {
+            points: pts(&c.up),
+            colour: i,
+            style: Style::Solid,
+            label: Some(c.label.clone()),
+        });
+        series.push(Series {
+            points: pts(&c.down),
+            colour: i,
+            style: Style::Circles,
+            label: None,
+        });
+    }
+    let panel = Panel {
+        x_label: if rpm {
+            "pinion speed (rpm)".into()
+        } else {
+            "mesh frequency (Hz)".into()
+        },
+        y_label: if rpm {
+            "dynamic factor".into()
+        } else {
+            "dynamic transmission error (um)".into()
+        },
+        series,
+    };
+    let key = "line: up sweep; circles: down sweep; the experiment is not drawn (not in the paper's text)";
+    let svg = figure_svg(&figure_title, key, &[panel], 900, 480)?;
+    let stem = format!("fig{number:02}");
+    write_json(&doc, Some(&out.join(format!("{stem}.json"))))?;
+    let svg_path = out.join(format!("{stem}.svg"));
+    std::fs::write(&svg_path, svg)
+        .map_err(|e| anyhow::anyhow!("writing {}: {e}", svg_path.display()))?;
+    Ok(failures)
 }
