@@ -16,7 +16,7 @@ use geardyn_flow::{
     SteadyOptions,
 };
 use geardyn_model::physical::{Comparison, Conversion, PhysicalCase};
-use geardyn_model::response::Response;
+use geardyn_model::response::{measure_orbit, response_of, Response};
 use geardyn_model::sweep::{grid, sweep, SweepFailure};
 use geardyn_model::{Case, GearSystem, MeshDamping, ModelError, Params};
 use serde::Serialize;
@@ -52,6 +52,10 @@ struct Curve {
     branch: Option<Branch>,
     #[serde(skip_serializing_if = "Vec::is_empty")]
     jumps: Vec<Jump>,
+    /// The down sweep is the up sweep reversed, not computed: a linear system (no
+    /// clearance) has one periodic orbit, so both sweeps find the same.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    down_is_up: bool,
     /// W values with no bounded response (linear system inside an instability tongue).
     #[serde(skip_serializing_if = "Vec::is_empty")]
     unbounded: Vec<Unbounded>,
@@ -281,6 +285,19 @@ fn run_sweep(p: &Params, ws: &[f64], up: bool, solver: &Solver) -> JobOut {
             run.push(w);
         }
     }
+    if is_linear(p) {
+        // a linear system has one periodic orbit, the attractor when the spectral radius
+        // is < 1: start each point on it and let the march confirm it
+        for &w in runs.iter().flatten() {
+            let mut q = p.clone();
+            q.mesh.omega = w;
+            match linear_response(&q, solver) {
+                Ok(r) => points.push(r),
+                Err(error) => failures.push(error.to_string()),
+            }
+        }
+        return JobOut::Sweep(points, failures, unbounded);
+    }
     for run in &runs {
         let mut rest: &[f64] = run;
         while !rest.is_empty() {
@@ -303,6 +320,52 @@ fn run_sweep(p: &Params, ws: &[f64], up: bool, solver: &Solver) -> JobOut {
         }
     }
     JobOut::Sweep(points, failures, unbounded)
+}
+
+/// The steady response of the linear system `p`, marched from its periodic orbit: the
+/// fixed point `x = (I - Phi_xx)^-1 Phi_xa aux(0)` of the engine's one-period augmented
+/// map `z(T) = Phi z(0)`, `z = [x; aux]` (from the static state if that solve fails).
+/// The march still has to find the section samples repeating.
+fn linear_response(p: &Params, solver: &Solver) -> Result<Response, ModelError> {
+    let omega = p.mesh.omega;
+    let wrap = |source| ModelError::Flow { omega, source };
+    let sys = GearSystem::new(p)?;
+    let mut engine = Engine::new(&sys, solver.flow.clone()).map_err(wrap)?;
+    let st0 = engine.state(&sys.static_state(), 0).map_err(wrap)?;
+    let mut st = st0.clone();
+    let rec = Record {
+        segments: false,
+        monodromy: true,
+    };
+    let phi = engine.advance(&mut st, 1, rec).map_err(wrap)?.monodromy;
+    let n = sys.n_phys();
+    let fixed = phi.and_then(|phi| {
+        let dim = phi.nrows();
+        let a = nalgebra::DMatrix::<f64>::identity(n, n) - phi.view((0, 0), (n, n));
+        let rhs = phi.view((0, n), (n, dim - n)) * st0.z.rows(n, dim - n);
+        a.lu()
+            .solve(&rhs)
+            .filter(|x| x.iter().all(|v| v.is_finite()))
+    });
+    let start = match fixed {
+        Some(x) => engine.state(x.as_slice(), 0).map_err(wrap)?,
+        None => st0,
+    };
+    let end = march_to_steady(&mut engine, start, &solver.steady).map_err(wrap)?;
+    let k = match end.periodicity {
+        Periodicity::Periodic { period } => period,
+        Periodicity::NotPeriodic => solver.steady.max_subharmonic,
+    };
+    let orbit = measure_orbit(&mut engine, &end.state, k).map_err(wrap)?;
+    Ok(response_of(
+        &sys,
+        &end.state,
+        end.periodicity,
+        end.periods,
+        end.residual,
+        &orbit,
+        k,
+    ))
 }
 
 fn run_branch(p: &Params, range: [f64; 2], max_steps: usize, solver: &Solver) -> JobOut {
@@ -540,7 +603,7 @@ fn figure(
         let ws = grid(fig.omega_range[0], fig.omega_range[1], step)?;
         let with_branch = WITH_BRANCH.contains(&fig.number);
         let mut jobs = Vec::new();
-        for i in 0..variants.len() {
+        for (i, v) in variants.iter().enumerate() {
             if with_branch {
                 jobs.push(Job::Branch { variant: i });
             }
@@ -548,10 +611,13 @@ fn figure(
                 variant: i,
                 up: true,
             });
-            jobs.push(Job::Sweep {
-                variant: i,
-                up: false,
-            });
+            // a linear system has one periodic orbit: its down sweep is its up sweep
+            if !is_linear(&v.params) {
+                jobs.push(Job::Sweep {
+                    variant: i,
+                    up: false,
+                });
+            }
         }
         let results = par_map(&jobs, |j| match *j {
             Job::Sweep { variant, up } => run_sweep(&variants[variant].params, &ws, up, solver),
@@ -572,6 +638,7 @@ fn figure(
                 down: Vec::new(),
                 branch: None,
                 jumps: Vec::new(),
+                down_is_up: false,
                 unbounded: Vec::new(),
                 failures: Vec::new(),
             })
@@ -623,6 +690,12 @@ fn figure(
                     }
                 }
                 _ => unreachable!("each job yields its own kind of result"),
+            }
+        }
+        for (c, v) in doc.curves.iter_mut().zip(&variants) {
+            if is_linear(&v.params) {
+                c.down = c.up.iter().rev().cloned().collect();
+                c.down_is_up = true;
             }
         }
         key = if with_branch {
