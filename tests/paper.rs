@@ -252,3 +252,80 @@ fn paper_fig03_unbounded_inside_the_tongue() {
         assert_eq!(up + unb.len(), 37, "every W is measured or unbounded");
     }
 }
+
+/// `paper 11 --bifurcation`: at W = 1.5, eps = 0.4 the kicked start lands on the chaotic
+/// attractor (positive exponent, no repeating section samples) while the static start
+/// stays on the period-1 orbit (one repeated sample); a bad range is an input error.
+#[test]
+fn paper_fig11_bifurcation_diagram() {
+    let dir = std::env::temp_dir().join(format!("geardyn-bif-{}", std::process::id()));
+    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("data/paper");
+    let run = |spec: &str| {
+        Command::new(env!("CARGO_BIN_EXE_geardyn"))
+            .args(["paper", "11", "--bifurcation", spec, "--out"])
+            .arg(&dir)
+            .arg("--data")
+            .arg(&data)
+            .output()
+            .expect("the geardyn binary runs")
+    };
+    let bad = run("1.5:1.4:0.1");
+    assert_eq!(
+        bad.status.code(),
+        Some(2),
+        "reversed range is an input error"
+    );
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("--bifurcation"));
+    let out = run("1.48:1.52:0.02");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = std::fs::read_to_string(dir.join("fig11-bifurcation.json")).expect("JSON");
+    assert!(dir.join("fig11-bifurcation.svg").exists());
+    let _ = std::fs::remove_dir_all(&dir);
+    let doc: Value = serde_json::from_str(&text).expect("parses");
+    assert_eq!(doc["schema"]["name"], "geardyn.bifurcation");
+    let diagrams = doc["diagrams"].as_array().expect("diagrams");
+    assert_eq!(diagrams.len(), 6, "eps 0.1, 0.2, 0.4 times two starts");
+    let at = |eps: f64, kick: bool| {
+        let d = diagrams
+            .iter()
+            .find(|d| {
+                num(d, "eps") == eps && d["start"].as_str().unwrap().starts_with("kick") == kick
+            })
+            .expect("diagram");
+        assert_eq!(d["points"].as_array().map(Vec::len), Some(3));
+        d["points"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|p| (num(p, "parameter") - 1.5).abs() < 1e-9)
+            .cloned()
+            .expect("W = 1.5")
+    };
+    let samples = |p: &Value| -> Vec<f64> {
+        p["samples"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_f64().unwrap())
+            .collect()
+    };
+    let chaos = at(0.4, true);
+    assert_eq!(chaos["classification"]["kind"], "chaotic");
+    let e = chaos["exponent"].as_array().expect("exponent");
+    assert!(e[0].as_f64().unwrap() > 0.01, "{e:?}");
+    let s = samples(&chaos);
+    assert_eq!(s.len(), 100);
+    let mut sorted = s.clone();
+    sorted.sort_by(f64::total_cmp);
+    sorted.dedup_by(|a, b| (*a - *b).abs() < 1e-6);
+    assert!(sorted.len() > 90, "{} distinct samples", sorted.len());
+    let p1 = at(0.4, false);
+    assert_eq!(p1["classification"]["kind"], "periodic");
+    assert_eq!(p1["classification"]["period"], 1);
+    let s = samples(&p1);
+    assert!(s.iter().all(|v| (v - s[0]).abs() < 1e-8));
+}

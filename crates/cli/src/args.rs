@@ -227,4 +227,9 @@ pub struct PaperArgs {
     /// and recorded as incomplete).
     #[arg(long, default_value_t = 1000)]
     pub max_steps: usize,
+    /// Instead of the figure: a bifurcation diagram over W = FROM:TO:STEP (Poincaré
+    /// samples of p, classification, largest Lyapunov exponent) for every eps > 0,
+    /// from the static state and from a kick; writes figNN-bifurcation.{json,svg}.
+    #[arg(long, value_name = "FROM:TO:STEP")]
+    pub bifurcation: Option<String>,
 }

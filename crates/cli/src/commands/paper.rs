@@ -10,6 +10,9 @@ use crate::output::{write_json, InputError, Schema};
 use crate::plot::{figure_svg, Panel, Series, Style};
 use geardyn_cont::gear::{core_branch, jumps_of, to_branch, Branch, BranchOptions, Jump};
 use geardyn_cont::Stop;
+use geardyn_flow::lyapunov::{
+    bifurcation_diagram, BifurcationPoint, Classification, DiagramOptions, LyapunovOptions,
+};
 use geardyn_flow::measures::sample;
 use geardyn_flow::{
     march_to_steady, Engine, FlowOptions, MagnusOrder, Periodicity, PwlSystem, Record,
@@ -763,7 +766,7 @@ pub(crate) fn run(a: &PaperArgs) -> anyhow::Result<()> {
             let pc = PhysicalCase::load(&common.case)?;
             let t = Instant::now();
             let failures = physical_figure(n, &pc, &solver, a.step, &a.out)?;
-            report(n, t, failures, &a.out);
+            report(&format!("fig{n:02}"), t, failures, &a.out);
             continue;
         }
         let common = CommonArgs {
@@ -778,8 +781,13 @@ pub(crate) fn run(a: &PaperArgs) -> anyhow::Result<()> {
         };
         let (case, solver) = setup(&common)?;
         let t = Instant::now();
+        if let Some(spec) = &a.bifurcation {
+            let failures = bifurcation(&case, &solver, spec, &a.out)?;
+            report(&format!("fig{n:02}-bifurcation"), t, failures, &a.out);
+            continue;
+        }
         let failures = figure(&case, &solver, a.step, a.max_steps, &a.out)?;
-        report(n, t, failures, &a.out);
+        report(&format!("fig{n:02}"), t, failures, &a.out);
     }
     Ok(())
 }
@@ -802,16 +810,16 @@ fn solver_of(c: &CommonArgs) -> anyhow::Result<Solver> {
     Ok(Solver { flow, steady })
 }
 
-fn report(n: u32, t: Instant, failures: usize, out: &Path) {
+fn report(stem: &str, t: Instant, failures: usize, out: &Path) {
     let note = if failures > 0 {
         format!(" ({failures} failed computations recorded in the JSON)")
     } else {
         String::new()
     };
     eprintln!(
-        "fig{n:02}: {:.1} s -> {}{note}",
+        "{stem}: {:.1} s -> {}{note}",
         t.elapsed().as_secs_f64(),
-        out.join(format!("fig{n:02}.{{json,svg}}")).display()
+        out.join(format!("{stem}.{{json,svg}}")).display()
     );
 }
 
@@ -1254,6 +1262,204 @@ fn physical_figure(
     let key = "line: up sweep; circles: down sweep; the experiment is not drawn (not in the paper's text)";
     let svg = figure_svg(&figure_title, key, &[panel], 900, 480)?;
     let stem = format!("fig{number:02}");
+    write_json(&doc, Some(&out.join(format!("{stem}.json"))))?;
+    let svg_path = out.join(format!("{stem}.svg"));
+    std::fs::write(&svg_path, svg)
+        .map_err(|e| anyhow::anyhow!("writing {}: {e}", svg_path.display()))?;
+    Ok(failures)
+}
+
+// ---------------------------------------------------------------------------------
+// `paper 11 --bifurcation FROM:TO:STEP`: the chaos check of Fig. 11.
+
+/// Starts of the bifurcation diagram: the static state, and a large-amplitude kick
+/// (p + 3, p' + 3) that reaches the attractors coexisting with the period-1 orbit.
+const BIF_STARTS: [(&str, f64, f64); 2] = [
+    ("static state", 0.0, 0.0),
+    ("kick (p + 3, p' + 3)", 3.0, 3.0),
+];
+
+/// Section samples of p per W in the diagram.
+const BIF_SAMPLES: usize = 100;
+
+#[derive(Serialize)]
+struct Diagram {
+    eps: f64,
+    start: &'static str,
+    points: Vec<BifurcationPoint>,
+    /// W of the points that are not periodic, with their class.
+    not_periodic: Vec<(f64, Classification)>,
+    failures: Vec<String>,
+}
+
+#[derive(Serialize)]
+struct BifurcationDoc<'a> {
+    schema: Schema,
+    figure: u32,
+    case: &'a str,
+    title: String,
+    params: &'a Params,
+    solver: &'a Solver,
+    lyapunov: LyapunovOptions,
+    samples_per_point: usize,
+    omega: Vec<f64>,
+    diagrams: Vec<Diagram>,
+}
+
+/// Parse `FROM:TO:STEP`.
+fn parse_range(spec: &str) -> Result<(f64, f64, f64), InputError> {
+    let bad = || {
+        InputError(format!(
+            "--bifurcation {spec:?}: expected FROM:TO:STEP, e.g. 1.2:1.8:0.02"
+        ))
+    };
+    let v: Vec<f64> = spec
+        .split(':')
+        .map(|x| x.trim().parse::<f64>().map_err(|_| bad()))
+        .collect::<Result<_, _>>()?;
+    match v[..] {
+        [a, b, s] if a.is_finite() && b.is_finite() && a < b && s.is_finite() && s > 0.0 => {
+            Ok((a, b, s))
+        }
+        _ => Err(bad()),
+    }
+}
+
+/// For every eps > 0 of the figure and both starts: classification, largest Lyapunov
+/// exponent (non-periodic points) and Poincaré samples of p over the W grid; writes
+/// `figNN-bifurcation.{json,svg}`.
+fn bifurcation(case: &Case, solver: &Solver, spec: &str, out: &Path) -> anyhow::Result<usize> {
+    let fig = case
+        .figure
+        .as_ref()
+        .ok_or_else(|| InputError(format!("case {}: no `figure` block", case.name)))?;
+    let (from, to, step) = parse_range(spec)?;
+    let ws = grid(from, to, step)?;
+    let eps_values: Vec<f64> = fig
+        .eps_values
+        .iter()
+        .copied()
+        .filter(|e| *e > 0.0)
+        .collect();
+    let opts = LyapunovOptions::default();
+    let mut items = Vec::new();
+    for (d, &eps) in eps_values.iter().enumerate() {
+        for s in 0..BIF_STARTS.len() {
+            for &w in &ws {
+                items.push((d, s, eps, w));
+            }
+        }
+    }
+    let results = par_map(
+        &items,
+        |&(_, s, eps, w)| -> Result<BifurcationPoint, String> {
+            let mut p = case.params.clone();
+            p.mesh.eps = eps;
+            p.mesh.omega = w;
+            let sys = GearSystem::new(&p).map_err(|e| e.to_string())?;
+            let pc = sys.mesh_coord();
+            let mut x0 = sys.static_state();
+            x0[pc] += BIF_STARTS[s].1;
+            x0[sys.dof() + pc] += BIF_STARTS[s].2;
+            let dopts = DiagramOptions {
+                coord: pc,
+                samples: BIF_SAMPLES,
+                carry: false,
+                flow: solver.flow.clone(),
+                steady: solver.steady.clone(),
+                lyapunov: opts.clone(),
+            };
+            let pts = bifurcation_diagram(&[w], |_| sys.clone(), &x0, &dopts)
+                .map_err(|e| format!("eps = {eps}, omega = {w}: {e}"))?;
+            pts.into_iter()
+                .next()
+                .ok_or_else(|| format!("eps = {eps}, omega = {w}: no diagram point"))
+        },
+    );
+    let mut diagrams: Vec<Diagram> = eps_values
+        .iter()
+        .flat_map(|&eps| {
+            BIF_STARTS.iter().map(move |st| Diagram {
+                eps,
+                start: st.0,
+                points: Vec::new(),
+                not_periodic: Vec::new(),
+                failures: Vec::new(),
+            })
+        })
+        .collect();
+    for (&(d, s, _, _), r) in items.iter().zip(results) {
+        let dg = &mut diagrams[d * BIF_STARTS.len() + s];
+        match r {
+            Ok(pt) => {
+                if !matches!(pt.classification, Classification::Periodic { .. }) {
+                    dg.not_periodic.push((pt.parameter, pt.classification));
+                }
+                dg.points.push(pt);
+            }
+            Err(e) => dg.failures.push(e),
+        }
+    }
+    let failures = diagrams.iter().map(|d| d.failures.len()).sum();
+    let title = format!(
+        "{}: Poincare samples of p and largest Lyapunov exponent",
+        case.title
+    );
+    let doc = BifurcationDoc {
+        schema: Schema {
+            name: "geardyn.bifurcation",
+            version: 1,
+        },
+        figure: fig.number,
+        case: &case.name,
+        title: title.clone(),
+        params: &case.params,
+        solver,
+        lyapunov: opts,
+        samples_per_point: BIF_SAMPLES,
+        omega: ws,
+        diagrams,
+    };
+    let mut samples = Vec::new();
+    let mut exponents = Vec::new();
+    for (i, d) in doc.diagrams.iter().enumerate() {
+        let label = format!("eps = {}, from the {}", d.eps, d.start);
+        samples.push(Series {
+            points: d
+                .points
+                .iter()
+                .flat_map(|pt| pt.samples.iter().map(move |v| (pt.parameter, *v)))
+                .collect(),
+            colour: i,
+            style: Style::Dots,
+            label: Some(label.clone()),
+        });
+        exponents.push(Series {
+            points: d
+                .points
+                .iter()
+                .filter_map(|pt| pt.exponent.map(|e| (pt.parameter, e[0])))
+                .collect(),
+            colour: i,
+            style: Style::Circles,
+            label: Some(label),
+        });
+    }
+    let panels = [
+        Panel {
+            x_label: "Omega_h (dimensionless mesh frequency)".into(),
+            y_label: "p(kT) (Poincare section)".into(),
+            series: samples,
+        },
+        Panel {
+            x_label: "Omega_h (dimensionless mesh frequency)".into(),
+            y_label: "largest Lyapunov exponent".into(),
+            series: exponents,
+        },
+    ];
+    let key = "dots: 100 section samples per W after the steady state; circles: exponent of the non-periodic points";
+    let svg = figure_svg(&title, key, &panels, 900, 380)?;
+    let stem = format!("fig{:02}-bifurcation", fig.number);
     write_json(&doc, Some(&out.join(format!("{stem}.json"))))?;
     let svg_path = out.join(format!("{stem}.svg"));
     std::fs::write(&svg_path, svg)
