@@ -42,6 +42,9 @@ pub(crate) struct Panel {
     pub y_label: String,
     /// The series.
     pub series: Vec<Series>,
+    /// Horizontal range to show (default: that of the points), so that stacked panels
+    /// with sparse data share the axis.
+    pub x_range: Option<(f64, f64)>,
 }
 
 const PALETTE: [RGBColor; 6] = [
@@ -84,6 +87,9 @@ fn bounds(panel: &Panel) -> ((f64, f64), (f64, f64)) {
     }
     if y0 >= 0.0 {
         y0 = 0.0;
+    }
+    if let Some((a, b)) = panel.x_range {
+        (x0, x1) = (a, b);
     }
     if x1 <= x0 {
         x1 = x0 + 1.0;

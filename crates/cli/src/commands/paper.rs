@@ -531,6 +531,7 @@ fn sweep_panels(doc: &PaperDoc<'_>) -> Vec<Panel> {
                 x_label: "Omega_h (dimensionless mesh frequency)".into(),
                 y_label: axis_label(q),
                 series,
+                x_range: None,
             }
         })
         .collect()
@@ -556,6 +557,7 @@ fn history_panel(doc: &PaperDoc<'_>) -> Panel {
                 label: Some(h.label.clone()),
             })
             .collect(),
+        x_range: None,
     }
 }
 
@@ -1258,6 +1260,7 @@ fn physical_figure(
             "dynamic transmission error (um)".into()
         },
         series,
+        x_range: None,
     };
     let key = "line: up sweep; circles: down sweep; the experiment is not drawn (not in the paper's text)";
     let svg = figure_svg(&figure_title, key, &[panel], 900, 480)?;
@@ -1402,8 +1405,8 @@ fn bifurcation(case: &Case, solver: &Solver, spec: &str, out: &Path) -> anyhow::
     }
     let failures = diagrams.iter().map(|d| d.failures.len()).sum();
     let title = format!(
-        "{}: Poincare samples of p and largest Lyapunov exponent",
-        case.title
+        "Fig. {}: Poincare samples of p and largest Lyapunov exponent",
+        fig.number
     );
     let doc = BifurcationDoc {
         schema: Schema {
@@ -1420,45 +1423,52 @@ fn bifurcation(case: &Case, solver: &Solver, spec: &str, out: &Path) -> anyhow::
         omega: ws,
         diagrams,
     };
-    let mut samples = Vec::new();
+    let axis = "Omega_h (dimensionless mesh frequency)";
+    let mut panels = Vec::new();
     let mut exponents = Vec::new();
-    for (i, d) in doc.diagrams.iter().enumerate() {
-        let label = format!("eps = {}, from the {}", d.eps, d.start);
-        samples.push(Series {
-            points: d
-                .points
-                .iter()
-                .flat_map(|pt| pt.samples.iter().map(move |v| (pt.parameter, *v)))
-                .collect(),
-            colour: i,
-            style: Style::Dots,
-            label: Some(label.clone()),
-        });
-        exponents.push(Series {
-            points: d
-                .points
-                .iter()
-                .filter_map(|pt| pt.exponent.map(|e| (pt.parameter, e[0])))
-                .collect(),
-            colour: i,
-            style: Style::Circles,
-            label: Some(label),
+    for &eps in &eps_values {
+        let mut series = Vec::new();
+        for (i, d) in doc.diagrams.iter().enumerate() {
+            if d.eps != eps {
+                continue;
+            }
+            let colour = i % BIF_STARTS.len();
+            series.push(Series {
+                points: d
+                    .points
+                    .iter()
+                    .flat_map(|pt| pt.samples.iter().map(move |v| (pt.parameter, *v)))
+                    .collect(),
+                colour,
+                style: Style::Dots,
+                label: Some(format!("from the {}", d.start)),
+            });
+            exponents.push(Series {
+                points: d
+                    .points
+                    .iter()
+                    .filter_map(|pt| pt.exponent.map(|e| (pt.parameter, e[0])))
+                    .collect(),
+                colour: i,
+                style: Style::Circles,
+                label: Some(format!("eps = {eps}, from the {}", d.start)),
+            });
+        }
+        panels.push(Panel {
+            x_label: axis.into(),
+            y_label: format!("p(kT), eps = {eps}"),
+            series,
+            x_range: Some((from, to)),
         });
     }
-    let panels = [
-        Panel {
-            x_label: "Omega_h (dimensionless mesh frequency)".into(),
-            y_label: "p(kT) (Poincare section)".into(),
-            series: samples,
-        },
-        Panel {
-            x_label: "Omega_h (dimensionless mesh frequency)".into(),
-            y_label: "largest Lyapunov exponent".into(),
-            series: exponents,
-        },
-    ];
+    panels.push(Panel {
+        x_label: axis.into(),
+        y_label: "largest Lyapunov exponent".into(),
+        series: exponents,
+        x_range: Some((from, to)),
+    });
     let key = "dots: 100 section samples per W after the steady state; circles: exponent of the non-periodic points";
-    let svg = figure_svg(&title, key, &panels, 900, 380)?;
+    let svg = figure_svg(&title, key, &panels, 900, 300)?;
     let stem = format!("fig{:02}-bifurcation", fig.number);
     write_json(&doc, Some(&out.join(format!("{stem}.json"))))?;
     let svg_path = out.join(format!("{stem}.svg"));
