@@ -255,7 +255,7 @@ pub struct MergeArgs {
 /// `geardyn paper`.
 #[derive(Debug, Args)]
 pub struct PaperArgs {
-    /// Figure number (3, 4, 5, 6, 7, 9, 10, 11, 12, 13, 14) or `all`.
+    /// Figure number (3, 4, 5, 6, 7, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19) or `all`.
     pub fig: String,
     /// Output folder for figNN.json and figNN.svg (created if missing).
     #[arg(long, value_name = "DIR")]
@@ -266,6 +266,9 @@ pub struct PaperArgs {
     /// Folder of the figure case files figNN.json.
     #[arg(long, value_name = "DIR", default_value = "data/paper")]
     pub data: PathBuf,
+    /// Folder of the physical case files of Figs 15-19 (kubo.json, munro-NN.json).
+    #[arg(long, value_name = "DIR", default_value = "data/experiments")]
+    pub experiments: PathBuf,
     /// Tolerance on the one-period propagator (chooses the cell count).
     #[arg(long, default_value_t = 1e-12)]
     pub tol: f64,
@@ -279,4 +282,9 @@ pub struct PaperArgs {
     /// and recorded as incomplete).
     #[arg(long, default_value_t = 1000)]
     pub max_steps: usize,
+    /// Instead of the figure: a bifurcation diagram over W = FROM:TO:STEP (Poincaré
+    /// samples of p, classification, largest Lyapunov exponent) for every eps > 0,
+    /// from the static state and from a kick; writes figNN-bifurcation.{json,svg}.
+    #[arg(long, value_name = "FROM:TO:STEP")]
+    pub bifurcation: Option<String>,
 }
