@@ -44,3 +44,38 @@ fn lti_steady_state_equals_closed_form() {
         assert!((r.p_rms - (fm * fm + amp * amp / 2.0).sqrt()).abs() < 1e-10);
     }
 }
+
+/// Backlash, eps = 0, no separation: the elastic mesh force is `p - b`, so the dynamic
+/// factor is `1 + |X| / Fm` with the closed-form amplitude `|X|`. Many W, so that the
+/// force maximum falls next to a cell boundary for some of them (a maximum there was once
+/// missed by the refinement, which stayed inside one cell).
+#[test]
+fn dynamic_factor_without_separation_equals_closed_form() {
+    let (fm, fah, zeta) = (0.0604, 0.019, 0.1);
+    for i in 0..=40 {
+        let w = 0.3 + 0.01 * i as f64;
+        let p = case_params(
+            "paper/fig04.json",
+            &[
+                ("eps", 0.0),
+                ("fm", fm),
+                ("fah", fah),
+                ("zeta", zeta),
+                ("omega", w),
+            ],
+        );
+        let sys = GearSystem::new(&p).unwrap();
+        let amp = fah * w * w / ((1.0 - w * w).powi(2) + (2.0 * zeta * w).powi(2)).sqrt();
+        let r = steady_response(
+            &sys,
+            &sys.static_state(),
+            &FlowOptions::default(),
+            &SteadyOptions::default(),
+        )
+        .unwrap();
+        assert!(r.p_min > p.mesh.b, "W = {w}: the orbit separates");
+        let df = r.dynamic_factor.expect("Fm > 0");
+        let want = 1.0 + amp / fm;
+        assert!((df - want).abs() < 1e-9, "W = {w}: DF {df} vs {want}");
+    }
+}

@@ -106,7 +106,24 @@ pub fn coordinate_stats<S: PwlSystem + ?Sized>(
         st.rms = (st.rms / total).sqrt();
     }
     let extra_max = match (extra, extra_best) {
-        (Some(f), Some((iseg, i, v))) => Some(refine_max(engine, &segments[iseg], i, v, f)?),
+        (Some(f), Some((iseg, i, v))) => {
+            let mut best = refine_max(engine, &segments[iseg], i, v, f)?;
+            // a best sample at a segment end may sit beside a maximum just inside the
+            // neighbouring segment: refine there too
+            if i == EXTRA_SAMPLES && iseg + 1 < segments.len() {
+                best = best.max(refine_max(engine, &segments[iseg + 1], 0, v, f)?);
+            }
+            if i == 0 && iseg > 0 {
+                best = best.max(refine_max(
+                    engine,
+                    &segments[iseg - 1],
+                    EXTRA_SAMPLES,
+                    v,
+                    f,
+                )?);
+            }
+            Some(best)
+        }
         _ => None,
     };
     Ok((stats, extra_max))
