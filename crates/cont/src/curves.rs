@@ -1638,6 +1638,7 @@ fn regime_at(
     let branch_status = match &br.stop {
         Stop::Completed => "completed".to_string(),
         Stop::MaxSteps => "max_steps".to_string(),
+        Stop::Unbounded { last_param, .. } => format!("unbounded at {last_param}"),
         Stop::Failed { last_param, .. } => format!("failed at {last_param}"),
     };
     Ok(Regime {

@@ -47,6 +47,10 @@ pub struct ContOptions {
     /// Special points are located until the parameter bracket is narrower than this
     /// (default 1e-11).
     pub locate_tol: f64,
+    /// The branch ends as [`Stop::Unbounded`] once the largest component of an orbit's
+    /// section state exceeds this (a branch climbing to infinite amplitude, e.g. towards
+    /// a parametric instability of the underlying linear system; default: no bound).
+    pub max_norm: f64,
     /// Newton options for the corrector.
     pub newton: NewtonOptions,
 }
@@ -62,6 +66,7 @@ impl Default for ContOptions {
             target_angle: 0.12,
             max_deviation: 0.5,
             locate_tol: 1e-11,
+            max_norm: f64::INFINITY,
             newton: NewtonOptions::default(),
         }
     }
@@ -99,6 +104,9 @@ impl ContOptions {
         }
         if self.max_steps == 0 {
             return bad("max_steps", "must be >= 1");
+        }
+        if self.max_norm.is_nan() || self.max_norm <= 0.0 {
+            return bad("max_norm", "must be > 0 (infinity for no bound)");
         }
         self.newton.validate()
     }
@@ -170,6 +178,14 @@ pub enum Stop {
     Completed,
     /// The step budget ran out.
     MaxSteps,
+    /// The orbit's section state grew beyond `ContOptions::max_norm` (the last point is
+    /// the first one beyond it).
+    Unbounded {
+        /// Largest component of the last point's section state.
+        norm: f64,
+        /// Parameter value of the last accepted point.
+        last_param: f64,
+    },
     /// The continuation could not proceed.
     Failed {
         /// What went wrong.
@@ -377,9 +393,15 @@ pub fn continuation<P: PeriodicProblem + ?Sized>(
             continue;
         }
         br.stats.accepted += 1;
+        let norm = b.x.amax();
+        let last_param = b.param;
         br.points.push(b);
         if outside {
             br.stop = Stop::Completed;
+            return br;
+        }
+        if norm > opts.max_norm {
+            br.stop = Stop::Unbounded { norm, last_param };
             return br;
         }
         if let Err(e) = p.set_param(sol.param).and_then(|()| p.adapt()) {

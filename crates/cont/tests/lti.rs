@@ -89,3 +89,35 @@ fn grazing_of_the_backlash_case_at_eps_zero_is_closed_form() {
     assert!((graz[0] - g1).abs() <= 1e-10, "{} vs {g1}", graz[0]);
     assert!((graz[1] - g2).abs() <= 1e-10, "{} vs {g2}", graz[1]);
 }
+
+#[test]
+fn branch_ends_as_unbounded_beyond_max_norm() {
+    // the LTI orbit's section state (closed form above) grows towards W = 1; with a bound
+    // below its peak the branch must end at the first point beyond it
+    let mut params = common::fig04(0.0);
+    params.set("b", 0.0).unwrap();
+    let (fm, fah, zeta) = (params.mesh.fm, params.mesh.fah[0], params.mesh.zeta);
+    let norm_at = |w: f64| {
+        let (re, im) = (1.0 - w * w, 2.0 * zeta * w);
+        let d = re * re + im * im;
+        let (ar, ai) = (fah * w * w * re / d, -fah * w * w * im / d);
+        (fm + ar).abs().max((w * ai).abs())
+    };
+    let bound = 0.5 * (norm_at(0.3) + norm_at(1.0));
+    let mut opts = BranchOptions::default();
+    opts.cont.max_norm = bound;
+    let br = core_branch(&params, "omega", 0.3, 2.0, &opts).unwrap();
+    let geardyn_cont::Stop::Unbounded { norm, last_param } = br.stop else {
+        panic!("expected unbounded, got {:?}", br.stop);
+    };
+    let last = br.points.last().unwrap();
+    assert_eq!(last_param, last.param);
+    assert!(last.param < 1.0, "stops before the peak: {}", last.param);
+    assert!(norm > bound && (norm - norm_at(last.param)).abs() < 1e-10);
+    for pt in &br.points[..br.points.len() - 1] {
+        assert!(pt.x.amax() <= bound, "W = {}", pt.param);
+    }
+    // and a bound that is NaN or not positive is an option error, not a silent no-op
+    opts.cont.max_norm = f64::NAN;
+    assert!(opts.cont.validate().is_err());
+}

@@ -371,6 +371,10 @@ fn linear_response(p: &Params, solver: &Solver) -> Result<Response, ModelError> 
     ))
 }
 
+/// A figure's branch ends as `unbounded` once its section state exceeds this times
+/// `1 + b`.
+const UNBOUNDED_NORM: f64 = 20.0;
+
 fn run_branch(p: &Params, range: [f64; 2], max_steps: usize, solver: &Solver) -> JobOut {
     let mut opts = BranchOptions {
         flow: solver.flow.clone(),
@@ -379,6 +383,9 @@ fn run_branch(p: &Params, range: [f64; 2], max_steps: usize, solver: &Solver) ->
         ..BranchOptions::default()
     };
     opts.cont.max_steps = max_steps;
+    // a branch climbing to infinite amplitude (towards a parametric instability of the
+    // linear system with both flanks in contact) ends far beyond any plotted amplitude
+    opts.cont.max_norm = UNBOUNDED_NORM * (1.0 + p.mesh.b);
     let res = core_branch(p, "omega", range[0], range[1], &opts).and_then(|core| {
         let jumps = jumps_of(p, &core, &opts)?;
         Ok((
@@ -683,7 +690,8 @@ fn figure(
                                          of the range (last point at {last})"
                                     ),
                                 }),
-                                Stop::Completed => {}
+                                // reported in the branch's status, not a failure
+                                Stop::Completed | Stop::Unbounded { .. } => {}
                             }
                             c.branch = Some(b);
                             c.jumps = jumps;
