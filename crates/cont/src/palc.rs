@@ -49,8 +49,9 @@ pub struct ContOptions {
     pub locate_tol: f64,
     /// The branch ends as [`Stop::Unbounded`] once the largest component of an orbit's
     /// section state exceeds this (a branch climbing to infinite amplitude, e.g. towards
-    /// a parametric instability of the underlying linear system; default: no bound).
-    pub max_norm: f64,
+    /// a parametric instability of the underlying linear system; default `None`: no
+    /// bound).
+    pub max_norm: Option<f64>,
     /// Newton options for the corrector.
     pub newton: NewtonOptions,
 }
@@ -66,7 +67,7 @@ impl Default for ContOptions {
             target_angle: 0.12,
             max_deviation: 0.5,
             locate_tol: 1e-11,
-            max_norm: f64::INFINITY,
+            max_norm: None,
             newton: NewtonOptions::default(),
         }
     }
@@ -105,8 +106,8 @@ impl ContOptions {
         if self.max_steps == 0 {
             return bad("max_steps", "must be >= 1");
         }
-        if self.max_norm.is_nan() || self.max_norm <= 0.0 {
-            return bad("max_norm", "must be > 0 (infinity for no bound)");
+        if self.max_norm.is_some_and(|m| m.is_nan() || m <= 0.0) {
+            return bad("max_norm", "must be > 0");
         }
         self.newton.validate()
     }
@@ -400,7 +401,7 @@ pub fn continuation<P: PeriodicProblem + ?Sized>(
             br.stop = Stop::Completed;
             return br;
         }
-        if norm > opts.max_norm {
+        if opts.max_norm.is_some_and(|m| norm > m) {
             br.stop = Stop::Unbounded { norm, last_param };
             return br;
         }

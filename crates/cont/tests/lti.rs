@@ -105,7 +105,7 @@ fn branch_ends_as_unbounded_beyond_max_norm() {
     };
     let bound = 0.5 * (norm_at(0.3) + norm_at(1.0));
     let mut opts = BranchOptions::default();
-    opts.cont.max_norm = bound;
+    opts.cont.max_norm = Some(bound);
     let br = core_branch(&params, "omega", 0.3, 2.0, &opts).unwrap();
     let geardyn_cont::Stop::Unbounded { norm, last_param } = br.stop else {
         panic!("expected unbounded, got {:?}", br.stop);
@@ -118,6 +118,6 @@ fn branch_ends_as_unbounded_beyond_max_norm() {
         assert!(pt.x.amax() <= bound, "W = {}", pt.param);
     }
     // and a bound that is NaN or not positive is an option error, not a silent no-op
-    opts.cont.max_norm = f64::NAN;
+    opts.cont.max_norm = Some(f64::NAN);
     assert!(opts.cont.validate().is_err());
 }

@@ -385,7 +385,7 @@ fn run_branch(p: &Params, range: [f64; 2], max_steps: usize, solver: &Solver) ->
     opts.cont.max_steps = max_steps;
     // a branch climbing to infinite amplitude (towards a parametric instability of the
     // linear system with both flanks in contact) ends far beyond any plotted amplitude
-    opts.cont.max_norm = UNBOUNDED_NORM * (1.0 + p.mesh.b);
+    opts.cont.max_norm = Some(UNBOUNDED_NORM * (1.0 + p.mesh.b));
     let res = core_branch(p, "omega", range[0], range[1], &opts).and_then(|core| {
         let jumps = jumps_of(p, &core, &opts)?;
         Ok((
