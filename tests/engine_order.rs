@@ -196,3 +196,48 @@ fn cell_count_from_tolerance_meets_it() {
     }
     eprintln!("{}", report.join("\n"));
 }
+
+/// Eq. 4 (eps = 0.2) at low, middle and high W: the chosen cell count meets `tol`
+/// against an 8192-cell reference, and half of it does not (no more than twice the
+/// cells needed) unless the count is the oscillation floor.
+#[test]
+fn chosen_cell_count_meets_tol_across_w() {
+    let mut report = Vec::new();
+    for w in [0.2, 0.7, 2.0] {
+        let p = case_params("paper/fig04.json", &[("eps", 0.2), ("omega", w)]);
+        let sys = GearSystem::new(&p).unwrap();
+        let drive = geardyn_flow::with_state(0, 0, DRIVE);
+        let reference = period_map(&sys, drive, MagnusOrder::Six, 8192);
+        let scale = reference.amax().max(1.0);
+        // the oscillation floor: the count for a tolerance that any count meets
+        let loose = FlowOptions {
+            tol: 1.0,
+            ..FlowOptions::default()
+        };
+        let floor = Engine::new(&sys, loose).unwrap().n_cells();
+        for tol in [1e-8, 1e-10, 1e-12] {
+            let opts = FlowOptions {
+                tol,
+                ..FlowOptions::default()
+            };
+            let n = Engine::new(&sys, opts).unwrap().n_cells();
+            let err = (period_map(&sys, drive, MagnusOrder::Six, n) - &reference).amax() / scale;
+            // half the cells must miss `tol`: the count is within a factor 2 of the need
+            let half =
+                (period_map(&sys, drive, MagnusOrder::Six, n / 2) - &reference).amax() / scale;
+            report.push(format!(
+                "W {w} tol {tol:e}: {n} cells, error {err:.1e} ({} cells: {half:.1e})",
+                n / 2
+            ));
+            assert!(err <= tol, "W {w}, tol {tol:e}: {n} cells give {err:e}");
+            if n > floor {
+                assert!(
+                    half > tol,
+                    "W {w}, tol {tol:e}: {} cells already give {half:e}",
+                    n / 2
+                );
+            }
+        }
+    }
+    eprintln!("{}", report.join("\n"));
+}

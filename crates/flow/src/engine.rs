@@ -173,9 +173,10 @@ impl roots::Convergency<f64> for Convergence {
     }
 }
 
-/// Relative step-doubling difference of one cell below which it is rounding, not
-/// truncation (16 ulps).
-const ROUNDING_FLOOR: f64 = 16.0 * f64::EPSILON;
+/// Factor on the Richardson estimate of the one-period error: room for a ratio of
+/// successive errors below `2^p` before the asymptotic range (measured ratios 52-76
+/// for order 6 in the tests).
+const RICHARDSON_SAFETY: f64 = 4.0;
 
 impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
     /// An engine for `sys`; chooses the cell count from `opts.tol`.
@@ -347,10 +348,12 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
     }
 
     /// The cell count for `tol`: at least the oscillation floor, and enough that the
-    /// estimated one-period propagator error — the cell count times the largest local
-    /// step-doubling difference `|P(h) - P(h/2) P(h/2)|` at 8 sample cells, in the
-    /// region where every clearance is in drive contact (the time-varying one) — is
-    /// below `tol`. The count is predicted from the method's order, then verified.
+    /// estimated error of the one-period propagator of the region where every clearance
+    /// is in drive contact (the time-varying one) is below `tol`. The estimate is global:
+    /// the products over `n` and over `n / 2` cells differ by `(2^p - 1)` times the error
+    /// at `n` in the asymptotic range (order `p`); [`RICHARDSON_SAFETY`] times that
+    /// Richardson estimate must be below `tol`. The count is predicted from the order,
+    /// then verified.
     fn choose_cells(&mut self) -> Result<usize, FlowError> {
         let osc = self.period * self.sys.max_frequency() / (2.0 * std::f64::consts::PI);
         let floor = ((osc * self.opts.cells_per_oscillation as f64).ceil() as usize).max(8);
@@ -359,17 +362,22 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
         }
         let region = crate::system::uniform_region(self.sys.clearances().len(), DRIVE);
         let p = self.opts.order.as_u32() as f64;
-        let mut n = floor.min(self.opts.max_cells);
+        let even = |n: usize| n + n % 2;
+        let max = self.opts.max_cells - self.opts.max_cells % 2;
+        let mut n = even(floor).min(max);
         for _ in 0..32 {
-            // A step-doubling difference at the rounding level of the cell propagator
-            // (a few ulps) resolves no truncation error: counted as zero, so that the
-            // n-fold sum of rounding does not push the count up to `max_cells`.
-            let local = self.local_error(region, self.period / n as f64)?;
-            let err = n as f64 * (local - ROUNDING_FLOOR).max(0.0);
+            let fine = self.period_product(region, n)?;
+            let coarse = self.period_product(region, n / 2)?;
+            let scale = fine.amax().max(1.0);
+            // Both products carry rounding that grows like a random walk over the cell
+            // products; a difference at that level resolves no truncation error.
+            let rounding = 4.0 * f64::EPSILON * ((n + n / 2) as f64).sqrt();
+            let diff = ((&fine - &coarse).amax() / scale - rounding).max(0.0);
+            let err = RICHARDSON_SAFETY * diff / (2f64.powf(p) - 1.0);
             if err <= self.opts.tol {
                 return Ok(n);
             }
-            if n >= self.opts.max_cells {
+            if n >= max {
                 return Err(FlowError::ToleranceNotReached {
                     tol: self.opts.tol,
                     cells: n,
@@ -378,27 +386,21 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
             }
             // global error ~ n^-p: aim 20% below the tolerance, at least 10% more cells
             let predicted = n as f64 * (err / (0.8 * self.opts.tol)).powf(1.0 / p);
-            n = (predicted.ceil() as usize)
-                .max(n + n / 10 + 1)
-                .min(self.opts.max_cells);
+            n = even((predicted.ceil() as usize).max(n + n / 10 + 1)).min(max);
         }
         Ok(n)
     }
 
-    /// Largest relative step-doubling difference of one cell of length `h`.
-    fn local_error(&mut self, region: Region, h: f64) -> Result<f64, FlowError> {
-        let mut worst = 0.0f64;
-        for i in 0..8 {
-            let t0 = self.period * i as f64 / 8.0;
-            self.step_exp(region, t0, h)?;
-            let one = self.cell.clone();
-            self.step_exp(region, t0, 0.5 * h)?;
-            let first = self.cell.clone();
-            self.step_exp(region, t0 + 0.5 * h, 0.5 * h)?;
-            let two = &self.cell * first;
-            worst = worst.max((&one - &two).amax() / two.amax().max(1.0));
+    /// The one-period propagator of `region` from `n` equal cells (not cached).
+    fn period_product(&mut self, region: Region, n: usize) -> Result<DMatrix<f64>, FlowError> {
+        let m = self.sys.dim();
+        let h = self.period / n as f64;
+        let mut mono = DMatrix::identity(m, m);
+        for k in 0..n {
+            self.step_exp(region, k as f64 * h, h)?;
+            self.left_multiply(&mut mono);
         }
-        Ok(worst)
+        Ok(mono)
     }
 
     /// Detach the cell propagators computed so far; the engine computes them again on

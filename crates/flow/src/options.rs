@@ -10,8 +10,9 @@ use serde::{Deserialize, Serialize};
 pub struct FlowOptions {
     /// Magnus order (default 6).
     pub order: MagnusOrder,
-    /// Tolerance on the one-period propagator: the cell count is chosen so that the
-    /// estimated error (cells x local step-doubling difference) is below it (default 1e-12).
+    /// Tolerance on the one-period propagator: the cell count is chosen so that its
+    /// estimated error (Richardson, from the products over `N` and `N / 2` cells) is
+    /// below it (default 1e-12).
     pub tol: f64,
     /// A fixed cell count per period, overriding `tol` (default: none).
     pub cells: Option<usize>,
