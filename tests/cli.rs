@@ -425,10 +425,19 @@ fn unwritable_output_file() {
     );
 }
 
-/// A solver failure (not bad input) exits with 1 and states its cause once.
+/// A solver failure (not bad input) exits with 1 and states its cause once: at
+/// W = 0.001 a tolerance of 1e-15 cannot be met within the cell budget (the default
+/// 1e-12 can, and gives p_a to 1.4e-15 of a run with twice the cells).
 #[test]
 fn solver_failure_exits_1_with_the_cause_once() {
-    let out = geardyn(&["simulate", &shipped("fig04.json"), "--set", "omega=0.001"]);
+    let out = geardyn(&[
+        "simulate",
+        &shipped("fig04.json"),
+        "--set",
+        "omega=0.001",
+        "--tol",
+        "1e-15",
+    ]);
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(1), "{err}");
     assert_eq!(err.lines().count(), 1, "{err}");
