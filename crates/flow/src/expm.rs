@@ -4,7 +4,7 @@
 //! (used inside a cell, where `|A|` is small and only a vector is needed).
 
 use crate::FlowError;
-use nalgebra::{DMatrix, DVector};
+use nalgebra::{DMatrix, DVector, SMatrix};
 
 /// Largest number of squarings allowed before the exponential is declared to overflow.
 pub const MAX_SQUARINGS: u32 = 60;
@@ -188,6 +188,76 @@ pub fn expmv(
         return Err(FlowError::NonFinite { t: f64::NAN });
     }
     Ok(())
+}
+
+/// The Padé approximant `r_m(A) = (V - U)^-1 (V + U)` of degree `m` (3, 5, 7, 9 or 13) on
+/// a stack matrix, without scaling: the core of the fixed-size exponentials of the flow
+/// and stability kernels.
+pub fn pade_fixed<const D: usize>(a: &SMatrix<f64, D, D>, m: usize) -> SMatrix<f64, D, D> {
+    let c = pade_coefficients(m);
+    let id = SMatrix::<f64, D, D>::identity();
+    let a2 = a * a;
+    let (u, v) = if m < 13 {
+        // U = A * sum c_{2k+1} A^{2k}, V = sum c_{2k} A^{2k}
+        let mut pow = a2;
+        let mut u_even = id * c[1] + a2 * c[3];
+        let mut v = id * c[0] + a2 * c[2];
+        for k in 2..=m / 2 {
+            pow *= a2;
+            u_even += pow * c[2 * k + 1];
+            v += pow * c[2 * k];
+        }
+        (a * u_even, v)
+    } else {
+        let a4 = a2 * a2;
+        let a6 = a4 * a2;
+        let u_inner = a6 * c[13] + a4 * c[11] + a2 * c[9];
+        let u = a * (a6 * u_inner + a6 * c[7] + a4 * c[5] + a2 * c[3] + id * c[1]);
+        let v_inner = a6 * c[12] + a4 * c[10] + a2 * c[8];
+        let v = a6 * v_inner + a6 * c[6] + a4 * c[4] + a2 * c[2] + id * c[0];
+        (u, v)
+    };
+    solve(v - u, v + u)
+}
+
+/// `X = P^-1 Q` by Gaussian elimination with partial pivoting (the Padé denominator is
+/// well conditioned for the norms admitted above).
+fn solve<const D: usize>(
+    mut p: SMatrix<f64, D, D>,
+    mut q: SMatrix<f64, D, D>,
+) -> SMatrix<f64, D, D> {
+    for col in 0..D {
+        let piv = (col..D)
+            .max_by(|&i, &j| p[(i, col)].abs().total_cmp(&p[(j, col)].abs()))
+            .unwrap_or(col);
+        if piv != col {
+            p.swap_rows(piv, col);
+            q.swap_rows(piv, col);
+        }
+        let d = p[(col, col)];
+        for row in col + 1..D {
+            let f = p[(row, col)] / d;
+            if f != 0.0 {
+                for j in col..D {
+                    p[(row, j)] -= f * p[(col, j)];
+                }
+                for j in 0..D {
+                    q[(row, j)] -= f * q[(col, j)];
+                }
+            }
+        }
+    }
+    for col in (0..D).rev() {
+        let d = p[(col, col)];
+        for j in 0..D {
+            let mut s = q[(col, j)];
+            for k in col + 1..D {
+                s -= p[(col, k)] * q[(k, j)];
+            }
+            q[(col, j)] = s / d;
+        }
+    }
+    q
 }
 
 #[cfg(test)]

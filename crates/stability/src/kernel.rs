@@ -15,7 +15,7 @@
 //! `[A1, [A0, A1]]`. The exponential is the closed form for `D = 2` and Padé scaling and
 //! squaring (Higham 2005) otherwise. Tests compare both with the flow crate.
 
-use geardyn_flow::expm::{pade_coefficients, THETA};
+use geardyn_flow::expm::{pade_fixed, THETA};
 use nalgebra::SMatrix;
 
 /// `[x, y] = x y - y x`.
@@ -209,81 +209,15 @@ pub(crate) fn expm_pade<const D: usize>(a: &SMatrix<f64, D, D>) -> SMatrix<f64, 
     }
     for &(m, theta) in &THETA[..4] {
         if norm <= theta {
-            return pade(a, m);
+            return pade_fixed(a, m);
         }
     }
     let s = (norm / THETA[4].1).log2().ceil().max(0.0) as i32;
-    let mut r = pade(&(a / 2f64.powi(s)), 13);
+    let mut r = pade_fixed(&(a / 2f64.powi(s)), 13);
     for _ in 0..s {
         r = r * r;
     }
     r
-}
-
-fn pade<const D: usize>(a: &SMatrix<f64, D, D>, m: usize) -> SMatrix<f64, D, D> {
-    let c = pade_coefficients(m);
-    let id = SMatrix::<f64, D, D>::identity();
-    let a2 = a * a;
-    let (u, v) = if m < 13 {
-        let mut pow = id;
-        let mut u_even = id * c[1];
-        let mut v = id * c[0];
-        for k in 1..=m / 2 {
-            pow *= a2;
-            u_even += pow * c[2 * k + 1];
-            v += pow * c[2 * k];
-        }
-        (a * u_even, v)
-    } else {
-        let a4 = a2 * a2;
-        let a6 = a4 * a2;
-        let u_inner = a6 * c[13] + a4 * c[11] + a2 * c[9];
-        let u = a * (a6 * u_inner + a6 * c[7] + a4 * c[5] + a2 * c[3] + id * c[1]);
-        let v_inner = a6 * c[12] + a4 * c[10] + a2 * c[8];
-        let v = a6 * v_inner + a6 * c[6] + a4 * c[4] + a2 * c[2] + id * c[0];
-        (u, v)
-    };
-    solve(v - u, v + u)
-}
-
-/// `X = P^-1 Q` by Gaussian elimination with partial pivoting (P is well conditioned
-/// for the Padé denominators used here).
-fn solve<const D: usize>(
-    mut p: SMatrix<f64, D, D>,
-    mut q: SMatrix<f64, D, D>,
-) -> SMatrix<f64, D, D> {
-    for col in 0..D {
-        let piv = (col..D)
-            .max_by(|&i, &j| p[(i, col)].abs().total_cmp(&p[(j, col)].abs()))
-            .unwrap_or(col);
-        if piv != col {
-            p.swap_rows(piv, col);
-            q.swap_rows(piv, col);
-        }
-        let d = p[(col, col)];
-        for row in col + 1..D {
-            let f = p[(row, col)] / d;
-            if f != 0.0 {
-                for j in col..D {
-                    p[(row, j)] -= f * p[(col, j)];
-                }
-                for j in 0..D {
-                    q[(row, j)] -= f * q[(col, j)];
-                }
-            }
-        }
-    }
-    for col in (0..D).rev() {
-        let d = p[(col, col)];
-        for j in 0..D {
-            let mut s = q[(col, j)];
-            for k in col + 1..D {
-                s -= p[(col, k)] * q[(k, j)];
-            }
-            q[(col, j)] = s / d;
-        }
-    }
-    q
 }
 
 /// Points integrated together by [`Ltv::monodromy_lanes`].
