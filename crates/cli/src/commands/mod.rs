@@ -59,6 +59,11 @@ pub(crate) struct Solver {
 pub(crate) fn setup(c: &CommonArgs) -> anyhow::Result<(Case, Solver)> {
     let mut case = Case::load(&c.case)?;
     case.apply_sets(&parse_sets(&c.sets)?)?;
+    Ok((case, solver_of(c)?))
+}
+
+/// The validated solver settings of `c` (no case file needed).
+pub(crate) fn solver_of(c: &CommonArgs) -> anyhow::Result<Solver> {
     let flow = FlowOptions {
         order: match c.order {
             MagnusArg::Four => MagnusOrder::Four,
@@ -75,7 +80,7 @@ pub(crate) fn setup(c: &CommonArgs) -> anyhow::Result<(Case, Solver)> {
         ..SteadyOptions::default()
     };
     steady.validate().map_err(|e| InputError(e.to_string()))?;
-    Ok((case, Solver { flow, steady }))
+    Ok(Solver { flow, steady })
 }
 
 /// Damping must be positive for a steady state to be reached.

@@ -4,7 +4,7 @@
 //! unstable parts), its special points and the jumps; Fig. 5: steady time histories at
 //! W = 0.5; Fig. 7: time-varying (eq. 12) against constant mesh damping.
 
-use super::{require_damping, setup, Solver};
+use super::{require_damping, setup, solver_of, Solver};
 use crate::args::{CommonArgs, MagnusArg, PaperArgs};
 use crate::output::{write_json, InputError, Schema};
 use crate::plot::{figure_svg, Panel, Series, Style};
@@ -14,10 +14,7 @@ use geardyn_flow::lyapunov::{
     bifurcation_diagram, BifurcationPoint, Classification, DiagramOptions, LyapunovOptions,
 };
 use geardyn_flow::measures::sample;
-use geardyn_flow::{
-    march_to_steady, Engine, FlowOptions, MagnusOrder, Periodicity, PwlSystem, Record,
-    SteadyOptions,
-};
+use geardyn_flow::{march_to_steady, Engine, Periodicity, PwlSystem, Record};
 use geardyn_model::physical::{Comparison, Conversion, PhysicalCase};
 use geardyn_model::response::{measure_orbit, response_of, Response};
 use geardyn_model::sweep::{grid, sweep, SweepFailure};
@@ -800,24 +797,6 @@ pub(crate) fn run(a: &PaperArgs) -> anyhow::Result<()> {
         report(&format!("fig{n:02}"), t, failures, &a.out);
     }
     Ok(())
-}
-
-/// The solver settings of `common` (as `setup` builds them, without a case file).
-fn solver_of(c: &CommonArgs) -> anyhow::Result<Solver> {
-    let flow = FlowOptions {
-        order: MagnusOrder::Six,
-        tol: c.tol,
-        cells: c.cells,
-        ..FlowOptions::default()
-    };
-    flow.validate().map_err(|e| InputError(e.to_string()))?;
-    let steady = SteadyOptions {
-        tol: c.steady_tol,
-        max_periods: c.max_periods,
-        ..SteadyOptions::default()
-    };
-    steady.validate().map_err(|e| InputError(e.to_string()))?;
-    Ok(Solver { flow, steady })
 }
 
 fn report(stem: &str, t: Instant, failures: usize, out: &Path) {
