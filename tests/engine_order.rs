@@ -241,3 +241,48 @@ fn chosen_cell_count_meets_tol_across_w() {
     }
     eprintln!("{}", report.join("\n"));
 }
+
+/// `Engine::new_near` (the cell count searched from a neighbour's count, as continuation
+/// does): from a hint below, at, and twice the cold count, the count it returns meets
+/// `tol` against an 8192-cell reference; an over-resolving hint is lowered; and with the
+/// held cells of the same count nothing is computed again and the cells are the same bits.
+#[test]
+fn hinted_cell_count_meets_tol_and_reuses_held_cells() {
+    let tol = 1e-12;
+    let opts = FlowOptions {
+        tol,
+        ..FlowOptions::default()
+    };
+    let mut kept = 0;
+    for w in [0.2, 0.7, 2.0] {
+        let p = case_params("paper/fig04.json", &[("eps", 0.2), ("omega", w)]);
+        let sys = GearSystem::new(&p).unwrap();
+        let drive = geardyn_flow::with_state(0, 0, DRIVE);
+        let reference = period_map(&sys, drive, MagnusOrder::Six, 8192);
+        let scale = reference.amax().max(1.0);
+        let cold = Engine::new(&sys, opts.clone()).unwrap().n_cells();
+        for hint in [cold / 2, cold, 2 * cold] {
+            let n = Engine::new_near(&sys, opts.clone(), hint, None)
+                .unwrap()
+                .n_cells();
+            let err = (period_map(&sys, drive, MagnusOrder::Six, n) - &reference).amax() / scale;
+            assert!(err <= tol, "W {w}, hint {hint}: {n} cells give {err:e}");
+            if hint == 2 * cold {
+                assert!(n < hint, "W {w}: an over-resolving hint {hint} kept");
+            }
+        }
+        // held cells of the cold count: none recomputed when the count is kept
+        let mut first = Engine::new(&sys, opts.clone()).unwrap();
+        let cells: Vec<DMatrix<f64>> = first.cell_propagators(drive).unwrap().to_vec();
+        let held = first.take_propagators();
+        let mut near = Engine::new_near(&sys, opts.clone(), cold, Some(held)).unwrap();
+        if near.n_cells() == cold {
+            // (a lower count tried and rejected on the way fills fewer than `cold` cells)
+            let computed = near.stats().propagators;
+            assert!(computed < cold as u64, "W {w}: {computed} cells recomputed");
+            assert_eq!(near.cell_propagators(drive).unwrap().to_vec(), cells);
+            kept += 1;
+        }
+    }
+    assert!(kept > 0, "the cold count was lowered at every W");
+}

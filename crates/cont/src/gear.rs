@@ -141,16 +141,31 @@ impl PeriodicProblem for GearProblem {
     fn period(&self) -> f64 {
         self.sys.period()
     }
+    /// The cell count for `flow.tol` at the current value: searched from the last count
+    /// (with the held cells of this value, [`Engine::new_near`]) once there is one; the
+    /// verified product's cells are held for the orbit at this value.
     fn adapt(&mut self) -> Result<(), ContError> {
         let opts = self.flow.clone();
         if opts.cells.is_some() {
             return Ok(());
         }
-        let e = Engine::new(&self.sys, opts).map_err(|source| ContError::Flow {
-            param: self.value,
-            source,
-        })?;
-        self.cells = Some(e.n_cells());
+        let param = self.value;
+        let wrap = |source| ContError::Flow { param, source };
+        match self.cells {
+            Some(hint) => {
+                let held = match self.held.take() {
+                    Some((v, props)) if v == param => Some(props),
+                    _ => None,
+                };
+                let mut e = Engine::new_near(&self.sys, opts, hint, held).map_err(wrap)?;
+                self.cells = Some(e.n_cells());
+                self.held = Some((param, e.take_propagators()));
+            }
+            None => {
+                let e = Engine::new(&self.sys, opts).map_err(wrap)?;
+                self.cells = Some(e.n_cells());
+            }
+        }
         Ok(())
     }
     fn propagate(
@@ -264,12 +279,22 @@ fn orbit_stats(
         a.row(n + c).dot(&z.transpose())
     };
     let (mut integral, mut total) = (0.0, 0.0);
+    // the acceleration at a segment's end, kept for the next segment when it starts
+    // there in the same region
+    let mut acc_next: Option<f64> = None;
     for (i, seg) in segs.iter().enumerate() {
-        let z1 = segs.get(i + 1).map_or(z_final, |s| &s.z0);
+        let next = segs.get(i + 1);
+        let z1 = next.map_or(z_final, |s| &s.z0);
         let (h, c) = (seg.tau, mean_coord);
         let ph1 = seg.phase0 + h;
-        let acc0 = accel(&mut a, seg.region, seg.phase0, &seg.z0, c);
+        let acc0 = match acc_next.take() {
+            Some(acc) => acc,
+            None => accel(&mut a, seg.region, seg.phase0, &seg.z0, c),
+        };
         let acc1 = accel(&mut a, seg.region, ph1, z1, c);
+        if next.is_some_and(|s| s.region == seg.region) {
+            acc_next = Some(acc1);
+        }
         integral += h * (seg.z0[c] + z1[c]) / 2.0
             + h * h * (seg.z0[n + c] - z1[n + c]) / 10.0
             + h * h * h * (acc0 + acc1) / 120.0;

@@ -184,6 +184,48 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
     /// # Errors
     /// Invalid options, or a tolerance that no allowed cell count reaches.
     pub fn new(sys: &'s S, opts: FlowOptions) -> Result<Self, FlowError> {
+        let mut e = Self::uncelled(sys, opts)?;
+        let n = match e.opts.cells {
+            Some(n) => n,
+            None => e.choose_cells(None, None)?,
+        };
+        e.set_cells(n);
+        e.stats = FlowStats::default();
+        Ok(e)
+    }
+
+    /// An engine like [`Engine::new`] whose cell-count search starts from `hint` (the count
+    /// chosen at a nearby parameter value) instead of the oscillation floor, and whose
+    /// Richardson fine product takes the cells of `held` (propagators of this system and
+    /// options at the hinted count, e.g. of the last propagation at this parameter value)
+    /// instead of computing them again. The count it returns meets `opts.tol` by the same
+    /// estimate as `new`; a hint that over-resolves (by more than 10%) is lowered once to
+    /// the count the estimate predicts, kept only if it verifies. Unlike `new`, the engine
+    /// keeps the drive-contact cells of the verified product (and `held`'s other regions).
+    ///
+    /// # Errors
+    /// As [`Engine::new`].
+    pub fn new_near(
+        sys: &'s S,
+        opts: FlowOptions,
+        hint: usize,
+        held: Option<Propagators>,
+    ) -> Result<Self, FlowError> {
+        let mut e = Self::uncelled(sys, opts)?;
+        match e.opts.cells {
+            Some(n) => e.set_cells(n),
+            None => {
+                let n = e.choose_cells(Some(hint), held)?;
+                if n != e.n_cells {
+                    e.set_cells(n);
+                }
+            }
+        }
+        Ok(e)
+    }
+
+    /// Everything of an engine but its cell count (one cell per period, no cache).
+    fn uncelled(sys: &'s S, opts: FlowOptions) -> Result<Self, FlowError> {
         opts.validate()?;
         let m = sys.dim();
         let period = sys.period();
@@ -216,11 +258,6 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
         e.bounds = (0..sys.n_regions())
             .map(|r| e.region_boundaries(r))
             .collect();
-        let n = match e.opts.cells {
-            Some(n) => n,
-            None => e.choose_cells()?,
-        };
-        e.set_cells(n);
         Ok(e)
     }
 
@@ -353,8 +390,14 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
     /// the products over `n` and over `n / 2` cells differ by `(2^p - 1)` times the error
     /// at `n` in the asymptotic range (order `p`); [`RICHARDSON_SAFETY`] times that
     /// Richardson estimate must be below `tol`. The count is predicted from the order,
-    /// then verified.
-    fn choose_cells(&mut self) -> Result<usize, FlowError> {
+    /// then verified. The search starts at `hint` when given (see [`Engine::new_near`]),
+    /// else at the floor; the `n`-cell product is taken from the cache (with `held`'s
+    /// cells at that count), so the engine is left at the returned count with those cells.
+    fn choose_cells(
+        &mut self,
+        hint: Option<usize>,
+        mut held: Option<Propagators>,
+    ) -> Result<usize, FlowError> {
         let osc = self.period * self.sys.max_frequency() / (2.0 * std::f64::consts::PI);
         let floor = ((osc * self.opts.cells_per_oscillation as f64).ceil() as usize).max(8);
         if self.sys.is_time_invariant() {
@@ -364,9 +407,19 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
         let p = self.opts.order.as_u32() as f64;
         let even = |n: usize| n + n % 2;
         let max = self.opts.max_cells - self.opts.max_cells % 2;
-        let mut n = even(floor).min(max);
+        let mut n = even(hint.unwrap_or(floor).max(floor)).min(max);
+        // a verified count above the hint's prediction, with its cells, to fall back to
+        let mut verified: Option<(usize, Propagators)> = None;
         for _ in 0..32 {
-            let fine = self.period_product(region, n)?;
+            self.set_cells(n);
+            if let Some(h) = held.take() {
+                if h.n_cells == n {
+                    self.reuse_propagators(h);
+                } else {
+                    held = Some(h);
+                }
+            }
+            let fine = self.cached_period_product(region)?;
             let coarse = self.period_product(region, n / 2)?;
             let scale = fine.amax().max(1.0);
             // Both products carry rounding that grows like a random walk over the cell
@@ -374,8 +427,21 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
             let rounding = 4.0 * f64::EPSILON * ((n + n / 2) as f64).sqrt();
             let diff = ((&fine - &coarse).amax() / scale - rounding).max(0.0);
             let err = RICHARDSON_SAFETY * diff / (2f64.powf(p) - 1.0);
+            // global error ~ n^-p: aim 20% below the tolerance
+            let predicted = n as f64 * (err / (0.8 * self.opts.tol)).powf(1.0 / p);
             if err <= self.opts.tol {
+                let lower = even((predicted.ceil() as usize).max(floor)).min(max);
+                if hint.is_some() && verified.is_none() && 10 * lower < 9 * n {
+                    verified = Some((n, self.take_propagators()));
+                    n = lower;
+                    continue;
+                }
                 return Ok(n);
+            }
+            if let Some((nv, props)) = verified.take() {
+                self.set_cells(nv);
+                self.reuse_propagators(props);
+                return Ok(nv);
             }
             if n >= max {
                 return Err(FlowError::ToleranceNotReached {
@@ -384,11 +450,28 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
                     change: err,
                 });
             }
-            // global error ~ n^-p: aim 20% below the tolerance, at least 10% more cells
-            let predicted = n as f64 * (err / (0.8 * self.opts.tol)).powf(1.0 / p);
+            // at least 10% more cells
             n = even((predicted.ceil() as usize).max(n + n / 10 + 1)).min(max);
         }
         Ok(n)
+    }
+
+    /// The one-period propagator of `region` from the engine's cells, computing (and
+    /// caching) those not there; the same products as [`Engine::period_product`] at the
+    /// engine's count.
+    fn cached_period_product(&mut self, region: Region) -> Result<DMatrix<f64>, FlowError> {
+        let m = self.sys.dim();
+        let mut mono = DMatrix::identity(m, m);
+        for k in 0..self.n_cells {
+            self.ensure_cell(region, k)?;
+            let p = &self.cache[region].as_ref().expect("cached").cells[k];
+            match &self.kernels[region] {
+                Some(kern) => kern.mul_mat(p, &mono, &mut self.prod),
+                None => self.prod.gemm(1.0, p, &mono, 0.0),
+            }
+            std::mem::swap(&mut mono, &mut self.prod);
+        }
+        Ok(mono)
     }
 
     /// The one-period propagator of `region` from `n` equal cells (not cached).
