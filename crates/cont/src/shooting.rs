@@ -21,6 +21,11 @@ pub struct NewtonOptions {
     /// Relative central-difference step for `G_lambda`: `h = fd_step (1 + |lambda|)`
     /// (default 1e-5).
     pub fd_step: f64,
+    /// Relative forward-difference step for the corrector's `G_lambda`, taken from the
+    /// period map the Newton iterate has already computed: `h = fd_forward (1 + |lambda|)`,
+    /// one propagation instead of two (default 1e-7: truncation `h |phi_ll| / 2` and
+    /// rounding `~1e-16 / h` balance near it).
+    pub fd_forward: f64,
     /// In the corrector, `G_lambda` is reused while the iterate stays within
     /// `gl_reuse (1 + |u|_inf)` of where it was computed (default 1e-6; 0: recompute at
     /// every iterate).
@@ -33,6 +38,7 @@ impl Default for NewtonOptions {
             tol: 1e-11,
             max_iter: 12,
             fd_step: 1e-5,
+            fd_forward: 1e-7,
             gl_reuse: 1e-6,
         }
     }
@@ -58,6 +64,12 @@ impl NewtonOptions {
             return Err(ContError::InvalidOption {
                 name: "newton.fd_step",
                 why: "must be in (0, 0.1)".into(),
+            });
+        }
+        if !(self.fd_forward.is_finite() && self.fd_forward > 0.0 && self.fd_forward < 1e-3) {
+            return Err(ContError::InvalidOption {
+                name: "newton.fd_forward",
+                why: "must be in (0, 1e-3)".into(),
             });
         }
         if !(self.gl_reuse.is_finite() && (0.0..=1e-3).contains(&self.gl_reuse)) {
@@ -89,17 +101,18 @@ pub struct Solution {
     pub iterations: usize,
 }
 
-/// `G(x) = phi(x) - x` and `Phi` at the current parameter.
+/// `G(x) = phi(x) - x`, `phi(x)` and `Phi` at the current parameter.
+#[allow(clippy::type_complexity)]
 fn residual<P: PeriodicProblem + ?Sized>(
     p: &mut P,
     x: &DVector<f64>,
     m: usize,
-) -> Result<(DVector<f64>, DMatrix<f64>, usize), ContError> {
+) -> Result<(DVector<f64>, DVector<f64>, DMatrix<f64>, usize), ContError> {
     let pr = p.propagate(x, m, true)?;
     let mono = pr
         .monodromy
         .ok_or(ContError::Singular { param: p.param() })?;
-    Ok((pr.x - x, mono, pr.crossings))
+    Ok((&pr.x - x, pr.x, mono, pr.crossings))
 }
 
 /// `G_lambda(x, lambda)` by central differences of the period map, step
@@ -121,6 +134,28 @@ pub fn g_lambda<P: PeriodicProblem + ?Sized>(
     Ok((plus - minus) / (2.0 * h))
 }
 
+/// `G_lambda(x, lambda)` by a forward difference from `phi = phi_{mT}(x; lambda)` (the
+/// period map at the current parameter, already computed), step
+/// `h = step (1 + |lambda|)`: one propagation; the parameter is restored.
+///
+/// # Errors
+/// Propagation failures.
+pub fn g_lambda_forward<P: PeriodicProblem + ?Sized>(
+    p: &mut P,
+    x: &DVector<f64>,
+    phi: &DVector<f64>,
+    m: usize,
+    step: f64,
+) -> Result<DVector<f64>, ContError> {
+    let lambda = p.param();
+    let h = step * (1.0 + lambda.abs());
+    let plus = p
+        .set_param(lambda + h)
+        .and_then(|()| p.propagate(x, m, false));
+    p.set_param(lambda)?;
+    Ok((plus?.x - phi) / h)
+}
+
 fn tol_of(opts: &NewtonOptions, x: &DVector<f64>) -> f64 {
     opts.tol * (1.0 + amax(x))
 }
@@ -139,7 +174,7 @@ pub fn newton<P: PeriodicProblem + ?Sized>(
     let mut x = x0.clone();
     let mut history = Vec::new();
     for it in 0..=opts.max_iter {
-        let (g, mono, crossings) = residual(p, &x, m)?;
+        let (g, _, mono, crossings) = residual(p, &x, m)?;
         let r = amax(&g);
         history.push(r);
         if r <= tol_of(opts, &x) {
@@ -169,12 +204,14 @@ pub fn newton<P: PeriodicProblem + ?Sized>(
 /// The pseudo-arclength corrector: solve `G(x, lambda) = 0` and
 /// `n . ((x, lambda) - u_p) = 0` from the predictor `u_p` (unknowns `u = (x, lambda)`),
 /// with the bordered Jacobian `[Phi - I, G_lambda; n^T]`. `Phi` is exact at every
-/// iterate. `G_lambda` (central differences) is recomputed whenever the iterate has
-/// moved by more than `gl_reuse (1 + |u|_inf)` from where it was last computed, and
-/// reused otherwise (the last Newton steps move `u` by far less): the converged `u`
-/// satisfies the same residual tolerance either way, and a fold, where the tangent's
-/// parameter component vanishes, is where `Phi - I` is singular whatever the `G_lambda`
-/// column. The problem's parameter is left at the solution.
+/// iterate. `G_lambda` (a forward difference from the iterate's own period map, step
+/// `fd_forward`: one extra propagation) is recomputed whenever the iterate has moved by
+/// more than `gl_reuse (1 + |u|_inf)` from where it was last computed, and reused
+/// otherwise (the last Newton steps move `u` by far less): the converged `u` satisfies
+/// the same residual tolerance either way (the column's error only slows Newton by a
+/// factor of that size), and a fold, where the tangent's parameter component vanishes,
+/// is where `Phi - I` is singular whatever the `G_lambda` column. The problem's parameter
+/// is left at the solution.
 ///
 /// # Errors
 /// [`ContError::NewtonNoConvergence`], [`ContError::Singular`], propagation failures.
@@ -189,10 +226,10 @@ pub fn correct<P: PeriodicProblem + ?Sized>(
 }
 
 /// [`correct`] with a guess of `G_lambda` at the predictor `u_p` (e.g. extrapolated along
-/// the branch), used in place of central differences while the iterate stays within
+/// the branch), used in place of a difference while the iterate stays within
 /// `gl_reuse (1 + |u|_inf)` of `u_p` — in practice for the first Newton step, which an
 /// `O(ds^2)` error in the `G_lambda` column leaves as good as exact. Later iterates and
-/// the returned solution get central differences as in [`correct`]; the converged `u`
+/// the returned solution get forward differences as in [`correct`]; the converged `u`
 /// satisfies the same residual tolerance.
 ///
 /// # Errors
@@ -215,6 +252,7 @@ pub fn correct_guided<P: PeriodicProblem + ?Sized>(
     let mut gl_at = |p: &mut P,
                      u: &DVector<f64>,
                      x: &DVector<f64>,
+                     phi: &DVector<f64>,
                      exact: bool|
      -> Result<DVector<f64>, ContError> {
         let radius = opts.gl_reuse * (1.0 + amax(u));
@@ -223,7 +261,7 @@ pub fn correct_guided<P: PeriodicProblem + ?Sized>(
                 Ok(gl.clone())
             }
             _ => {
-                let gl = g_lambda(p, x, m, opts.fd_step)?;
+                let gl = g_lambda_forward(p, x, phi, m, opts.fd_forward)?;
                 held = Some((u.clone(), gl.clone(), true));
                 Ok(gl)
             }
@@ -232,11 +270,11 @@ pub fn correct_guided<P: PeriodicProblem + ?Sized>(
     for it in 0..=opts.max_iter {
         p.set_param(u[n])?;
         let x = u.rows(0, n).into_owned();
-        let (g, mono, crossings) = residual(p, &x, m)?;
+        let (g, phi, mono, crossings) = residual(p, &x, m)?;
         let r = amax(&g);
         history.push(r);
         if r <= tol_of(opts, &x) {
-            let gl = gl_at(p, &u, &x, true)?;
+            let gl = gl_at(p, &u, &x, &phi, true)?;
             return Ok(Solution {
                 x,
                 param: u[n],
@@ -250,7 +288,14 @@ pub fn correct_guided<P: PeriodicProblem + ?Sized>(
         if it == opts.max_iter || !r.is_finite() {
             break;
         }
-        let gl = gl_at(p, &u, &x, false)?;
+        // with the parameter fixed (a normal along it alone), the column multiplies a
+        // zero step: no difference is needed until the solution
+        let fixed = normal.rows(0, n).iter().all(|v| *v == 0.0);
+        let gl = if fixed {
+            DVector::zeros(n)
+        } else {
+            gl_at(p, &u, &x, &phi, false)?
+        };
         let mut j = DMatrix::zeros(n + 1, n + 1);
         j.view_mut((0, 0), (n, n)).copy_from(&mono);
         for i in 0..n {

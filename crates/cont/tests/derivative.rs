@@ -1,10 +1,11 @@
-//! `G_lambda` by central differences against Richardson extrapolation, on an impacting
-//! time-varying orbit of Fig. 4 (eps = 0.2).
+//! `G_lambda` by central differences against Richardson extrapolation, and the
+//! corrector's forward difference against both, on an impacting time-varying orbit of
+//! Fig. 4 (eps = 0.2).
 
 mod common;
 
 use geardyn_cont::gear::{start_orbit, GearProblem};
-use geardyn_cont::shooting::g_lambda;
+use geardyn_cont::shooting::{g_lambda, g_lambda_forward};
 use geardyn_cont::{BranchOptions, PeriodicProblem};
 
 #[test]
@@ -23,6 +24,13 @@ fn central_difference_matches_richardson() {
         let rich = (&d2 * 4.0 - &d1) / 3.0;
         let err = (&d1 - &rich).amax() / (1.0 + rich.amax());
         assert!(err < 1e-7, "{name}: relative error {err:e}, {d1} vs {rich}");
+        assert_eq!(prob.param(), value, "parameter restored");
+        // the corrector's forward difference from the orbit's own period map
+        let phi = prob.propagate(&sol.x, 1, false).unwrap().x;
+        let step = opts.cont.newton.fd_forward;
+        let fwd = g_lambda_forward(&mut prob, &sol.x, &phi, 1, step).unwrap();
+        let err = (&fwd - &rich).amax() / (1.0 + rich.amax());
+        assert!(err < 1e-6, "{name}: forward difference off by {err:e}");
         assert_eq!(prob.param(), value, "parameter restored");
     }
 }
