@@ -28,10 +28,11 @@
 //! | what | rule |
 //! |---|---|
 //! | shooting residual | `|phi_{mT}(x) - x|_inf <= 1e-11 (1 + |x|_inf)` ([`NewtonOptions::tol`]) |
-//! | `G_lambda` | central differences, `h = 1e-5 (1 + |lambda|)`; reused inside one corrector while the iterate moves less than `1e-6 (1 + |u|_inf)`; the first corrector step of a continuation step uses `G_lambda` extrapolated along the branch (`correct_guided`), the later ones and the returned solution the central difference |
+//! | `G_lambda` | in the corrector a forward difference from the iterate's own period map, `h = 1e-7 (1 + |lambda|)` (one propagation); reused inside one corrector while the iterate moves less than `1e-6 (1 + |u|_inf)`; the first corrector step of a continuation step uses `G_lambda` extrapolated along the branch (`correct_guided`), a step at fixed parameter none until the solution; starting points (`solve_at`) central differences, `h = 1e-5 (1 + |lambda|)` |
+//! | corrector | at the predictor's parameter value (natural parameter: every Newton iterate shares one parameter value, so the gear model's cell propagators are computed once per step) while the last tangent's parameter component is `>= 0.3`; pseudo-arclength otherwise, so folds are always met by pseudo-arclength |
 //! | special points | Illinois on arclength until the parameter bracket is `<= 1e-11` and the arclength bracket `<= 1e-7` (each reported with its `param_bracket`) |
 //! | step control | reject when Newton fails, the tangent turns by more than `acos(0.97)` or the corrected point lies more than `0.5 ds` from the predictor; adapt towards 0.12 rad per step; `1e-7 <= ds <= 0.08` |
-//! | integrator | the engine's `FlowOptions::tol` (1e-12) chooses the cell count at every accepted point; it is held fixed until the next, so the period map is smooth in `lambda` |
+//! | integrator | the engine's `FlowOptions::tol` (1e-12) chooses the cell count at every accepted point (searched from the last point's count, `Engine::new_near`); it is held fixed until the next, so the period map is smooth in `lambda` |
 //!
 //! Measured on Fig. 4 (eps = 0.2): halving the integrator tolerance from 1e-12 moves the
 //! two folds by 1.9e-15 and 5.8e-15 (from 1e-10: 4.8e-14 and 4.3e-13).

@@ -52,6 +52,16 @@ pub struct ContOptions {
     /// a parametric instability of the underlying linear system; default `None`: no
     /// bound).
     pub max_norm: Option<f64>,
+    /// A step whose last tangent has a parameter component of at least this (in
+    /// absolute value) is corrected at the predictor's parameter value (the natural
+    /// parameter, a local parametrisation in the sense of Rheinboldt), and by
+    /// pseudo-arclength otherwise (default 0.3; above 1: always pseudo-arclength). Away
+    /// from folds this solves the same branch point up to where it lies on the branch;
+    /// all Newton iterates then share one parameter value, so a model can reuse its
+    /// discretisation (the gear model's cell propagators) between them. A fold, where the
+    /// component vanishes, is always passed by pseudo-arclength: one accepted step turns
+    /// the tangent by at most `acos(min_cos)`.
+    pub natural_min: f64,
     /// Newton options for the corrector.
     pub newton: NewtonOptions,
 }
@@ -68,6 +78,7 @@ impl Default for ContOptions {
             max_deviation: 0.5,
             locate_tol: 1e-11,
             max_norm: None,
+            natural_min: 0.3,
             newton: NewtonOptions::default(),
         }
     }
@@ -108,6 +119,15 @@ impl ContOptions {
         }
         if self.max_norm.is_some_and(|m| m.is_nan() || m <= 0.0) {
             return bad("max_norm", "must be > 0");
+        }
+        // the fold guarantee: a natural step starts where the tangent turning by
+        // acos(min_cos) cannot bring its parameter component to zero
+        let turn = self.min_cos.acos().sin();
+        if !(self.natural_min.is_finite() && self.natural_min > turn) {
+            return bad(
+                "natural_min",
+                "must be finite and above sin(acos(min_cos)) (a fold must be met by pseudo-arclength)",
+            );
         }
         self.newton.validate()
     }
@@ -205,6 +225,9 @@ pub struct ContStats {
     pub rejected: usize,
     /// Corrector solutions computed while locating special points.
     pub locate_solves: usize,
+    /// Accepted steps corrected at the predictor's parameter value
+    /// ([`ContOptions::natural_min`]).
+    pub natural: usize,
 }
 
 /// A computed branch.
@@ -329,8 +352,17 @@ pub fn continuation<P: PeriodicProblem + ?Sized>(
             }
             _ => a.g_lambda.clone(),
         };
+        let n = a.x.len();
+        let natural = a.tangent[n].abs() >= opts.natural_min;
+        let normal = if natural {
+            let mut e = DVector::zeros(n + 1);
+            e[n] = 1.0;
+            e
+        } else {
+            a.tangent.clone()
+        };
         let trial =
-            correct_guided(p, &up, &a.tangent, m, &opts.newton, Some(&guess)).and_then(|sol| {
+            correct_guided(p, &up, &normal, m, &opts.newton, Some(&guess)).and_then(|sol| {
                 let t = tangent(&sol, &a.tangent)?;
                 Ok((sol, t))
             });
@@ -361,7 +393,11 @@ pub fn continuation<P: PeriodicProblem + ?Sized>(
         }
         let (sol, t) = trial.expect("checked");
         let iters = sol.iterations;
-        let b = match make_point(p, &sol, t, a.s + ds, m) {
+        // arclength along a's tangent: `ds` for a pseudo-arclength step; for a natural
+        // one, where b lies off that hyperplane, its projection, so that `locate`'s
+        // pseudo-arclength solves at `ds_b` reproduce b
+        let along = a.tangent.dot(&(pack(&sol) - &ua));
+        let b = match make_point(p, &sol, t, a.s + along, m) {
             Ok(b) => b,
             Err(e) => {
                 fail(&mut br, e, a.param);
@@ -394,6 +430,7 @@ pub fn continuation<P: PeriodicProblem + ?Sized>(
             continue;
         }
         br.stats.accepted += 1;
+        br.stats.natural += usize::from(natural);
         let norm = b.x.amax();
         let last_param = b.param;
         br.points.push(b);
