@@ -67,7 +67,15 @@ pub fn coordinate_stats<S: PwlSystem + ?Sized>(
     let mut z1 = DVector::zeros(m);
     let mut extra_best: Option<(usize, usize, f64)> = None;
     for (iseg, seg) in segments.iter().enumerate() {
-        engine.eval(seg.region, seg.phase0, seg.tau, &seg.z0, &mut z1)?;
+        // the segment's end is where the next one starts (the engine's own end state);
+        // only the last is propagated here
+        let end = seg.t0 + seg.tau;
+        match segments.get(iseg + 1) {
+            Some(next) if (next.t0 - end).abs() <= 1e-12 * (1.0 + end.abs()) => {
+                z1.copy_from(&next.z0)
+            }
+            _ => engine.eval(seg.region, seg.phase0, seg.tau, &seg.z0, &mut z1)?,
+        }
         for (c, st) in coords.iter().zip(stats.iter_mut()) {
             for zz in [&seg.z0, &z1] {
                 st.max = st.max.max(zz[*c]);
