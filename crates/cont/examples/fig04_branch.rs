@@ -1,7 +1,8 @@
 //! The W branch of Fig. 4 with its special points and jumps:
 //! `cargo run --release -p geardyn-cont --example fig04_branch -- [eps] [from] [to] [name=value ...]`
 //! (defaults 0.2, 0.2, 2.0; another case file by `CASE=path`; `POINTS=1` lists the points;
-//! `DSMAX=`, `GLREUSE=` override `cont.ds_max`, `cont.newton.gl_reuse`).
+//! `DSMAX=`, `ANGLE=`, `MINCOS=`, `NATMIN=`, `GLREUSE=` override `cont.ds_max`,
+//! `cont.target_angle`, `cont.min_cos`, `cont.natural_min`, `cont.newton.gl_reuse`).
 
 use geardyn_cont::gear::{core_branch, jumps_of, to_branch};
 use geardyn_cont::BranchOptions;
@@ -32,6 +33,15 @@ fn main() {
     let mut opts = BranchOptions::default();
     if let Some(d) = std::env::var("DSMAX").ok().and_then(|v| v.parse().ok()) {
         opts.cont.ds_max = d;
+    }
+    if let Some(d) = std::env::var("ANGLE").ok().and_then(|v| v.parse().ok()) {
+        opts.cont.target_angle = d;
+    }
+    if let Some(d) = std::env::var("MINCOS").ok().and_then(|v| v.parse().ok()) {
+        opts.cont.min_cos = d;
+    }
+    if let Some(d) = std::env::var("NATMIN").ok().and_then(|v| v.parse().ok()) {
+        opts.cont.natural_min = d;
     }
     if let Some(d) = std::env::var("GLREUSE").ok().and_then(|v| v.parse().ok()) {
         opts.cont.newton.gl_reuse = d;
