@@ -12,7 +12,7 @@ use crate::switching::switch_period_doubling;
 use crate::ContError;
 use geardyn_flow::measures::segment_root;
 use geardyn_flow::{Engine, FlowOptions, Propagators, PwlSystem, Record, Segment, SteadyOptions};
-use geardyn_model::response::{contact_of, steady_response, Contact};
+use geardyn_model::response::{contact_of, Contact};
 use geardyn_model::{GearSystem, Params};
 use nalgebra::{DMatrix, DVector};
 use serde::ser::SerializeMap;
@@ -211,45 +211,70 @@ impl PeriodicProblem for GearProblem {
         let param = self.value;
         let wrap = |source| ContError::Flow { param, source };
         let (mut engine, _) = engine_at(&self.sys, &self.flow, self.cells, param, &mut self.held)?;
-        let mut st = engine.state(x.as_slice(), 0).map_err(wrap)?;
-        let adv = engine
-            .advance(
-                &mut st,
-                periods,
-                Record {
-                    segments: true,
-                    monodromy: false,
-                },
-            )
-            .map_err(wrap)?;
-        let stats = orbit_stats(&mut engine, &adv.segments, &st.z, self.sys.mesh_coord());
+        let st = engine.state(x.as_slice(), 0).map_err(wrap)?;
+        let info = measure(&mut engine, st, periods);
         let props = engine.take_propagators();
         self.held = Some((param, props));
-        let stats = stats.map_err(wrap)?;
-        let mut margins = Vec::new();
-        for c in self.sys.clearances() {
-            let (lo, hi) = stats.range[c.coord];
-            let b = c.half_gap;
-            margins.extend([lo - b, hi - b, lo + b, hi + b]);
-        }
-        let (p_min, p_max) = stats.range[self.sys.mesh_coord()];
-        let mesh_crossings = adv
-            .crossings
-            .iter()
-            .filter(|c| Some(c.clearance) == self.sys.mesh_clearance())
-            .count();
-        Ok(OrbitInfo {
-            margins,
-            summary: GearSummary {
-                p_a: 0.5 * (p_max - p_min),
-                p_m: stats.mean,
-                p_max,
-                p_min,
-                contact: contact_of(&self.sys, adv.segments.iter().map(|s| s.region)),
-                crossings_per_period: mesh_crossings as f64 / periods as f64,
-            },
-        })
+        info.map_err(wrap)
     }
+}
+
+/// The orbit from `st` over `periods` periods: its margins and [`GearSummary`].
+fn measure(
+    engine: &mut Engine<'_, GearSystem>,
+    mut st: geardyn_flow::FlowState,
+    periods: usize,
+) -> Result<OrbitInfo<GearSummary>, geardyn_flow::FlowError> {
+    let sys = engine.system();
+    let rec = Record {
+        segments: true,
+        monodromy: false,
+    };
+    let adv = engine.advance(&mut st, periods, rec)?;
+    let stats = orbit_stats(engine, &adv.segments, &st.z, sys.mesh_coord())?;
+    let mut margins = Vec::new();
+    for c in sys.clearances() {
+        let (lo, hi) = stats.range[c.coord];
+        let b = c.half_gap;
+        margins.extend([lo - b, hi - b, lo + b, hi + b]);
+    }
+    let (p_min, p_max) = stats.range[sys.mesh_coord()];
+    let mesh_crossings = adv
+        .crossings
+        .iter()
+        .filter(|c| Some(c.clearance) == sys.mesh_clearance())
+        .count();
+    Ok(OrbitInfo {
+        margins,
+        summary: GearSummary {
+            p_a: 0.5 * (p_max - p_min),
+            p_m: stats.mean,
+            p_max,
+            p_min,
+            contact: contact_of(sys, adv.segments.iter().map(|s| s.region)),
+            crossings_per_period: mesh_crossings as f64 / periods as f64,
+        },
+    })
+}
+
+/// The attractor reached by marching from `x0` (the engine's own choice of cells): its
+/// section state, periodicity, and the [`GearSummary`] over its period (over
+/// `max_subharmonic` periods when none was found).
+fn land(
+    sys: &GearSystem,
+    x0: &[f64],
+    opts: &BranchOptions,
+) -> Result<(Vec<f64>, geardyn_flow::Periodicity, GearSummary), geardyn_flow::FlowError> {
+    let mut engine = Engine::new(sys, opts.flow.clone())?;
+    let st = engine.state(x0, 0)?;
+    let end = geardyn_flow::march_to_steady(&mut engine, st, &opts.steady)?;
+    let k = match end.periodicity {
+        geardyn_flow::Periodicity::Periodic { period } => period,
+        geardyn_flow::Periodicity::NotPeriodic => opts.steady.max_subharmonic,
+    };
+    let x = end.state.z.as_slice()[..sys.n_phys()].to_vec();
+    let info = measure(&mut engine, end.state, k)?;
+    Ok((x, end.periodicity, info.summary))
 }
 
 /// Extremes of every position coordinate and the mean of one.
@@ -568,9 +593,11 @@ pub fn start_orbit(
 ) -> Result<crate::shooting::Solution, ContError> {
     prob.set_param(value)?;
     let sys = prob.system().clone();
-    let marched = steady_response(&sys, &sys.static_state(), &opts.flow, &opts.steady)
-        .map_err(model_err(value))?;
-    let x0 = DVector::from_vec(marched.state.clone());
+    let (x0, _, _) = land(&sys, &sys.static_state(), opts).map_err(|source| ContError::Flow {
+        param: value,
+        source,
+    })?;
+    let x0 = DVector::from_vec(x0);
     // the marched attractor may have another period than the one asked for: then try
     // Newton from the static state too
     solve_at(prob, &x0, opts.period, &opts.cont.newton)
@@ -713,8 +740,11 @@ pub fn jumps_of(
         let mut p = params.clone();
         p.mesh.omega = omega_after;
         let sys = GearSystem::new(&p).map_err(model_err(omega_after))?;
-        let r = steady_response(&sys, sp.point.x.as_slice(), &opts.flow, &opts.steady)
-            .map_err(model_err(omega_after))?;
+        let (_, periodicity, after) =
+            land(&sys, sp.point.x.as_slice(), opts).map_err(|source| ContError::Flow {
+                param: omega_after,
+                source,
+            })?;
         out.push(Jump {
             kind: if dir > 0.0 {
                 JumpKind::UpSweep
@@ -723,14 +753,14 @@ pub fn jumps_of(
             },
             omega,
             p_a_before: sp.point.info.summary.p_a,
-            p_a_after: r.p_a,
+            p_a_after: after.p_a,
             omega_after,
-            period_after: match r.periodicity {
+            period_after: match periodicity {
                 geardyn_flow::Periodicity::Periodic { period } => Some(period),
                 geardyn_flow::Periodicity::NotPeriodic => None,
             },
             contact_before: sp.point.info.summary.contact,
-            contact_after: r.contact,
+            contact_after: after.contact,
         });
     }
     Ok(out)

@@ -17,7 +17,8 @@
 use crate::floquet::{has_unit_complex_pair, is_stable, multipliers, test_functions};
 use crate::problem::{OrbitInfo, PeriodicProblem};
 use crate::shooting::{
-    correct, correct_guided, g_lambda, newton, pack, tangent, NewtonOptions, Solution,
+    correct, correct_guided, corrector, g_lambda, g_lambda_forward, newton, pack, tangent,
+    NewtonOptions, Solution,
 };
 use crate::ContError;
 use nalgebra::DVector;
@@ -507,30 +508,32 @@ fn detect<P: PeriodicProblem + ?Sized>(
     let changed = |fa: f64, fb: f64| (fa > 0.0) != (fb > 0.0);
     // fold: the parameter component of the tangent changes sign
     if changed(a.tangent[n], b.tangent[n]) {
-        let f = |_: &mut P, _: &Solution, t: &DVector<f64>| Ok(t[n]);
+        let f = |_: &mut P, s: &Solution, t: Option<&DVector<f64>>| {
+            t.map(|t| t[n])
+                .ok_or(ContError::Singular { param: s.param })
+        };
         let (pt, w) = locate(
             p,
-            a,
-            &b.g_lambda,
+            (a, b, ds),
             (a.tangent[n], b.tangent[n]),
-            ds,
             m,
             opts,
+            true,
             f,
             false,
         )?;
         found.push(special(SpecialKind::Fold, pt, after, w, None, a, b));
     }
     if changed(a.tests[1], b.tests[1]) {
-        let f = |_: &mut P, s: &Solution, _: &DVector<f64>| Ok(test_functions(&s.monodromy)[1]);
+        let f =
+            |_: &mut P, s: &Solution, _: Option<&DVector<f64>>| Ok(test_functions(&s.monodromy)[1]);
         let (pt, w) = locate(
             p,
-            a,
-            &b.g_lambda,
+            (a, b, ds),
             (a.tests[1], b.tests[1]),
-            ds,
             m,
             opts,
+            false,
             f,
             false,
         )?;
@@ -545,15 +548,15 @@ fn detect<P: PeriodicProblem + ?Sized>(
         ));
     }
     if n >= 3 && changed(a.tests[2], b.tests[2]) {
-        let f = |_: &mut P, s: &Solution, _: &DVector<f64>| Ok(test_functions(&s.monodromy)[2]);
+        let f =
+            |_: &mut P, s: &Solution, _: Option<&DVector<f64>>| Ok(test_functions(&s.monodromy)[2]);
         let (pt, w) = locate(
             p,
-            a,
-            &b.g_lambda,
+            (a, b, ds),
             (a.tests[2], b.tests[2]),
-            ds,
             m,
             opts,
+            false,
             f,
             false,
         )?;
@@ -575,19 +578,19 @@ fn detect<P: PeriodicProblem + ?Sized>(
             let (fa, fb) = (a.info.margins[k], b.info.margins[k]);
             if changed(fa, fb) {
                 any = true;
-                let f = move |p: &mut P, s: &Solution, _: &DVector<f64>| {
+                let f = move |p: &mut P, s: &Solution, _: Option<&DVector<f64>>| {
                     Ok(p.orbit_info(&s.x, m)?.margins[k])
                 };
-                let (pt, w) = locate(p, a, &b.g_lambda, (fa, fb), ds, m, opts, f, false)?;
+                let (pt, w) = locate(p, (a, b, ds), (fa, fb), m, opts, false, f, false)?;
                 found.push(special(SpecialKind::Grazing, pt, after, w, Some(k), a, b));
             }
         }
         if !any {
             let ca = a.crossings;
-            let f = move |_: &mut P, s: &Solution, _: &DVector<f64>| {
+            let f = move |_: &mut P, s: &Solution, _: Option<&DVector<f64>>| {
                 Ok(if s.crossings == ca { -1.0 } else { 1.0 })
             };
-            let (pt, w) = locate(p, a, &b.g_lambda, (-1.0, 1.0), ds, m, opts, f, true)?;
+            let (pt, w) = locate(p, (a, b, ds), (-1.0, 1.0), m, opts, false, f, true)?;
             found.push(special(SpecialKind::Grazing, pt, after, w, None, a, b));
         }
     }
@@ -616,34 +619,52 @@ fn special<S>(
     }
 }
 
-/// Locate a sign change of `f` on the arclength `s in (0, ds)` of `a`'s tangent
-/// (Illinois, or bisection for a discrete `f`), correcting every trial point onto the
-/// branch. Stops when the parameter bracket is narrower than `locate_tol` and the
-/// arclength bracket narrower than `1e-7`. Returns the best point and the final
-/// parameter bracket width.
+/// Locate a sign change of `f` between accepted points `a` and `b` (`ds` apart along
+/// `a`'s tangent), by Illinois, or bisection for a discrete `f`, correcting every probe
+/// onto the branch: at arclength `s in (0, ds)` along `a`'s tangent by pseudo-arclength,
+/// or — when `a` is a natural-parameter point ([`ContOptions::natural_min`]; never the
+/// bracket of a fold) and `f` needs no tangent — at the parameter a fraction `s / ds` of
+/// the way from `a` to `b`, with the parameter fixed. `f` gets the probe's tangent when
+/// `needs_tangent` (only then is the probe's `G_lambda` computed). Stops when the
+/// parameter bracket is narrower than `locate_tol` and the `s` bracket narrower than
+/// `1e-7`. Returns the best point and the final parameter bracket width.
 #[allow(clippy::too_many_arguments)]
 fn locate<P, F>(
     p: &mut P,
-    a: &Point<P::Summary>,
-    gl_b: &DVector<f64>,
+    (a, b, ds): (&Point<P::Summary>, &Point<P::Summary>, f64),
     (fa, fb): (f64, f64),
-    ds: f64,
     m: usize,
     opts: &ContOptions,
+    needs_tangent: bool,
     mut f: F,
     discrete: bool,
 ) -> Result<(Point<P::Summary>, f64), ContError>
 where
     P: PeriodicProblem + ?Sized,
-    F: FnMut(&mut P, &Solution, &DVector<f64>) -> Result<f64, ContError>,
+    F: FnMut(&mut P, &Solution, Option<&DVector<f64>>) -> Result<f64, ContError>,
 {
-    let ua = point_u(a);
-    let eval = |p: &mut P, s: f64| -> Result<(Solution, DVector<f64>), ContError> {
-        let up = &ua + &a.tangent * s;
+    let n = a.x.len();
+    let (ua, ub) = (point_u(a), point_u(b));
+    let natural = !needs_tangent && a.tangent[n].abs() >= opts.natural_min;
+    let mut fixed = DVector::zeros(n + 1);
+    fixed[n] = 1.0;
+    type Probe = (Solution, Option<DVector<f64>>);
+    let eval = |p: &mut P, s: f64| -> Result<Probe, ContError> {
         // G_lambda interpolated between the bracketing branch points
-        let guess = &a.g_lambda + (gl_b - &a.g_lambda) * (s / ds);
-        let sol = correct_guided(p, &up, &a.tangent, m, &opts.newton, Some(&guess))?;
-        let t = tangent(&sol, &a.tangent)?;
+        let guess = &a.g_lambda + (&b.g_lambda - &a.g_lambda) * (s / ds);
+        let sol = if natural {
+            let up = &ua + (&ub - &ua) * (s / ds);
+            corrector(p, &up, &fixed, m, &opts.newton, Some(&guess), false)?
+        } else {
+            let up = &ua + &a.tangent * s;
+            let newton = &opts.newton;
+            corrector(p, &up, &a.tangent, m, newton, Some(&guess), needs_tangent)?
+        };
+        let t = if needs_tangent {
+            Some(tangent(&sol, &a.tangent)?)
+        } else {
+            None
+        };
         Ok((sol, t))
     };
     if (fa > 0.0) == (fb > 0.0) {
@@ -653,10 +674,8 @@ where
         });
     }
     let (mut s0, mut f0, mut l0) = (0.0, fa, a.param);
-    let (mut s1, mut f1) = (ds, fb);
-    let (sb, tb) = eval(p, ds)?;
-    let mut l1 = sb.param;
-    let mut best: (Solution, DVector<f64>, f64) = (sb, tb, ds);
+    let (mut s1, mut f1, mut l1) = (ds, fb, b.param);
+    let mut best: Option<(Probe, f64)> = None;
     for _ in 0..200 {
         if (l1 - l0).abs() <= opts.locate_tol && (s1 - s0).abs() <= 1e-7 {
             break;
@@ -672,7 +691,7 @@ where
             }
         };
         let (sol, t) = eval(p, s)?;
-        let fs = f(p, &sol, &t)?;
+        let fs = f(p, &sol, t.as_ref())?;
         let ls = sol.param;
         // a zero counts as negative, so the bracket always shrinks
         if (fs > 0.0) != (f1 > 0.0) {
@@ -681,11 +700,30 @@ where
             f0 *= 0.5;
         }
         (s1, f1, l1) = (s, fs, ls);
-        best = (sol, t, s);
+        best = Some(((sol, t), s));
     }
     let width = (l1 - l0).abs();
-    let (sol, t, s) = best;
-    let pt = make_point(p, &sol, t, a.s + s, m)?;
+    let ((mut sol, t), s) = match best {
+        Some(b) => b,
+        None => (eval(p, s1)?, s1),
+    };
+    let t = match t {
+        Some(t) => t,
+        None => {
+            // the probe's G_lambda (a forward difference) and tangent, for the point
+            p.set_param(sol.param)?;
+            let phi = p.propagate(&sol.x, m, false)?.x;
+            let step = opts.newton.fd_forward;
+            sol.g_lambda = Some(g_lambda_forward(p, &sol.x, &phi, m, step)?);
+            tangent(&sol, &a.tangent)?
+        }
+    };
+    let along = if natural {
+        a.tangent.dot(&(pack(&sol) - &ua))
+    } else {
+        s
+    };
+    let pt = make_point(p, &sol, t, a.s + along, m)?;
     Ok((pt, width))
 }
 

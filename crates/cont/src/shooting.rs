@@ -242,6 +242,23 @@ pub fn correct_guided<P: PeriodicProblem + ?Sized>(
     opts: &NewtonOptions,
     gl_guess: Option<&DVector<f64>>,
 ) -> Result<Solution, ContError> {
+    corrector(p, u_p, normal, m, opts, gl_guess, true)
+}
+
+/// [`correct_guided`] that returns `g_lambda: None` unless `want_gl` (a point that is only
+/// probed, e.g. while locating a special point by a test function without the tangent).
+///
+/// # Errors
+/// As [`correct`].
+pub fn corrector<P: PeriodicProblem + ?Sized>(
+    p: &mut P,
+    u_p: &DVector<f64>,
+    normal: &DVector<f64>,
+    m: usize,
+    opts: &NewtonOptions,
+    gl_guess: Option<&DVector<f64>>,
+    want_gl: bool,
+) -> Result<Solution, ContError> {
     let n = p.dim();
     let mut u = u_p.clone();
     let mut history = Vec::new();
@@ -274,12 +291,16 @@ pub fn correct_guided<P: PeriodicProblem + ?Sized>(
         let r = amax(&g);
         history.push(r);
         if r <= tol_of(opts, &x) {
-            let gl = gl_at(p, &u, &x, &phi, true)?;
+            let gl = if want_gl {
+                Some(gl_at(p, &u, &x, &phi, true)?)
+            } else {
+                None
+            };
             return Ok(Solution {
                 x,
                 param: u[n],
                 monodromy: mono,
-                g_lambda: Some(gl),
+                g_lambda: gl,
                 residual: r,
                 crossings,
                 iterations: it,
