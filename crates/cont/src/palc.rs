@@ -125,10 +125,14 @@ impl ContOptions {
         // acos(min_cos) cannot bring its parameter component to zero
         let turn = self.min_cos.acos().sin();
         if !(self.natural_min.is_finite() && self.natural_min > turn) {
-            return bad(
-                "natural_min",
-                "must be finite and above sin(acos(min_cos)) (a fold must be met by pseudo-arclength)",
-            );
+            return Err(ContError::InvalidOption {
+                name: "natural_min",
+                why: format!(
+                    "{} must be finite and above sin(acos(min_cos)) = {turn:.3} (a fold must \
+                     be met by pseudo-arclength): raise natural_min or min_cos",
+                    self.natural_min
+                ),
+            });
         }
         self.newton.validate()
     }
