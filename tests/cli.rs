@@ -520,6 +520,28 @@ fn smoke_jumps() {
     run_json(&["jumps", &shipped("fig04.json")], "geardyn.jumps");
 }
 
+/// The README table's format: one row per eps with the located jump frequencies, and
+/// no footnote mark when every landing attractor is periodic.
+#[test]
+fn jumps_markdown_row() {
+    let fig04 = shipped("fig04.json");
+    let out = geardyn(&["jumps", &fig04, "--set", "eps=0.2", "--markdown"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8(out.stdout).expect("utf-8");
+    let row = text
+        .lines()
+        .find(|l| l.starts_with("| fig04 | 0.2 |"))
+        .unwrap_or_else(|| panic!("no eps = 0.2 row in\n{text}"));
+    let cells: Vec<&str> = row.split('|').map(str::trim).collect();
+    assert_eq!(cells[3], "0.7561953713", "{row}");
+    assert_eq!(cells[5], "0.6054594069", "{row}");
+    assert!(!text.contains('*'), "{text}");
+}
+
 #[test]
 fn smoke_floquet_map() {
     let (v, _) = run_json(

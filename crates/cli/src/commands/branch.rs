@@ -161,7 +161,12 @@ fn markdown(rows: &[(String, Vec<EpsJumps>)]) -> String {
                     .join(", ");
                 let p = js
                     .iter()
-                    .map(|j| format!("{:.4} -> {:.4}", j.p_a_before, j.p_a_after))
+                    .map(|j| {
+                        // a landing attractor without a period: its p_a depends on the
+                        // window measured
+                        let mark = if j.period_after.is_none() { "*" } else { "" };
+                        format!("{:.4} -> {:.4}{mark}", j.p_a_before, j.p_a_after)
+                    })
                     .collect::<Vec<_>>()
                     .join(", ");
                 (w, p)
@@ -178,6 +183,12 @@ fn markdown(rows: &[(String, Vec<EpsJumps>)]) -> String {
                 ej.eps
             );
         }
+    }
+    if s.contains('*') {
+        s.push_str(
+            "\n\\* lands on an attractor with no period up to `steady.max_subharmonic`: p_a \
+             over that many periods after the march\n",
+        );
     }
     s
 }
