@@ -299,9 +299,25 @@ fn orbit_stats(
     let mut range = vec![(f64::INFINITY, f64::NEG_INFINITY); n];
     let mut a = DMatrix::zeros(m, m);
     let mut z = DVector::zeros(m);
-    let accel = |a: &mut DMatrix<f64>, region, phase, z: &DVector<f64>, c: usize| {
-        sys.matrix(region, phase, a);
-        a.row(n + c).dot(&z.transpose())
+    // the acceleration row of each region, split `A0 + c(t) A1` when the system offers
+    // it (one coefficient per call instead of a whole matrix)
+    let (mut a0, mut a1) = (DMatrix::zeros(m, m), DMatrix::zeros(m, m));
+    let rows: Vec<Option<(DVector<f64>, DVector<f64>)>> = (0..sys.n_regions())
+        .map(|r| {
+            sys.affine_parts(r, &mut a0, &mut a1).then(|| {
+                let row = |x: &DMatrix<f64>| x.row(n + mean_coord).transpose();
+                (row(&a0), row(&a1))
+            })
+        })
+        .collect();
+    let accel = |a: &mut DMatrix<f64>, region: usize, phase, z: &DVector<f64>, c: usize| match &rows
+        [region]
+    {
+        Some((r0, r1)) if c == mean_coord => r0.dot(z) + sys.affine_coefficient(phase) * r1.dot(z),
+        _ => {
+            sys.matrix(region, phase, a);
+            a.row(n + c).dot(&z.transpose())
+        }
     };
     let (mut integral, mut total) = (0.0, 0.0);
     // the acceleration at a segment's end, kept for the next segment when it starts
