@@ -492,7 +492,8 @@ fn end_point<P: PeriodicProblem + ?Sized>(
     up[n] = bound;
     let sol = correct(p, &up, &normal, m, &opts.newton)?;
     let t = tangent(&sol, &a.tangent)?;
-    let s = a.s + (pack(&sol) - &ua).norm();
+    // arclength along a's tangent, as for every other step (`locate` relies on it)
+    let s = a.s + a.tangent.dot(&(pack(&sol) - &ua));
     make_point(p, &sol, t, s, m)
 }
 
@@ -653,14 +654,20 @@ where
     let mut fixed = DVector::zeros(n + 1);
     fixed[n] = 1.0;
     type Probe = (Solution, Option<DVector<f64>>);
-    let eval = |p: &mut P, s: f64| -> Result<Probe, ContError> {
+    // the predictor at `s` interpolates the solutions at the bracket's ends `(s0, u0)`,
+    // `(s1, u1)`: on the probe's hyperplane (both modes), and within the bracket's
+    // curvature error of the branch, so late probes converge in one Newton step
+    let eval = |p: &mut P,
+                s: f64,
+                (s0, u0): (f64, &DVector<f64>),
+                (s1, u1): (f64, &DVector<f64>)|
+     -> Result<Probe, ContError> {
         // G_lambda interpolated between the bracketing branch points
         let guess = &a.g_lambda + (&b.g_lambda - &a.g_lambda) * (s / ds);
+        let up = u0 + (u1 - u0) * ((s - s0) / (s1 - s0));
         let sol = if natural {
-            let up = &ua + (&ub - &ua) * (s / ds);
             corrector(p, &up, &fixed, m, &opts.newton, Some(&guess), false)?
         } else {
-            let up = &ua + &a.tangent * s;
             let newton = &opts.newton;
             corrector(p, &up, &a.tangent, m, newton, Some(&guess), needs_tangent)?
         };
@@ -677,8 +684,8 @@ where
             why: format!("no sign change to locate ({fa:e}, {fb:e})"),
         });
     }
-    let (mut s0, mut f0, mut l0) = (0.0, fa, a.param);
-    let (mut s1, mut f1, mut l1) = (ds, fb, b.param);
+    let (mut s0, mut f0, mut l0, mut u0) = (0.0, fa, a.param, ua.clone());
+    let (mut s1, mut f1, mut l1, mut u1) = (ds, fb, b.param, ub.clone());
     let mut best: Option<(Probe, f64)> = None;
     for _ in 0..200 {
         if (l1 - l0).abs() <= opts.locate_tol && (s1 - s0).abs() <= 1e-7 {
@@ -694,22 +701,23 @@ where
                 0.5 * (s0 + s1)
             }
         };
-        let (sol, t) = eval(p, s)?;
+        let (sol, t) = eval(p, s, (s0, &u0), (s1, &u1))?;
         let fs = f(p, &sol, t.as_ref())?;
         let ls = sol.param;
         // a zero counts as negative, so the bracket always shrinks
         if (fs > 0.0) != (f1 > 0.0) {
             (s0, f0, l0) = (s1, f1, l1);
+            u0 = u1;
         } else if !discrete {
             f0 *= 0.5;
         }
-        (s1, f1, l1) = (s, fs, ls);
+        (s1, f1, l1, u1) = (s, fs, ls, pack(&sol));
         best = Some(((sol, t), s));
     }
     let width = (l1 - l0).abs();
     let ((mut sol, t), s) = match best {
         Some(b) => b,
-        None => (eval(p, s1)?, s1),
+        None => (eval(p, s1, (s0, &u0), (s1, &u1))?, s1),
     };
     let t = match t {
         Some(t) => t,
