@@ -273,7 +273,7 @@ fn lazy_cells_equal_eager_cells() {
     let used = lazy.stats().propagators;
     assert!(used < n as u64, "{used} of {n} drive cells computed");
     for r in [drive, free] {
-        let all = lazy.cell_propagators(r).expect("cells").to_vec();
+        let all = lazy.cell_propagators(r).expect("cells");
         assert_eq!(all, eager.cell_propagators(r).expect("cells"));
     }
 }

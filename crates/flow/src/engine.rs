@@ -8,7 +8,7 @@ use crate::magnus::{omega, MagnusOrder, MagnusWork};
 use crate::options::FlowOptions;
 use crate::system::{state_of, with_state, PwlSystem, Region, BACK, DRIVE, FREE};
 use crate::FlowError;
-use nalgebra::{DMatrix, DVector};
+use nalgebra::{DMatrix, DMatrixView, DVector};
 use serde::{Deserialize, Serialize};
 
 /// The state of a trajectory on the Poincaré section `t = period_index * T`.
@@ -96,11 +96,26 @@ pub struct Propagators {
 }
 
 /// The cell propagators of one region, each computed on first use (a trajectory that
-/// spends part of the period in another region never pays for the cells it skips).
+/// spends part of the period in another region never pays for the cells it skips),
+/// stored contiguously (column-major, cell after cell) so that no cell allocates.
 #[derive(Debug, Clone, PartialEq)]
 struct RegionCells {
-    cells: Vec<DMatrix<f64>>,
+    /// `n * m * m` entries, or `m * m` for a time-invariant region (every cell equal).
+    data: Vec<f64>,
+    /// Per cell (one flag when `shared`).
     filled: Vec<bool>,
+    /// One matrix stands for every cell.
+    shared: bool,
+}
+
+impl RegionCells {
+    fn cell(&self, k: usize, mm: usize) -> &[f64] {
+        let k = if self.shared { 0 } else { k };
+        &self.data[k * mm..(k + 1) * mm]
+    }
+    fn is_filled(&self, k: usize) -> bool {
+        self.filled[if self.shared { 0 } else { k }]
+    }
 }
 
 impl Propagators {
@@ -133,6 +148,15 @@ pub struct Engine<'s, S: PwlSystem + ?Sized> {
     /// Scratch matrices: a cell exponential and a monodromy product.
     cell: DMatrix<f64>,
     prod: DMatrix<f64>,
+    salt: Salt,
+}
+
+/// Scratch of the saltation: a region matrix (then the saltation matrix) and the two
+/// fields.
+struct Salt {
+    a: DMatrix<f64>,
+    f_from: DVector<f64>,
+    jump: DVector<f64>,
 }
 
 /// One boundary of one clearance, as seen from a region: `d(z) >= 0` inside.
@@ -210,6 +234,11 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
             kernels: Vec::new(),
             cell: DMatrix::zeros(m, m),
             prod: DMatrix::zeros(m, m),
+            salt: Salt {
+                a: DMatrix::zeros(m, m),
+                f_from: DVector::zeros(m),
+                jump: DVector::zeros(m),
+            },
         };
         e.kernels = (0..sys.n_regions()).map(|r| e.region_kernel(r)).collect();
         e.a_max = e.matrix_bound();
@@ -242,8 +271,14 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
         for i in 0..3 {
             let t = self.period * (i as f64 + 0.37) / 3.0;
             self.sys.matrix(region, t, &mut a);
-            let split = &a0 + &a1 * self.sys.affine_coefficient(t);
-            if (&split - &a).amax() > 1e-13 * (1.0 + a.amax()) {
+            let c = self.sys.affine_coefficient(t);
+            let off = a0
+                .iter()
+                .zip(a1.iter())
+                .zip(a.iter())
+                .map(|((x0, x1), x)| (x0 + x1 * c - x).abs())
+                .fold(0.0, f64::max);
+            if off > 1e-13 * (1.0 + a.amax()) {
                 return None;
             }
         }
@@ -260,7 +295,7 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
     /// `self.cell = exp(Omega)` of one step `[t0, t0 + h]` in `region`.
     fn step_exp(&mut self, region: Region, t0: f64, h: f64) -> Result<(), FlowError> {
         if let Some(k) = &self.kernels[region] {
-            return k.propagator(h, self.node_coefficients(t0, h), &mut self.cell);
+            return k.propagator(h, self.node_coefficients(t0, h), self.cell.as_mut_slice());
         }
         omega(
             self.sys,
@@ -278,19 +313,36 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
     /// `mono = self.cell * mono` without allocating.
     fn left_multiply(&mut self, mono: &mut DMatrix<f64>) {
         match &self.kernels[0] {
-            Some(k) => k.mul_mat(&self.cell, mono, &mut self.prod),
+            Some(k) => k.mul_mat(
+                self.cell.as_slice(),
+                mono.as_slice(),
+                self.prod.as_mut_slice(),
+            ),
             None => self.prod.gemm(1.0, &self.cell, mono, 0.0),
         }
         std::mem::swap(mono, &mut self.prod);
     }
 
+    /// `max |A_s(t)|_inf` over the regions and 16 phases; from the affine split (checked
+    /// against [`PwlSystem::matrix`] in [`Self::region_kernel`]) when every region has a
+    /// kernel, which saves evaluating the system's matrices.
     fn matrix_bound(&self) -> f64 {
+        let phase = |i: usize| self.period * i as f64 / 16.0;
+        if self.kernels.iter().all(Option::is_some) {
+            let c: [f64; 16] = std::array::from_fn(|i| self.sys.affine_coefficient(phase(i)));
+            return self
+                .kernels
+                .iter()
+                .flatten()
+                .flat_map(|k| c.iter().map(|&c| k.row_bound(c)))
+                .fold(0.0, f64::max);
+        }
         let m = self.sys.dim();
         let mut a = DMatrix::zeros(m, m);
         let mut bound = 0.0f64;
         for r in 0..self.sys.n_regions() {
             for i in 0..16 {
-                self.sys.matrix(r, self.period * i as f64 / 16.0, &mut a);
+                self.sys.matrix(r, phase(i), &mut a);
                 let row_max = a
                     .row_iter()
                     .map(|row| row.iter().map(|x| x.abs()).sum::<f64>())
@@ -422,18 +474,20 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
         {
             return false;
         }
+        let mm = p.dim * p.dim;
         for (mine, theirs) in self.cache.iter_mut().zip(p.cells) {
             match (mine.as_mut(), theirs) {
                 (None, theirs) => *mine = theirs,
-                (Some(m), Some(t)) => {
-                    for (k, (cell, filled)) in t.cells.into_iter().zip(t.filled).enumerate() {
+                // a shared region is complete on either side
+                (Some(m), Some(t)) if !m.shared && !t.shared => {
+                    for (k, &filled) in t.filled.iter().enumerate() {
                         if filled && !m.filled[k] {
-                            m.cells[k] = cell;
+                            m.data[k * mm..(k + 1) * mm].copy_from_slice(t.cell(k, mm));
                             m.filled[k] = true;
                         }
                     }
                 }
-                (Some(_), None) => {}
+                _ => {}
             }
         }
         true
@@ -488,44 +542,57 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
 
     /// Compute the propagator of cell `k` of `region` unless it is there.
     fn ensure_cell(&mut self, region: Region, k: usize) -> Result<(), FlowError> {
-        if self.cache[region].as_ref().is_some_and(|c| c.filled[k]) {
+        if self.cache[region].as_ref().is_some_and(|c| c.is_filled(k)) {
             return Ok(());
         }
         let (m, n) = (self.sys.dim(), self.n_cells);
-        let constant = self.kernels[region]
+        let mm = m * m;
+        // a time-invariant region: every cell has the same propagator
+        let shared = self.kernels[region]
             .as_ref()
             .is_some_and(|k| k.is_constant());
-        if constant {
-            // a time-invariant region: every cell has the same propagator
-            self.step_exp(region, 0.0, self.h)?;
-            self.cache[region] = Some(RegionCells {
-                cells: vec![self.cell.clone(); n],
-                filled: vec![true; n],
-            });
-            self.stats.propagators += 1;
-            return Ok(());
+        let (t0, slot) = if shared {
+            (0.0, 0)
+        } else {
+            (k as f64 * self.h, k)
+        };
+        let h = self.h;
+        let c = self.kernels[region]
+            .as_ref()
+            .map(|_| self.node_coefficients(t0, h));
+        if c.is_none() {
+            self.step_exp(region, t0, h)?;
         }
-        self.step_exp(region, k as f64 * self.h, self.h)?;
         let rc = self.cache[region].get_or_insert_with(|| RegionCells {
-            cells: vec![DMatrix::zeros(m, m); n],
-            filled: vec![false; n],
+            data: vec![0.0; if shared { mm } else { n * mm }],
+            filled: vec![false; if shared { 1 } else { n }],
+            shared,
         });
-        // keep the result, give the scratch the empty buffer (no copy)
-        std::mem::swap(&mut rc.cells[k], &mut self.cell);
-        rc.filled[k] = true;
+        let out = &mut rc.data[slot * mm..(slot + 1) * mm];
+        match (&self.kernels[region], c) {
+            (Some(kern), Some(c)) => kern.propagator(h, c, out)?,
+            _ => out.copy_from_slice(self.cell.as_slice()),
+        }
+        rc.filled[slot] = true;
         self.stats.propagators += 1;
         Ok(())
     }
 
-    /// The cell propagators of `region` (augmented), computed on first use.
+    /// The cell propagators of `region` (augmented), computed on first use; owned
+    /// copies (an inspection interface).
     ///
     /// # Errors
     /// A failed matrix exponential.
-    pub fn cell_propagators(&mut self, region: Region) -> Result<&[DMatrix<f64>], FlowError> {
+    pub fn cell_propagators(&mut self, region: Region) -> Result<Vec<DMatrix<f64>>, FlowError> {
         for k in 0..self.n_cells {
             self.ensure_cell(region, k)?;
         }
-        Ok(self.cache[region].as_ref().map_or(&[], |c| &c.cells[..]))
+        let m = self.sys.dim();
+        Ok(self.cache[region].as_ref().map_or_else(Vec::new, |c| {
+            (0..self.n_cells)
+                .map(|k| DMatrix::from_column_slice(m, m, c.cell(k, m * m)))
+                .collect()
+        }))
     }
 
     /// `z(phase0 + tau)` from `z0` at `phase0`, staying in `region` (one Magnus step).
@@ -546,7 +613,12 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
             return Ok(());
         }
         if let Some(k) = &self.kernels[region] {
-            return k.apply(tau, self.node_coefficients(phase0, tau), z0, out);
+            return k.apply(
+                tau,
+                self.node_coefficients(phase0, tau),
+                z0.as_slice(),
+                out.as_mut_slice(),
+            );
         }
         omega(
             self.sys,
@@ -788,9 +860,11 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
         Ok(Some((s, bd.d(zt))))
     }
 
-    /// The saltation matrix at a switch `from -> to` at `(phase, z)`:
-    /// `S = I + (f_to - f_from) n^T / (n^T f_from)`, the identity for a continuous field.
-    fn saltation(
+    /// `mono = S mono` with the saltation matrix at a switch `from -> to` at
+    /// `(phase, z)`: `S = I + (f_to - f_from) n^T / (n^T f_from)`, the identity (left
+    /// out) for a continuous field. Works in the engine's scratch buffers.
+    #[allow(clippy::too_many_arguments)]
+    fn apply_saltation(
         &mut self,
         from: Region,
         to: Region,
@@ -798,15 +872,16 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
         z: &DVector<f64>,
         bd: &Boundary,
         t_abs: f64,
-    ) -> Result<Option<DMatrix<f64>>, FlowError> {
-        let m = self.sys.dim();
-        let mut a = DMatrix::zeros(m, m);
-        self.sys.matrix(from, phase, &mut a);
-        let f_from = &a * z;
-        self.sys.matrix(to, phase, &mut a);
-        let jump = &a * z - &f_from;
+        mono: &mut DMatrix<f64>,
+    ) -> Result<(), FlowError> {
+        let Salt { a, f_from, jump } = &mut self.salt;
+        self.sys.matrix(from, phase, a);
+        f_from.gemv(1.0, a, z, 0.0);
+        self.sys.matrix(to, phase, a);
+        jump.gemv(1.0, a, z, 0.0);
+        *jump -= &*f_from;
         if jump.amax() <= 1e-13 * f_from.amax().max(1.0) {
-            return Ok(None);
+            return Ok(());
         }
         let v = f_from[bd.pos];
         if v.abs() < 1e-300 {
@@ -815,11 +890,13 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
                 t: t_abs,
             });
         }
-        let mut s = DMatrix::identity(m, m);
-        for i in 0..m {
-            s[(i, bd.pos)] += jump[i] / v;
+        a.fill_with_identity();
+        for i in 0..a.nrows() {
+            a[(i, bd.pos)] += jump[i] / v;
         }
-        Ok(Some(s))
+        self.prod.gemm(1.0, a, mono, 0.0);
+        std::mem::swap(mono, &mut self.prod);
+        Ok(())
     }
 
     /// Advance `st` by `periods` whole periods.
@@ -840,6 +917,7 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
             });
         }
         let m = self.sys.dim();
+        let mm = m * m;
         let mut out = Advance {
             monodromy: rec.monodromy.then(|| DMatrix::identity(m, m)),
             ..Advance::default()
@@ -863,14 +941,13 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
                     let full = phase == cell_start;
                     if full {
                         self.ensure_cell(st.region, k)?;
-                        let p = &self.cache[st.region].as_ref().expect("cached").cells[k];
+                        let p = self.cache[st.region].as_ref().expect("cached").cell(k, mm);
                         match &self.kernels[st.region] {
-                            Some(kern) => kern.mul_vec(p, &st.z, &mut z1),
-                            None => z1.gemv(1.0, p, &st.z, 0.0),
+                            Some(kern) => kern.mul_vec(p, st.z.as_slice(), z1.as_mut_slice()),
+                            None => z1.gemv(1.0, &DMatrixView::from_slice(p, m, m), &st.z, 0.0),
                         }
                     } else {
-                        let z0 = st.z.clone();
-                        self.eval(st.region, phase, tau, &z0, &mut z1)?;
+                        self.eval(st.region, phase, tau, &st.z, &mut z1)?;
                     }
                     let hit = if self.bounds[st.region].is_empty() {
                         None
@@ -898,10 +975,17 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
                     let Some((s, bd)) = hit else {
                         if let Some(mono) = out.monodromy.as_mut() {
                             if full {
-                                let p = &self.cache[st.region].as_ref().expect("cached").cells[k];
+                                let p = self.cache[st.region].as_ref().expect("cached").cell(k, mm);
                                 match &self.kernels[st.region] {
-                                    Some(kern) => kern.mul_mat(p, mono, &mut self.prod),
-                                    None => self.prod.gemm(1.0, p, mono, 0.0),
+                                    Some(kern) => {
+                                        kern.mul_mat(p, mono.as_slice(), self.prod.as_mut_slice())
+                                    }
+                                    None => self.prod.gemm(
+                                        1.0,
+                                        &DMatrixView::from_slice(p, m, m),
+                                        mono,
+                                        0.0,
+                                    ),
                                 }
                                 std::mem::swap(mono, &mut self.prod);
                             } else {
@@ -913,8 +997,7 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
                         break;
                     };
                     // move to the crossing
-                    let z0 = st.z.clone();
-                    self.eval(st.region, phase, s, &z0, &mut zc)?;
+                    self.eval(st.region, phase, s, &st.z, &mut zc)?;
                     if let Some(mono) = out.monodromy.as_mut() {
                         if s > 0.0 {
                             self.step_exp(st.region, phase, s)?;
@@ -924,11 +1007,8 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
                     let from = st.region;
                     let to = with_state(from, bd.clearance, bd.to);
                     let t_cross = base + phase + s;
-                    if rec.monodromy {
-                        if let Some(sal) = self.saltation(from, to, phase + s, &zc, &bd, t_cross)? {
-                            let mono = out.monodromy.as_mut().expect("monodromy");
-                            *mono = sal * &*mono;
-                        }
+                    if let Some(mono) = out.monodromy.as_mut() {
+                        self.apply_saltation(from, to, phase + s, &zc, &bd, t_cross, mono)?;
                     }
                     out.crossings.push(Crossing {
                         t: t_cross,

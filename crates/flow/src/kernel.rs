@@ -8,31 +8,28 @@
 //! same algebra as the stability crate's kernel). The exponential is Padé scaling and
 //! squaring (Higham 2005, the algorithm of [`crate::expm::expm`]) on stack matrices.
 
-use crate::expm::{pade_fixed, MAX_SQUARINGS, THETA};
+use crate::expm::{mul_fixed, mul_vec_into, pade_fixed, MAX_SQUARINGS, THETA};
 use crate::FlowError;
-use nalgebra::{DMatrix, DVector, SMatrix, SMatrixView, SVectorView};
+use nalgebra::{DMatrix, SMatrix};
 
-/// One region's affine kernel, behind a size-erased interface.
+/// One region's affine kernel, behind a size-erased interface. Matrices are
+/// column-major `dim x dim` slices (the engine stores its cells contiguously).
 pub(crate) trait CellKernel: Send + Sync {
     /// `exp(Omega)` of the step `h` with the coefficient `c` at the three Gauss nodes.
-    fn propagator(&self, h: f64, c: [f64; 3], out: &mut DMatrix<f64>) -> Result<(), FlowError>;
+    fn propagator(&self, h: f64, c: [f64; 3], out: &mut [f64]) -> Result<(), FlowError>;
     /// `out = exp(Omega) z0`.
-    fn apply(
-        &self,
-        h: f64,
-        c: [f64; 3],
-        z0: &DVector<f64>,
-        out: &mut DVector<f64>,
-    ) -> Result<(), FlowError>;
+    fn apply(&self, h: f64, c: [f64; 3], z0: &[f64], out: &mut [f64]) -> Result<(), FlowError>;
     /// `Omega` itself (for tests).
     #[cfg(test)]
     fn omega(&self, h: f64, c: [f64; 3], out: &mut DMatrix<f64>);
     /// `A1 = 0`: the region's matrix does not depend on time.
     fn is_constant(&self) -> bool;
-    /// `out = p z` for `dim x dim` matrices, at the kernel's fixed size.
-    fn mul_vec(&self, p: &DMatrix<f64>, z: &DVector<f64>, out: &mut DVector<f64>);
+    /// `max_i sum_j |A0 + c A1|_ij`, the infinity norm of the matrix at coefficient `c`.
+    fn row_bound(&self, c: f64) -> f64;
+    /// `out = p z`, at the kernel's fixed size.
+    fn mul_vec(&self, p: &[f64], z: &[f64], out: &mut [f64]);
     /// `out = p q`, at the kernel's fixed size.
-    fn mul_mat(&self, p: &DMatrix<f64>, q: &DMatrix<f64>, out: &mut DMatrix<f64>);
+    fn mul_mat(&self, p: &[f64], q: &[f64], out: &mut [f64]);
 }
 
 /// The matrices of one region and their commutators.
@@ -46,7 +43,7 @@ struct Affine<const D: usize> {
 }
 
 fn comm<const D: usize>(x: &SMatrix<f64, D, D>, y: &SMatrix<f64, D, D>) -> SMatrix<f64, D, D> {
-    x * y - y * x
+    mul_fixed(x, y) - mul_fixed(y, x)
 }
 
 impl<const D: usize> Affine<D> {
@@ -85,21 +82,14 @@ impl<const D: usize> Affine<D> {
 }
 
 impl<const D: usize> CellKernel for Affine<D> {
-    fn propagator(&self, h: f64, c: [f64; 3], out: &mut DMatrix<f64>) -> Result<(), FlowError> {
+    fn propagator(&self, h: f64, c: [f64; 3], out: &mut [f64]) -> Result<(), FlowError> {
         let e = expm_fixed(&self.omega_fixed(h, c))?;
-        out.as_mut_slice().copy_from_slice(e.as_slice());
+        out.copy_from_slice(e.as_slice());
         Ok(())
     }
-    fn apply(
-        &self,
-        h: f64,
-        c: [f64; 3],
-        z0: &DVector<f64>,
-        out: &mut DVector<f64>,
-    ) -> Result<(), FlowError> {
+    fn apply(&self, h: f64, c: [f64; 3], z0: &[f64], out: &mut [f64]) -> Result<(), FlowError> {
         let e = expm_fixed(&self.omega_fixed(h, c))?;
-        let z = nalgebra::SVector::<f64, D>::from_column_slice(z0.as_slice());
-        out.as_mut_slice().copy_from_slice((e * z).as_slice());
+        mul_vec_into(&e.data.0, fixed(z0), fixed_mut(out));
         Ok(())
     }
     #[cfg(test)]
@@ -110,16 +100,37 @@ impl<const D: usize> CellKernel for Affine<D> {
     fn is_constant(&self) -> bool {
         self.constant
     }
-    fn mul_vec(&self, p: &DMatrix<f64>, z: &DVector<f64>, out: &mut DVector<f64>) {
-        let p = SMatrixView::<f64, D, D>::from_slice(p.as_slice());
-        let z = SVectorView::<f64, D>::from_slice(z.as_slice());
-        out.as_mut_slice().copy_from_slice((p * z).as_slice());
+    fn row_bound(&self, c: f64) -> f64 {
+        let a = self.a0 + self.a1 * c;
+        a.abs().column_sum().max()
     }
-    fn mul_mat(&self, p: &DMatrix<f64>, q: &DMatrix<f64>, out: &mut DMatrix<f64>) {
-        let p = SMatrixView::<f64, D, D>::from_slice(p.as_slice());
-        let q = SMatrixView::<f64, D, D>::from_slice(q.as_slice());
-        out.as_mut_slice().copy_from_slice((p * q).as_slice());
+    fn mul_vec(&self, p: &[f64], z: &[f64], out: &mut [f64]) {
+        mul_vec_into(&columns::<D>(p), fixed(z), fixed_mut(out));
     }
+    fn mul_mat(&self, p: &[f64], q: &[f64], out: &mut [f64]) {
+        let p = columns::<D>(p);
+        for (qj, oj) in q.chunks_exact(D).zip(out.chunks_exact_mut(D)) {
+            mul_vec_into(&p, fixed(qj), fixed_mut(oj));
+        }
+    }
+}
+
+/// A `D`-slice as an array (the engine's slices have the kernel's size).
+fn fixed<const D: usize>(x: &[f64]) -> &[f64; D] {
+    x.try_into().expect("slice of the kernel's size")
+}
+
+fn fixed_mut<const D: usize>(x: &mut [f64]) -> &mut [f64; D] {
+    x.try_into().expect("slice of the kernel's size")
+}
+
+/// A column-major `D x D` slice as column arrays.
+fn columns<const D: usize>(p: &[f64]) -> [[f64; D]; D] {
+    let mut c = [[0.0; D]; D];
+    for (cj, pj) in c.iter_mut().zip(p.chunks_exact(D)) {
+        cj.copy_from_slice(pj);
+    }
+    c
 }
 
 /// The kernel of a region with matrices `A0`, `A1` (`dim x dim`), for the dimensions
@@ -168,7 +179,7 @@ pub(crate) fn expm_fixed<const D: usize>(
     }
     let mut r = pade_fixed(&(a / 2f64.powi(s as i32)), 13);
     for _ in 0..s {
-        r = r * r;
+        r = mul_fixed(&r, &r);
     }
     if r.iter().any(|x| !x.is_finite()) {
         return Err(FlowError::ExpOverflow { norm, squarings: s });
@@ -179,6 +190,7 @@ pub(crate) fn expm_fixed<const D: usize>(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use nalgebra::DVector;
 
     fn sample(n: usize, seed: usize) -> DMatrix<f64> {
         DMatrix::from_fn(n, n, |i, j| {
@@ -199,6 +211,61 @@ mod tests {
         }
         let bad = SMatrix::<f64, 3, 3>::from_element(f64::NAN);
         assert!(expm_fixed(&bad).is_err());
+    }
+
+    /// The fixed-size exponential against the dynamic one in every Padé band (degree 3,
+    /// 5, 7, 9, and 13 with 0 to 3 squarings), at every kernel size.
+    fn bands_match_dynamic<const D: usize>() {
+        let a = sample(D, D);
+        let norm = norm1(&SMatrix::<f64, D, D>::from_iterator(a.iter().copied()));
+        let mut targets: Vec<f64> = THETA.iter().map(|&(_, t)| 0.9 * t).collect();
+        targets.extend([1e-6, 0.02, 8.0, 15.0, 40.0]);
+        for target in targets {
+            let sa = &a * (target / norm);
+            let f = expm_fixed(&SMatrix::<f64, D, D>::from_iterator(sa.iter().copied())).unwrap();
+            let d = crate::expm::expm(&sa).unwrap();
+            let err = (DMatrix::from_column_slice(D, D, f.as_slice()) - &d).amax();
+            assert!(err < 1e-13 * d.amax(), "dim {D}, norm {target}: {err:e}");
+        }
+    }
+
+    #[test]
+    fn fixed_expm_matches_dynamic_in_every_band() {
+        bands_match_dynamic::<3>();
+        bands_match_dynamic::<5>();
+        bands_match_dynamic::<9>();
+        bands_match_dynamic::<13>();
+    }
+
+    /// The unrolled products give nalgebra's bits (same summation order).
+    #[test]
+    fn fixed_products_equal_nalgebra() {
+        let (a, b) = (sample(5, 4), sample(5, 6));
+        let sa = SMatrix::<f64, 5, 5>::from_iterator(a.iter().copied());
+        let sb = SMatrix::<f64, 5, 5>::from_iterator(b.iter().copied());
+        assert_eq!(mul_fixed(&sa, &sb), sa * sb);
+        let k = affine_kernel(&a, &b).unwrap();
+        let mut out = DMatrix::zeros(5, 5);
+        k.mul_mat(a.as_slice(), b.as_slice(), out.as_mut_slice());
+        assert_eq!(out, &a * &b);
+        let z = DVector::from_fn(5, |i, _| i as f64 * 0.3 - 0.7);
+        let mut y = DVector::zeros(5);
+        k.mul_vec(a.as_slice(), z.as_slice(), y.as_mut_slice());
+        assert_eq!(y, &a * &z);
+    }
+
+    /// The infinity norm from the split equals that of the assembled matrix.
+    #[test]
+    fn row_bound_is_the_infinity_norm() {
+        let (a0, a1) = (sample(5, 7), sample(5, 8));
+        let k = affine_kernel(&a0, &a1).unwrap();
+        for c in [-1.3, 0.0, 0.4, 2.0] {
+            let a = &a0 + &a1 * c;
+            let want = (0..5)
+                .map(|i| a.row(i).iter().map(|x| x.abs()).sum::<f64>())
+                .fold(0.0, f64::max);
+            assert!((k.row_bound(c) - want).abs() <= 1e-15 * want, "c {c}");
+        }
     }
 
     /// The one-commutator affine Omega equals the general sixth-order formula on
