@@ -193,21 +193,48 @@ pub fn expmv(
 /// The Padé approximant `r_m(A) = (V - U)^-1 (V + U)` of degree `m` (3, 5, 7, 9 or 13) on
 /// a stack matrix, without scaling: the core of the fixed-size exponentials of the flow
 /// and stability kernels.
+// index loops over the constant `D`, as in `mul_vec_into`
+#[allow(clippy::needless_range_loop)]
 pub fn pade_fixed<const D: usize>(a: &SMatrix<f64, D, D>, m: usize) -> SMatrix<f64, D, D> {
     let c = pade_coefficients(m);
     let id = SMatrix::<f64, D, D>::identity();
     let a2 = mul_fixed(a, a);
     let (u, v) = if m < 13 {
-        // U = A * sum c_{2k+1} A^{2k}, V = sum c_{2k} A^{2k}
+        // U = A * sum c_{2k+1} A^{2k}, V = sum c_{2k} A^{2k}, fused entry by entry
+        // (`id * c + a2 * c'` and the `+=` below, in that order: the same bits)
+        let (a2d, idd) = (&a2.data.0, &id.data.0);
+        let (mut u_even, mut v) = ([[0.0; D]; D], [[0.0; D]; D]);
+        for j in 0..D {
+            for i in 0..D {
+                u_even[j][i] = idd[j][i] * c[1] + a2d[j][i] * c[3];
+                v[j][i] = idd[j][i] * c[0] + a2d[j][i] * c[2];
+            }
+        }
         let mut pow = a2;
-        let mut u_even = id * c[1] + a2 * c[3];
-        let mut v = id * c[0] + a2 * c[2];
         for k in 2..=m / 2 {
             pow = mul_fixed(&pow, &a2);
-            u_even += pow * c[2 * k + 1];
-            v += pow * c[2 * k];
+            let pd = &pow.data.0;
+            for j in 0..D {
+                for i in 0..D {
+                    u_even[j][i] += pd[j][i] * c[2 * k + 1];
+                    v[j][i] += pd[j][i] * c[2 * k];
+                }
+            }
         }
-        (mul_fixed(a, &u_even), v)
+        let u = mul_fixed(a, &SMatrix::from_data(ArrayStorage(u_even)))
+            .data
+            .0;
+        let (mut den, mut num) = ([[0.0; D]; D], [[0.0; D]; D]);
+        for j in 0..D {
+            for i in 0..D {
+                den[j][i] = v[j][i] - u[j][i];
+                num[j][i] = v[j][i] + u[j][i];
+            }
+        }
+        return solve(
+            SMatrix::from_data(ArrayStorage(den)),
+            SMatrix::from_data(ArrayStorage(num)),
+        );
     } else {
         let a4 = mul_fixed(&a2, &a2);
         let a6 = mul_fixed(&a4, &a2);

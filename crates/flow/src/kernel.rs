@@ -10,7 +10,7 @@
 
 use crate::expm::{mul_fixed, mul_vec_into, pade_fixed, MAX_SQUARINGS, THETA};
 use crate::FlowError;
-use nalgebra::{DMatrix, SMatrix};
+use nalgebra::{ArrayStorage, DMatrix, SMatrix};
 
 /// One region's affine kernel, behind a size-erased interface. Matrices are
 /// column-major `dim x dim` slices (the engine stores its cells contiguously).
@@ -61,23 +61,49 @@ impl<const D: usize> Affine<D> {
         }
     }
 
+    /// The entry-wise terms are fused into one pass over the entries (each entry's
+    /// arithmetic is that of the matrix expressions in the comments, so the same bits).
     #[inline]
+    // index loops over the constant `D` (unrolled, no bounds checks)
+    #[allow(clippy::needless_range_loop)]
     fn omega_fixed(&self, h: f64, c: [f64; 3]) -> SMatrix<f64, D, D> {
-        let alpha1 = (self.a0 + self.a1 * c[1]) * h;
+        let (a0, a1) = (&self.a0.data.0, &self.a1.data.0);
+        // alpha1 = (A0 + c2 A1) h
+        let mut alpha1 = [[0.0; D]; D];
+        for j in 0..D {
+            for i in 0..D {
+                alpha1[j][i] = (a0[j][i] + a1[j][i] * c[1]) * h;
+            }
+        }
         if self.constant {
-            return alpha1;
+            return SMatrix::from_data(ArrayStorage(alpha1));
         }
         let d2 = 15f64.sqrt() * h / 3.0 * (c[2] - c[0]);
         let d3 = 10.0 * h / 3.0 * (c[2] - 2.0 * c[1] + c[0]);
-        // C1 = [alpha1, alpha2] = h d2 P
-        let c1 = self.p * (h * d2);
-        // C2 = -1/60 [alpha1, 2 alpha3 + C1] = -1/60 (2 h d3 P + h^2 d2 (Q0 + c2 Q1))
-        let c2 =
-            (self.p * (2.0 * h * d3) + (self.q0 + self.q1 * c[1]) * (h * h * d2)) * (-1.0 / 60.0);
-        // Omega = alpha1 + alpha3 / 12 + 1/240 [-20 alpha1 - alpha3 + C1, alpha2 + C2]
-        let x = alpha1 * -20.0 - self.a1 * d3 + c1;
-        let y = self.a1 * d2 + c2;
-        alpha1 + self.a1 * (d3 / 12.0) + comm(&x, &y) * (1.0 / 240.0)
+        let (p, q0, q1) = (&self.p.data.0, &self.q0.data.0, &self.q1.data.0);
+        let (s1, s2, s3) = (h * d2, 2.0 * h * d3, h * h * d2);
+        let (mut x, mut y, mut base) = ([[0.0; D]; D], [[0.0; D]; D], [[0.0; D]; D]);
+        for j in 0..D {
+            for i in 0..D {
+                // C1 = [alpha1, alpha2] = h d2 P
+                let c1 = p[j][i] * s1;
+                // C2 = -1/60 [alpha1, 2 alpha3 + C1] = -1/60 (2 h d3 P + h^2 d2 (Q0 + c2 Q1))
+                let c2 = (p[j][i] * s2 + (q0[j][i] + q1[j][i] * c[1]) * s3) * (-1.0 / 60.0);
+                // Omega = alpha1 + alpha3 / 12 + 1/240 [-20 alpha1 - alpha3 + C1, alpha2 + C2]
+                x[j][i] = alpha1[j][i] * -20.0 - a1[j][i] * d3 + c1;
+                y[j][i] = a1[j][i] * d2 + c2;
+                base[j][i] = alpha1[j][i] + a1[j][i] * (d3 / 12.0);
+            }
+        }
+        let x = SMatrix::from_data(ArrayStorage(x));
+        let y = SMatrix::from_data(ArrayStorage(y));
+        let (xy, yx) = (mul_fixed(&x, &y).data.0, mul_fixed(&y, &x).data.0);
+        for j in 0..D {
+            for i in 0..D {
+                base[j][i] += (xy[j][i] - yx[j][i]) * (1.0 / 240.0);
+            }
+        }
+        SMatrix::from_data(ArrayStorage(base))
     }
 }
 
@@ -151,18 +177,27 @@ pub(crate) fn affine_kernel(a0: &DMatrix<f64>, a1: &DMatrix<f64>) -> Option<Box<
     Some(k)
 }
 
-fn norm1<const D: usize>(a: &SMatrix<f64, D, D>) -> f64 {
-    (0..D)
-        .map(|j| a.column(j).iter().map(|x| x.abs()).sum::<f64>())
-        .fold(0.0, f64::max)
+/// The 1-norm (column sums in row order, NaN columns ignored as by `f64::max`) and
+/// whether every entry is finite, in one pass.
+fn norm1_finite<const D: usize>(a: &SMatrix<f64, D, D>) -> (f64, bool) {
+    let (mut norm, mut finite) = (0.0f64, true);
+    for col in &a.data.0 {
+        let mut s = 0.0;
+        for x in col {
+            s += x.abs();
+            finite &= x.is_finite();
+        }
+        norm = norm.max(s);
+    }
+    (norm, finite)
 }
 
 /// [`crate::expm::expm`] on a stack matrix, with the same errors.
 pub(crate) fn expm_fixed<const D: usize>(
     a: &SMatrix<f64, D, D>,
 ) -> Result<SMatrix<f64, D, D>, FlowError> {
-    let norm = norm1(a);
-    if !norm.is_finite() || a.iter().any(|x| !x.is_finite()) {
+    let (norm, finite) = norm1_finite(a);
+    if !norm.is_finite() || !finite {
         return Err(FlowError::NonFinite { t: f64::NAN });
     }
     if norm == 0.0 {
@@ -217,7 +252,7 @@ mod tests {
     /// 5, 7, 9, and 13 with 0 to 3 squarings), at every kernel size.
     fn bands_match_dynamic<const D: usize>() {
         let a = sample(D, D);
-        let norm = norm1(&SMatrix::<f64, D, D>::from_iterator(a.iter().copied()));
+        let norm = norm1_finite(&SMatrix::<f64, D, D>::from_iterator(a.iter().copied())).0;
         let mut targets: Vec<f64> = THETA.iter().map(|&(_, t)| 0.9 * t).collect();
         targets.extend([1e-6, 0.02, 8.0, 15.0, 40.0]);
         for target in targets {
