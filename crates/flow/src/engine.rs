@@ -100,7 +100,8 @@ pub struct Propagators {
 /// stored contiguously (column-major, cell after cell) so that no cell allocates.
 #[derive(Debug, Clone, PartialEq)]
 struct RegionCells {
-    /// `n * m * m` entries, or `m * m` for a time-invariant region (every cell equal).
+    /// Up to `n * m * m` entries, or `m * m` for a time-invariant region (every cell
+    /// equal); grown to the highest cell computed (cells never used are never written).
     data: Vec<f64>,
     /// Per cell (one flag when `shared`).
     filled: Vec<bool>,
@@ -115,6 +116,13 @@ impl RegionCells {
     }
     fn is_filled(&self, k: usize) -> bool {
         self.filled[if self.shared { 0 } else { k }]
+    }
+    /// The storage of cell `k` (`k = 0` when shared), grown to hold it.
+    fn slot_mut(&mut self, k: usize, mm: usize) -> &mut [f64] {
+        if self.data.len() < (k + 1) * mm {
+            self.data.resize((k + 1) * mm, 0.0);
+        }
+        &mut self.data[k * mm..(k + 1) * mm]
     }
 }
 
@@ -482,7 +490,7 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
                 (Some(m), Some(t)) if !m.shared && !t.shared => {
                     for (k, &filled) in t.filled.iter().enumerate() {
                         if filled && !m.filled[k] {
-                            m.data[k * mm..(k + 1) * mm].copy_from_slice(t.cell(k, mm));
+                            m.slot_mut(k, mm).copy_from_slice(t.cell(k, mm));
                             m.filled[k] = true;
                         }
                     }
@@ -564,11 +572,11 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
             self.step_exp(region, t0, h)?;
         }
         let rc = self.cache[region].get_or_insert_with(|| RegionCells {
-            data: vec![0.0; if shared { mm } else { n * mm }],
+            data: Vec::with_capacity(if shared { mm } else { n * mm }),
             filled: vec![false; if shared { 1 } else { n }],
             shared,
         });
-        let out = &mut rc.data[slot * mm..(slot + 1) * mm];
+        let out = rc.slot_mut(slot, mm);
         match (&self.kernels[region], c) {
             (Some(kern), Some(c)) => kern.propagator(h, c, out)?,
             _ => out.copy_from_slice(self.cell.as_slice()),
