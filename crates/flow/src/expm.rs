@@ -4,7 +4,7 @@
 //! (used inside a cell, where `|A|` is small and only a vector is needed).
 
 use crate::FlowError;
-use nalgebra::{ArrayStorage, DMatrix, DVector, SMatrix};
+use nalgebra::{DMatrix, DVector, SMatrix};
 
 /// Largest number of squarings allowed before the exponential is declared to overflow.
 pub const MAX_SQUARINGS: u32 = 60;
@@ -193,141 +193,71 @@ pub fn expmv(
 /// The Padé approximant `r_m(A) = (V - U)^-1 (V + U)` of degree `m` (3, 5, 7, 9 or 13) on
 /// a stack matrix, without scaling: the core of the fixed-size exponentials of the flow
 /// and stability kernels.
-// index loops over the constant `D`, as in `mul_vec_into`
-#[allow(clippy::needless_range_loop)]
 pub fn pade_fixed<const D: usize>(a: &SMatrix<f64, D, D>, m: usize) -> SMatrix<f64, D, D> {
     let c = pade_coefficients(m);
     let id = SMatrix::<f64, D, D>::identity();
-    let a2 = mul_fixed(a, a);
+    let a2 = a * a;
     let (u, v) = if m < 13 {
-        // U = A * sum c_{2k+1} A^{2k}, V = sum c_{2k} A^{2k}, fused entry by entry
-        // (`id * c + a2 * c'` and the `+=` below, in that order: the same bits)
-        let (a2d, idd) = (&a2.data.0, &id.data.0);
-        let (mut u_even, mut v) = ([[0.0; D]; D], [[0.0; D]; D]);
-        for j in 0..D {
-            for i in 0..D {
-                u_even[j][i] = idd[j][i] * c[1] + a2d[j][i] * c[3];
-                v[j][i] = idd[j][i] * c[0] + a2d[j][i] * c[2];
-            }
-        }
+        // U = A * sum c_{2k+1} A^{2k}, V = sum c_{2k} A^{2k}
         let mut pow = a2;
+        let mut u_even = id * c[1] + a2 * c[3];
+        let mut v = id * c[0] + a2 * c[2];
         for k in 2..=m / 2 {
-            pow = mul_fixed(&pow, &a2);
-            let pd = &pow.data.0;
-            for j in 0..D {
-                for i in 0..D {
-                    u_even[j][i] += pd[j][i] * c[2 * k + 1];
-                    v[j][i] += pd[j][i] * c[2 * k];
-                }
-            }
+            pow *= a2;
+            u_even += pow * c[2 * k + 1];
+            v += pow * c[2 * k];
         }
-        let u = mul_fixed(a, &SMatrix::from_data(ArrayStorage(u_even)))
-            .data
-            .0;
-        let (mut den, mut num) = ([[0.0; D]; D], [[0.0; D]; D]);
-        for j in 0..D {
-            for i in 0..D {
-                den[j][i] = v[j][i] - u[j][i];
-                num[j][i] = v[j][i] + u[j][i];
-            }
-        }
-        return solve(
-            SMatrix::from_data(ArrayStorage(den)),
-            SMatrix::from_data(ArrayStorage(num)),
-        );
+        (a * u_even, v)
     } else {
-        let a4 = mul_fixed(&a2, &a2);
-        let a6 = mul_fixed(&a4, &a2);
+        let a4 = a2 * a2;
+        let a6 = a4 * a2;
         let u_inner = a6 * c[13] + a4 * c[11] + a2 * c[9];
-        let u = mul_fixed(
-            a,
-            &(mul_fixed(&a6, &u_inner) + a6 * c[7] + a4 * c[5] + a2 * c[3] + id * c[1]),
-        );
+        let u = a * (a6 * u_inner + a6 * c[7] + a4 * c[5] + a2 * c[3] + id * c[1]);
         let v_inner = a6 * c[12] + a4 * c[10] + a2 * c[8];
-        let v = mul_fixed(&a6, &v_inner) + a6 * c[6] + a4 * c[4] + a2 * c[2] + id * c[0];
+        let v = a6 * v_inner + a6 * c[6] + a4 * c[4] + a2 * c[2] + id * c[0];
         (u, v)
     };
     solve(v - u, v + u)
 }
 
-/// `a b` on stack matrices. The sums run over `k` in increasing order, as in
-/// nalgebra's product (same bits); a plain loop the compiler unrolls at the fixed size,
-/// where nalgebra's generic product goes column by column through a generic `gemv`.
-#[inline]
-pub(crate) fn mul_fixed<const D: usize>(
-    a: &SMatrix<f64, D, D>,
-    b: &SMatrix<f64, D, D>,
-) -> SMatrix<f64, D, D> {
-    let (a, b) = (&a.data.0, &b.data.0);
-    let mut c = [[0.0; D]; D];
-    for j in 0..D {
-        mul_vec_into(a, &b[j], &mut c[j]);
-    }
-    SMatrix::from_data(ArrayStorage(c))
-}
-
-/// `out = a x` for a column-major `D x D` array (sums in increasing column order, as
-/// nalgebra's `gemv`).
-#[inline]
-// index loops over the constant `D`: unrolled, no bounds checks (iterator chains here
-// were not inlined)
-#[allow(clippy::needless_range_loop)]
-pub(crate) fn mul_vec_into<const D: usize>(a: &[[f64; D]; D], x: &[f64; D], out: &mut [f64; D]) {
-    for i in 0..D {
-        out[i] = a[0][i] * x[0];
-    }
-    for k in 1..D {
-        for i in 0..D {
-            out[i] += a[k][i] * x[k];
-        }
-    }
-}
-
 /// `X = P^-1 Q` by Gaussian elimination with partial pivoting (the Padé denominator is
-/// well conditioned for the norms admitted above), on the column arrays (`p[j][i]` is
-/// entry `(i, j)`).
-// index loops over the constant `D`, as in `mul_vec_into`
-#[allow(clippy::needless_range_loop)]
-fn solve<const D: usize>(p: SMatrix<f64, D, D>, q: SMatrix<f64, D, D>) -> SMatrix<f64, D, D> {
-    let (mut p, mut q) = (p.data.0, q.data.0);
+/// well conditioned for the norms admitted above).
+fn solve<const D: usize>(
+    mut p: SMatrix<f64, D, D>,
+    mut q: SMatrix<f64, D, D>,
+) -> SMatrix<f64, D, D> {
     for col in 0..D {
-        let mut piv = col;
-        for i in col + 1..D {
-            // the last of equal maxima, as `Iterator::max_by`
-            if p[col][i].abs().total_cmp(&p[col][piv].abs()).is_ge() {
-                piv = i;
-            }
-        }
+        let piv = (col..D)
+            .max_by(|&i, &j| p[(i, col)].abs().total_cmp(&p[(j, col)].abs()))
+            .unwrap_or(col);
         if piv != col {
-            for j in 0..D {
-                p[j].swap(piv, col);
-                q[j].swap(piv, col);
-            }
+            p.swap_rows(piv, col);
+            q.swap_rows(piv, col);
         }
-        let d = p[col][col];
+        let d = p[(col, col)];
         for row in col + 1..D {
-            let f = p[col][row] / d;
+            let f = p[(row, col)] / d;
             if f != 0.0 {
                 for j in col..D {
-                    p[j][row] -= f * p[j][col];
+                    p[(row, j)] -= f * p[(col, j)];
                 }
                 for j in 0..D {
-                    q[j][row] -= f * q[j][col];
+                    q[(row, j)] -= f * q[(col, j)];
                 }
             }
         }
     }
     for col in (0..D).rev() {
-        let d = p[col][col];
+        let d = p[(col, col)];
         for j in 0..D {
-            let mut s = q[j][col];
+            let mut s = q[(col, j)];
             for k in col + 1..D {
-                s -= p[k][col] * q[j][k];
+                s -= p[(col, k)] * q[(k, j)];
             }
-            q[j][col] = s / d;
+            q[(col, j)] = s / d;
         }
     }
-    SMatrix::from_data(ArrayStorage(q))
+    q
 }
 
 #[cfg(test)]

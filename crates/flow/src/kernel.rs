@@ -8,9 +8,9 @@
 //! same algebra as the stability crate's kernel). The exponential is Padé scaling and
 //! squaring (Higham 2005, the algorithm of [`crate::expm::expm`]) on stack matrices.
 
-use crate::expm::{mul_fixed, mul_vec_into, pade_fixed, MAX_SQUARINGS, THETA};
+use crate::expm::{pade_fixed, MAX_SQUARINGS, THETA};
 use crate::FlowError;
-use nalgebra::{ArrayStorage, DMatrix, SMatrix};
+use nalgebra::{DMatrix, SMatrix, SMatrixView, SVectorView};
 
 /// One region's affine kernel, behind a size-erased interface. Matrices are
 /// column-major `dim x dim` slices (the engine stores its cells contiguously).
@@ -43,7 +43,7 @@ struct Affine<const D: usize> {
 }
 
 fn comm<const D: usize>(x: &SMatrix<f64, D, D>, y: &SMatrix<f64, D, D>) -> SMatrix<f64, D, D> {
-    mul_fixed(x, y) - mul_fixed(y, x)
+    x * y - y * x
 }
 
 impl<const D: usize> Affine<D> {
@@ -61,49 +61,23 @@ impl<const D: usize> Affine<D> {
         }
     }
 
-    /// The entry-wise terms are fused into one pass over the entries (each entry's
-    /// arithmetic is that of the matrix expressions in the comments, so the same bits).
     #[inline]
-    // index loops over the constant `D` (unrolled, no bounds checks)
-    #[allow(clippy::needless_range_loop)]
     fn omega_fixed(&self, h: f64, c: [f64; 3]) -> SMatrix<f64, D, D> {
-        let (a0, a1) = (&self.a0.data.0, &self.a1.data.0);
-        // alpha1 = (A0 + c2 A1) h
-        let mut alpha1 = [[0.0; D]; D];
-        for j in 0..D {
-            for i in 0..D {
-                alpha1[j][i] = (a0[j][i] + a1[j][i] * c[1]) * h;
-            }
-        }
+        let alpha1 = (self.a0 + self.a1 * c[1]) * h;
         if self.constant {
-            return SMatrix::from_data(ArrayStorage(alpha1));
+            return alpha1;
         }
         let d2 = 15f64.sqrt() * h / 3.0 * (c[2] - c[0]);
         let d3 = 10.0 * h / 3.0 * (c[2] - 2.0 * c[1] + c[0]);
-        let (p, q0, q1) = (&self.p.data.0, &self.q0.data.0, &self.q1.data.0);
-        let (s1, s2, s3) = (h * d2, 2.0 * h * d3, h * h * d2);
-        let (mut x, mut y, mut base) = ([[0.0; D]; D], [[0.0; D]; D], [[0.0; D]; D]);
-        for j in 0..D {
-            for i in 0..D {
-                // C1 = [alpha1, alpha2] = h d2 P
-                let c1 = p[j][i] * s1;
-                // C2 = -1/60 [alpha1, 2 alpha3 + C1] = -1/60 (2 h d3 P + h^2 d2 (Q0 + c2 Q1))
-                let c2 = (p[j][i] * s2 + (q0[j][i] + q1[j][i] * c[1]) * s3) * (-1.0 / 60.0);
-                // Omega = alpha1 + alpha3 / 12 + 1/240 [-20 alpha1 - alpha3 + C1, alpha2 + C2]
-                x[j][i] = alpha1[j][i] * -20.0 - a1[j][i] * d3 + c1;
-                y[j][i] = a1[j][i] * d2 + c2;
-                base[j][i] = alpha1[j][i] + a1[j][i] * (d3 / 12.0);
-            }
-        }
-        let x = SMatrix::from_data(ArrayStorage(x));
-        let y = SMatrix::from_data(ArrayStorage(y));
-        let (xy, yx) = (mul_fixed(&x, &y).data.0, mul_fixed(&y, &x).data.0);
-        for j in 0..D {
-            for i in 0..D {
-                base[j][i] += (xy[j][i] - yx[j][i]) * (1.0 / 240.0);
-            }
-        }
-        SMatrix::from_data(ArrayStorage(base))
+        // C1 = [alpha1, alpha2] = h d2 P
+        let c1 = self.p * (h * d2);
+        // C2 = -1/60 [alpha1, 2 alpha3 + C1] = -1/60 (2 h d3 P + h^2 d2 (Q0 + c2 Q1))
+        let c2 =
+            (self.p * (2.0 * h * d3) + (self.q0 + self.q1 * c[1]) * (h * h * d2)) * (-1.0 / 60.0);
+        // Omega = alpha1 + alpha3 / 12 + 1/240 [-20 alpha1 - alpha3 + C1, alpha2 + C2]
+        let x = alpha1 * -20.0 - self.a1 * d3 + c1;
+        let y = self.a1 * d2 + c2;
+        alpha1 + self.a1 * (d3 / 12.0) + comm(&x, &y) * (1.0 / 240.0)
     }
 }
 
@@ -115,7 +89,8 @@ impl<const D: usize> CellKernel for Affine<D> {
     }
     fn apply(&self, h: f64, c: [f64; 3], z0: &[f64], out: &mut [f64]) -> Result<(), FlowError> {
         let e = expm_fixed(&self.omega_fixed(h, c))?;
-        mul_vec_into(&e.data.0, fixed(z0), fixed_mut(out));
+        let z = SVectorView::<f64, D>::from_slice(z0);
+        out.copy_from_slice((e * z).as_slice());
         Ok(())
     }
     #[cfg(test)]
@@ -131,32 +106,15 @@ impl<const D: usize> CellKernel for Affine<D> {
         a.abs().column_sum().max()
     }
     fn mul_vec(&self, p: &[f64], z: &[f64], out: &mut [f64]) {
-        mul_vec_into(&columns::<D>(p), fixed(z), fixed_mut(out));
+        let p = SMatrixView::<f64, D, D>::from_slice(p);
+        let z = SVectorView::<f64, D>::from_slice(z);
+        out.copy_from_slice((p * z).as_slice());
     }
     fn mul_mat(&self, p: &[f64], q: &[f64], out: &mut [f64]) {
-        let p = columns::<D>(p);
-        for (qj, oj) in q.chunks_exact(D).zip(out.chunks_exact_mut(D)) {
-            mul_vec_into(&p, fixed(qj), fixed_mut(oj));
-        }
+        let p = SMatrixView::<f64, D, D>::from_slice(p);
+        let q = SMatrixView::<f64, D, D>::from_slice(q);
+        out.copy_from_slice((p * q).as_slice());
     }
-}
-
-/// A `D`-slice as an array (the engine's slices have the kernel's size).
-fn fixed<const D: usize>(x: &[f64]) -> &[f64; D] {
-    x.try_into().expect("slice of the kernel's size")
-}
-
-fn fixed_mut<const D: usize>(x: &mut [f64]) -> &mut [f64; D] {
-    x.try_into().expect("slice of the kernel's size")
-}
-
-/// A column-major `D x D` slice as column arrays.
-fn columns<const D: usize>(p: &[f64]) -> [[f64; D]; D] {
-    let mut c = [[0.0; D]; D];
-    for (cj, pj) in c.iter_mut().zip(p.chunks_exact(D)) {
-        cj.copy_from_slice(pj);
-    }
-    c
 }
 
 /// The kernel of a region with matrices `A0`, `A1` (`dim x dim`), for the dimensions
@@ -177,27 +135,18 @@ pub(crate) fn affine_kernel(a0: &DMatrix<f64>, a1: &DMatrix<f64>) -> Option<Box<
     Some(k)
 }
 
-/// The 1-norm (column sums in row order, NaN columns ignored as by `f64::max`) and
-/// whether every entry is finite, in one pass.
-fn norm1_finite<const D: usize>(a: &SMatrix<f64, D, D>) -> (f64, bool) {
-    let (mut norm, mut finite) = (0.0f64, true);
-    for col in &a.data.0 {
-        let mut s = 0.0;
-        for x in col {
-            s += x.abs();
-            finite &= x.is_finite();
-        }
-        norm = norm.max(s);
-    }
-    (norm, finite)
+fn norm1<const D: usize>(a: &SMatrix<f64, D, D>) -> f64 {
+    (0..D)
+        .map(|j| a.column(j).iter().map(|x| x.abs()).sum::<f64>())
+        .fold(0.0, f64::max)
 }
 
 /// [`crate::expm::expm`] on a stack matrix, with the same errors.
 pub(crate) fn expm_fixed<const D: usize>(
     a: &SMatrix<f64, D, D>,
 ) -> Result<SMatrix<f64, D, D>, FlowError> {
-    let (norm, finite) = norm1_finite(a);
-    if !norm.is_finite() || !finite {
+    let norm = norm1(a);
+    if !norm.is_finite() || a.iter().any(|x| !x.is_finite()) {
         return Err(FlowError::NonFinite { t: f64::NAN });
     }
     if norm == 0.0 {
@@ -214,7 +163,7 @@ pub(crate) fn expm_fixed<const D: usize>(
     }
     let mut r = pade_fixed(&(a / 2f64.powi(s as i32)), 13);
     for _ in 0..s {
-        r = mul_fixed(&r, &r);
+        r = r * r;
     }
     if r.iter().any(|x| !x.is_finite()) {
         return Err(FlowError::ExpOverflow { norm, squarings: s });
@@ -252,7 +201,7 @@ mod tests {
     /// 5, 7, 9, and 13 with 0 to 3 squarings), at every kernel size.
     fn bands_match_dynamic<const D: usize>() {
         let a = sample(D, D);
-        let norm = norm1_finite(&SMatrix::<f64, D, D>::from_iterator(a.iter().copied())).0;
+        let norm = norm1(&SMatrix::<f64, D, D>::from_iterator(a.iter().copied()));
         let mut targets: Vec<f64> = THETA.iter().map(|&(_, t)| 0.9 * t).collect();
         targets.extend([1e-6, 0.02, 8.0, 15.0, 40.0]);
         for target in targets {
@@ -272,13 +221,10 @@ mod tests {
         bands_match_dynamic::<13>();
     }
 
-    /// The unrolled products give nalgebra's bits (same summation order).
+    /// The kernel's slice products give the dynamic products' bits.
     #[test]
     fn fixed_products_equal_nalgebra() {
         let (a, b) = (sample(5, 4), sample(5, 6));
-        let sa = SMatrix::<f64, 5, 5>::from_iterator(a.iter().copied());
-        let sb = SMatrix::<f64, 5, 5>::from_iterator(b.iter().copied());
-        assert_eq!(mul_fixed(&sa, &sb), sa * sb);
         let k = affine_kernel(&a, &b).unwrap();
         let mut out = DMatrix::zeros(5, 5);
         k.mul_mat(a.as_slice(), b.as_slice(), out.as_mut_slice());
