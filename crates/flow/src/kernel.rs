@@ -10,29 +10,26 @@
 
 use crate::expm::{pade_fixed, MAX_SQUARINGS, THETA};
 use crate::FlowError;
-use nalgebra::{DMatrix, DVector, SMatrix, SMatrixView, SVectorView};
+use nalgebra::{DMatrix, SMatrix, SMatrixView, SVectorView};
 
-/// One region's affine kernel, behind a size-erased interface.
+/// One region's affine kernel, behind a size-erased interface. Matrices are
+/// column-major `dim x dim` slices (the engine stores its cells contiguously).
 pub(crate) trait CellKernel: Send + Sync {
     /// `exp(Omega)` of the step `h` with the coefficient `c` at the three Gauss nodes.
-    fn propagator(&self, h: f64, c: [f64; 3], out: &mut DMatrix<f64>) -> Result<(), FlowError>;
+    fn propagator(&self, h: f64, c: [f64; 3], out: &mut [f64]) -> Result<(), FlowError>;
     /// `out = exp(Omega) z0`.
-    fn apply(
-        &self,
-        h: f64,
-        c: [f64; 3],
-        z0: &DVector<f64>,
-        out: &mut DVector<f64>,
-    ) -> Result<(), FlowError>;
+    fn apply(&self, h: f64, c: [f64; 3], z0: &[f64], out: &mut [f64]) -> Result<(), FlowError>;
     /// `Omega` itself (for tests).
     #[cfg(test)]
     fn omega(&self, h: f64, c: [f64; 3], out: &mut DMatrix<f64>);
     /// `A1 = 0`: the region's matrix does not depend on time.
     fn is_constant(&self) -> bool;
-    /// `out = p z` for `dim x dim` matrices, at the kernel's fixed size.
-    fn mul_vec(&self, p: &DMatrix<f64>, z: &DVector<f64>, out: &mut DVector<f64>);
+    /// `max_i sum_j |A0 + c A1|_ij`, the infinity norm of the matrix at coefficient `c`.
+    fn row_bound(&self, c: f64) -> f64;
+    /// `out = p z`, at the kernel's fixed size.
+    fn mul_vec(&self, p: &[f64], z: &[f64], out: &mut [f64]);
     /// `out = p q`, at the kernel's fixed size.
-    fn mul_mat(&self, p: &DMatrix<f64>, q: &DMatrix<f64>, out: &mut DMatrix<f64>);
+    fn mul_mat(&self, p: &[f64], q: &[f64], out: &mut [f64]);
 }
 
 /// The matrices of one region and their commutators.
@@ -85,21 +82,15 @@ impl<const D: usize> Affine<D> {
 }
 
 impl<const D: usize> CellKernel for Affine<D> {
-    fn propagator(&self, h: f64, c: [f64; 3], out: &mut DMatrix<f64>) -> Result<(), FlowError> {
+    fn propagator(&self, h: f64, c: [f64; 3], out: &mut [f64]) -> Result<(), FlowError> {
         let e = expm_fixed(&self.omega_fixed(h, c))?;
-        out.as_mut_slice().copy_from_slice(e.as_slice());
+        out.copy_from_slice(e.as_slice());
         Ok(())
     }
-    fn apply(
-        &self,
-        h: f64,
-        c: [f64; 3],
-        z0: &DVector<f64>,
-        out: &mut DVector<f64>,
-    ) -> Result<(), FlowError> {
+    fn apply(&self, h: f64, c: [f64; 3], z0: &[f64], out: &mut [f64]) -> Result<(), FlowError> {
         let e = expm_fixed(&self.omega_fixed(h, c))?;
-        let z = nalgebra::SVector::<f64, D>::from_column_slice(z0.as_slice());
-        out.as_mut_slice().copy_from_slice((e * z).as_slice());
+        let z = SVectorView::<f64, D>::from_slice(z0);
+        out.copy_from_slice((e * z).as_slice());
         Ok(())
     }
     #[cfg(test)]
@@ -110,15 +101,19 @@ impl<const D: usize> CellKernel for Affine<D> {
     fn is_constant(&self) -> bool {
         self.constant
     }
-    fn mul_vec(&self, p: &DMatrix<f64>, z: &DVector<f64>, out: &mut DVector<f64>) {
-        let p = SMatrixView::<f64, D, D>::from_slice(p.as_slice());
-        let z = SVectorView::<f64, D>::from_slice(z.as_slice());
-        out.as_mut_slice().copy_from_slice((p * z).as_slice());
+    fn row_bound(&self, c: f64) -> f64 {
+        let a = self.a0 + self.a1 * c;
+        a.abs().column_sum().max()
     }
-    fn mul_mat(&self, p: &DMatrix<f64>, q: &DMatrix<f64>, out: &mut DMatrix<f64>) {
-        let p = SMatrixView::<f64, D, D>::from_slice(p.as_slice());
-        let q = SMatrixView::<f64, D, D>::from_slice(q.as_slice());
-        out.as_mut_slice().copy_from_slice((p * q).as_slice());
+    fn mul_vec(&self, p: &[f64], z: &[f64], out: &mut [f64]) {
+        let p = SMatrixView::<f64, D, D>::from_slice(p);
+        let z = SVectorView::<f64, D>::from_slice(z);
+        out.copy_from_slice((p * z).as_slice());
+    }
+    fn mul_mat(&self, p: &[f64], q: &[f64], out: &mut [f64]) {
+        let p = SMatrixView::<f64, D, D>::from_slice(p);
+        let q = SMatrixView::<f64, D, D>::from_slice(q);
+        out.copy_from_slice((p * q).as_slice());
     }
 }
 
@@ -179,6 +174,7 @@ pub(crate) fn expm_fixed<const D: usize>(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use nalgebra::DVector;
 
     fn sample(n: usize, seed: usize) -> DMatrix<f64> {
         DMatrix::from_fn(n, n, |i, j| {
@@ -199,6 +195,58 @@ mod tests {
         }
         let bad = SMatrix::<f64, 3, 3>::from_element(f64::NAN);
         assert!(expm_fixed(&bad).is_err());
+    }
+
+    /// The fixed-size exponential against the dynamic one in every Padé band (degree 3,
+    /// 5, 7, 9, and 13 with 0 to 3 squarings), at every kernel size.
+    fn bands_match_dynamic<const D: usize>() {
+        let a = sample(D, D);
+        let norm = norm1(&SMatrix::<f64, D, D>::from_iterator(a.iter().copied()));
+        let mut targets: Vec<f64> = THETA.iter().map(|&(_, t)| 0.9 * t).collect();
+        targets.extend([1e-6, 0.02, 8.0, 15.0, 40.0]);
+        for target in targets {
+            let sa = &a * (target / norm);
+            let f = expm_fixed(&SMatrix::<f64, D, D>::from_iterator(sa.iter().copied())).unwrap();
+            let d = crate::expm::expm(&sa).unwrap();
+            let err = (DMatrix::from_column_slice(D, D, f.as_slice()) - &d).amax();
+            assert!(err < 1e-13 * d.amax(), "dim {D}, norm {target}: {err:e}");
+        }
+    }
+
+    #[test]
+    fn fixed_expm_matches_dynamic_in_every_band() {
+        bands_match_dynamic::<3>();
+        bands_match_dynamic::<5>();
+        bands_match_dynamic::<9>();
+        bands_match_dynamic::<13>();
+    }
+
+    /// The kernel's slice products give the dynamic products' bits.
+    #[test]
+    fn fixed_products_equal_nalgebra() {
+        let (a, b) = (sample(5, 4), sample(5, 6));
+        let k = affine_kernel(&a, &b).unwrap();
+        let mut out = DMatrix::zeros(5, 5);
+        k.mul_mat(a.as_slice(), b.as_slice(), out.as_mut_slice());
+        assert_eq!(out, &a * &b);
+        let z = DVector::from_fn(5, |i, _| i as f64 * 0.3 - 0.7);
+        let mut y = DVector::zeros(5);
+        k.mul_vec(a.as_slice(), z.as_slice(), y.as_mut_slice());
+        assert_eq!(y, &a * &z);
+    }
+
+    /// The infinity norm from the split equals that of the assembled matrix.
+    #[test]
+    fn row_bound_is_the_infinity_norm() {
+        let (a0, a1) = (sample(5, 7), sample(5, 8));
+        let k = affine_kernel(&a0, &a1).unwrap();
+        for c in [-1.3, 0.0, 0.4, 2.0] {
+            let a = &a0 + &a1 * c;
+            let want = (0..5)
+                .map(|i| a.row(i).iter().map(|x| x.abs()).sum::<f64>())
+                .fold(0.0, f64::max);
+            assert!((k.row_bound(c) - want).abs() <= 1e-15 * want, "c {c}");
+        }
     }
 
     /// The one-commutator affine Omega equals the general sixth-order formula on
