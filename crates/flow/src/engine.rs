@@ -521,13 +521,16 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
     /// engine's count.
     fn cached_period_product(&mut self, region: Region) -> Result<DMatrix<f64>, FlowError> {
         let m = self.sys.dim();
+        let mm = m * m;
         let mut mono = DMatrix::identity(m, m);
         for k in 0..self.n_cells {
             self.ensure_cell(region, k)?;
-            let p = &self.cache[region].as_ref().expect("cached").cells[k];
+            let p = self.cache[region].as_ref().expect("cached").cell(k, mm);
             match &self.kernels[region] {
-                Some(kern) => kern.mul_mat(p, &mono, &mut self.prod),
-                None => self.prod.gemm(1.0, p, &mono, 0.0),
+                Some(kern) => kern.mul_mat(p, mono.as_slice(), self.prod.as_mut_slice()),
+                None => self
+                    .prod
+                    .gemm(1.0, &DMatrixView::from_slice(p, m, m), &mono, 0.0),
             }
             std::mem::swap(&mut mono, &mut self.prod);
         }
