@@ -44,6 +44,8 @@ pub struct GearProblem {
     sys: GearSystem,
     flow: FlowOptions,
     cells: Option<usize>,
+    /// The parameter value the cell count was last chosen at.
+    chosen_at: Option<f64>,
     /// The cell propagators of the last engine at the parameter value they belong to:
     /// an orbit measured at the value of the last Newton iterate, or Newton at a fixed
     /// value, reuses them instead of computing every cell again.
@@ -76,6 +78,7 @@ impl GearProblem {
             sys,
             flow,
             cells: None,
+            chosen_at: None,
             held: None,
         })
     }
@@ -89,7 +92,16 @@ impl GearProblem {
     pub fn params(&self) -> &Params {
         &self.params
     }
+
+    /// The cell count in use (`None` before the first [`PeriodicProblem::adapt`]).
+    pub fn cell_count(&self) -> Option<usize> {
+        self.flow.cells.or(self.cells)
+    }
 }
+
+/// Parameter move (relative to `1 + |lambda|`) below which [`GearProblem::adapt`] keeps
+/// the cell count chosen last.
+pub const RECHOOSE: f64 = 0.01;
 
 /// An engine for `sys` at parameter `value`, with the `held` propagators when they
 /// belong to `value` (true in the second field).
@@ -143,13 +155,21 @@ impl PeriodicProblem for GearProblem {
     }
     /// The cell count for `flow.tol` at the current value: searched from the last count
     /// (with the held cells of this value, [`Engine::new_near`]) once there is one; the
-    /// verified product's cells are held for the orbit at this value.
+    /// verified product's cells are held for the orbit at this value. Within
+    /// [`RECHOOSE`]` (1 + |lambda|)` of where the count was last chosen it is kept: a
+    /// continuation step (whose Newton iterates all use the count) moves further.
     fn adapt(&mut self) -> Result<(), ContError> {
         let opts = self.flow.clone();
         if opts.cells.is_some() {
             return Ok(());
         }
         let param = self.value;
+        if let (Some(_), Some(at)) = (self.cells, self.chosen_at) {
+            if (param - at).abs() <= RECHOOSE * (1.0 + at.abs()) {
+                return Ok(());
+            }
+        }
+        self.chosen_at = Some(param);
         let wrap = |source| ContError::Flow { param, source };
         match self.cells {
             Some(hint) => {

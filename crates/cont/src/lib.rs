@@ -32,10 +32,11 @@
 //! | corrector | at the predictor's parameter value (natural parameter: every Newton iterate shares one parameter value, so the gear model's cell propagators are computed once per step) while the last tangent's parameter component is `>= 0.3`; pseudo-arclength otherwise, so folds are always met by pseudo-arclength |
 //! | special points | Illinois on arclength until the parameter bracket is `<= 1e-11` and the arclength bracket `<= 1e-7` (each reported with its `param_bracket`) |
 //! | step control | reject when Newton fails, the tangent turns by more than `acos(0.97)` or the corrected point lies more than `0.5 ds` from the predictor; adapt towards 0.12 rad per step; `1e-7 <= ds <= 0.08` |
-//! | integrator | the engine's `FlowOptions::tol` (1e-12) chooses the cell count at every accepted point (searched from the last point's count, `Engine::new_near`); it is held fixed until the next, so the period map is smooth in `lambda` |
+//! | integrator | the engine's `FlowOptions::tol` (1e-12) chooses the cell count at an accepted point (searched from the last count, `Engine::new_near`) once the parameter has moved more than `0.01 (1 + |lambda|)` from where it was last chosen (a continuation step's Newton iterates move further on the count in use); it is held fixed until the next, so the period map is smooth in `lambda` |
 //!
-//! Measured on Fig. 4 (eps = 0.2): halving the integrator tolerance from 1e-12 moves the
-//! two folds by 1.9e-15 and 5.8e-15 (from 1e-10: 4.8e-14 and 4.3e-13).
+//! Measured on Fig. 4 (eps = 0.2; `cargo test --release -p geardyn-cont --test
+//! convergence -- --nocapture`): halving the integrator tolerance from 1e-12 moves the
+//! two folds by 3.3e-15 and 6.2e-14 (from 1e-10: 2.3e-13 and 7.7e-12).
 
 pub mod curves;
 mod error;

@@ -277,3 +277,28 @@ fn lazy_cells_equal_eager_cells() {
         assert_eq!(all, eager.cell_propagators(r).expect("cells"));
     }
 }
+
+/// `adapt` keeps the cell count within `RECHOOSE (1 + |W|)` of where it was chosen, and
+/// chooses again (from the last count, meeting the tolerance as a cold choice does)
+/// beyond it.
+#[test]
+fn adapt_rechooses_beyond_the_parameter_move() {
+    use geardyn_cont::gear::RECHOOSE;
+    let p = case("fig04", &[("eps", 0.2), ("omega", 0.2)]);
+    let opts = FlowOptions::default();
+    let mut prob = GearProblem::new(&p, "omega", opts.clone()).unwrap();
+    prob.adapt().unwrap();
+    let n0 = prob.cell_count().unwrap();
+    let near = 0.2 + 0.5 * RECHOOSE * 1.2;
+    prob.set_param(near).unwrap();
+    prob.adapt().unwrap();
+    assert_eq!(prob.cell_count(), Some(n0), "re-chosen within the move");
+    prob.set_param(0.7).unwrap();
+    prob.adapt().unwrap();
+    let n1 = prob.cell_count().unwrap();
+    let cold = Engine::new(prob.system(), opts).unwrap().n_cells();
+    assert!(n1 < n0, "W 0.2 -> 0.7 needs fewer cells: {n0} -> {n1}");
+    // the search from a neighbour's count lands within 10% of the cold choice
+    let ratio = n1 as f64 / cold as f64;
+    assert!((0.85..=1.15).contains(&ratio), "{n1} vs cold {cold}");
+}
