@@ -36,7 +36,7 @@
 //!
 //! Measured on Fig. 4 (eps = 0.2; `cargo test --release -p geardyn-cont --test
 //! convergence -- --nocapture`): halving the integrator tolerance from 1e-12 moves the
-//! two folds by 3.3e-15 and 6.2e-14 (from 1e-10: 2.3e-13 and 7.7e-12).
+//! two folds by 3.1e-15 and 6.4e-14 (from 1e-10: 2.3e-13 and 7.7e-12).
 
 pub mod curves;
 mod error;
