@@ -277,24 +277,81 @@ fn measure(
     })
 }
 
+/// Section samples repeating to this (relative) tolerance identify the attractor and its
+/// period for [`land`], which then shoots to the orbit instead of marching on.
+const LAND_LOOSE: f64 = 1e-5;
+
 /// The attractor reached by marching from `x0` (the engine's own choice of cells): its
 /// section state, periodicity, and the [`GearSummary`] over its period (over
-/// `max_subharmonic` periods when none was found).
+/// `max_subharmonic` periods when none was found). The march runs until the samples
+/// repeat with some period `k` to [`LAND_LOOSE`]; Newton on the `k`-period map (exact
+/// monodromy, the march's cells) then converges to the orbit, kept when it is stable (it
+/// is the attractor the march was settling on); otherwise the march goes on to
+/// `steady.tol`.
 fn land(
     sys: &GearSystem,
     x0: &[f64],
     opts: &BranchOptions,
 ) -> Result<(Vec<f64>, geardyn_flow::Periodicity, GearSummary), geardyn_flow::FlowError> {
+    use geardyn_flow::Periodicity;
+    let n = sys.n_phys();
     let mut engine = Engine::new(sys, opts.flow.clone())?;
     let st = engine.state(x0, 0)?;
-    let end = geardyn_flow::march_to_steady(&mut engine, st, &opts.steady)?;
-    let k = match end.periodicity {
-        geardyn_flow::Periodicity::Periodic { period } => period,
-        geardyn_flow::Periodicity::NotPeriodic => opts.steady.max_subharmonic,
+    let loose = SteadyOptions {
+        tol: opts.steady.tol.max(LAND_LOOSE),
+        ..opts.steady.clone()
     };
-    let x = end.state.z.as_slice()[..sys.n_phys()].to_vec();
+    let first = geardyn_flow::march_to_steady(&mut engine, st, &loose)?;
+    if let Periodicity::Periodic { period: k } = first.periodicity {
+        // a failed shot (diverged, singular) leaves the march to decide
+        if let Ok(Some(x)) = shoot_stable(&mut engine, &first.state, k, &opts.cont.newton) {
+            let st = engine.state(&x, 0)?;
+            let info = measure(&mut engine, st, k)?;
+            return Ok((x, first.periodicity, info.summary));
+        }
+    }
+    let end = geardyn_flow::march_to_steady(&mut engine, first.state, &opts.steady)?;
+    let k = match end.periodicity {
+        Periodicity::Periodic { period } => period,
+        Periodicity::NotPeriodic => opts.steady.max_subharmonic,
+    };
+    let x = end.state.z.as_slice()[..n].to_vec();
     let info = measure(&mut engine, end.state, k)?;
     Ok((x, end.periodicity, info.summary))
+}
+
+/// Newton on the `k`-period map from `st` (on a section `t = j T`, the same map by
+/// periodicity): the orbit's section state when it converges to the shooting tolerance
+/// and is stable, `None` otherwise.
+fn shoot_stable(
+    engine: &mut Engine<'_, GearSystem>,
+    st: &geardyn_flow::FlowState,
+    k: usize,
+    newton: &crate::NewtonOptions,
+) -> Result<Option<Vec<f64>>, geardyn_flow::FlowError> {
+    let n = engine.system().n_phys();
+    let mut x = DVector::from_column_slice(&st.z.as_slice()[..n]);
+    let rec = Record {
+        segments: false,
+        monodromy: true,
+    };
+    for _ in 0..=newton.max_iter {
+        let mut s = engine.state(x.as_slice(), 0)?;
+        let adv = engine.advance(&mut s, k, rec)?;
+        let g = s.z.rows(0, n) - &x;
+        let mono = adv.monodromy.map(|m| engine.physical_block(&m));
+        let Some(mono) = mono else { return Ok(None) };
+        if g.amax() <= newton.tol * (1.0 + x.amax()) {
+            let stable = multipliers(&mono, 0.0).is_ok_and(|mu| crate::floquet::is_stable(&mu));
+            return Ok(stable.then(|| x.as_slice().to_vec()));
+        }
+        let j = mono - DMatrix::identity(n, n);
+        let Some(dx) = crate::linalg::solve(&j, &(-g)) else {
+            return Ok(None);
+        };
+        x += dx;
+    }
+    Ok(None)
 }
 
 /// Extremes of every position coordinate and the mean of one.
