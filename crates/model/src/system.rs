@@ -11,6 +11,7 @@ use crate::params::{MeshDamping, Params};
 use crate::ModelError;
 use geardyn_flow::{state_of, Clearance, PwlSystem, Region, FREE};
 use nalgebra::{DMatrix, DVector};
+use std::sync::OnceLock;
 
 /// A gear model ready to integrate.
 #[derive(Debug, Clone)]
@@ -31,6 +32,9 @@ pub struct GearSystem {
     mesh_clearance: Option<usize>,
     dim: usize,
     max_freq: f64,
+    /// Each region's split `A_s(kappa) = A0 + kappa A1` (`matrix_at` at 0 and its slope),
+    /// computed on first use: every matrix of the region is then one `axpy`.
+    split: Vec<OnceLock<(DMatrix<f64>, DMatrix<f64>)>>,
 }
 
 impl GearSystem {
@@ -116,6 +120,7 @@ impl GearSystem {
             .map(|(i, _)| (i + 1) as f64 * w);
         let max_freq = harmonics.fold(natural.max(forcing).max(w), f64::max);
         let dim = 2 * n + 1 + 2 * osc.len();
+        let regions = 3usize.pow(clearances.len() as u32);
         Ok(Self {
             params: params.clone(),
             n,
@@ -132,6 +137,21 @@ impl GearSystem {
             mesh_clearance,
             dim,
             max_freq,
+            split: (0..regions).map(|_| OnceLock::new()).collect(),
+        })
+    }
+
+    /// The split `(A0, A1)` of `region` (see the field).
+    fn split(&self, region: Region) -> &(DMatrix<f64>, DMatrix<f64>) {
+        self.split[region].get_or_init(|| {
+            let (mut a0, mut a1) = (
+                DMatrix::zeros(self.dim, self.dim),
+                DMatrix::zeros(self.dim, self.dim),
+            );
+            self.matrix_at(region, 0.0, &mut a0);
+            self.matrix_at(region, 1.0, &mut a1);
+            a1 -= &a0;
+            (a0, a1)
         })
     }
 
@@ -289,13 +309,15 @@ impl PwlSystem for GearSystem {
         &self.clearances
     }
     fn matrix(&self, region: Region, t: f64, a: &mut DMatrix<f64>) {
-        self.matrix_at(region, self.kappa(t), a);
+        let (a0, a1) = self.split(region);
+        let k = self.kappa(t);
+        a.zip_zip_apply(a0, a1, |x, x0, x1| *x = x0 + k * x1);
     }
     fn affine_parts(&self, region: Region, a0: &mut DMatrix<f64>, a1: &mut DMatrix<f64>) -> bool {
         // every kappa-dependent term (stiffness, eq. (12) damping, offsets) is linear in kappa
-        self.matrix_at(region, 0.0, a0);
-        self.matrix_at(region, 1.0, a1);
-        *a1 -= &*a0;
+        let (s0, s1) = self.split(region);
+        a0.copy_from(s0);
+        a1.copy_from(s1);
         true
     }
     fn affine_coefficient(&self, t: f64) -> f64 {
