@@ -3,7 +3,7 @@
 //! `d phi / d x` it can evaluate.
 //!
 //! ```text
-//! G(x, lambda) = phi_{mT}(x; lambda) - x = 0,   G_x = Phi - I,   G_lambda by central differences
+//! G(x, lambda) = phi_{mT}(x; lambda) - x = 0,   G_x = Phi - I,   G_lambda by differences of phi
 //! ```
 
 use crate::ContError;

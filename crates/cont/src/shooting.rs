@@ -1,6 +1,8 @@
 //! Shooting on the section `t = 0`: Newton with the exact monodromy (`G_x = Phi - I`),
-//! the parameter derivative by central differences of the period map, and the bordered
-//! (pseudo-arclength) corrector.
+//! the parameter derivative by differences of the period map (central for starting
+//! points, [`g_lambda`]; forward from the iterate's own period map in the corrector,
+//! [`g_lambda_forward`], checked against Richardson extrapolation in the tests), and the
+//! bordered (pseudo-arclength or fixed-parameter) corrector.
 //!
 //! Convergence: `|G|_inf <= newton.tol (1 + |x|_inf)`.
 

@@ -196,7 +196,8 @@ fn held_propagators_change_no_result() {
 
 /// A guessed `G_lambda` only steers the first corrector steps: with a good guess, a bad
 /// one or none, the corrector lands on the same branch point, and the `G_lambda` it
-/// returns is the central difference at that point, never the guess.
+/// returns is the difference at that point (forward, within 1e-5 of the central one),
+/// never the guess.
 #[test]
 fn guessed_g_lambda_changes_no_solution() {
     use geardyn_cont::shooting::{correct, correct_guided, g_lambda, pack, tangent};
