@@ -169,7 +169,6 @@ impl PeriodicProblem for GearProblem {
                 return Ok(());
             }
         }
-        self.chosen_at = Some(param);
         let wrap = |source| ContError::Flow { param, source };
         match self.cells {
             Some(hint) => {
@@ -186,6 +185,7 @@ impl PeriodicProblem for GearProblem {
                 self.cells = Some(e.n_cells());
             }
         }
+        self.chosen_at = Some(param);
         Ok(())
     }
     fn propagate(
