@@ -194,30 +194,40 @@ pub fn expmv(
 /// a stack matrix, without scaling: the core of the fixed-size exponentials of the flow
 /// and stability kernels.
 pub fn pade_fixed<const D: usize>(a: &SMatrix<f64, D, D>, m: usize) -> SMatrix<f64, D, D> {
+    let (q, v) = pade_even(a, m);
+    let u = a * q;
+    solve(v - u, v + u)
+}
+
+/// The even polynomials of the degree-`m` Padé approximant at `A`: `(Q, V)` with
+/// `Q = sum c_{2k+1} A^{2k}` (so `U = A Q`) and `V = sum c_{2k} A^{2k}`, shared by the
+/// full and the block (augmented) exponentials.
+pub(crate) fn pade_even<const D: usize>(
+    a: &SMatrix<f64, D, D>,
+    m: usize,
+) -> (SMatrix<f64, D, D>, SMatrix<f64, D, D>) {
     let c = pade_coefficients(m);
     let id = SMatrix::<f64, D, D>::identity();
     let a2 = a * a;
-    let (u, v) = if m < 13 {
-        // U = A * sum c_{2k+1} A^{2k}, V = sum c_{2k} A^{2k}
+    if m < 13 {
         let mut pow = a2;
-        let mut u_even = id * c[1] + a2 * c[3];
+        let mut q = id * c[1] + a2 * c[3];
         let mut v = id * c[0] + a2 * c[2];
         for k in 2..=m / 2 {
             pow *= a2;
-            u_even += pow * c[2 * k + 1];
+            q += pow * c[2 * k + 1];
             v += pow * c[2 * k];
         }
-        (a * u_even, v)
+        (q, v)
     } else {
         let a4 = a2 * a2;
         let a6 = a4 * a2;
         let u_inner = a6 * c[13] + a4 * c[11] + a2 * c[9];
-        let u = a * (a6 * u_inner + a6 * c[7] + a4 * c[5] + a2 * c[3] + id * c[1]);
+        let q = a6 * u_inner + a6 * c[7] + a4 * c[5] + a2 * c[3] + id * c[1];
         let v_inner = a6 * c[12] + a4 * c[10] + a2 * c[8];
         let v = a6 * v_inner + a6 * c[6] + a4 * c[4] + a2 * c[2] + id * c[0];
-        (u, v)
-    };
-    solve(v - u, v + u)
+        (q, v)
+    }
 }
 
 /// `X = P^-1 Q` by Gaussian elimination with partial pivoting (the Padé denominator is

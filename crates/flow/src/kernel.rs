@@ -17,7 +17,7 @@
 //! squaring is `[[E^2, E e + e], [0, 1]]`: the same approximant as the full matrix's, at
 //! about half the work for the 1-DOF gear pair (`K = 2`).
 
-use crate::expm::{pade_fixed, MAX_SQUARINGS, THETA};
+use crate::expm::{pade_even, pade_fixed, MAX_SQUARINGS, THETA};
 use crate::FlowError;
 use nalgebra::{DMatrix, SMatrix, SMatrixView, SVector, SVectorView};
 
@@ -39,6 +39,20 @@ pub(crate) trait CellKernel: Send + Sync {
     fn mul_vec(&self, p: &[f64], z: &[f64], out: &mut [f64]);
     /// `out = p q`, at the kernel's fixed size.
     fn mul_mat(&self, p: &[f64], q: &[f64], out: &mut [f64]);
+}
+
+/// `out = p z` for column-major `D x D` slices.
+fn mul_vec_fixed<const D: usize>(p: &[f64], z: &[f64], out: &mut [f64]) {
+    let p = SMatrixView::<f64, D, D>::from_slice(p);
+    let z = SVectorView::<f64, D>::from_slice(z);
+    out.copy_from_slice((p * z).as_slice());
+}
+
+/// `out = p q` for column-major `D x D` slices.
+fn mul_mat_fixed<const D: usize>(p: &[f64], q: &[f64], out: &mut [f64]) {
+    let p = SMatrixView::<f64, D, D>::from_slice(p);
+    let q = SMatrixView::<f64, D, D>::from_slice(q);
+    out.copy_from_slice((p * q).as_slice());
 }
 
 /// The matrices of one region and their commutators.
@@ -115,14 +129,10 @@ impl<const D: usize> CellKernel for Affine<D> {
         a.abs().column_sum().max()
     }
     fn mul_vec(&self, p: &[f64], z: &[f64], out: &mut [f64]) {
-        let p = SMatrixView::<f64, D, D>::from_slice(p);
-        let z = SVectorView::<f64, D>::from_slice(z);
-        out.copy_from_slice((p * z).as_slice());
+        mul_vec_fixed::<D>(p, z, out);
     }
     fn mul_mat(&self, p: &[f64], q: &[f64], out: &mut [f64]) {
-        let p = SMatrixView::<f64, D, D>::from_slice(p);
-        let q = SMatrixView::<f64, D, D>::from_slice(q);
-        out.copy_from_slice((p * q).as_slice());
+        mul_mat_fixed::<D>(p, q, out);
     }
 }
 
@@ -186,36 +196,9 @@ impl<const K: usize> Block<K> {
 /// `exp([[B, w], [0, 0]]) = [[E, e], [0, 1]]` by the Padé approximant of degree `m`
 /// without scaling (see the module text): `(E, e)`.
 fn pade_block<const K: usize>(o: &Block<K>, m: usize) -> (SMatrix<f64, K, K>, SVector<f64, K>) {
-    let c = crate::expm::pade_coefficients(m);
-    let (b, id) = (&o.m, SMatrix::<f64, K, K>::identity());
-    let b2 = b * b;
-    // Q(B^2) = sum c_{2k+1} B^2k (U = [[B Q, Q w], [0, 0]]), V_B = sum c_2k B^2k
-    let (q, v) = if m < 13 {
-        let mut pow = b2;
-        let mut q = id * c[1] + b2 * c[3];
-        let mut v = id * c[0] + b2 * c[2];
-        for k in 2..=m / 2 {
-            pow *= b2;
-            q += pow * c[2 * k + 1];
-            v += pow * c[2 * k];
-        }
-        (q, v)
-    } else {
-        let b4 = b2 * b2;
-        let b6 = b4 * b2;
-        let q = b6 * (b6 * c[13] + b4 * c[11] + b2 * c[9])
-            + b6 * c[7]
-            + b4 * c[5]
-            + b2 * c[3]
-            + id * c[1];
-        let v = b6 * (b6 * c[12] + b4 * c[10] + b2 * c[8])
-            + b6 * c[6]
-            + b4 * c[4]
-            + b2 * c[2]
-            + id * c[0];
-        (q, v)
-    };
-    let u = b * q;
+    // U = [[B Q, Q w], [0, 0]], V = [[V_B, .], [0, c0]]
+    let (q, v) = pade_even(&o.m, m);
+    let u = o.m * q;
     solve_block(v - u, v + u, q * o.v * 2.0)
 }
 
@@ -407,14 +390,10 @@ impl<const K: usize, const D: usize> CellKernel for Augmented<K, D> {
             .fold(0.0, f64::max)
     }
     fn mul_vec(&self, p: &[f64], z: &[f64], out: &mut [f64]) {
-        let p = SMatrixView::<f64, D, D>::from_slice(p);
-        let z = SVectorView::<f64, D>::from_slice(z);
-        out.copy_from_slice((p * z).as_slice());
+        mul_vec_fixed::<D>(p, z, out);
     }
     fn mul_mat(&self, p: &[f64], q: &[f64], out: &mut [f64]) {
-        let p = SMatrixView::<f64, D, D>::from_slice(p);
-        let q = SMatrixView::<f64, D, D>::from_slice(q);
-        out.copy_from_slice((p * q).as_slice());
+        mul_mat_fixed::<D>(p, q, out);
     }
 }
 
