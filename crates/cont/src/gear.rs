@@ -3,11 +3,12 @@
 //! [`Params::set`]), and the public functions the CLI calls, [`branch`] and [`jumps`],
 //! with their serde output.
 
-use crate::floquet::multipliers;
+use crate::floquet::{is_stable, multipliers};
 use crate::palc::{
     continuation, solve_at, ContOptions, ContStats, CoreBranch, Point, SpecialKind, Stop,
 };
 use crate::problem::{OrbitInfo, PeriodicProblem, Propagation};
+use crate::shooting::newton;
 use crate::switching::switch_period_doubling;
 use crate::ContError;
 use geardyn_flow::measures::segment_root;
@@ -284,74 +285,57 @@ const LAND_LOOSE: f64 = 1e-5;
 /// The attractor reached by marching from `x0` (the engine's own choice of cells): its
 /// section state, periodicity, and the [`GearSummary`] over its period (over
 /// `max_subharmonic` periods when none was found). The march runs until the samples
-/// repeat with some period `k` to [`LAND_LOOSE`]; Newton on the `k`-period map (exact
-/// monodromy, the march's cells) then converges to the orbit, kept when it is stable (it
-/// is the attractor the march was settling on); otherwise the march goes on to
-/// `steady.tol`.
+/// repeat with some period `k` to [`LAND_LOOSE`]; [`newton`] on the `k`-period map
+/// (exact monodromy, the march's cells) then converges to the orbit, kept when it is
+/// stable (it is the attractor the march was settling on); otherwise the march goes on
+/// to `steady.tol`.
 fn land(
     sys: &GearSystem,
     x0: &[f64],
     opts: &BranchOptions,
-) -> Result<(Vec<f64>, geardyn_flow::Periodicity, GearSummary), geardyn_flow::FlowError> {
+) -> Result<(Vec<f64>, geardyn_flow::Periodicity, GearSummary), ContError> {
     use geardyn_flow::Periodicity;
+    let omega = sys.params().mesh.omega;
+    let wrap = |source| ContError::Flow {
+        param: omega,
+        source,
+    };
     let n = sys.n_phys();
-    let mut engine = Engine::new(sys, opts.flow.clone())?;
-    let st = engine.state(x0, 0)?;
+    let mut engine = Engine::new(sys, opts.flow.clone()).map_err(wrap)?;
+    let st = engine.state(x0, 0).map_err(wrap)?;
     let loose = SteadyOptions {
         tol: opts.steady.tol.max(LAND_LOOSE),
         ..opts.steady.clone()
     };
-    let first = geardyn_flow::march_to_steady(&mut engine, st, &loose)?;
+    let first = geardyn_flow::march_to_steady(&mut engine, st, &loose).map_err(wrap)?;
     if let Periodicity::Periodic { period: k } = first.periodicity {
-        // a failed shot (diverged, singular) leaves the march to decide
-        if let Ok(Some(x)) = shoot_stable(&mut engine, &first.state, k, &opts.cont.newton) {
-            let st = engine.state(&x, 0)?;
-            let info = measure(&mut engine, st, k)?;
-            return Ok((x, first.periodicity, info.summary));
+        // the shot at this W with the march's cell count and cells
+        let flow = FlowOptions {
+            cells: Some(engine.n_cells()),
+            ..opts.flow.clone()
+        };
+        let mut prob = GearProblem::new(sys.params(), "omega", flow)?;
+        let props = engine.take_propagators();
+        prob.held = Some((omega, props.clone()));
+        engine.reuse_propagators(props);
+        let x = DVector::from_column_slice(&first.state.z.as_slice()[..n]);
+        // a failed shot (diverged, singular) or an unstable orbit leaves the march to decide
+        if let Ok(sol) = newton(&mut prob, &x, k, &opts.cont.newton) {
+            if multipliers(&sol.monodromy, omega).is_ok_and(|mu| is_stable(&mu)) {
+                let info = prob.orbit_info(&sol.x, k)?;
+                return Ok((sol.x.as_slice().to_vec(), first.periodicity, info.summary));
+            }
         }
     }
-    let end = geardyn_flow::march_to_steady(&mut engine, first.state, &opts.steady)?;
+    let end =
+        geardyn_flow::march_to_steady(&mut engine, first.state, &opts.steady).map_err(wrap)?;
     let k = match end.periodicity {
         Periodicity::Periodic { period } => period,
         Periodicity::NotPeriodic => opts.steady.max_subharmonic,
     };
     let x = end.state.z.as_slice()[..n].to_vec();
-    let info = measure(&mut engine, end.state, k)?;
+    let info = measure(&mut engine, end.state, k).map_err(wrap)?;
     Ok((x, end.periodicity, info.summary))
-}
-
-/// Newton on the `k`-period map from `st` (on a section `t = j T`, the same map by
-/// periodicity): the orbit's section state when it converges to the shooting tolerance
-/// and is stable, `None` otherwise.
-fn shoot_stable(
-    engine: &mut Engine<'_, GearSystem>,
-    st: &geardyn_flow::FlowState,
-    k: usize,
-    newton: &crate::NewtonOptions,
-) -> Result<Option<Vec<f64>>, geardyn_flow::FlowError> {
-    let n = engine.system().n_phys();
-    let mut x = DVector::from_column_slice(&st.z.as_slice()[..n]);
-    let rec = Record {
-        segments: false,
-        monodromy: true,
-    };
-    for _ in 0..=newton.max_iter {
-        let mut s = engine.state(x.as_slice(), 0)?;
-        let adv = engine.advance(&mut s, k, rec)?;
-        let g = s.z.rows(0, n) - &x;
-        let mono = adv.monodromy.map(|m| engine.physical_block(&m));
-        let Some(mono) = mono else { return Ok(None) };
-        if g.amax() <= newton.tol * (1.0 + x.amax()) {
-            let stable = multipliers(&mono, 0.0).is_ok_and(|mu| crate::floquet::is_stable(&mu));
-            return Ok(stable.then(|| x.as_slice().to_vec()));
-        }
-        let j = mono - DMatrix::identity(n, n);
-        let Some(dx) = crate::linalg::solve(&j, &(-g)) else {
-            return Ok(None);
-        };
-        x += dx;
-    }
-    Ok(None)
 }
 
 /// Extremes of every position coordinate and the mean of one.
@@ -686,10 +670,7 @@ pub fn start_orbit(
 ) -> Result<crate::shooting::Solution, ContError> {
     prob.set_param(value)?;
     let sys = prob.system().clone();
-    let (x0, _, _) = land(&sys, &sys.static_state(), opts).map_err(|source| ContError::Flow {
-        param: value,
-        source,
-    })?;
+    let (x0, _, _) = land(&sys, &sys.static_state(), opts)?;
     let x0 = DVector::from_vec(x0);
     // the marched attractor may have another period than the one asked for: then try
     // Newton from the static state too
@@ -833,11 +814,7 @@ pub fn jumps_of(
         let mut p = params.clone();
         p.mesh.omega = omega_after;
         let sys = GearSystem::new(&p).map_err(model_err(omega_after))?;
-        let (_, periodicity, after) =
-            land(&sys, sp.point.x.as_slice(), opts).map_err(|source| ContError::Flow {
-                param: omega_after,
-                source,
-            })?;
+        let (_, periodicity, after) = land(&sys, sp.point.x.as_slice(), opts)?;
         out.push(Jump {
             kind: if dir > 0.0 {
                 JumpKind::UpSweep
