@@ -44,9 +44,8 @@ pub struct GearProblem {
     value: f64,
     sys: GearSystem,
     flow: FlowOptions,
-    cells: Option<usize>,
-    /// The parameter value the cell count was last chosen at.
-    chosen_at: Option<f64>,
+    /// The cell count chosen by `adapt` and the parameter value it was chosen at.
+    chosen: Option<(usize, f64)>,
     /// The cell propagators of the last engine at the parameter value they belong to:
     /// an orbit measured at the value of the last Newton iterate, or Newton at a fixed
     /// value, reuses them instead of computing every cell again.
@@ -78,8 +77,7 @@ impl GearProblem {
             value,
             sys,
             flow,
-            cells: None,
-            chosen_at: None,
+            chosen: None,
             held: None,
         })
     }
@@ -94,9 +92,14 @@ impl GearProblem {
         &self.params
     }
 
+    /// The count `adapt` chose.
+    fn cells(&self) -> Option<usize> {
+        self.chosen.map(|(n, _)| n)
+    }
+
     /// The cell count in use (`None` before the first [`PeriodicProblem::adapt`]).
     pub fn cell_count(&self) -> Option<usize> {
-        self.flow.cells.or(self.cells)
+        self.flow.cells.or(self.cells())
     }
 }
 
@@ -165,28 +168,25 @@ impl PeriodicProblem for GearProblem {
             return Ok(());
         }
         let param = self.value;
-        if let (Some(_), Some(at)) = (self.cells, self.chosen_at) {
+        if let Some((_, at)) = self.chosen {
             if (param - at).abs() <= RECHOOSE * (1.0 + at.abs()) {
                 return Ok(());
             }
         }
         let wrap = |source| ContError::Flow { param, source };
-        match self.cells {
+        let n = match self.cells() {
             Some(hint) => {
                 let held = match self.held.take() {
                     Some((v, props)) if v == param => Some(props),
                     _ => None,
                 };
                 let mut e = Engine::new_near(&self.sys, opts, hint, held).map_err(wrap)?;
-                self.cells = Some(e.n_cells());
                 self.held = Some((param, e.take_propagators()));
+                e.n_cells()
             }
-            None => {
-                let e = Engine::new(&self.sys, opts).map_err(wrap)?;
-                self.cells = Some(e.n_cells());
-            }
-        }
-        self.chosen_at = Some(param);
+            None => Engine::new(&self.sys, opts).map_err(wrap)?.n_cells(),
+        };
+        self.chosen = Some((n, param));
         Ok(())
     }
     fn propagate(
@@ -199,7 +199,7 @@ impl PeriodicProblem for GearProblem {
         let wrap = |source| ContError::Flow { param, source };
         let n = self.sys.n_phys();
         let (mut engine, reused) =
-            engine_at(&self.sys, &self.flow, self.cells, param, &mut self.held)?;
+            engine_at(&self.sys, &self.flow, self.cells(), param, &mut self.held)?;
         let mut st = engine.state(x.as_slice(), 0).map_err(wrap)?;
         let adv = engine
             .advance(
@@ -231,7 +231,8 @@ impl PeriodicProblem for GearProblem {
     ) -> Result<OrbitInfo<GearSummary>, ContError> {
         let param = self.value;
         let wrap = |source| ContError::Flow { param, source };
-        let (mut engine, _) = engine_at(&self.sys, &self.flow, self.cells, param, &mut self.held)?;
+        let (mut engine, _) =
+            engine_at(&self.sys, &self.flow, self.cells(), param, &mut self.held)?;
         let st = engine.state(x.as_slice(), 0).map_err(wrap)?;
         let info = measure(&mut engine, st, periods);
         let props = engine.take_propagators();
@@ -425,8 +426,9 @@ fn orbit_stats(
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct BranchOptions {
-    /// Integrator options (the cell count is chosen from `flow.tol` at every accepted
-    /// point and held fixed until the next).
+    /// Integrator options (the cell count is chosen from `flow.tol` at an accepted point
+    /// once the parameter has moved more than [`RECHOOSE`]` (1 + |lambda|)` from where it
+    /// was last chosen, and held fixed in between).
     pub flow: FlowOptions,
     /// Continuation options.
     pub cont: ContOptions,
