@@ -7,7 +7,7 @@ timings or versions are skipped. Usage: same_numbers.py A B [--tol 1e-12]
 """
 import json, math, pathlib, sys
 
-SKIP = {"elapsed_s", "wall_s", "seconds", "version_string", "geardyn_version"}
+SKIP = {"notes", "elapsed_s", "wall_s", "seconds", "version_string", "geardyn_version"}
 
 
 def compare(a, b, path, tol, bad):
