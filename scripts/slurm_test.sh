@@ -10,7 +10,7 @@
 # munge packages; builds nothing. Exit 0 only if the merged chart equals the single run.
 set -euo pipefail
 repo=$(cd "$(dirname "$0")/.." && pwd)
-bin=$(realpath "${1:-$repo/target/release/geardyn}")
+bin=$(realpath -m "${1:-$repo/target/release/geardyn}")
 doc=$repo/docs/scale-out.md
 shards=3
 # the chart of the test: small, so that the four runs take seconds
@@ -18,9 +18,11 @@ chart_args=("$repo/data/paper/fig04.json" --x omega:0.5:1.0 --y eps:0:0.2 --grid
 wait_s=60    # bound on each daemon's start
 job_s=300    # bound on the array job
 
+export PATH=$PATH:/usr/sbin:/sbin    # munged, slurmctld and slurmd live in sbin
+
 fail() { echo "slurm test: FAIL: $*" >&2; exit 1; }
 [ -x "$bin" ] || fail "no geardyn binary at $bin (build it with cargo build --release)"
-for tool in munged mungekey slurmctld slurmd sbatch scontrol sinfo scancel python3; do
+for tool in munged mungekey slurmctld slurmd sbatch scontrol sinfo squeue scancel python3; do
   command -v "$tool" >/dev/null || fail "$tool not found (apt-get install slurm-wlm munge)"
 done
 [ "$(id -u)" = 0 ] || fail "must run as root (slurmd launches the job steps)"
@@ -45,7 +47,11 @@ logs() {
 cleanup() {
   local rc=$? p i
   trap - EXIT INT TERM
-  if [ -n "$jobid" ]; then scancel "$jobid" 2>/dev/null || true; fi
+  if [ -n "$jobid" ]; then
+    # cancel and let slurmd end the job steps before it stops (at most 15 s)
+    scancel "$jobid" 2>/dev/null || true
+    for _ in $(seq 30); do squeue -h -j "$jobid" 2>/dev/null | grep -q . || break; sleep 0.5; done
+  fi
   [ "$rc" = 0 ] || logs
   # stop in reverse start order: slurmd, slurmctld, munged
   for ((i = ${#pids[@]} - 1; i >= 0; i--)); do
@@ -98,8 +104,6 @@ StateSaveLocation=$tmp/ctld
 SlurmdSpoolDir=$tmp/spool
 SlurmctldPidFile=$tmp/run/slurmctld.pid
 SlurmdPidFile=$tmp/run/slurmd.pid
-SlurmctldLogFile=$tmp/log/slurmctld.log
-SlurmdLogFile=$tmp/log/slurmd.log
 SlurmctldDebug=info
 SlurmdDebug=info
 PlugStackConfig=$tmp/plugstack.conf
@@ -125,15 +129,15 @@ echo "slurm test: cluster in $tmp (ports $ctld_port, $slurmd_port; node: $hw)"
 mungekey --create --keyfile="$tmp/key/munge.key"
 munged --foreground --key-file="$tmp/key/munge.key" --socket="$tmp/run/munge.socket" \
   --pid-file="$tmp/run/munged.pid" --seed-file="$tmp/key/munged.seed" \
-  --log-file="$tmp/log/munged.log" >>"$tmp/log/munged.log" 2>&1 &
+  >>"$tmp/log/munged.log" 2>&1 &
 pids+=($!)
 wait_for munged "$wait_s" test -S "$tmp/run/munge.socket"
 
-slurmctld -D -c -f "$tmp/slurm.conf" >>"$tmp/log/slurmctld.out.log" 2>&1 &
+slurmctld -D -c -f "$tmp/slurm.conf" >>"$tmp/log/slurmctld.log" 2>&1 &
 pids+=($!)
 wait_for slurmctld "$wait_s" sh -c 'scontrol ping | grep -q "is UP"'
 
-slurmd -D -N localhost -f "$tmp/slurm.conf" >>"$tmp/log/slurmd.out.log" 2>&1 &
+slurmd -D -N localhost -f "$tmp/slurm.conf" >>"$tmp/log/slurmd.log" 2>&1 &
 pids+=($!)
 wait_for "node localhost (idle)" "$wait_s" sh -c 'sinfo -h -n localhost -o %T | grep -qx idle'
 # the daemons listen on the loopback address only (no IPv4 wildcard, no IPv6 socket)
