@@ -90,7 +90,7 @@ print(*(s.getsockname()[1] for s in ss))')
 hw=$(slurmd -C | head -n 1 | sed 's/^NodeName=[^ ]* //')
 cat >"$tmp/slurm.conf" <<EOF
 ClusterName=geardyn-test
-SlurmctldHost=localhost
+SlurmctldHost=localhost(127.0.0.1)
 SlurmctldPort=$ctld_port
 SlurmdPort=$slurmd_port
 CommunicationParameters=NoCtldInAddrAny,NoInAddrAny
