@@ -34,7 +34,8 @@ mkdir -m 700 "$tmp/key"
 mkdir -m 755 "$tmp/run"
 mkdir "$tmp/ctld" "$tmp/spool" "$tmp/log" "$tmp/bin" "$tmp/work"
 pids=()
-jobid=
+sbatch_pid=
+job_done=
 
 logs() {
   local f
@@ -47,8 +48,10 @@ logs() {
 cleanup() {
   local rc=$? p i
   trap - EXIT INT TERM
-  if [ -n "$jobid" ]; then
+  if [ -n "$sbatch_pid" ]; then kill "$sbatch_pid" 2>/dev/null || true; fi
+  if [ -z "$job_done" ] && [ -s "$tmp/jobid" ]; then
     # cancel and let slurmd end the job steps before it stops (at most 15 s)
+    jobid=$(cut -d';' -f1 "$tmp/jobid")
     scancel "$jobid" 2>/dev/null || true
     for _ in $(seq 30); do squeue -h -j "$jobid" 2>/dev/null | grep -q . || break; sleep 0.5; done
   fi
@@ -164,17 +167,19 @@ mkdir -p shards
 # the command line overrides the script's --array (N shards) and --cpus-per-task (the
 # script asks for 4 CPUs, more than a small test machine may have)
 # --wait: sbatch returns when every task ended, with the highest exit code of the tasks;
-# --parsable prints the job id at submission, so a job that outlives the bound is cancelled
-set +e
+# --parsable prints the job id at submission, so a job that outlives the bound or an
+# interrupted test is cancelled; run in the background so that a signal is not held up
 timeout "$job_s" sbatch --parsable --wait --array=1-$shards --cpus-per-task=1 \
-  chart.sbatch "${chart_args[@]}" >"$tmp/jobid"
-rc=$?
-set -e
+  chart.sbatch "${chart_args[@]}" >"$tmp/jobid" &
+sbatch_pid=$!
+rc=0
+wait "$sbatch_pid" || rc=$?
+sbatch_pid=
 jobid=$(cut -d';' -f1 "$tmp/jobid")
 [ "$rc" != 124 ] || fail "array job ${jobid:-?} still running after ${job_s} s"
-for f in shards/*.log; do echo "---- $f"; cat "$f"; done
+for f in shards/*.log; do [ -e "$f" ] || continue; echo "---- $f"; cat "$f"; done
 [ "$rc" = 0 ] || fail "array job ${jobid:-?} failed (sbatch --wait exit $rc)"
-jobid=
+job_done=1
 echo "slurm test: array job done after ${SECONDS} s"
 
 geardyn merge shards/chart-*.json --out merged.json --svg merged.svg
