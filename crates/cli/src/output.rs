@@ -4,7 +4,8 @@
 use anyhow::Context;
 use geardyn_model::ModelError;
 use serde::Serialize;
-use std::path::Path;
+use std::io::Write;
+use std::path::{Path, PathBuf};
 
 /// `{"name": ..., "version": ...}` of an output document.
 #[derive(Debug, Clone, Serialize)]
@@ -54,7 +55,120 @@ pub fn message(err: &anyhow::Error) -> String {
     msg
 }
 
-/// Write `doc` as pretty JSON to `out` or stdout.
+/// Check an output path before any work: its folder exists, it is not a folder itself,
+/// it can be created there, and it is none of `inputs` (the same file by canonical path
+/// or inode). Errors name `flag` and exit with code 2.
+///
+/// # Errors
+/// [`InputError`].
+pub fn check_output(flag: &str, path: &Path, inputs: &[&Path]) -> Result<(), InputError> {
+    let bad = |why: String| InputError(format!("{flag} {}: {why}", path.display()));
+    if path.as_os_str().is_empty() {
+        return Err(InputError(format!("{flag}: the path is empty")));
+    }
+    let dir = folder(path);
+    match std::fs::metadata(&dir) {
+        Ok(m) if m.is_dir() => {}
+        Ok(_) => return Err(bad(format!("{} is not a folder", dir.display()))),
+        Err(e) => return Err(bad(format!("folder {}: {e}", dir.display()))),
+    }
+    if let Ok(m) = std::fs::metadata(path) {
+        if m.is_dir() {
+            return Err(bad("is a folder".into()));
+        }
+        if !m.is_file() {
+            return Err(bad(
+                "is not a regular file (a device, FIFO or socket)".into()
+            ));
+        }
+    }
+    if let Some(input) = inputs.iter().find(|i| same_file(path, i)) {
+        return Err(bad(format!(
+            "is the input {}: an output never replaces an input",
+            input.display()
+        )));
+    }
+    // a temporary file is what the real write creates first
+    let probe = temp_path(path);
+    std::fs::OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .open(&probe)
+        .map_err(|e| bad(format!("cannot create a file in {}: {e}", dir.display())))?;
+    let _ = std::fs::remove_file(&probe);
+    Ok(())
+}
+
+/// Whether `a` and `b` name the same existing file.
+fn same_file(a: &Path, b: &Path) -> bool {
+    use std::os::unix::fs::MetadataExt;
+    match (std::fs::metadata(a), std::fs::metadata(b)) {
+        (Ok(x), Ok(y)) => x.dev() == y.dev() && x.ino() == y.ino(),
+        _ => match (std::fs::canonicalize(a), std::fs::canonicalize(b)) {
+            (Ok(x), Ok(y)) => x == y,
+            _ => false,
+        },
+    }
+}
+
+/// The folder a path's file lives in (`.` for a bare name).
+fn folder(path: &Path) -> PathBuf {
+    match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    }
+}
+
+/// A fresh temporary name next to `path` (same folder, so the rename is atomic).
+fn temp_path(path: &Path) -> PathBuf {
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    static SERIAL: AtomicUsize = AtomicUsize::new(0);
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    folder(path).join(format!(
+        ".{name}.tmp-{}-{}",
+        std::process::id(),
+        SERIAL.fetch_add(1, Ordering::Relaxed)
+    ))
+}
+
+/// Write `bytes` to `path` atomically and durably: a temporary file in the same folder,
+/// flushed to disk, renamed over `path`, the folder flushed. A failure at any point leaves
+/// the old `path` as it was.
+///
+/// # Errors
+/// The I/O error, with the path.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
+    write_atomic_with(path, |f| f.write_all(bytes))
+}
+
+/// [`write_atomic`] with the content written by `fill` (tests inject a failing writer).
+fn write_atomic_with(
+    path: &Path,
+    fill: impl FnOnce(&mut std::fs::File) -> std::io::Result<()>,
+) -> anyhow::Result<()> {
+    let tmp = temp_path(path);
+    let result = (|| -> std::io::Result<()> {
+        let mut f = std::fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(&tmp)?;
+        fill(&mut f)?;
+        f.sync_all()?;
+        std::fs::rename(&tmp, path)?;
+        // the rename itself is durable once the folder is
+        std::fs::File::open(folder(path))?.sync_all()
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result.with_context(|| format!("writing {}", path.display()))
+}
+
+/// Write `doc` as pretty JSON to `out` (atomically) or stdout. A closed stdout (`| head`)
+/// is not an error: the reader wanted no more.
 ///
 /// # Errors
 /// Serialization or I/O failure.
@@ -62,11 +176,97 @@ pub fn write_json<T: Serialize>(doc: &T, out: Option<&Path>) -> anyhow::Result<(
     let mut text = serde_json::to_string_pretty(doc).context("serializing the output")?;
     text.push('\n');
     match out {
-        Some(p) => std::fs::write(p, text).with_context(|| format!("writing {}", p.display())),
-        None => {
-            use std::io::Write;
-            let mut so = std::io::stdout().lock();
-            so.write_all(text.as_bytes()).context("writing to stdout")
-        }
+        Some(p) => write_atomic(p, text.as_bytes()),
+        None => write_stdout(text.as_bytes()),
+    }
+}
+
+/// Write text to stdout; a closed pipe ends the output quietly.
+///
+/// # Errors
+/// Any other I/O failure.
+pub fn write_stdout(bytes: &[u8]) -> anyhow::Result<()> {
+    let mut so = std::io::stdout().lock();
+    match so.write_all(bytes).and_then(|()| so.flush()) {
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        r => r.context("writing to stdout"),
+    }
+}
+
+/// Write a picture (SVG) after its JSON: atomically, and never touching the JSON, so a
+/// failing picture keeps the numbers.
+///
+/// # Errors
+/// The I/O error, saying that the JSON was kept.
+pub fn write_picture(path: &Path, svg: &str) -> anyhow::Result<()> {
+    write_atomic(path, svg.as_bytes()).context("the picture was not written (the JSON was)")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn scratch(name: &str) -> PathBuf {
+        let dir =
+            std::env::temp_dir().join(format!("geardyn-output-{}-{name}", std::process::id()));
+        std::fs::create_dir_all(&dir).expect("scratch folder");
+        dir
+    }
+
+    #[test]
+    fn a_failing_write_keeps_the_old_file() {
+        let dir = scratch("fail");
+        let target = dir.join("fig04.json");
+        std::fs::write(&target, "old and good").expect("old file");
+        let err = write_atomic_with(&target, |f| {
+            f.write_all(b"half of the new")?;
+            Err(std::io::Error::other("disk full"))
+        })
+        .expect_err("the injected failure is reported");
+        assert!(format!("{err:#}").contains("disk full"), "{err:#}");
+        assert_eq!(
+            std::fs::read_to_string(&target).expect("reads"),
+            "old and good"
+        );
+        let left: Vec<_> = std::fs::read_dir(&dir).expect("lists").collect();
+        assert_eq!(left.len(), 1, "the temporary file is removed: {left:?}");
+        write_atomic(&target, b"new").expect("a good write");
+        assert_eq!(std::fs::read_to_string(&target).expect("reads"), "new");
+        std::fs::remove_dir_all(&dir).expect("cleanup");
+    }
+
+    #[test]
+    fn a_folder_in_place_of_the_target_fails_and_keeps_it() {
+        let dir = scratch("folder");
+        let target = dir.join("x.json");
+        std::fs::create_dir_all(target.join("inside")).expect("folder target");
+        assert!(write_atomic(&target, b"new").is_err());
+        assert!(target.join("inside").is_dir());
+        let e = check_output("--out", &target, &[]).expect_err("refused");
+        assert!(
+            e.0.starts_with("--out ") && e.0.contains("is a folder"),
+            "{}",
+            e.0
+        );
+        std::fs::remove_dir_all(&dir).expect("cleanup");
+    }
+
+    #[test]
+    fn an_output_equal_to_an_input_is_refused() {
+        let dir = scratch("input");
+        let input = dir.join("case.json");
+        std::fs::write(&input, "{}").expect("input");
+        let alias = dir.join(".").join("case.json");
+        let e = check_output("--svg", &alias, &[&input]).expect_err("refused");
+        assert!(
+            e.0.starts_with("--svg ") && e.0.contains("is the input"),
+            "{}",
+            e.0
+        );
+        assert!(check_output("--svg", &dir.join("other.svg"), &[&input]).is_ok());
+        let e = check_output("--out", &dir.join("no/such/x.json"), &[]).expect_err("refused");
+        assert!(e.0.contains("folder"), "{}", e.0);
+        assert_eq!(std::fs::read_to_string(&input).expect("reads"), "{}");
+        std::fs::remove_dir_all(&dir).expect("cleanup");
     }
 }

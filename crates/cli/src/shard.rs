@@ -41,6 +41,23 @@ impl Shard {
         Ok(Self { k, n })
     }
 
+    /// The rules of [`Shard::parse`] for a shard read back from a file.
+    ///
+    /// # Errors
+    /// Why it breaks them.
+    pub fn check(&self) -> Result<(), String> {
+        if self.n == 0 || self.n > MAX_SHARDS {
+            return Err(format!("n = {} must be between 1 and {MAX_SHARDS}", self.n));
+        }
+        if self.k == 0 || self.k > self.n {
+            return Err(format!(
+                "k = {} must be between 1 and n = {}",
+                self.k, self.n
+            ));
+        }
+        Ok(())
+    }
+
     /// Parse an optional `--shard`.
     pub fn from_arg(spec: Option<&str>) -> Result<Option<Self>, InputError> {
         spec.map(Self::parse).transpose()

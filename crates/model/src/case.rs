@@ -4,6 +4,7 @@ use crate::params::Params;
 use crate::ModelError;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
+use std::sync::Arc;
 
 /// Schema name of case files.
 pub const CASE_SCHEMA: &str = "geardyn.case/1";
@@ -136,7 +137,7 @@ impl Case {
             if !(a.is_finite() && b.is_finite() && 0.0 < a && a < b) {
                 return Err(ModelError::InvalidField {
                     field: "figure.omega_range".into(),
-                    value: format!("[{a}, {b}]"),
+                    value: format!("[{}, {}]", crate::error::show(a), crate::error::show(b)),
                     rule: "must be [from, to] with 0 < from < to".into(),
                 });
             }
@@ -153,7 +154,7 @@ impl Case {
             if let Err(ModelError::InvalidField { rule, .. }) = p.validate() {
                 return Err(ModelError::InvalidField {
                     field: format!("figure.eps_values[{i}]"),
-                    value: e.to_string(),
+                    value: crate::error::show(*e),
                     rule: format!("each figure eps must be a valid eps: {rule}"),
                 });
             }
@@ -166,25 +167,61 @@ impl Case {
     /// # Errors
     /// Unknown names, or a value that breaks a rule.
     pub fn apply_sets(&mut self, sets: &[(String, f64)]) -> Result<(), ModelError> {
-        for (name, value) in sets {
-            self.params.set(name, *value)?;
-        }
+        let sets: Vec<(&str, f64)> = sets.iter().map(|(k, v)| (k.as_str(), *v)).collect();
+        self.params.set_checked(&sets)?;
         self.validate()
     }
 }
 
-/// A serde_json error with the dotted path of the field it happened in (e.g.
-/// `params.mesh.eps`), found by scanning the text up to the error position.
+/// Largest case file read, in bytes (the shipped ones are a few kB).
+pub const CASE_FILE_MAX_BYTES: u64 = 4 << 20;
+
 /// The text of a file, with the path as shown in messages.
 pub(crate) fn read_text(path: &Path) -> Result<(String, String), ModelError> {
     let shown = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| ModelError::Io {
+    let text = read_limited(path, CASE_FILE_MAX_BYTES).map_err(|e| ModelError::Io {
         path: shown.clone(),
-        reason: e.to_string(),
+        source: Arc::new(e),
     })?;
     Ok((shown, text))
 }
 
+/// Read a regular file of at most `limit` bytes as UTF-8 text.
+///
+/// Directories, devices (`/dev/zero`), FIFOs and sockets are refused before they are
+/// opened (opening a FIFO would block, reading a device might never end); a file longer
+/// than `limit` is refused after reading `limit + 1` bytes.
+///
+/// # Errors
+/// The I/O error, or one of kind `InvalidInput` (not a regular file, too big) or
+/// `InvalidData` (not UTF-8) saying why.
+pub fn read_limited(path: &Path, limit: u64) -> std::io::Result<String> {
+    use std::io::{Error, ErrorKind, Read};
+    let kind = std::fs::metadata(path)?.file_type();
+    if !kind.is_file() {
+        let what = if kind.is_dir() {
+            "is a directory"
+        } else {
+            "is not a regular file (a device, FIFO or socket)"
+        };
+        return Err(Error::new(ErrorKind::InvalidInput, what));
+    }
+    let mut bytes = Vec::new();
+    std::fs::File::open(path)?
+        .take(limit.saturating_add(1))
+        .read_to_end(&mut bytes)?;
+    if bytes.len() as u64 > limit {
+        return Err(Error::new(
+            ErrorKind::InvalidInput,
+            format!("larger than the limit of {} MiB", limit >> 20),
+        ));
+    }
+    String::from_utf8(bytes)
+        .map_err(|_| Error::new(ErrorKind::InvalidData, "stream did not contain valid UTF-8"))
+}
+
+/// A serde_json error with the dotted path of the field it happened in (e.g.
+/// `params.mesh.eps`), found by scanning the text up to the error position.
 fn describe(text: &str, e: &serde_json::Error) -> String {
     let mut msg = e.to_string();
     let path = json_path_at(text, e.line(), e.column());

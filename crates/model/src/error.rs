@@ -1,14 +1,20 @@
 //! Errors of the model layer: bad case files, bad parameters, and engine failures.
 
 use geardyn_flow::FlowError;
+use std::sync::Arc;
 
 /// A model or case failure; every variant names what is wrong.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[derive(Debug, Clone, thiserror::Error)]
 #[non_exhaustive]
 pub enum ModelError {
-    /// The case file could not be read.
-    #[error("cannot read case file {path}: {reason}")]
-    Io { path: String, reason: String },
+    /// The case file could not be read (missing, a directory or special file, too big,
+    /// not UTF-8); the I/O error is the source.
+    #[error("cannot read case file {path}: {source}")]
+    Io {
+        path: String,
+        /// Shared so that the error stays `Clone`.
+        source: Arc<std::io::Error>,
+    },
     /// The case file is not valid JSON or does not match the case schema.
     #[error("case file {path}: {reason}")]
     Parse { path: String, reason: String },
@@ -19,6 +25,9 @@ pub enum ModelError {
         value: String,
         rule: String,
     },
+    /// A parameter name that cannot be right for any value (a harmonic index too large).
+    #[error("invalid parameter name `{name}`: {rule}")]
+    InvalidName { name: String, rule: String },
     /// `--set` named a parameter this model does not have.
     #[error("unknown parameter `{name}` for model {model} (known: {known})")]
     UnknownParameter {
@@ -31,12 +40,76 @@ pub enum ModelError {
     Flow { omega: f64, source: FlowError },
 }
 
+/// Equal variants with equal fields; two I/O errors are equal when their kind and text are
+/// (`std::io::Error` has no `PartialEq`).
+impl PartialEq for ModelError {
+    fn eq(&self, other: &Self) -> bool {
+        use ModelError::*;
+        match (self, other) {
+            (Io { path: a, source: x }, Io { path: b, source: y }) => {
+                a == b && x.kind() == y.kind() && x.to_string() == y.to_string()
+            }
+            (Parse { path: a, reason: x }, Parse { path: b, reason: y }) => a == b && x == y,
+            (
+                InvalidField {
+                    field: a,
+                    value: x,
+                    rule: r,
+                },
+                InvalidField {
+                    field: b,
+                    value: y,
+                    rule: s,
+                },
+            ) => a == b && x == y && r == s,
+            (
+                UnknownParameter {
+                    name: a,
+                    model: x,
+                    known: r,
+                },
+                UnknownParameter {
+                    name: b,
+                    model: y,
+                    known: s,
+                },
+            ) => a == b && x == y && r == s,
+            (InvalidName { name: a, rule: x }, InvalidName { name: b, rule: y }) => {
+                a == b && x == y
+            }
+            (
+                Flow {
+                    omega: a,
+                    source: x,
+                },
+                Flow {
+                    omega: b,
+                    source: y,
+                },
+            ) => a == b && x == y,
+            _ => false,
+        }
+    }
+}
+
 impl ModelError {
     pub(crate) fn field(field: &str, value: f64, rule: &str) -> Self {
         ModelError::InvalidField {
             field: field.to_string(),
-            value: value.to_string(),
+            value: show(value),
             rule: rule.to_string(),
         }
+    }
+}
+
+/// A number as messages show it: the shortest text that reads back to the same f64, in
+/// exponent form when that is shorter (`1e300`, not 301 digits).
+pub fn show(v: f64) -> String {
+    let plain = v.to_string();
+    let exp = format!("{v:e}");
+    if exp.len() < plain.len() {
+        exp
+    } else {
+        plain
     }
 }

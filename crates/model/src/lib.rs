@@ -24,8 +24,8 @@ pub mod response;
 pub mod sweep;
 mod system;
 
-pub use case::{Case, Figure, ModelKind, CASE_SCHEMA};
-pub use error::ModelError;
+pub use case::{read_limited, Case, Figure, ModelKind, CASE_FILE_MAX_BYTES, CASE_SCHEMA};
+pub use error::{show, ModelError};
 pub use params::{Bearings, Mesh, MeshDamping, Params};
 pub use response::{Contact, Response};
 pub use system::{dead_zone, GearSystem};

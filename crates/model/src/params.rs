@@ -1,6 +1,7 @@
 //! Dimensionless parameters of the two models of the paper, with `--set` by name and
 //! validation that names the field and the rule.
 
+use crate::error::show;
 use crate::ModelError;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
@@ -126,6 +127,14 @@ pub(crate) const MAX_HARMONICS: usize = 32;
 /// Largest dimensionless mesh frequency W.
 pub(crate) const OMEGA_MAX: f64 = 1e4;
 
+/// Smallest W (and torque-fluctuation frequency): at W = 1e-3 a mesh period already holds
+/// about 1000 free oscillations, more than the largest cell count resolves.
+pub(crate) const OMEGA_MIN: f64 = 1e-3;
+
+/// Largest magnitude of any other number (loads, damping, stiffness, clearances,
+/// phases): the exponentials and cell counts of the engine stay representable.
+pub(crate) const VALUE_MAX: f64 = 1e6;
+
 const MESH_NAMES: &str =
     "omega, eps, epsN (ratio of harmonic N), fm, fah, fahN, zeta, b, load_ratio (fm / fah1)";
 const BEARING_NAMES: &str =
@@ -136,6 +145,25 @@ fn set_list(list: &mut Vec<f64>, index: usize, value: f64) {
         list.resize(index + 1, 0.0);
     }
     list[index] = value;
+}
+
+/// A harmonic index of `fahN`, `epsN`, `fatN` beyond [`MAX_HARMONICS`] (or too long to
+/// parse) is an error naming the parameter.
+fn check_index(name: &str) -> Result<(), ModelError> {
+    let digits = name.len() - name.trim_end_matches(|c: char| c.is_ascii_digit()).len();
+    let base = &name[..name.len() - digits];
+    if digits > 0 && matches!(base, "fah" | "eps" | "fat") {
+        let r: Option<usize> = name[base.len()..].parse().ok();
+        if r.is_none_or(|r| r > MAX_HARMONICS) {
+            return Err(ModelError::InvalidName {
+                name: name.escape_debug().to_string(),
+                rule: format!(
+                    "the harmonic index of {base}N must be between 1 and {MAX_HARMONICS}"
+                ),
+            });
+        }
+    }
+    Ok(())
 }
 
 /// Split `fah3` into ("fah", Some(3)).
@@ -172,8 +200,8 @@ impl Params {
             if !(fah1.is_finite() && fah1 != 0.0) {
                 return Err(ModelError::InvalidField {
                     field: "load_ratio".into(),
-                    value: value.to_string(),
-                    rule: format!("fm / fah1 needs a finite fah1 != 0 (fah1 = {fah1})"),
+                    value: show(value),
+                    rule: format!("fm / fah1 needs a finite fah1 != 0 (fah1 = {})", show(fah1)),
                 });
             }
             if !value.is_finite() {
@@ -186,17 +214,7 @@ impl Params {
             self.mesh.fm = value * fah1;
             return Ok(());
         }
-        if let (base @ ("fah" | "eps" | "fat"), Some(r)) = split_index(name) {
-            if r > MAX_HARMONICS {
-                return Err(ModelError::InvalidField {
-                    field: name.to_string(),
-                    value: value.to_string(),
-                    rule: format!(
-                        "the harmonic index of {base}N must be between 1 and {MAX_HARMONICS}"
-                    ),
-                });
-            }
-        }
+        check_index(name)?;
         let m = &mut self.mesh;
         match name {
             "omega" | "w" => m.omega = value,
@@ -267,11 +285,12 @@ impl Params {
             } else {
                 Err(ModelError::InvalidField {
                     field: "load_ratio".into(),
-                    value: format!("fm = {}, fah1 = {fah1}", self.mesh.fm),
+                    value: format!("fm = {}, fah1 = {}", show(self.mesh.fm), show(fah1)),
                     rule: "fm / fah1 needs a finite fah1 != 0".into(),
                 })
             };
         }
+        check_index(name)?;
         let mut probe = self.clone();
         // set a sentinel and find which field changed: keeps get and set on one name table
         let sentinel = -1.234_567_890_123e300;
@@ -281,17 +300,51 @@ impl Params {
         find_changed(&a, &b, sentinel).ok_or_else(|| self.unknown(name))
     }
 
-    /// Check every field against its rule.
+    /// Set several parameters by name, then check every rule: the one checked entry
+    /// point for values from any source (`--set`, an axis, a grid point). On an error
+    /// `self` is unchanged.
+    ///
+    /// # Errors
+    /// As [`Params::set`] and [`Params::validate`].
+    pub fn set_checked(&mut self, sets: &[(&str, f64)]) -> Result<(), ModelError> {
+        let mut p = self.clone();
+        for (name, value) in sets {
+            p.set(name, *value)?;
+        }
+        p.validate()?;
+        *self = p;
+        Ok(())
+    }
+
+    /// A copy with one parameter set and every rule checked (a grid point, an axis end).
+    ///
+    /// # Errors
+    /// As [`Params::set_checked`].
+    pub fn with(&self, name: &str, value: f64) -> Result<Params, ModelError> {
+        let mut p = self.clone();
+        p.set_checked(&[(name, value)])?;
+        Ok(p)
+    }
+
+    /// Check every field against its rule (the rules are listed in docs/bad-input.md).
     ///
     /// # Errors
     /// [`ModelError::InvalidField`] naming the first bad field.
     pub fn validate(&self) -> Result<(), ModelError> {
         let m = &self.mesh;
-        let finite = |name: &str, v: f64| {
-            if v.is_finite() {
-                Ok(())
-            } else {
+        // finite and of a magnitude the engine can take (its cell counts and exponentials
+        // stay representable)
+        let sane = |name: &str, v: f64| {
+            if !v.is_finite() {
                 Err(ModelError::field(name, v, "must be a finite number"))
+            } else if v.abs() > VALUE_MAX {
+                Err(ModelError::field(
+                    name,
+                    v,
+                    "must be at most 1e6 in magnitude",
+                ))
+            } else {
+                Ok(())
             }
         };
         for (name, v) in [
@@ -301,13 +354,20 @@ impl Params {
             ("zeta", m.zeta),
             ("b", m.b),
         ] {
-            finite(name, v)?;
+            sane(name, v)?;
         }
         if m.omega <= 0.0 {
             return Err(ModelError::field(
                 "omega",
                 m.omega,
                 "the mesh frequency must be > 0",
+            ));
+        }
+        if m.omega < OMEGA_MIN {
+            return Err(ModelError::field(
+                "omega",
+                m.omega,
+                "must be >= 1e-3 (dimensionless; below it a mesh period holds more free oscillations than the engine resolves)",
             ));
         }
         if m.omega > OMEGA_MAX {
@@ -355,10 +415,10 @@ impl Params {
             });
         }
         for (i, v) in m.fah.iter().enumerate() {
-            finite(&format!("fah{}", i + 1), *v)?;
+            sane(&format!("fah{}", i + 1), *v)?;
         }
         for (i, v) in m.fah_phases.iter().enumerate() {
-            finite(&format!("fah_phases[{i}]"), *v)?;
+            sane(&format!("fah_phases[{i}]"), *v)?;
         }
         if !m.fah_phases.is_empty() && m.fah_phases.len() != m.fah.len() {
             return Err(ModelError::InvalidField {
@@ -377,8 +437,11 @@ impl Params {
                 ),
             });
         }
-        for (i, v) in m.eps_ratios.iter().chain(&m.eps_phases).enumerate() {
-            finite(&format!("eps_ratios/eps_phases[{i}]"), *v)?;
+        for (i, v) in m.eps_ratios.iter().enumerate() {
+            sane(&format!("eps_ratios[{i}]"), *v)?;
+        }
+        for (i, v) in m.eps_phases.iter().enumerate() {
+            sane(&format!("eps_phases[{i}]"), *v)?;
         }
         let swing: f64 = m.eps_ratios.iter().map(|r| (m.eps * r).abs()).sum();
         if swing >= 1.0 {
@@ -386,7 +449,8 @@ impl Params {
                 "eps",
                 m.eps,
                 &format!(
-                    "the mesh stiffness must stay positive: sum |eps_r| = {swing} must be < 1"
+                    "the mesh stiffness must stay positive: sum |eps_r| = {} must be < 1",
+                    show(swing)
                 ),
             ));
         }
@@ -406,14 +470,24 @@ impl Params {
                 ("bb2", br.bb2),
                 ("omega_t", br.omega_t),
             ] {
-                finite(name, v)?;
-                let nonneg = !name.starts_with("fb") && name != "omega_t";
-                if nonneg && v < 0.0 {
+                sane(name, v)?;
+                // preloads may push either way
+                if !name.starts_with("fb") && v < 0.0 {
                     return Err(ModelError::field(name, v, "must be >= 0"));
                 }
             }
-            for (i, v) in br.fat.iter().chain(&br.fat_phases).enumerate() {
-                finite(&format!("fat/fat_phases[{i}]"), *v)?;
+            if br.omega_t > OMEGA_MAX {
+                return Err(ModelError::field(
+                    "omega_t",
+                    br.omega_t,
+                    "must be <= 1e4 (dimensionless)",
+                ));
+            }
+            for (i, v) in br.fat.iter().enumerate() {
+                sane(&format!("fat{}", i + 1), *v)?;
+            }
+            for (i, v) in br.fat_phases.iter().enumerate() {
+                sane(&format!("fat_phases[{i}]"), *v)?;
             }
             if !br.fat_phases.is_empty() && br.fat_phases.len() != br.fat.len() {
                 return Err(ModelError::InvalidField {
@@ -422,11 +496,11 @@ impl Params {
                     rule: format!("must have one phase per fat harmonic ({})", br.fat.len()),
                 });
             }
-            if br.fat.iter().any(|a| *a != 0.0) && br.omega_t <= 0.0 {
+            if br.fat.iter().any(|a| *a != 0.0) && br.omega_t < OMEGA_MIN {
                 return Err(ModelError::field(
                     "omega_t",
                     br.omega_t,
-                    "must be > 0 when fat is set",
+                    "must be >= 1e-3 when fat is set",
                 ));
             }
             for (name, v) in [("kappa11", br.kappa11), ("kappa22", br.kappa22)] {

@@ -218,11 +218,8 @@ pub(crate) fn run_jumps(a: &JumpsArgs) -> anyhow::Result<()> {
     if a.markdown {
         let table = markdown(&rows);
         return match &a.common.out {
-            Some(p) => std::fs::write(p, table).map_err(Into::into),
-            None => {
-                print!("{table}");
-                Ok(())
-            }
+            Some(p) => crate::output::write_atomic(p, table.as_bytes()),
+            None => crate::output::write_stdout(table.as_bytes()),
         };
     }
     let (_, list) = rows.remove(0);

@@ -8,7 +8,6 @@ use super::{progress, require_damping, setup, Solver};
 use crate::args::ChartArgs;
 use crate::output::{write_json, InputError, SolverFailure};
 use crate::shard::{units, DocSchema, Shard};
-use anyhow::Context;
 use geardyn_cont::curves::{trace_curves, CurveOptions};
 use geardyn_model::regime::{
     regime_rows, CellPeriodicity, GridAxis, RegimeOptions, Row, MAX_GRID_POINTS,
@@ -153,6 +152,9 @@ fn check_points(params: &Params, x: &GridAxis, y: &GridAxis) -> Result<(), Input
 
 pub(crate) fn run(a: &ChartArgs) -> anyhow::Result<()> {
     let (case, solver) = setup(&a.common)?;
+    if let Some(svg) = &a.svg {
+        crate::output::check_output("--svg", svg, &[&a.common.case])?;
+    }
     require_damping(&case)?;
     let (xn, x0, x1) = parse_axis("--x", &a.x, &case.params)?;
     let (yn, y0, y1) = parse_axis("--y", &a.y, &case.params)?;
@@ -279,8 +281,7 @@ pub(crate) fn run(a: &ChartArgs) -> anyhow::Result<()> {
 
 /// Write the SVG of a chart document.
 pub(crate) fn write_svg(doc: &ChartDoc, path: &Path) -> anyhow::Result<()> {
-    let svg = chart_svg(doc)?;
-    std::fs::write(path, svg).with_context(|| format!("writing {}", path.display()))
+    crate::output::write_picture(path, &chart_svg(doc)?)
 }
 
 /// Axis label of a parameter name.

@@ -107,11 +107,6 @@ fn finish(
         shard.lines,
     )
     .map_err(classify)?;
-    if let Some(path) = svg {
-        let svg = geardyn_stability::heat_map_svg(&map, 900, 600)?;
-        std::fs::write(path, svg)
-            .map_err(|e| anyhow::anyhow!("writing {}: {e}", path.display()))?;
-    }
     let doc = MapDoc {
         schema: Schema {
             name: MAP_DOC_SCHEMA,
@@ -124,7 +119,13 @@ fn finish(
         options: &shard.options,
         map: map_fields(&map)?,
     };
-    write_json(&doc, out)
+    write_json(&doc, out)?;
+    match svg {
+        Some(path) => {
+            crate::output::write_picture(path, &geardyn_stability::heat_map_svg(&map, 900, 600)?)
+        }
+        None => Ok(()),
+    }
 }
 
 /// Merge the shards (checked to belong together, sorted by K) into the whole map.
@@ -142,6 +143,9 @@ pub(crate) fn merge(
 
 pub(crate) fn run(a: &FloquetMapArgs) -> anyhow::Result<()> {
     let (case, solver) = setup(&a.common)?;
+    if let Some(svg) = &a.svg {
+        crate::output::check_output("--svg", svg, &[&a.common.case])?;
+    }
     let shard = Shard::from_arg(a.shard.as_deref())?;
     if a.svg.is_some() && shard.is_some_and(|s| s.n > 1) {
         return Err(InputError(

@@ -2,16 +2,25 @@
 //! `sweep` run into the document a single run writes (for a Floquet map, the boundaries
 //! are traced here: they need the whole grid). The shards must belong together: the same schema,
 //! and every field but `shard` and the computed parts equal (case, params, solver,
-//! options, axes), the same N, every K of 1..=N exactly once, each `ok`.
+//! options, axes), the same N, every K of 1..=N exactly once, each `ok`. A shard is
+//! never trusted: its header is checked against the limits the command line enforces
+//! (grid sizes, shard numbers, parameter rules, solver options) before any of its sizes
+//! is used, and the cells it holds must be exactly its share.
 
 use super::chart::{self, ChartDoc, CHART_SCHEMA};
 use super::floquet_map::{self, MapShardDoc, MAP_DOC_SCHEMA};
 use super::sweep::{SweepDoc, SWEEP_SCHEMA};
+use super::Solver;
 use crate::args::MergeArgs;
-use crate::output::{write_json, InputError};
+use crate::output::{check_output, write_json, InputError};
 use crate::shard::Shard;
+use geardyn_model::regime::MAX_GRID_POINTS;
+use geardyn_model::Params;
 use serde_json::Value;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
+
+/// Largest shard file read, in bytes (a shard of the largest chart or map grid fits).
+const SHARD_MAX_BYTES: u64 = 256 << 20;
 
 /// One shard file, parsed.
 struct ShardFile {
@@ -21,7 +30,7 @@ struct ShardFile {
 }
 
 fn read(path: &PathBuf) -> Result<Value, InputError> {
-    let text = std::fs::read_to_string(path)
+    let text = geardyn_model::read_limited(path, SHARD_MAX_BYTES)
         .map_err(|e| InputError(format!("merge: cannot read {}: {e}", path.display())))?;
     serde_json::from_str(&text)
         .map_err(|e| InputError(format!("merge: {}: not JSON: {e}", path.display())))
@@ -45,6 +54,9 @@ fn check(files: Vec<(PathBuf, Value)>, parts: &[&str]) -> Result<Vec<ShardFile>,
                 "merge: {}: not a shard (no \"shard\": {{\"k\", \"n\"}}: written without --shard)",
                 path.display()
             ))
+        })?;
+        shard.check().map_err(|why| {
+            InputError(format!("merge: {}: field `shard`: {why}", path.display()))
         })?;
         if doc["status"] != "ok" {
             return Err(InputError(format!(
@@ -122,6 +134,54 @@ fn check(files: Vec<(PathBuf, Value)>, parts: &[&str]) -> Result<Vec<ShardFile>,
     Ok(out)
 }
 
+/// An error naming the file and the field of a shard.
+fn bad_field(f: &ShardFile, field: &str, why: impl std::fmt::Display) -> InputError {
+    InputError(format!(
+        "merge: {}: field `{field}`: {why}",
+        f.path.display()
+    ))
+}
+
+/// Re-check what the command line checked when the run started: the parameters, the
+/// solver options, and the axes or grid of the schema. `axes` are the axis fields.
+fn recheck(f: &ShardFile, axes: &[&str]) -> Result<(), InputError> {
+    let params: Params =
+        serde_json::from_value(f.doc["params"].clone()).map_err(|e| bad_field(f, "params", e))?;
+    params.validate().map_err(|e| bad_field(f, "params", e))?;
+    let solver: Solver =
+        serde_json::from_value(f.doc["solver"].clone()).map_err(|e| bad_field(f, "solver", e))?;
+    solver
+        .flow
+        .validate()
+        .map_err(|e| bad_field(f, "solver.flow", e))?;
+    solver
+        .steady
+        .validate()
+        .map_err(|e| bad_field(f, "solver.steady", e))?;
+    for axis in axes {
+        let a = &f.doc[*axis];
+        let name = a["name"].as_str().unwrap_or("");
+        params
+            .get(name)
+            .map_err(|e| bad_field(f, &format!("{axis}.name"), e))?;
+        let (from, to) = (a["from"].as_f64(), a["to"].as_f64());
+        let ok =
+            matches!((from, to), (Some(x), Some(y)) if x.is_finite() && y.is_finite() && x < y);
+        if !ok {
+            return Err(bad_field(f, axis, "needs finite numbers `from` < `to`"));
+        }
+        let n = a["n"].as_u64().unwrap_or(0);
+        if !(2..=MAX_GRID_POINTS.max(geardyn_stability::MAX_AXIS_POINTS) as u64).contains(&n) {
+            return Err(bad_field(
+                f,
+                &format!("{axis}.n"),
+                format!("{n} points is outside the limits of the command line"),
+            ));
+        }
+    }
+    Ok(())
+}
+
 fn typed<T: serde::de::DeserializeOwned>(f: &ShardFile) -> Result<T, InputError> {
     serde_json::from_value(f.doc.clone()).map_err(|e| {
         InputError(format!(
@@ -135,6 +195,23 @@ fn typed<T: serde::de::DeserializeOwned>(f: &ShardFile) -> Result<T, InputError>
 fn merge_chart(shards: &[ShardFile]) -> Result<ChartDoc, InputError> {
     let mut docs: Vec<ChartDoc> = shards.iter().map(typed).collect::<Result<_, _>>()?;
     for (f, d) in shards.iter().zip(&docs) {
+        recheck(f, &["x", "y"])?;
+        for (axis, n) in [("x", d.x.n), ("y", d.y.n)] {
+            if n > MAX_GRID_POINTS {
+                return Err(bad_field(
+                    f,
+                    &format!("{axis}.n"),
+                    format!("{n} points: at most {MAX_GRID_POINTS} per axis"),
+                ));
+            }
+        }
+        if let Some(r) = d.rows.iter().find(|r| r.cells.len() != d.x.n) {
+            return Err(bad_field(
+                f,
+                &format!("rows[j = {}].cells", r.j),
+                format!("{} cells, expected x.n = {}", r.cells.len(), d.x.n),
+            ));
+        }
         let want = f.shard.units(d.y.n);
         let got: Vec<usize> = d.rows.iter().map(|r| r.j).collect();
         if got != want {
@@ -164,6 +241,29 @@ fn merge_chart(shards: &[ShardFile]) -> Result<ChartDoc, InputError> {
 fn map_shards(shards: &[ShardFile]) -> Result<Vec<MapShardDoc>, InputError> {
     let docs: Vec<MapShardDoc> = shards.iter().map(typed).collect::<Result<_, _>>()?;
     for (f, d) in shards.iter().zip(&docs) {
+        recheck(f, &["x_axis", "y_axis"])?;
+        for (field, axis) in [("x_axis", &d.x_axis), ("y_axis", &d.y_axis)] {
+            axis.validate().map_err(|e| bad_field(f, field, e))?;
+        }
+        d.options
+            .validate()
+            .map_err(|e| bad_field(f, "options", e))?;
+        let ny = d.y_axis.n;
+        if let Some(l) = d
+            .lines
+            .iter()
+            .find(|l| l.radius.len() != ny || l.g.len() != ny)
+        {
+            return Err(bad_field(
+                f,
+                &format!("lines[i = {}]", l.i),
+                format!(
+                    "{} radii and {} test values, expected y_axis.n = {ny} of each",
+                    l.radius.len(),
+                    l.g.len()
+                ),
+            ));
+        }
         let want = f.shard.units(d.x_axis.n);
         let got: Vec<usize> = d.lines.iter().map(|l| l.i).collect();
         if got != want {
@@ -182,6 +282,21 @@ fn merge_sweep(shards: &[ShardFile]) -> Result<SweepDoc, InputError> {
     let mut docs: Vec<SweepDoc> = shards.iter().map(typed).collect::<Result<_, _>>()?;
     let (mut up, mut down) = (None, None);
     for (f, d) in shards.iter().zip(&docs) {
+        recheck(f, &[])?;
+        let g = &f.doc["grid"];
+        let [from, to, step] = ["from", "to", "step"].map(|k| g[k].as_f64().unwrap_or(f64::NAN));
+        let points = geardyn_model::sweep::grid(from, to, step)
+            .map_err(|e| bad_field(f, "grid", e))?
+            .len();
+        for (name, list) in [("up", &d.up), ("down", &d.down)] {
+            if !list.is_empty() && list.len() != points {
+                return Err(bad_field(
+                    f,
+                    name,
+                    format!("{} points, expected the grid's {points}", list.len()),
+                ));
+            }
+        }
         for (name, list, slot) in [("up", &d.up, &mut up), ("down", &d.down, &mut down)] {
             if list.is_empty() {
                 continue;
@@ -205,6 +320,16 @@ fn merge_sweep(shards: &[ShardFile]) -> Result<SweepDoc, InputError> {
 }
 
 pub(crate) fn run(a: &MergeArgs) -> anyhow::Result<()> {
+    let inputs: Vec<&Path> = a.files.iter().map(PathBuf::as_path).collect();
+    if let Some(out) = &a.out {
+        check_output("--out", out, &inputs)?;
+    }
+    if let Some(svg) = &a.svg {
+        check_output("--svg", svg, &inputs)?;
+        if a.out.as_deref().is_some_and(|o| o == svg.as_path()) {
+            return Err(InputError("--svg: the same file as --out".into()).into());
+        }
+    }
     let files: Vec<(PathBuf, Value)> = a
         .files
         .iter()
@@ -220,19 +345,20 @@ pub(crate) fn run(a: &MergeArgs) -> anyhow::Result<()> {
         ))
         .into());
     }
-    if a.svg.is_some() && schema != format!("{CHART_SCHEMA}/1") {
+    if a.svg.is_some() && schema == format!("{SWEEP_SCHEMA}/1") {
         return Err(InputError(format!(
-            "merge --svg: only a chart has an SVG, not {schema}"
+            "merge --svg: a sweep has no SVG (charts and Floquet maps do), not {schema}"
         ))
         .into());
     }
     match schema.as_str() {
         s if s == format!("{CHART_SCHEMA}/1") => {
             let doc = merge_chart(&check(files, &["rows", "curves"])?)?;
-            if let Some(path) = &a.svg {
-                chart::write_svg(&doc, path)?;
+            write_json(&doc, a.out.as_deref())?;
+            match &a.svg {
+                Some(path) => chart::write_svg(&doc, path),
+                None => Ok(()),
             }
-            write_json(&doc, a.out.as_deref())
         }
         s if s == format!("{MAP_DOC_SCHEMA}/1") => {
             let docs = map_shards(&check(files, &["lines"])?)?;

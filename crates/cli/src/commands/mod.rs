@@ -57,6 +57,9 @@ pub(crate) struct Solver {
 
 /// Load the case, apply `--set`, build the validated solver settings.
 pub(crate) fn setup(c: &CommonArgs) -> anyhow::Result<(Case, Solver)> {
+    if let Some(out) = &c.out {
+        crate::output::check_output("--out", out, &[&c.case])?;
+    }
     let mut case = Case::load(&c.case)?;
     case.apply_sets(&parse_sets(&c.sets)?)?;
     Ok((case, solver_of(c)?))
