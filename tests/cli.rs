@@ -419,9 +419,10 @@ fn unwritable_output_file() {
         .join("no/such/dir/x.json")
         .display()
         .to_string();
-    assert_failure(
+    // found before any computation: bad input
+    assert_bad(
         &["simulate", &shipped("fig04.json"), "--out", &out],
-        &["writing", "No such file or directory"],
+        &["--out", "No such file or directory"],
     );
 }
 

@@ -8,6 +8,8 @@ mod engine_closed_form;
 mod engine_crossings;
 mod engine_monodromy;
 mod engine_order;
+mod fuzz;
+mod hostile;
 mod lyapunov;
 mod paper;
 mod physical;

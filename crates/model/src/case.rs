@@ -197,7 +197,8 @@ pub(crate) fn read_text(path: &Path) -> Result<(String, String), ModelError> {
 /// `InvalidData` (not UTF-8) saying why.
 pub fn read_limited(path: &Path, limit: u64) -> std::io::Result<String> {
     use std::io::{Error, ErrorKind, Read};
-    let kind = std::fs::metadata(path)?.file_type();
+    let meta = std::fs::metadata(path)?;
+    let kind = meta.file_type();
     if !kind.is_file() {
         let what = if kind.is_dir() {
             "is a directory"
@@ -206,15 +207,22 @@ pub fn read_limited(path: &Path, limit: u64) -> std::io::Result<String> {
         };
         return Err(Error::new(ErrorKind::InvalidInput, what));
     }
+    let too_big = || {
+        Error::new(
+            ErrorKind::InvalidInput,
+            format!("larger than the limit of {} MiB", limit >> 20),
+        )
+    };
+    if meta.len() > limit {
+        return Err(too_big());
+    }
     let mut bytes = Vec::new();
     std::fs::File::open(path)?
         .take(limit.saturating_add(1))
         .read_to_end(&mut bytes)?;
+    // it may have grown since
     if bytes.len() as u64 > limit {
-        return Err(Error::new(
-            ErrorKind::InvalidInput,
-            format!("larger than the limit of {} MiB", limit >> 20),
-        ));
+        return Err(too_big());
     }
     String::from_utf8(bytes)
         .map_err(|_| Error::new(ErrorKind::InvalidData, "stream did not contain valid UTF-8"))

@@ -497,11 +497,12 @@ impl Params {
                 });
             }
             if br.fat.iter().any(|a| *a != 0.0) && br.omega_t < OMEGA_MIN {
-                return Err(ModelError::field(
-                    "omega_t",
-                    br.omega_t,
-                    "must be >= 1e-3 when fat is set",
-                ));
+                let rule = if br.omega_t == 0.0 {
+                    "must be > 0 when fat is set"
+                } else {
+                    "must be >= 1e-3 when fat is set"
+                };
+                return Err(ModelError::field("omega_t", br.omega_t, rule));
             }
             for (name, v) in [("kappa11", br.kappa11), ("kappa22", br.kappa22)] {
                 if v == 0.0 {

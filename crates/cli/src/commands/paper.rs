@@ -726,8 +726,7 @@ fn figure(
     let stem = format!("fig{:02}", fig.number);
     write_json(&doc, Some(&out.join(format!("{stem}.json"))))?;
     let svg_path = out.join(format!("{stem}.svg"));
-    std::fs::write(&svg_path, svg)
-        .map_err(|e| anyhow::anyhow!("writing {}: {e}", svg_path.display()))?;
+    crate::output::write_picture(&svg_path, &svg)?;
     Ok(failures)
 }
 
@@ -1254,8 +1253,7 @@ fn physical_figure(
     let stem = format!("fig{number:02}");
     write_json(&doc, Some(&out.join(format!("{stem}.json"))))?;
     let svg_path = out.join(format!("{stem}.svg"));
-    std::fs::write(&svg_path, svg)
-        .map_err(|e| anyhow::anyhow!("writing {}: {e}", svg_path.display()))?;
+    crate::output::write_picture(&svg_path, &svg)?;
     Ok(failures)
 }
 
@@ -1459,7 +1457,6 @@ fn bifurcation(case: &Case, solver: &Solver, spec: &str, out: &Path) -> anyhow::
     let stem = format!("fig{:02}-bifurcation", fig.number);
     write_json(&doc, Some(&out.join(format!("{stem}.json"))))?;
     let svg_path = out.join(format!("{stem}.svg"));
-    std::fs::write(&svg_path, svg)
-        .map_err(|e| anyhow::anyhow!("writing {}: {e}", svg_path.display()))?;
+    crate::output::write_picture(&svg_path, &svg)?;
     Ok(failures)
 }

@@ -1,0 +1,260 @@
+//! Fuzzing that reaches the engine: random mutations of the shipped case files, random
+//! `--set` overrides and solver options go through the case parser and the parameter
+//! rules and, when accepted, a short steady-state run (a small period budget). Every
+//! outcome must be an error with a one-line message or a result whose measures are
+//! finite; a panic anywhere fails.
+//!
+//! The test runs a CI-sized number of cases; `cargo run --release --example fuzz -- N`
+//! runs N (the figure in docs/bad-input.md is from that example).
+
+use geardyn_flow::{FlowOptions, SteadyOptions};
+use geardyn_model::response::steady_response;
+use geardyn_model::{Case, GearSystem};
+use proptest::prelude::*;
+use proptest::test_runner::{Config, TestCaseError, TestRunner};
+use serde_json::Value;
+
+/// Cases of the test (the example takes any number).
+pub const CI_CASES: u32 = 3000;
+
+/// How one fuzz case ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Outcome {
+    /// Refused by the parser (not JSON, wrong schema).
+    Parse,
+    /// Refused by a parameter or option rule.
+    Rule,
+    /// Accepted; the engine failed and said why.
+    SolverFailure,
+    /// Accepted and ran: every measure finite.
+    Finite,
+}
+
+/// Numbers a hostile user tries: specials, extremes, and ordinary values.
+fn number() -> impl Strategy<Value = f64> {
+    prop_oneof![
+        Just(0.0),
+        Just(-0.0),
+        Just(f64::NAN),
+        Just(f64::INFINITY),
+        Just(f64::NEG_INFINITY),
+        Just(f64::MAX),
+        Just(f64::MIN_POSITIVE),
+        Just(5e-324),
+        Just(1e-300),
+        Just(1e300),
+        Just(1e6),
+        Just(1e7),
+        Just(-1.0),
+        -10.0..10.0f64,
+        0.0..2.0f64,
+        (-320i32..310).prop_map(|e| 10f64.powi(e)),
+    ]
+}
+
+/// Every field name a mutation or `--set` may touch.
+const NAMES: [&str; 30] = [
+    "omega", "eps", "fm", "fah", "fah2", "fah33", "eps2", "zeta", "b", "load_ratio", "zeta11",
+    "zeta22", "zeta13", "zeta23", "kappa11", "kappa22", "kappa13", "kappa23", "fb1", "fb2",
+    "bb1", "bb2", "omega_t", "fat1", "fat3", "nosuch", "w", "zeta33", "eps_ratios", "fah0",
+];
+
+/// One mutation of a case's JSON.
+#[derive(Debug, Clone)]
+enum Edit {
+    /// Set `params.<section>.<key>` to a number (JSON has no NaN or infinities: those
+    /// become null).
+    Number(usize, f64),
+    /// Remove a key.
+    Remove(usize),
+    /// Replace a value by a string, a list or null.
+    Retype(usize, u8),
+    /// Cut the text after this fraction of it.
+    Truncate(f64),
+}
+
+fn edit() -> impl Strategy<Value = Edit> {
+    prop_oneof![
+        4 => (0..NAMES.len(), number()).prop_map(|(i, v)| Edit::Number(i, v)),
+        1 => (0..NAMES.len()).prop_map(Edit::Remove),
+        1 => (0..NAMES.len(), 0u8..3).prop_map(|(i, k)| Edit::Retype(i, k)),
+        1 => (0.0..1.0f64).prop_map(Edit::Truncate),
+    ]
+}
+
+/// Where a name lives in the case JSON.
+fn slot<'a>(case: &'a mut Value, name: &str) -> &'a mut Value {
+    let section = if name.starts_with("zeta1")
+        || name.starts_with("zeta2")
+        || name.starts_with("kappa")
+        || name.starts_with("fb")
+        || name.starts_with("bb")
+        || name.starts_with("fat")
+        || name == "omega_t"
+    {
+        "bearings"
+    } else {
+        "mesh"
+    };
+    &mut case["params"][section][name]
+}
+
+/// A fuzz input: base case, edits, `--set` overrides, solver options.
+#[derive(Debug, Clone)]
+pub struct Input {
+    rotor: bool,
+    edits: Vec<Edit>,
+    sets: Vec<(usize, f64)>,
+    tol: f64,
+    cells: Option<usize>,
+    steady_tol: f64,
+    max_periods: usize,
+}
+
+fn input() -> impl Strategy<Value = Input> {
+    (
+        any::<bool>(),
+        prop::collection::vec(edit(), 0..4),
+        prop::collection::vec((0..NAMES.len(), number()), 0..3),
+        prop_oneof![Just(1e-12), Just(1e-300), Just(0.5), number()],
+        prop_oneof![Just(None), (0usize..2000).prop_map(Some), Just(Some(70_000))],
+        prop_oneof![Just(1e-10), number()],
+        0usize..40,
+    )
+        .prop_map(|(rotor, edits, sets, tol, cells, steady_tol, max_periods)| Input {
+            rotor,
+            edits,
+            sets,
+            tol,
+            cells,
+            steady_tol,
+            max_periods,
+        })
+}
+
+fn base(rotor: bool) -> Value {
+    let name = if rotor { "fig11.json" } else { "fig04.json" };
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data/paper").join(name);
+    serde_json::from_str(&std::fs::read_to_string(path).expect("shipped case")).expect("parses")
+}
+
+/// An error's message must be one non-empty line.
+fn one_line(e: &dyn std::fmt::Display) -> Result<(), TestCaseError> {
+    let m = e.to_string();
+    prop_assert!(!m.is_empty() && !m.contains('\n'), "message {m:?}");
+    Ok(())
+}
+
+/// Run one input through parser, rules and engine.
+///
+/// # Errors
+/// A broken contract (a panic is caught by the runner).
+pub fn run_one(inp: &Input) -> Result<Outcome, TestCaseError> {
+    let mut v = base(inp.rotor);
+    let mut cut = None;
+    for e in &inp.edits {
+        match e {
+            Edit::Number(i, x) => *slot(&mut v, NAMES[*i]) = serde_json::json!(x),
+            Edit::Remove(i) => {
+                for s in ["mesh", "bearings"] {
+                    if let Some(o) = v["params"][s].as_object_mut() {
+                        o.remove(NAMES[*i]);
+                    }
+                }
+            }
+            Edit::Retype(i, k) => {
+                *slot(&mut v, NAMES[*i]) = match k {
+                    0 => Value::String("1".into()),
+                    1 => serde_json::json!([1, 2]),
+                    _ => Value::Null,
+                }
+            }
+            Edit::Truncate(f) => cut = Some(*f),
+        }
+    }
+    let mut text = v.to_string();
+    if let Some(f) = cut {
+        let mut at = (text.len() as f64 * f) as usize;
+        while !text.is_char_boundary(at) {
+            at -= 1;
+        }
+        text.truncate(at);
+    }
+    let mut case = match Case::from_json(&text) {
+        Ok(c) => c,
+        Err(e) => {
+            one_line(&e)?;
+            return Ok(Outcome::Parse);
+        }
+    };
+    let sets: Vec<(String, f64)> = inp.sets.iter().map(|(i, x)| (NAMES[*i].to_string(), *x)).collect();
+    if let Err(e) = case.apply_sets(&sets) {
+        one_line(&e)?;
+        return Ok(Outcome::Rule);
+    }
+    let flow = FlowOptions {
+        tol: inp.tol,
+        cells: inp.cells,
+        ..FlowOptions::default()
+    };
+    let steady = SteadyOptions {
+        tol: inp.steady_tol,
+        max_periods: inp.max_periods,
+        ..SteadyOptions::default()
+    };
+    if let Err(e) = flow.validate().and_then(|()| steady.validate()) {
+        one_line(&e)?;
+        return Ok(Outcome::Rule);
+    }
+    let sys = match GearSystem::new(&case.params) {
+        Ok(s) => s,
+        Err(e) => {
+            one_line(&e)?;
+            return Ok(Outcome::Rule);
+        }
+    };
+    match steady_response(&sys, &sys.static_state(), &flow, &steady) {
+        Err(e) => {
+            one_line(&e)?;
+            Ok(Outcome::SolverFailure)
+        }
+        Ok(r) => {
+            let measures = [r.p_a, r.p_m, r.p_max, r.p_min, r.p_rms, r.residual, r.crossings_per_period];
+            prop_assert!(measures.iter().all(|x| x.is_finite()), "non-finite measure in {r:?}");
+            prop_assert!(r.state.iter().all(|x| x.is_finite()), "non-finite state in {r:?}");
+            if case.params.mesh.fm != 0.0 {
+                prop_assert!(r.dynamic_factor.is_some_and(f64::is_finite), "dynamic factor {:?}", r.dynamic_factor);
+            }
+            Ok(Outcome::Finite)
+        }
+    }
+}
+
+/// Run `cases` random inputs; the count of each outcome, or the first broken one.
+///
+/// # Errors
+/// The failing input (shrunk) and why.
+pub fn fuzz(cases: u32) -> Result<std::collections::BTreeMap<Outcome, u64>, String> {
+    let mut runner = TestRunner::new(Config {
+        cases,
+        failure_persistence: None,
+        ..Config::default()
+    });
+    let counts = std::cell::RefCell::new(std::collections::BTreeMap::new());
+    runner
+        .run(&input(), |inp| {
+            let o = run_one(&inp)?;
+            *counts.borrow_mut().entry(o).or_insert(0) += 1;
+            Ok(())
+        })
+        .map_err(|e| e.to_string())?;
+    Ok(counts.into_inner())
+}
+
+#[test]
+fn fuzz_cases_reach_the_engine_and_end_cleanly() {
+    let counts = fuzz(CI_CASES).unwrap_or_else(|e| panic!("{e}"));
+    // the mutations are not all refused at the parser: the engine is reached
+    assert!(counts.get(&Outcome::Finite).copied().unwrap_or(0) > 0, "{counts:?}");
+    assert!(counts.get(&Outcome::Rule).copied().unwrap_or(0) > 0, "{counts:?}");
+}
