@@ -24,7 +24,10 @@ fn main() -> std::process::ExitCode {
             std::process::ExitCode::SUCCESS
         }
         Err(e) => {
-            eprintln!("broken case after {:.1} s: {e}", start.elapsed().as_secs_f64());
+            eprintln!(
+                "broken case after {:.1} s: {e}",
+                start.elapsed().as_secs_f64()
+            );
             std::process::ExitCode::FAILURE
         }
     }

@@ -54,9 +54,36 @@ fn number() -> impl Strategy<Value = f64> {
 
 /// Every field name a mutation or `--set` may touch.
 const NAMES: [&str; 30] = [
-    "omega", "eps", "fm", "fah", "fah2", "fah33", "eps2", "zeta", "b", "load_ratio", "zeta11",
-    "zeta22", "zeta13", "zeta23", "kappa11", "kappa22", "kappa13", "kappa23", "fb1", "fb2",
-    "bb1", "bb2", "omega_t", "fat1", "fat3", "nosuch", "w", "zeta33", "eps_ratios", "fah0",
+    "omega",
+    "eps",
+    "fm",
+    "fah",
+    "fah2",
+    "fah33",
+    "eps2",
+    "zeta",
+    "b",
+    "load_ratio",
+    "zeta11",
+    "zeta22",
+    "zeta13",
+    "zeta23",
+    "kappa11",
+    "kappa22",
+    "kappa13",
+    "kappa23",
+    "fb1",
+    "fb2",
+    "bb1",
+    "bb2",
+    "omega_t",
+    "fat1",
+    "fat3",
+    "nosuch",
+    "w",
+    "zeta33",
+    "eps_ratios",
+    "fah0",
 ];
 
 /// One mutation of a case's JSON.
@@ -117,24 +144,32 @@ fn input() -> impl Strategy<Value = Input> {
         prop::collection::vec(edit(), 0..4),
         prop::collection::vec((0..NAMES.len(), number()), 0..3),
         prop_oneof![Just(1e-12), Just(1e-300), Just(0.5), number()],
-        prop_oneof![Just(None), (0usize..2000).prop_map(Some), Just(Some(70_000))],
+        prop_oneof![
+            Just(None),
+            (0usize..2000).prop_map(Some),
+            Just(Some(70_000))
+        ],
         prop_oneof![Just(1e-10), number()],
         0usize..40,
     )
-        .prop_map(|(rotor, edits, sets, tol, cells, steady_tol, max_periods)| Input {
-            rotor,
-            edits,
-            sets,
-            tol,
-            cells,
-            steady_tol,
-            max_periods,
-        })
+        .prop_map(
+            |(rotor, edits, sets, tol, cells, steady_tol, max_periods)| Input {
+                rotor,
+                edits,
+                sets,
+                tol,
+                cells,
+                steady_tol,
+                max_periods,
+            },
+        )
 }
 
 fn base(rotor: bool) -> Value {
     let name = if rotor { "fig11.json" } else { "fig04.json" };
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data/paper").join(name);
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("data/paper")
+        .join(name);
     serde_json::from_str(&std::fs::read_to_string(path).expect("shipped case")).expect("parses")
 }
 
@@ -187,7 +222,11 @@ pub fn run_one(inp: &Input) -> Result<Outcome, TestCaseError> {
             return Ok(Outcome::Parse);
         }
     };
-    let sets: Vec<(String, f64)> = inp.sets.iter().map(|(i, x)| (NAMES[*i].to_string(), *x)).collect();
+    let sets: Vec<(String, f64)> = inp
+        .sets
+        .iter()
+        .map(|(i, x)| (NAMES[*i].to_string(), *x))
+        .collect();
     if let Err(e) = case.apply_sets(&sets) {
         one_line(&e)?;
         return Ok(Outcome::Rule);
@@ -219,11 +258,29 @@ pub fn run_one(inp: &Input) -> Result<Outcome, TestCaseError> {
             Ok(Outcome::SolverFailure)
         }
         Ok(r) => {
-            let measures = [r.p_a, r.p_m, r.p_max, r.p_min, r.p_rms, r.residual, r.crossings_per_period];
-            prop_assert!(measures.iter().all(|x| x.is_finite()), "non-finite measure in {r:?}");
-            prop_assert!(r.state.iter().all(|x| x.is_finite()), "non-finite state in {r:?}");
+            let measures = [
+                r.p_a,
+                r.p_m,
+                r.p_max,
+                r.p_min,
+                r.p_rms,
+                r.residual,
+                r.crossings_per_period,
+            ];
+            prop_assert!(
+                measures.iter().all(|x| x.is_finite()),
+                "non-finite measure in {r:?}"
+            );
+            prop_assert!(
+                r.state.iter().all(|x| x.is_finite()),
+                "non-finite state in {r:?}"
+            );
             if case.params.mesh.fm != 0.0 {
-                prop_assert!(r.dynamic_factor.is_some_and(f64::is_finite), "dynamic factor {:?}", r.dynamic_factor);
+                prop_assert!(
+                    r.dynamic_factor.is_some_and(f64::is_finite),
+                    "dynamic factor {:?}",
+                    r.dynamic_factor
+                );
             }
             Ok(Outcome::Finite)
         }
@@ -255,6 +312,12 @@ pub fn fuzz(cases: u32) -> Result<std::collections::BTreeMap<Outcome, u64>, Stri
 fn fuzz_cases_reach_the_engine_and_end_cleanly() {
     let counts = fuzz(CI_CASES).unwrap_or_else(|e| panic!("{e}"));
     // the mutations are not all refused at the parser: the engine is reached
-    assert!(counts.get(&Outcome::Finite).copied().unwrap_or(0) > 0, "{counts:?}");
-    assert!(counts.get(&Outcome::Rule).copied().unwrap_or(0) > 0, "{counts:?}");
+    assert!(
+        counts.get(&Outcome::Finite).copied().unwrap_or(0) > 0,
+        "{counts:?}"
+    );
+    assert!(
+        counts.get(&Outcome::Rule).copied().unwrap_or(0) > 0,
+        "{counts:?}"
+    );
 }

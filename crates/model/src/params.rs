@@ -508,6 +508,14 @@ impl Params {
                 if v == 0.0 {
                     return Err(ModelError::field(name, v, "bearing stiffness must be > 0"));
                 }
+                // the static deflection F / kappa must stay representable
+                if v < 1.0 / VALUE_MAX {
+                    return Err(ModelError::field(
+                        name,
+                        v,
+                        "bearing stiffness must be >= 1e-6",
+                    ));
+                }
             }
         }
         Ok(())

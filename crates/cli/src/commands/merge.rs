@@ -44,9 +44,14 @@ fn schema_of(v: &Value) -> String {
     }
 }
 
-/// Check that the files are the shards 1..=N of one run; `parts` are the fields a shard
-/// computes (excluded from the comparison).
-fn check(files: Vec<(PathBuf, Value)>, parts: &[&str]) -> Result<Vec<ShardFile>, InputError> {
+/// Check that the files are the shards 1..=N of one run, each valid on its own first (see
+/// [`recheck`]; `axes` are its axis fields); `parts` are the fields a shard computes
+/// (excluded from the comparison).
+fn check(
+    files: Vec<(PathBuf, Value)>,
+    parts: &[&str],
+    axes: &[&str],
+) -> Result<Vec<ShardFile>, InputError> {
     let mut out: Vec<ShardFile> = Vec::new();
     for (path, doc) in files {
         let shard: Shard = serde_json::from_value(doc["shard"].clone()).map_err(|_| {
@@ -68,7 +73,9 @@ fn check(files: Vec<(PathBuf, Value)>, parts: &[&str]) -> Result<Vec<ShardFile>,
                 doc["failure"]
             )));
         }
-        out.push(ShardFile { path, doc, shard });
+        let f = ShardFile { path, doc, shard };
+        recheck(&f, axes)?;
+        out.push(f);
     }
     let envelope = |v: &Value| {
         let mut e = v.clone();
@@ -158,6 +165,9 @@ fn recheck(f: &ShardFile, axes: &[&str]) -> Result<(), InputError> {
         .steady
         .validate()
         .map_err(|e| bad_field(f, "solver.steady", e))?;
+    if schema_of(&f.doc) == format!("{SWEEP_SCHEMA}/1") {
+        sweep_points(f)?;
+    }
     for axis in axes {
         let a = &f.doc[*axis];
         let name = a["name"].as_str().unwrap_or("");
@@ -182,6 +192,15 @@ fn recheck(f: &ShardFile, axes: &[&str]) -> Result<(), InputError> {
     Ok(())
 }
 
+/// The number of points of a sweep shard's grid, checked as `sweep` checks it.
+fn sweep_points(f: &ShardFile) -> Result<usize, InputError> {
+    let g = &f.doc["grid"];
+    let [from, to, step] = ["from", "to", "step"].map(|k| g[k].as_f64().unwrap_or(f64::NAN));
+    Ok(geardyn_model::sweep::grid(from, to, step)
+        .map_err(|e| bad_field(f, "grid", e))?
+        .len())
+}
+
 fn typed<T: serde::de::DeserializeOwned>(f: &ShardFile) -> Result<T, InputError> {
     serde_json::from_value(f.doc.clone()).map_err(|e| {
         InputError(format!(
@@ -195,7 +214,6 @@ fn typed<T: serde::de::DeserializeOwned>(f: &ShardFile) -> Result<T, InputError>
 fn merge_chart(shards: &[ShardFile]) -> Result<ChartDoc, InputError> {
     let mut docs: Vec<ChartDoc> = shards.iter().map(typed).collect::<Result<_, _>>()?;
     for (f, d) in shards.iter().zip(&docs) {
-        recheck(f, &["x", "y"])?;
         for (axis, n) in [("x", d.x.n), ("y", d.y.n)] {
             if n > MAX_GRID_POINTS {
                 return Err(bad_field(
@@ -241,7 +259,6 @@ fn merge_chart(shards: &[ShardFile]) -> Result<ChartDoc, InputError> {
 fn map_shards(shards: &[ShardFile]) -> Result<Vec<MapShardDoc>, InputError> {
     let docs: Vec<MapShardDoc> = shards.iter().map(typed).collect::<Result<_, _>>()?;
     for (f, d) in shards.iter().zip(&docs) {
-        recheck(f, &["x_axis", "y_axis"])?;
         for (field, axis) in [("x_axis", &d.x_axis), ("y_axis", &d.y_axis)] {
             axis.validate().map_err(|e| bad_field(f, field, e))?;
         }
@@ -282,12 +299,7 @@ fn merge_sweep(shards: &[ShardFile]) -> Result<SweepDoc, InputError> {
     let mut docs: Vec<SweepDoc> = shards.iter().map(typed).collect::<Result<_, _>>()?;
     let (mut up, mut down) = (None, None);
     for (f, d) in shards.iter().zip(&docs) {
-        recheck(f, &[])?;
-        let g = &f.doc["grid"];
-        let [from, to, step] = ["from", "to", "step"].map(|k| g[k].as_f64().unwrap_or(f64::NAN));
-        let points = geardyn_model::sweep::grid(from, to, step)
-            .map_err(|e| bad_field(f, "grid", e))?
-            .len();
+        let points = sweep_points(f)?;
         for (name, list) in [("up", &d.up), ("down", &d.down)] {
             if !list.is_empty() && list.len() != points {
                 return Err(bad_field(
@@ -353,7 +365,7 @@ pub(crate) fn run(a: &MergeArgs) -> anyhow::Result<()> {
     }
     match schema.as_str() {
         s if s == format!("{CHART_SCHEMA}/1") => {
-            let doc = merge_chart(&check(files, &["rows", "curves"])?)?;
+            let doc = merge_chart(&check(files, &["rows", "curves"], &["x", "y"])?)?;
             write_json(&doc, a.out.as_deref())?;
             match &a.svg {
                 Some(path) => chart::write_svg(&doc, path),
@@ -361,11 +373,11 @@ pub(crate) fn run(a: &MergeArgs) -> anyhow::Result<()> {
             }
         }
         s if s == format!("{MAP_DOC_SCHEMA}/1") => {
-            let docs = map_shards(&check(files, &["lines"])?)?;
+            let docs = map_shards(&check(files, &["lines"], &["x_axis", "y_axis"])?)?;
             floquet_map::merge(docs, a.svg.as_deref(), a.out.as_deref())
         }
         s if s == format!("{SWEEP_SCHEMA}/1") => {
-            let doc = merge_sweep(&check(files, &["up", "down"])?)?;
+            let doc = merge_sweep(&check(files, &["up", "down"], &[])?)?;
             write_json(&doc, a.out.as_deref())
         }
         other => Err(InputError(format!(
