@@ -1,6 +1,7 @@
 //! The fuzz harness of `tests/fuzz.rs` at any size:
 //! `cargo run --release --example fuzz -- 1000000` (default: the test's case count).
-//! Prints the count of each outcome and the time; exits 1 on the first broken case.
+//! Prints the count of each outcome, the time, and each class of broken cases with its
+//! first input; exits 1 if there is any.
 
 #[path = "../tests/fuzz.rs"]
 mod fuzz;
@@ -15,20 +16,18 @@ fn main() -> std::process::ExitCode {
         }
     };
     let start = std::time::Instant::now();
-    match fuzz::fuzz(cases) {
-        Ok(counts) => {
-            println!(
-                "{cases} cases in {:.1} s: {counts:?}",
-                start.elapsed().as_secs_f64()
-            );
-            std::process::ExitCode::SUCCESS
-        }
-        Err(e) => {
-            eprintln!(
-                "broken case after {:.1} s: {e}",
-                start.elapsed().as_secs_f64()
-            );
-            std::process::ExitCode::FAILURE
-        }
+    let report = fuzz::fuzz(cases, true);
+    println!(
+        "{cases} cases in {:.1} s: {:?}",
+        start.elapsed().as_secs_f64(),
+        report.counts
+    );
+    for (n, first) in report.broken.values() {
+        println!("broken: {n} cases, first: {first}");
+    }
+    if report.broken.is_empty() {
+        std::process::ExitCode::SUCCESS
+    } else {
+        std::process::ExitCode::FAILURE
     }
 }

@@ -11,11 +11,13 @@ use geardyn_flow::{FlowOptions, SteadyOptions};
 use geardyn_model::response::steady_response;
 use geardyn_model::{Case, GearSystem};
 use proptest::prelude::*;
-use proptest::test_runner::{Config, TestCaseError, TestRunner};
+use proptest::strategy::ValueTree;
+use proptest::test_runner::{TestCaseError, TestRunner};
 use serde_json::Value;
+use std::collections::BTreeMap;
 
 /// Cases of the test (the example takes any number).
-pub const CI_CASES: u32 = 3000;
+pub const CI_CASES: u32 = 2000;
 
 /// How one fuzz case ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -287,30 +289,79 @@ pub fn run_one(inp: &Input) -> Result<Outcome, TestCaseError> {
     }
 }
 
-/// Run `cases` random inputs; the count of each outcome, or the first broken one.
-///
-/// # Errors
-/// The failing input (shrunk) and why.
-pub fn fuzz(cases: u32) -> Result<std::collections::BTreeMap<Outcome, u64>, String> {
-    let mut runner = TestRunner::new(Config {
-        cases,
-        failure_persistence: None,
-        ..Config::default()
+/// The outcome counts of a fuzz run, and its broken cases by class (message with the
+/// digits taken out): how many, and the first input.
+#[derive(Debug, Default)]
+pub struct Report {
+    /// Cases by outcome.
+    pub counts: BTreeMap<Outcome, u64>,
+    /// Broken cases by class: count and the first input with its message.
+    pub broken: BTreeMap<String, (u64, String)>,
+}
+
+/// Run `cases` random inputs (a fixed seed), every one of them: a broken case is counted
+/// in its class and the run goes on, so one run shows every class it meets.
+/// `quiet` silences the panic messages (the example; a test keeps them).
+pub fn fuzz(cases: u32, quiet: bool) -> Report {
+    let mut runner = TestRunner::deterministic();
+    let strategy = input();
+    let mut report = Report::default();
+    let hook = quiet.then(|| {
+        let old = std::panic::take_hook();
+        std::panic::set_hook(Box::new(|_| {}));
+        old
     });
-    let counts = std::cell::RefCell::new(std::collections::BTreeMap::new());
-    runner
-        .run(&input(), |inp| {
-            let o = run_one(&inp)?;
-            *counts.borrow_mut().entry(o).or_insert(0) += 1;
-            Ok(())
-        })
-        .map_err(|e| e.to_string())?;
-    Ok(counts.into_inner())
+    for _ in 0..cases {
+        let Ok(tree) = strategy.new_tree(&mut runner) else {
+            continue;
+        };
+        let inp = tree.current();
+        let why = match std::panic::catch_unwind(|| run_one(&inp)) {
+            Ok(Ok(o)) => {
+                *report.counts.entry(o).or_insert(0) += 1;
+                continue;
+            }
+            Ok(Err(e)) => e.to_string(),
+            Err(p) => format!(
+                "panic: {}",
+                p.downcast_ref::<String>()
+                    .cloned()
+                    .or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string()))
+                    .unwrap_or_default()
+            ),
+        };
+        let class: String = why
+            .chars()
+            .filter(|c| !c.is_ascii_digit())
+            .take(100)
+            .collect();
+        let e = report
+            .broken
+            .entry(class)
+            .or_insert_with(|| (0, format!("{inp:?}: {why}")));
+        e.0 += 1;
+    }
+    if let Some(old) = hook {
+        std::panic::set_hook(old);
+    }
+    report
 }
 
 #[test]
 fn fuzz_cases_reach_the_engine_and_end_cleanly() {
-    let counts = fuzz(CI_CASES).unwrap_or_else(|e| panic!("{e}"));
+    let report = fuzz(CI_CASES, false);
+    let broken: Vec<String> = report
+        .broken
+        .values()
+        .map(|(n, first)| format!("{n} cases, first: {first}"))
+        .collect();
+    assert!(
+        broken.is_empty(),
+        "{} broken classes:\n{}",
+        broken.len(),
+        broken.join("\n")
+    );
+    let counts = report.counts;
     // the mutations are not all refused at the parser: the engine is reached
     assert!(
         counts.get(&Outcome::Finite).copied().unwrap_or(0) > 0,

@@ -1396,7 +1396,7 @@ fn merge_rows() -> Vec<Row> {
                 edits.push((
                     "step_tiny",
                     Box::new(|v| v["grid"]["step"] = json!(1e-21)),
-                    input(&["field `grid`", "`step`"]),
+                    input(&["field `grid`", "step 1e-21"]),
                 ));
                 edits.push((
                     "step_zero",

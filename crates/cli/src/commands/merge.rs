@@ -196,6 +196,17 @@ fn recheck(f: &ShardFile, axes: &[&str]) -> Result<(), InputError> {
 fn sweep_points(f: &ShardFile) -> Result<usize, InputError> {
     let g = &f.doc["grid"];
     let [from, to, step] = ["from", "to", "step"].map(|k| g[k].as_f64().unwrap_or(f64::NAN));
+    // the count in floating point first: a tiny step must not wrap it
+    if step > 0.0 && (to - from) / step > 1e6 {
+        return Err(bad_field(
+            f,
+            "grid",
+            format!(
+                "step {} gives more than 10^6 points",
+                geardyn_model::show(step)
+            ),
+        ));
+    }
     Ok(geardyn_model::sweep::grid(from, to, step)
         .map_err(|e| bad_field(f, "grid", e))?
         .len())
