@@ -1159,7 +1159,7 @@ fn flag_rows() -> Vec<Row> {
     ));
     rows.push(paper(
         "out_is_file",
-        &["4", "--out", &c.to_string()],
+        &["4", "--out", c],
         input(&["--out"]),
     ));
     for spec in ["nan:1:0.1", "1:0.5:0.1", "1:2:0", "1:2:1e-21", "1:2"] {
@@ -1233,6 +1233,9 @@ fn shards() -> &'static Shards {
     })
 }
 
+/// An edit of a shard's JSON.
+type Edit = Box<dyn Fn(&mut Value)>;
+
 /// Crafted shards: each row is shard 1 edited, with the real shard 2.
 fn merge_rows() -> Vec<Row> {
     let s = shards();
@@ -1251,7 +1254,7 @@ fn merge_rows() -> Vec<Row> {
             &["merge", &good1, &good2, "--out", &good1],
             input(&["--out", "is the input"]),
         ));
-        let mut edits: Vec<(&str, Box<dyn Fn(&mut Value)>, Want)> = vec![
+        let mut edits: Vec<(&str, Edit, Want)> = vec![
             (
                 "n_0",
                 Box::new(|v| v["shard"]["n"] = json!(0)),

@@ -29,7 +29,7 @@ struct ShardFile {
     shard: Shard,
 }
 
-fn read(path: &PathBuf) -> Result<Value, InputError> {
+fn read(path: &Path) -> Result<Value, InputError> {
     let text = geardyn_model::read_limited(path, SHARD_MAX_BYTES)
         .map_err(|e| InputError(format!("merge: cannot read {}: {e}", path.display())))?;
     serde_json::from_str(&text)
