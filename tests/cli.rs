@@ -198,7 +198,7 @@ bad_case! {
     case_missing_file: scratch_dir().join("nonexistent.json").display().to_string()
         => ["cannot read case file", "nonexistent.json", "No such file"];
     case_directory: scratch_dir().display().to_string()
-        => ["cannot read case file", "Is a directory"];
+        => ["cannot read case file", "is a directory"];
     case_not_utf8: scratch("binary.json", &[0xff, 0xfe, 0x00, 0x7b, 0x80])
         => ["cannot read case file", "valid UTF-8"];
     case_not_json: scratch("not_json.json", b"this is not json\n")
@@ -273,7 +273,7 @@ bad_args! {
     sweep_zero_from: "sweep" ["--from", "0", "--to", "1"] => ["`from` = 0", "the mesh frequency must be > 0"];
     sweep_negative_from: "sweep" ["--from=-1", "--to", "1"] => ["`from` = -1", "the mesh frequency must be > 0"];
     sweep_nan_from: "sweep" ["--from", "nan"] => ["`from` = NaN", "must be a finite number"];
-    sweep_absurd_grid: "sweep" ["--from", "1", "--to", "1.1", "--step", "1e-9"] => ["`step` = 0.000000001", "gives more than 10^6 points"];
+    sweep_absurd_grid: "sweep" ["--from", "1", "--to", "1.1", "--step", "1e-9"] => ["`step` = 1e-9", "gives more than 10^6 points"];
     sweep_absurd_frequency: "sweep" ["--from", "1", "--to", "1e5", "--step", "1000"] => ["`to` = 100000", "must be <= 1e4"];
     solver_zero_tol: "simulate" ["--tol", "0"] => ["solver option `tol`", "must be a finite number > 0"];
     solver_nan_tol: "simulate" ["--tol", "nan"] => ["solver option `tol`", "must be a finite number > 0"];

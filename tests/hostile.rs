@@ -1157,11 +1157,7 @@ fn flag_rows() -> Vec<Row> {
         &["4", "--out", &out, "--data", "/nonexistent"],
         input(&["/nonexistent"]),
     ));
-    rows.push(paper(
-        "out_is_file",
-        &["4", "--out", c],
-        input(&["--out"]),
-    ));
+    rows.push(paper("out_is_file", &["4", "--out", c], input(&["--out"])));
     for spec in ["nan:1:0.1", "1:0.5:0.1", "1:2:0", "1:2:1e-21", "1:2"] {
         rows.push(paper(
             &format!("bifurcation_{spec}"),
@@ -1575,6 +1571,13 @@ fn hostile_output_over_input_keeps_the_input() {
 fn hostile_table_has_200_rows() {
     let n = case_file_rows().len() + set_rows().len() + flag_rows().len() + merge_rows().len();
     assert!(n >= 200, "only {n} rows");
+    let docs =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/bad-input.md"))
+            .expect("docs/bad-input.md");
+    assert!(
+        docs.contains(&format!("a table of {n} hostile inputs")),
+        "docs/bad-input.md does not state the {n} rows"
+    );
 }
 
 #[test]

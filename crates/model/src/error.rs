@@ -102,12 +102,13 @@ impl ModelError {
     }
 }
 
-/// A number as messages show it: the shortest text that reads back to the same f64, in
-/// exponent form when that is shorter (`1e300`, not 301 digits).
+/// A number as messages show it: the shortest text that reads back to the same f64,
+/// in exponent form when the plain one is long and the exponent form shorter (`1e300`,
+/// not 301 digits; `1e-9`; but `20000`).
 pub fn show(v: f64) -> String {
     let plain = v.to_string();
     let exp = format!("{v:e}");
-    if exp.len() < plain.len() {
+    if plain.len() > 10 && exp.len() < plain.len() {
         exp
     } else {
         plain
