@@ -111,8 +111,9 @@ fn edit() -> impl Strategy<Value = Edit> {
     ]
 }
 
-/// Where a name lives in the case JSON.
-fn slot<'a>(case: &'a mut Value, name: &str) -> &'a mut Value {
+/// The value of a name in the case JSON, if the case has it (a new key would only make a
+/// section the parser refuses).
+fn slot<'a>(case: &'a mut Value, name: &str) -> Option<&'a mut Value> {
     let section = if name.starts_with("zeta1")
         || name.starts_with("zeta2")
         || name.starts_with("kappa")
@@ -125,7 +126,7 @@ fn slot<'a>(case: &'a mut Value, name: &str) -> &'a mut Value {
     } else {
         "mesh"
     };
-    &mut case["params"][section][name]
+    case.pointer_mut(&format!("/params/{section}/{name}"))
 }
 
 /// A fuzz input: base case, edits, `--set` overrides, solver options.
@@ -191,7 +192,12 @@ pub fn run_one(inp: &Input) -> Result<Outcome, TestCaseError> {
     let mut cut = None;
     for e in &inp.edits {
         match e {
-            Edit::Number(i, x) => *slot(&mut v, NAMES[*i]) = serde_json::json!(x),
+            // only fields the base case has: a new one would just be a missing section
+            Edit::Number(i, x) => match slot(&mut v, NAMES[*i]) {
+                Some(Value::Array(a)) if !a.is_empty() => a[0] = serde_json::json!(x),
+                Some(s) => *s = serde_json::json!(x),
+                None => {}
+            },
             Edit::Remove(i) => {
                 for s in ["mesh", "bearings"] {
                     if let Some(o) = v["params"][s].as_object_mut() {
@@ -200,7 +206,10 @@ pub fn run_one(inp: &Input) -> Result<Outcome, TestCaseError> {
                 }
             }
             Edit::Retype(i, k) => {
-                *slot(&mut v, NAMES[*i]) = match k {
+                let Some(s) = slot(&mut v, NAMES[*i]) else {
+                    continue;
+                };
+                *s = match k {
                     0 => Value::String("1".into()),
                     1 => serde_json::json!([1, 2]),
                     _ => Value::Null,
