@@ -263,6 +263,12 @@ const BEARINGS: [(&str, &str); 14] = [
 
 /// Case files: the file itself, its structure, and every number in it.
 fn case_file_rows() -> Vec<Row> {
+    // built once: the tests run in parallel and must not rewrite each other's files
+    static ROWS: OnceLock<Vec<Row>> = OnceLock::new();
+    ROWS.get_or_init(build_case_file_rows).clone()
+}
+
+fn build_case_file_rows() -> Vec<Row> {
     let mut rows = Vec::new();
     let sim = |name: &str, file: &str, want: Want| row(name, &["simulate", file], want);
     let dir = scratch_dir().display().to_string();
@@ -605,6 +611,12 @@ fn case_file_rows() -> Vec<Row> {
 
 /// `--set NAME=VALUE` with every bad kind of value for every scalar parameter.
 fn set_rows() -> Vec<Row> {
+    // built once: the tests run in parallel and must not rewrite each other's files
+    static ROWS: OnceLock<Vec<Row>> = OnceLock::new();
+    ROWS.get_or_init(build_set_rows).clone()
+}
+
+fn build_set_rows() -> Vec<Row> {
     let mut rows = Vec::new();
     let (fig04, fig11) = (shipped("fig04.json"), shipped("fig11.json"));
     let all = MESH
@@ -731,6 +743,12 @@ fn set_rows() -> Vec<Row> {
 /// Every flag of every computing subcommand, with NaN, infinite, negative, zero, huge
 /// and tiny values.
 fn flag_rows() -> Vec<Row> {
+    // built once: the tests run in parallel and must not rewrite each other's files
+    static ROWS: OnceLock<Vec<Row>> = OnceLock::new();
+    ROWS.get_or_init(build_flag_rows).clone()
+}
+
+fn build_flag_rows() -> Vec<Row> {
     let mut rows = Vec::new();
     let c = shipped("fig04.json");
     let c = c.as_str();
@@ -1234,6 +1252,12 @@ type Edit = Box<dyn Fn(&mut Value)>;
 
 /// Crafted shards: each row is shard 1 edited, with the real shard 2.
 fn merge_rows() -> Vec<Row> {
+    // built once: the tests run in parallel and must not rewrite each other's files
+    static ROWS: OnceLock<Vec<Row>> = OnceLock::new();
+    ROWS.get_or_init(build_merge_rows).clone()
+}
+
+fn build_merge_rows() -> Vec<Row> {
     let s = shards();
     let mut rows = Vec::new();
     let write = |name: &str, v: &Value| scratch(&format!("{name}.json"), v.to_string().as_bytes());
