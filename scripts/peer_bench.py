@@ -7,7 +7,7 @@ point (default 60), start each point from the previous point's final state (the 
 from the static state p = Fm + b, p' = 0), and measure p_a = (max p - min p) / 2 over
 the last period.
 
-- geardyn: `crates/model/examples/fixed_sweep.rs` (the engine with its default options:
+- geardyn: `crates/analysis/examples/fixed_sweep.rs` (the engine with its default options:
   Magnus order 6, cell count from tol = 1e-12, exact extrema).
 - scipy: `solve_ivp(method="DOP853", rtol=1e-10, atol=1e-12)` on each region's smooth
   field, with terminal event functions at the boundaries p = +-b, restarted in the new
@@ -67,7 +67,7 @@ def load_params(case_path, eps):
 
 
 def build_geardyn():
-    cmd = ["cargo", "build", "--release", "-q", "-p", "geardyn-model",
+    cmd = ["cargo", "build", "--release", "-q", "-p", "geardyn-analysis",
            "--example", "fixed_sweep", "--message-format=json"]
     out = subprocess.run(cmd, cwd=ROOT, check=True, capture_output=True, text=True).stdout
     exe = None

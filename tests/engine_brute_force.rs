@@ -4,9 +4,9 @@
 
 use crate::common::case_params;
 use crate::reference::{brute_force, Eq5};
+use geardyn_analysis::response::steady_response;
 use geardyn_flow::SteadyOptions;
 use geardyn_flow::{Engine, FlowOptions, Record};
-use geardyn_model::response::steady_response;
 use geardyn_model::{Contact, GearSystem};
 
 const PERIODS: usize = 20;

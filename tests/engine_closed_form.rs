@@ -1,8 +1,8 @@
 //! The engine against closed forms: the LTI steady state.
 
 use crate::common::case_params;
+use geardyn_analysis::response::steady_response;
 use geardyn_flow::{FlowOptions, SteadyOptions};
-use geardyn_model::response::steady_response;
 use geardyn_model::GearSystem;
 
 /// b = 0, eps = 0: p = Fm + Re[Fah W^2 e^{iWt} / (1 - W^2 + 2 i zeta W)].

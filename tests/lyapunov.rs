@@ -323,7 +323,7 @@ fn scan_fig11() {
                                 (a.min(*v), b.max(*v))
                             });
                         let orbit =
-                            geardyn_model::response::measure_orbit(&mut engine, &s, 20).unwrap();
+                            geardyn_analysis::response::measure_orbit(&mut engine, &s, 20).unwrap();
                         let pst = orbit.stats[2];
                         println!(
                             "eps {eps} {mode:>4} W {w:.3}: {:?} lambda {:?}, section p in [{lo:.4}, {hi:.4}], p in [{:.3}, {:.3}] over 20 periods",

@@ -12,12 +12,12 @@
 //!
 //! Each property prints its case count and worst error (run with `--nocapture`).
 
+use geardyn_analysis::response::steady_response;
 use geardyn_flow::measures::sample;
 use geardyn_flow::{
     march_to_steady, state_of, Engine, FlowOptions, FlowState, Periodicity, Record, Segment,
     SteadyOptions, BACK, DRIVE, FREE,
 };
-use geardyn_model::response::steady_response;
 use geardyn_model::{dead_zone, GearSystem, Mesh, MeshDamping, Params};
 use nalgebra::DVector;
 use proptest::prelude::*;

@@ -7,7 +7,7 @@
 pub mod args;
 mod commands;
 mod output;
-mod plot;
+mod render;
 mod shard;
 
 pub use commands::run;

@@ -47,7 +47,7 @@ use crate::problem::{OrbitInfo, PeriodicProblem};
 use crate::shooting::{correct as correct_1p, NewtonOptions};
 use crate::ContError;
 use geardyn_flow::{Engine, FlowOptions, PwlSystem, Record};
-use geardyn_model::response::Contact;
+use geardyn_model::Contact;
 use geardyn_model::{GearSystem, Params};
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};

@@ -13,7 +13,7 @@ use crate::switching::switch_period_doubling;
 use crate::ContError;
 use geardyn_flow::measures::segment_root;
 use geardyn_flow::{Engine, FlowOptions, Propagators, PwlSystem, Record, Segment, SteadyOptions};
-use geardyn_model::response::{contact_of, Contact};
+use geardyn_model::{contact_of, Contact};
 use geardyn_model::{GearSystem, Params};
 use nalgebra::{DMatrix, DVector};
 use serde::ser::SerializeMap;

@@ -4,10 +4,10 @@
 
 mod common;
 
+use geardyn_analysis::sweep::{sweep, SweepSpec};
 use geardyn_cont::gear::{jumps_of, GearSummary};
 use geardyn_cont::{BranchOptions, CoreBranch, JumpKind, SpecialKind};
 use geardyn_flow::{Engine, FlowOptions, PwlSystem, Record, SteadyOptions};
-use geardyn_model::sweep::sweep;
 use geardyn_model::{GearSystem, Params};
 
 /// Sweep from the branch's stable state at `w0` in steps of `step` over `n` points and
@@ -18,15 +18,13 @@ fn sweep_jump(params: &Params, x0: &[f64], w0: f64, step: f64, n: usize) -> (f64
         max_periods: 20_000,
         ..SteadyOptions::default()
     };
-    let pts = sweep(
+    let spec = SweepSpec {
         params,
-        &omegas,
-        &FlowOptions::default(),
-        &steady,
-        Some(x0),
-        &mut || {},
-    )
-    .expect("sweep");
+        param: "omega",
+        flow: &FlowOptions::default(),
+        steady: &steady,
+    };
+    let pts = sweep(&spec, &omegas, Some(x0), &mut || {}).expect("sweep");
     let (k, d) = pts
         .windows(2)
         .enumerate()

@@ -112,7 +112,7 @@ fn gear_pair_period_doubling_switch_verified_by_simulation() {
     p.mesh.omega = stable.value;
     let sys = GearSystem::new(&p).unwrap();
     let x0 = [stable.state[0] + 1e-3, stable.state[1]];
-    let r = geardyn_model::response::steady_response(
+    let r = geardyn_analysis::response::steady_response(
         &sys,
         &x0,
         &FlowOptions::default(),

@@ -11,21 +11,19 @@
 //! | [`Case`] | a case file: model, parameters, figure |
 //! | [`Params`] | dimensionless parameters, `--set` by name, validation |
 //! | [`GearSystem`] | the model as a [`geardyn_flow::PwlSystem`] |
-//! | [`response`] | steady-state measures (`p_a`, `p_m`, ...) |
-//! | [`sweep`] | frequency sweeps up and down |
-//! | [`regime`] | regime grids: contact, multi-valuedness and periodicity per cell of a two-parameter grid, by sweeps |
+//! | [`Contact`] | the contact pattern of the mesh over an orbit |
+//!
+//! Steady responses, sweeps and regime grids of these models live in `geardyn-analysis`.
 
 mod case;
+mod contact;
 mod error;
 mod params;
 pub mod physical;
-pub mod regime;
-pub mod response;
-pub mod sweep;
 mod system;
 
 pub use case::{Case, Figure, ModelKind, CASE_SCHEMA};
+pub use contact::{contact_of, Contact};
 pub use error::ModelError;
-pub use params::{Bearings, Mesh, MeshDamping, Params};
-pub use response::{Contact, Response};
+pub use params::{Bearings, Mesh, MeshDamping, Params, OMEGA_MAX};
 pub use system::{dead_zone, GearSystem};

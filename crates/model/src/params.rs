@@ -124,7 +124,7 @@ pub struct Params {
 pub(crate) const MAX_HARMONICS: usize = 32;
 
 /// Largest dimensionless mesh frequency W.
-pub(crate) const OMEGA_MAX: f64 = 1e4;
+pub const OMEGA_MAX: f64 = 1e4;
 
 const MESH_NAMES: &str =
     "omega, eps, epsN (ratio of harmonic N), fm, fah, fahN, zeta, b, load_ratio (fm / fah1)";

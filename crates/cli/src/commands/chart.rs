@@ -1,6 +1,6 @@
 //! `geardyn chart`: regime chart over two parameters. The regime grid (by sweeps up
 //! and down along x, one row per y value, rows in parallel) comes from
-//! `geardyn_model::regime`; the curves of special points from
+//! `geardyn_analysis::regime`; the curves of special points from
 //! `geardyn_cont::curves::trace_curves`. JSON, and an SVG drawn from the JSON document
 //! (so `geardyn merge --svg` draws the same picture from shards).
 
@@ -9,10 +9,10 @@ use crate::args::ChartArgs;
 use crate::output::{write_json, InputError, SolverFailure};
 use crate::shard::{units, DocSchema, Shard};
 use anyhow::Context;
-use geardyn_cont::curves::{trace_curves, CurveOptions};
-use geardyn_model::regime::{
+use geardyn_analysis::regime::{
     regime_rows, CellPeriodicity, GridAxis, RegimeOptions, Row, MAX_GRID_POINTS,
 };
+use geardyn_cont::curves::{trace_curves, CurveOptions};
 use geardyn_model::{Contact, ModelKind, Params};
 use serde::{Deserialize, Serialize};
 use std::path::Path;

@@ -1,4 +1,5 @@
-//! One module per subcommand; shared setup (case loading, overrides, solver options).
+//! One module per subcommand; shared setup: the arguments become one validated
+//! [`RunConfig`] (case with overrides, solver settings, axes) before any work.
 
 mod branch;
 mod chart;
@@ -10,9 +11,12 @@ mod sweep;
 
 use crate::args::{Cli, Command, CommonArgs, MagnusArg};
 use crate::output::InputError;
+use geardyn_analysis::sweep::grid;
 use geardyn_flow::{FlowOptions, MagnusOrder, SteadyOptions};
 use geardyn_model::Case;
-use serde::{Deserialize, Serialize};
+
+/// The solver settings of a run, validated and echoed into every output.
+pub(crate) use geardyn_analysis::Solver;
 
 /// Run a parsed command line.
 ///
@@ -48,18 +52,71 @@ fn parse_sets(sets: &[String]) -> Result<Vec<(String, f64)>, InputError> {
         .collect()
 }
 
-/// The solver settings of a run, validated and echoed into every output.
-#[derive(Debug, Clone, Serialize, Deserialize)]
-pub(crate) struct Solver {
-    pub flow: FlowOptions,
-    pub steady: SteadyOptions,
+/// One validated run: the case with `--set` applied and the solver settings.
+pub(crate) struct RunConfig {
+    /// The case.
+    pub case: Case,
+    /// Engine and steady-state settings.
+    pub solver: Solver,
+}
+
+impl RunConfig {
+    /// Load the case, apply `--set`, build the validated solver settings.
+    pub fn load(c: &CommonArgs) -> anyhow::Result<Self> {
+        let mut case = Case::load(&c.case)?;
+        case.apply_sets(&parse_sets(&c.sets)?)?;
+        Ok(Self {
+            case,
+            solver: solver_of(c)?,
+        })
+    }
+
+    /// [`RunConfig::load`] for a run that marches to steady states (needs damping).
+    pub fn steady(c: &CommonArgs) -> anyhow::Result<Self> {
+        let cfg = Self::load(c)?;
+        require_damping(&cfg.case)?;
+        Ok(cfg)
+    }
+
+    /// The W axis `from, from + step, ..., to`; a bound not given is the figure's.
+    pub fn omega_axis(
+        &self,
+        from: Option<f64>,
+        to: Option<f64>,
+        step: f64,
+    ) -> anyhow::Result<OmegaAxis> {
+        let range = self.case.figure.as_ref().map(|f| f.omega_range);
+        let from = from.or(range.map(|r| r[0])).ok_or_else(|| {
+            InputError("--from is required: the case has no figure.omega_range".into())
+        })?;
+        let to = to.or(range.map(|r| r[1])).ok_or_else(|| {
+            InputError("--to is required: the case has no figure.omega_range".into())
+        })?;
+        Ok(OmegaAxis {
+            from,
+            to,
+            step,
+            values: grid(from, to, step)?,
+        })
+    }
+}
+
+/// A validated W axis of a sweep.
+pub(crate) struct OmegaAxis {
+    /// First W.
+    pub from: f64,
+    /// Last W (the last value is within rounding of it).
+    pub to: f64,
+    /// Step in W.
+    pub step: f64,
+    /// The values.
+    pub values: Vec<f64>,
 }
 
 /// Load the case, apply `--set`, build the validated solver settings.
 pub(crate) fn setup(c: &CommonArgs) -> anyhow::Result<(Case, Solver)> {
-    let mut case = Case::load(&c.case)?;
-    case.apply_sets(&parse_sets(&c.sets)?)?;
-    Ok((case, solver_of(c)?))
+    let cfg = RunConfig::load(c)?;
+    Ok((cfg.case, cfg.solver))
 }
 
 /// The validated solver settings of `c` (no case file needed).

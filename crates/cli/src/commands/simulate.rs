@@ -1,13 +1,13 @@
 //! `geardyn simulate`: steady state at one W, its measures, a time history and the
 //! boundary crossings.
 
-use super::{require_damping, setup, Solver};
+use super::{RunConfig, Solver};
 use crate::args::SimulateArgs;
 use crate::output::{write_json, InputError, Schema};
-use geardyn_flow::measures::sample;
-use geardyn_flow::{march_to_steady, Crossing, Engine, Periodicity, PwlSystem, Record};
-use geardyn_model::response::{measure_orbit, response_of, Response};
-use geardyn_model::{GearSystem, ModelError, Params};
+use geardyn_analysis::simulation::{simulate, HistorySpec};
+use geardyn_analysis::Response;
+use geardyn_flow::{Crossing, PwlSystem};
+use geardyn_model::{GearSystem, Params};
 use serde::Serialize;
 
 #[derive(Serialize)]
@@ -53,64 +53,29 @@ fn parse_x0(s: &str, n: usize) -> Result<Vec<f64>, InputError> {
 }
 
 pub(crate) fn run(a: &SimulateArgs) -> anyhow::Result<()> {
-    let (case, solver) = setup(&a.common)?;
-    require_damping(&case)?;
+    let RunConfig { case, solver } = RunConfig::steady(&a.common)?;
     if a.periods == 0 || a.periods > 100_000 || a.samples == 0 || a.samples > 100_000 {
         return Err(
             InputError("--periods and --samples must be between 1 and 100000".into()).into(),
         );
     }
     let sys = GearSystem::new(&case.params)?;
-    let omega = case.params.mesh.omega;
-    let wrap = |source| ModelError::Flow { omega, source };
     let x0 = match &a.x0 {
         Some(s) => parse_x0(s, sys.n_phys())?,
         None => sys.static_state(),
     };
-    let mut engine = Engine::new(&sys, solver.flow.clone()).map_err(wrap)?;
-    let start = engine.state(&x0, 0).map_err(wrap)?;
-    let end = march_to_steady(&mut engine, start.clone(), &solver.steady).map_err(wrap)?;
-    let k = match end.periodicity {
-        Periodicity::Periodic { period } => period,
-        Periodicity::NotPeriodic => solver.steady.max_subharmonic,
+    let spec = HistorySpec {
+        periods: a.periods,
+        samples: a.samples,
+        transient: a.transient,
     };
-    let orbit = measure_orbit(&mut engine, &end.state, k).map_err(wrap)?;
-    let steady = response_of(
-        &sys,
-        &end.state,
-        end.periodicity,
-        end.periods,
-        end.residual,
-        &orbit,
-        k,
-    );
-
-    let mut from = if a.transient {
-        start
-    } else {
-        end.state.clone()
-    };
-    let t0 = from.period_index as f64 * sys.period();
-    let adv = engine
-        .advance(
-            &mut from,
-            a.periods,
-            Record {
-                segments: true,
-                monodromy: false,
-            },
-        )
-        .map_err(wrap)?;
-    let total = a.periods * a.samples;
-    let times: Vec<f64> = (0..=total)
-        .map(|i| t0 + i as f64 * sys.period() / a.samples as f64)
-        .collect();
-    let states = sample(&mut engine, &adv.segments, &times).map_err(wrap)?;
+    let sim = simulate(&sys, &x0, &solver, spec)?;
     let names: Vec<&str> = if sys.dof() == 3 {
         vec!["y1", "y2", "p"]
     } else {
         vec!["p"]
     };
+    let states = &sim.history.states;
     let mut series = std::collections::BTreeMap::new();
     let n = sys.dof();
     for (i, name) in names.iter().enumerate() {
@@ -129,12 +94,15 @@ pub(crate) fn run(a: &SimulateArgs) -> anyhow::Result<()> {
         model: case.model,
         params: &case.params,
         solver: &solver,
-        cells_per_period: engine.n_cells(),
-        stats: engine.stats(),
-        steady,
+        cells_per_period: sim.cells_per_period,
+        stats: sim.stats,
+        steady: sim.steady,
         natural_frequencies: sys.natural_frequencies(),
-        history: History { t: times, series },
-        crossings: adv.crossings,
+        history: History {
+            t: sim.history.times,
+            series,
+        },
+        crossings: sim.history.crossings,
     };
     write_json(&doc, a.common.out.as_deref())
 }

@@ -1,11 +1,11 @@
 //! `geardyn sweep`: frequency sweeps up and down in W.
 
-use super::{progress, require_damping, setup, Solver};
+use super::{progress, RunConfig, Solver};
 use crate::args::{DirectionArg, SweepArgs};
-use crate::output::{write_json, InputError, SolverFailure};
+use crate::output::{write_json, SolverFailure};
 use crate::shard::{units, DocSchema, Shard};
-use geardyn_model::response::Response;
-use geardyn_model::sweep::{grid, sweep, SweepFailure};
+use geardyn_analysis::sweep::{sweep, SweepFailure, SweepSpec};
+use geardyn_analysis::Response;
 use geardyn_model::Params;
 use serde::{Deserialize, Serialize};
 
@@ -46,18 +46,11 @@ pub(crate) struct GridDoc {
 }
 
 pub(crate) fn run(a: &SweepArgs) -> anyhow::Result<()> {
-    let (case, solver) = setup(&a.common)?;
-    require_damping(&case)?;
+    let cfg = RunConfig::steady(&a.common)?;
     let shard = Shard::from_arg(a.shard.as_deref())?;
-    let range = case.figure.as_ref().map(|f| f.omega_range);
-    let from = a.from.or(range.map(|r| r[0])).ok_or_else(|| {
-        InputError("--from is required: the case has no figure.omega_range".into())
-    })?;
-    let to = a
-        .to
-        .or(range.map(|r| r[1]))
-        .ok_or_else(|| InputError("--to is required: the case has no figure.omega_range".into()))?;
-    let ws = grid(from, to, a.step)?;
+    let axis = cfg.omega_axis(a.from, a.to, a.step)?;
+    let ws = &axis.values;
+    let RunConfig { case, solver } = cfg;
     let dirs: &[(&'static str, bool)] = match a.direction {
         DirectionArg::Up => &[("up", true)],
         DirectionArg::Down => &[("down", false)],
@@ -78,9 +71,9 @@ pub(crate) fn run(a: &SweepArgs) -> anyhow::Result<()> {
         status: "ok".into(),
         failure: None,
         grid: GridDoc {
-            from,
-            to,
-            step: a.step,
+            from: axis.from,
+            to: axis.to,
+            step: axis.step,
         },
         shard,
         up: Vec::new(),
@@ -97,14 +90,13 @@ pub(crate) fn run(a: &SweepArgs) -> anyhow::Result<()> {
                 b.inc(1);
             }
         };
-        let (points, failed) = match sweep(
-            &case.params,
-            &order,
-            &doc.solver.flow,
-            &doc.solver.steady,
-            None,
-            &mut tick,
-        ) {
+        let spec = SweepSpec {
+            params: &case.params,
+            param: "omega",
+            flow: &doc.solver.flow,
+            steady: &doc.solver.steady,
+        };
+        let (points, failed) = match sweep(&spec, &order, None, &mut tick) {
             Ok(p) => (p, None),
             Err(SweepFailure { points, error }) => (points, Some(error)),
         };

@@ -17,12 +17,11 @@
 //! Rows run in parallel (rayon); a row depends only on its own inputs, so the result does
 //! not depend on the thread count.
 
-use crate::params::Params;
-use crate::response::{steady_response, Contact, Response};
-use crate::sweep::SweepFailure;
-use crate::system::GearSystem;
-use crate::ModelError;
+use crate::response::{Contact, Response};
+use crate::sweep::{sweep, SweepFailure, SweepSpec};
+use crate::AnalysisError;
 use geardyn_flow::{FlowOptions, Periodicity, SteadyOptions};
+use geardyn_model::Params;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -222,46 +221,8 @@ pub struct RowFailure {
     pub direction: &'static str,
     /// The x value of the failed point.
     pub x: f64,
-    /// The failure.
-    pub error: ModelError,
-}
-
-/// Sweep parameter `name` of `params` over `values` in the given order, each point
-/// marched from the previous point's final state (the first from `x_start`, else the
-/// static state); `progress` is called after each point.
-///
-/// # Errors
-/// [`SweepFailure`] with the points done so far; an unknown name or an invalid value
-/// fails at the first point.
-pub fn sweep_param(
-    params: &Params,
-    name: &str,
-    values: &[f64],
-    flow: &FlowOptions,
-    steady: &SteadyOptions,
-    x_start: Option<&[f64]>,
-) -> Result<Vec<Response>, SweepFailure> {
-    let mut points: Vec<Response> = Vec::with_capacity(values.len());
-    let mut x: Option<Vec<f64>> = x_start.map(<[f64]>::to_vec);
-    for &v in values {
-        let mut p = params.clone();
-        let res = p
-            .set(name, v)
-            .and_then(|()| p.validate())
-            .and_then(|()| GearSystem::new(&p))
-            .and_then(|sys| {
-                let x0 = x.clone().unwrap_or_else(|| sys.static_state());
-                steady_response(&sys, &x0, flow, steady)
-            });
-        match res {
-            Ok(r) => {
-                x = Some(r.state.clone());
-                points.push(r);
-            }
-            Err(error) => return Err(SweepFailure { points, error }),
-        }
-    }
-    Ok(points)
+    /// The failure at that point.
+    pub error: AnalysisError,
 }
 
 /// The regime row `y = ys[j]`: sweep x up, then down, and classify each cell.
@@ -278,12 +239,16 @@ pub fn regime_row(
     let (flow, steady) = (&opts.flow, &opts.steady);
     let yv = y.values()[j];
     let xs = x.values();
+    // the row failure names the point itself: keep the point's own error
     let fail = |direction, f: SweepFailure, order: &[f64]| RowFailure {
         j,
         y: yv,
         direction,
         x: order[f.points.len().min(order.len() - 1)],
-        error: f.error,
+        error: match f.error {
+            AnalysisError::SweepPoint { source, .. } => *source,
+            e => e,
+        },
     };
     let mut base = params.clone();
     if let Err(error) = base.set(&y.name, yv) {
@@ -292,14 +257,18 @@ pub fn regime_row(
             y: yv,
             direction: "up",
             x: xs[0],
-            error,
+            error: error.into(),
         });
     }
-    let up =
-        sweep_param(&base, &x.name, &xs, flow, steady, None).map_err(|f| fail("up", f, &xs))?;
+    let spec = SweepSpec {
+        params: &base,
+        param: &x.name,
+        flow,
+        steady,
+    };
+    let up = sweep(&spec, &xs, None, &mut || {}).map_err(|f| fail("up", f, &xs))?;
     let rev: Vec<f64> = xs.iter().rev().copied().collect();
-    let mut down =
-        sweep_param(&base, &x.name, &rev, flow, steady, None).map_err(|f| fail("down", f, &rev))?;
+    let mut down = sweep(&spec, &rev, None, &mut || {}).map_err(|f| fail("down", f, &rev))?;
     down.reverse();
     let cells = xs
         .iter()

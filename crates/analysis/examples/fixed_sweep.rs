@@ -3,7 +3,7 @@
 //! reference integrator does, so that wall times compare like with like.
 //!
 //! ```text
-//! cargo run --release -p geardyn-model --example fixed_sweep -- CASE \
+//! cargo run --release -p geardyn-analysis --example fixed_sweep -- CASE \
 //!     [--set NAME=VALUE]... [--from A] [--to B] [--step H] [--periods N]
 //! ```
 //!
@@ -76,7 +76,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     let mut case = Case::load(case_path.ok_or("usage: fixed_sweep CASE [options]")?)?;
     case.apply_sets(&sets)?;
-    let ws = geardyn_model::sweep::grid(from, to, step)?;
+    let ws = geardyn_analysis::sweep::grid(from, to, step)?;
     let flow = FlowOptions::default();
 
     let start = Instant::now();

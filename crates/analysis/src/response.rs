@@ -1,53 +1,19 @@
 //! Steady-state response of a gear model: march to the steady state, then measure one
-//! orbit exactly (DESIGN.md names: `p_a`, `p_m`, `p_max`, `p_min`, `p_rms`, the same for
-//! `y1`, `y2`; dynamic factor; crossings per period; contact pattern).
+//! orbit exactly (`p_a`, `p_m`, `p_max`, `p_min`, `p_rms`, the same for `y1`, `y2`;
+//! dynamic factor; crossings per period; contact pattern), and sampled time histories.
 
-use crate::system::GearSystem;
-use crate::ModelError;
-use geardyn_flow::measures::coordinate_stats;
+use crate::AnalysisError;
+use geardyn_flow::measures::{coordinate_stats, sample};
 use geardyn_flow::{
-    march_to_steady, state_of, Crossing, Engine, FlowOptions, FlowState, Periodicity, PwlSystem,
-    Record, SteadyOptions, BACK, DRIVE, FREE,
+    march_to_steady, Crossing, Engine, FlowError, FlowOptions, FlowState, Periodicity, PwlSystem,
+    Record, SteadyOptions,
 };
+use geardyn_model::GearSystem;
+pub use geardyn_model::{contact_of, Contact};
+use nalgebra::DVector;
 use serde::{Deserialize, Serialize};
 
-/// Which sides of the backlash the orbit touches.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Contact {
-    /// Always in drive-side contact (or no backlash).
-    NoImpact,
-    /// Separates, never touches the back side.
-    SingleSided,
-    /// Reaches back-side contact too.
-    DoubleSided,
-    /// Never in contact.
-    NoContact,
-}
-
-/// Contact pattern of the mesh from the regions an orbit visits.
-pub fn contact_of(sys: &GearSystem, regions: impl IntoIterator<Item = usize>) -> Contact {
-    let Some(j) = sys.mesh_clearance() else {
-        return Contact::NoImpact;
-    };
-    let (mut drive, mut free, mut back) = (false, false, false);
-    for r in regions {
-        match state_of(r, j) {
-            DRIVE => drive = true,
-            FREE => free = true,
-            BACK => back = true,
-            _ => {}
-        }
-    }
-    match (drive, free, back) {
-        (_, _, true) => Contact::DoubleSided,
-        (true, true, false) => Contact::SingleSided,
-        (false, _, false) => Contact::NoContact,
-        _ => Contact::NoImpact,
-    }
-}
-
-/// Amplitude, mean, extremes and rms of one coordinate, named as in DESIGN.md.
+/// Amplitude, mean, extremes and rms of one coordinate.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Measures {
     /// `(max - min) / 2`.
@@ -121,7 +87,7 @@ pub fn measure_orbit(
     engine: &mut Engine<'_, GearSystem>,
     st: &FlowState,
     periods: usize,
-) -> Result<Orbit, geardyn_flow::FlowError> {
+) -> Result<Orbit, FlowError> {
     let sys = engine.system();
     let mut s = st.clone();
     let adv = engine.advance(
@@ -149,32 +115,92 @@ pub fn measure_orbit(
 /// measure it.
 ///
 /// # Errors
-/// [`ModelError::Flow`] with the frequency, for any engine failure.
+/// [`AnalysisError::Flow`] with the frequency, for any engine failure.
 pub fn steady_response(
     sys: &GearSystem,
     x0: &[f64],
     flow: &FlowOptions,
     steady: &SteadyOptions,
-) -> Result<Response, ModelError> {
-    let omega = sys.params().mesh.omega;
-    let wrap = |source| ModelError::Flow { omega, source };
-    let mut engine = Engine::new(sys, flow.clone()).map_err(wrap)?;
-    let st = engine.state(x0, 0).map_err(wrap)?;
-    let end = march_to_steady(&mut engine, st, steady).map_err(wrap)?;
-    let k = match end.periodicity {
-        Periodicity::Periodic { period } => period,
-        Periodicity::NotPeriodic => steady.max_subharmonic,
-    };
-    let orbit = measure_orbit(&mut engine, &end.state, k).map_err(wrap)?;
-    Ok(response_of(
-        sys,
+) -> Result<Response, AnalysisError> {
+    let wrap = AnalysisError::flow(sys.params().mesh.omega);
+    let mut engine = Engine::new(sys, flow.clone()).map_err(&wrap)?;
+    let st = engine.state(x0, 0).map_err(&wrap)?;
+    Ok(steady_on(&mut engine, st, steady).map_err(&wrap)?.0)
+}
+
+/// March `engine` from `start` to the steady state and measure it; also returns the
+/// steady state reached (on the section), from which the measured orbit starts.
+///
+/// # Errors
+/// Engine failures.
+pub fn steady_on(
+    engine: &mut Engine<'_, GearSystem>,
+    start: FlowState,
+    steady: &SteadyOptions,
+) -> Result<(Response, FlowState), FlowError> {
+    let end = march_to_steady(engine, start, steady)?;
+    let k = periods_of(end.periodicity, steady);
+    let orbit = measure_orbit(engine, &end.state, k)?;
+    let r = response_of(
+        engine.system(),
         &end.state,
         end.periodicity,
         end.periods,
         end.residual,
         &orbit,
         k,
-    ))
+    );
+    Ok((r, end.state))
+}
+
+/// Mesh periods of one response period: the period found, else the longest looked for.
+pub fn periods_of(periodicity: Periodicity, steady: &SteadyOptions) -> usize {
+    match periodicity {
+        Periodicity::Periodic { period } => period,
+        Periodicity::NotPeriodic => steady.max_subharmonic,
+    }
+}
+
+/// A sampled time history: the flow state at each time.
+pub struct History {
+    /// The sample times.
+    pub times: Vec<f64>,
+    /// The augmented state at each time.
+    pub states: Vec<DVector<f64>>,
+    /// Every boundary crossing of the advance.
+    pub crossings: Vec<Crossing>,
+}
+
+/// Advance a copy of `from` by `periods` mesh periods and sample the state at the times
+/// `times(t0, T)` gives, `t0` the time of `from` and `T` the mesh period (each caller
+/// keeps its own spelling of the sample times, so its numbers do not move).
+///
+/// # Errors
+/// Engine failures.
+pub fn history(
+    engine: &mut Engine<'_, GearSystem>,
+    from: &FlowState,
+    periods: usize,
+    times: impl FnOnce(f64, f64) -> Vec<f64>,
+) -> Result<History, FlowError> {
+    let period = engine.system().period();
+    let mut s = from.clone();
+    let t0 = s.period_index as f64 * period;
+    let adv = engine.advance(
+        &mut s,
+        periods,
+        Record {
+            segments: true,
+            monodromy: false,
+        },
+    )?;
+    let times = times(t0, period);
+    let states = sample(engine, &adv.segments, &times)?;
+    Ok(History {
+        times,
+        states,
+        crossings: adv.crossings,
+    })
 }
 
 fn pack(s: &geardyn_flow::measures::CoordStats) -> Measures {
