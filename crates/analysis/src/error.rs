@@ -5,7 +5,7 @@ use geardyn_flow::FlowError;
 use geardyn_model::ModelError;
 
 /// An analysis failure; every variant names where it happened.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum AnalysisError {
     /// Bad parameters or case.
@@ -13,7 +13,7 @@ pub enum AnalysisError {
     Model(#[from] ModelError),
     /// The engine failed on the system at mesh frequency `omega`.
     #[error("solver failure at omega = {omega}: {source}")]
-    Flow {
+    FlowAt {
         /// Mesh frequency W of the system.
         omega: f64,
         /// The engine's error.
@@ -34,8 +34,8 @@ pub enum AnalysisError {
 }
 
 impl AnalysisError {
-    /// `Flow` at `omega`: the wrapper of every engine call on one system.
+    /// `FlowAt` at `omega`: the wrapper of every engine call on one system.
     pub fn flow(omega: f64) -> impl Fn(FlowError) -> Self {
-        move |source| Self::Flow { omega, source }
+        move |source| Self::FlowAt { omega, source }
     }
 }

@@ -211,7 +211,7 @@ pub struct Row {
 }
 
 /// A row that failed: which, and why.
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 pub struct RowFailure {
     /// Row index.
     pub j: usize,

@@ -115,7 +115,7 @@ pub fn measure_orbit(
 /// measure it.
 ///
 /// # Errors
-/// [`AnalysisError::Flow`] with the frequency, for any engine failure.
+/// [`AnalysisError::FlowAt`] with the frequency, for any engine failure.
 pub fn steady_response(
     sys: &GearSystem,
     x0: &[f64],

@@ -33,7 +33,7 @@ pub struct Simulation {
 /// periods at `spec.samples` per period.
 ///
 /// # Errors
-/// [`AnalysisError::Flow`] for any engine failure.
+/// [`AnalysisError::FlowAt`] for any engine failure.
 pub fn simulate(
     sys: &GearSystem,
     x0: &[f64],

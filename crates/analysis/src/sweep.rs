@@ -83,7 +83,7 @@ pub struct SweepSpec<'a> {
 }
 
 /// A sweep that stopped on a failed point: the points done, and why.
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 pub struct SweepFailure {
     /// Points computed before the failure.
     pub points: Vec<Response>,

@@ -1,0 +1,86 @@
+//! `paper FIG --bifurcation FROM:TO:STEP`: the diagrams' output document and picture.
+
+use super::write_figure;
+use crate::commands::Solver;
+use crate::output::{InputError, Schema};
+use crate::render;
+use geardyn_analysis::paper::bifurcation::{bifurcation, Diagram, BIF_SAMPLES};
+use geardyn_flow::lyapunov::LyapunovOptions;
+use geardyn_model::{Case, Params};
+use serde::Serialize;
+use std::path::Path;
+
+#[derive(Serialize)]
+struct BifurcationDoc<'a> {
+    schema: Schema,
+    figure: u32,
+    case: &'a str,
+    title: &'a str,
+    params: &'a Params,
+    solver: &'a Solver,
+    lyapunov: &'a LyapunovOptions,
+    samples_per_point: usize,
+    omega: &'a [f64],
+    diagrams: &'a [Diagram],
+}
+
+/// Parse `FROM:TO:STEP`.
+fn parse_range(spec: &str) -> Result<(f64, f64, f64), InputError> {
+    let bad = || {
+        InputError(format!(
+            "--bifurcation {spec:?}: expected FROM:TO:STEP, e.g. 1.2:1.8:0.02"
+        ))
+    };
+    let v: Vec<f64> = spec
+        .split(':')
+        .map(|x| x.trim().parse::<f64>().map_err(|_| bad()))
+        .collect::<Result<_, _>>()?;
+    match v[..] {
+        [a, b, s] if a.is_finite() && b.is_finite() && a < b && s.is_finite() && s > 0.0 => {
+            Ok((a, b, s))
+        }
+        _ => Err(bad()),
+    }
+}
+
+/// The bifurcation diagrams of the figure of `case`: `figNN-bifurcation.{json,svg}`.
+pub(super) fn diagrams(
+    case: &Case,
+    solver: &Solver,
+    spec: &str,
+    out: &Path,
+) -> anyhow::Result<usize> {
+    let fig = case
+        .figure
+        .as_ref()
+        .ok_or_else(|| InputError(format!("case {}: no `figure` block", case.name)))?;
+    let range = parse_range(spec)?;
+    let b = bifurcation(case, fig, solver, range)?;
+    let title = format!(
+        "Fig. {}: Poincare samples of p and largest Lyapunov exponent",
+        fig.number
+    );
+    let doc = BifurcationDoc {
+        schema: Schema {
+            name: "geardyn.bifurcation",
+            version: 1,
+        },
+        figure: fig.number,
+        case: &case.name,
+        title: &title,
+        params: &case.params,
+        solver,
+        lyapunov: &b.lyapunov,
+        samples_per_point: BIF_SAMPLES,
+        omega: &b.omega,
+        diagrams: &b.diagrams,
+    };
+    let svg = render::paper::bifurcation(&title, &b, (range.0, range.1))?;
+    write_figure(
+        out,
+        &format!("fig{:02}-bifurcation", fig.number),
+        &doc,
+        &svg,
+    )?;
+    Ok(b.failures())
+}
