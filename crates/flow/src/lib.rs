@@ -14,6 +14,7 @@
 //! | [`Engine`] | cell propagators per region (each computed on first use, reused every period; [`Propagators`] hands them to a later engine of the same system), crossings, saltation, monodromy |
 //! | kernels | for systems affine in one scalar ([`PwlSystem::affine_parts`]): sixth-order cells with one commutator on fixed-size matrices, one exponential for a time-invariant region |
 //! | [`steady`] | march to a steady state, detect period k |
+//! | [`sweep`] | the carry-sweep: each point from the previous point's final state |
 //! | [`measures`] | exact extrema, averages and samples of recorded segments |
 //!
 //! A region whose matrix does not depend on time is integrated exactly (to rounding): the
@@ -28,6 +29,7 @@ pub mod magnus;
 pub mod measures;
 mod options;
 pub mod steady;
+pub mod sweep;
 mod system;
 
 pub use engine::{Advance, Crossing, Engine, FlowState, FlowStats, Propagators, Record, Segment};
