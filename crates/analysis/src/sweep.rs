@@ -1,11 +1,12 @@
 //! Carry-sweeps: one parameter stepped over a list of values, each point marched to its
 //! steady state from the previous point's final state (the paper's method), for any
-//! parameter name of [`Params::set`]. One loop serves both policies on a failed point:
-//! stop there ([`sweep`]), or record it and restart from the static state
-//! ([`sweep_skipping`]).
+//! parameter name of [`Params::set`], on the generic carry-sweep of
+//! [`geardyn_flow::sweep`]. On a failed point a sweep stops ([`sweep`]), or records it
+//! and restarts from the static state ([`sweep_skipping`]).
 
 use crate::response::{steady_response, Response};
 use crate::AnalysisError;
+use geardyn_flow::sweep::{carry, Interrupted};
 use geardyn_flow::{FlowOptions, SteadyOptions};
 use geardyn_model::{GearSystem, ModelError, Params, OMEGA_MAX};
 use serde::{Deserialize, Serialize};
@@ -82,14 +83,9 @@ pub struct SweepSpec<'a> {
     pub steady: &'a SteadyOptions,
 }
 
-/// A sweep that stopped on a failed point: the points done, and why.
-#[derive(Debug)]
-pub struct SweepFailure {
-    /// Points computed before the failure.
-    pub points: Vec<Response>,
-    /// The failure ([`AnalysisError::SweepPoint`]).
-    pub error: AnalysisError,
-}
+/// A sweep that stopped on a failed point: the points done, and why
+/// ([`AnalysisError::SweepPoint`]).
+pub type SweepFailure = Interrupted<Response, AnalysisError>;
 
 /// The steady response at `param = value`, marched from `x` (else the static state).
 fn point(s: &SweepSpec<'_>, value: f64, x: Option<&[f64]>) -> Result<Response, AnalysisError> {
@@ -99,41 +95,6 @@ fn point(s: &SweepSpec<'_>, value: f64, x: Option<&[f64]>) -> Result<Response, A
     let sys = GearSystem::new(&p)?;
     let x0 = x.map_or_else(|| sys.static_state(), <[f64]>::to_vec);
     steady_response(&sys, &x0, s.flow, s.steady)
-}
-
-/// The one carry loop. `restart`: a failed point is recorded and the next starts from
-/// the static state; else the sweep ends at it.
-fn carry(
-    s: &SweepSpec<'_>,
-    values: &[f64],
-    x_start: Option<&[f64]>,
-    restart: bool,
-    progress: &mut dyn FnMut(),
-) -> (Vec<Response>, Vec<AnalysisError>) {
-    let mut points: Vec<Response> = Vec::with_capacity(values.len());
-    let mut failures = Vec::new();
-    let mut x: Option<Vec<f64>> = x_start.map(<[f64]>::to_vec);
-    for &v in values {
-        match point(s, v, x.as_deref()) {
-            Ok(r) => {
-                x = Some(r.state.clone());
-                points.push(r);
-            }
-            Err(e) => {
-                failures.push(AnalysisError::SweepPoint {
-                    param: s.param.to_string(),
-                    value: v,
-                    source: Box::new(e),
-                });
-                if !restart {
-                    break;
-                }
-                x = None;
-            }
-        }
-        progress();
-    }
-    (points, failures)
 }
 
 /// Sweep over `values` in the given order, continuing each point from the last state
@@ -149,16 +110,44 @@ pub fn sweep(
     x_start: Option<&[f64]>,
     progress: &mut dyn FnMut(),
 ) -> Result<Vec<Response>, SweepFailure> {
-    let (points, mut failures) = carry(s, values, x_start, false, progress);
-    match failures.pop() {
-        None => Ok(points),
-        Some(error) => Err(SweepFailure { points, error }),
-    }
+    carry(
+        values.iter().copied(),
+        x_start.map(<[f64]>::to_vec),
+        true,
+        |v, x: &Option<Vec<f64>>| match point(s, v, x.as_deref()) {
+            Ok(r) => {
+                let end = Some(r.state.clone());
+                Ok((r, end))
+            }
+            Err(e) => Err(AnalysisError::SweepPoint {
+                param: s.param.to_string(),
+                value: v,
+                source: Box::new(e),
+            }),
+        },
+        progress,
+    )
 }
 
 /// Sweep over `values` from the static state like [`sweep`], but a failed point is
 /// recorded and skipped, and the sweep resumes from the static state: the points done
 /// and the failures, each an [`AnalysisError::SweepPoint`].
 pub fn sweep_skipping(s: &SweepSpec<'_>, values: &[f64]) -> (Vec<Response>, Vec<AnalysisError>) {
-    carry(s, values, None, true, &mut || {})
+    let (mut points, mut failures) = (Vec::with_capacity(values.len()), Vec::new());
+    let mut rest = values;
+    while !rest.is_empty() {
+        match sweep(s, rest, None, &mut || {}) {
+            Ok(done) => {
+                points.extend(done);
+                break;
+            }
+            Err(f) => {
+                let skip = f.points.len() + 1;
+                points.extend(f.points);
+                failures.push(f.error);
+                rest = &rest[skip.min(rest.len())..];
+            }
+        }
+    }
+    (points, failures)
 }
