@@ -9,20 +9,6 @@ use crate::AnalysisError;
 use geardyn_flow::sweep::{carry, Interrupted};
 use geardyn_flow::{FlowOptions, SteadyOptions};
 use geardyn_model::{GearSystem, ModelError, Params, OMEGA_MAX};
-use serde::{Deserialize, Serialize};
-
-/// Sweep direction.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "snake_case")]
-pub enum Direction {
-    /// Increasing W.
-    Up,
-    /// Decreasing W.
-    Down,
-    /// Up, then down.
-    #[default]
-    Both,
-}
 
 fn field(field: &str, value: f64, rule: &str) -> ModelError {
     ModelError::InvalidField {

@@ -25,7 +25,7 @@ pub const PHYSICAL_FIGURES: [(u32, &str); 5] = [
 ];
 
 /// eps_1 of the time-varying predictions of Figs 15–19. The text does not give it (the
-/// paper took k_h(t) from an elastic gear model [36]); 0.2 is the middle of the range
+/// paper took k_h(t) from an elastic gear model, ref. 36); 0.2 is the middle of the range
 /// its own parameter studies use (Figs 3–14: 0.1, 0.2, 0.4).
 pub const PHYSICAL_EPS: f64 = 0.2;
 
