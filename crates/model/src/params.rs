@@ -125,7 +125,7 @@ pub struct Params {
 pub(crate) const MAX_HARMONICS: usize = 32;
 
 /// Largest dimensionless mesh frequency W.
-pub(crate) const OMEGA_MAX: f64 = 1e4;
+pub const OMEGA_MAX: f64 = 1e4;
 
 /// Smallest W (and torque-fluctuation frequency): at W = 1e-3 a mesh period already holds
 /// about 1000 free oscillations, more than the largest cell count resolves.

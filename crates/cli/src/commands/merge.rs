@@ -14,7 +14,7 @@ use super::Solver;
 use crate::args::MergeArgs;
 use crate::output::{check_output, write_json, InputError};
 use crate::shard::Shard;
-use geardyn_model::regime::MAX_GRID_POINTS;
+use geardyn_analysis::regime::MAX_GRID_POINTS;
 use geardyn_model::Params;
 use serde_json::Value;
 use std::path::{Path, PathBuf};
@@ -207,7 +207,7 @@ fn sweep_points(f: &ShardFile) -> Result<usize, InputError> {
             ),
         ));
     }
-    Ok(geardyn_model::sweep::grid(from, to, step)
+    Ok(geardyn_analysis::sweep::grid(from, to, step)
         .map_err(|e| bad_field(f, "grid", e))?
         .len())
 }

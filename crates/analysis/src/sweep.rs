@@ -1,0 +1,139 @@
+//! Carry-sweeps: one parameter stepped over a list of values, each point marched to its
+//! steady state from the previous point's final state (the paper's method), for any
+//! parameter name of [`Params::set`], on the generic carry-sweep of
+//! [`geardyn_flow::sweep`]. On a failed point a sweep stops ([`sweep`]), or records it
+//! and restarts from the static state ([`sweep_skipping`]).
+
+use crate::response::{steady_response, Response};
+use crate::AnalysisError;
+use geardyn_flow::sweep::{carry, Interrupted};
+use geardyn_flow::{FlowOptions, SteadyOptions};
+use geardyn_model::{GearSystem, ModelError, Params, OMEGA_MAX};
+
+fn field(field: &str, value: f64, rule: &str) -> ModelError {
+    ModelError::InvalidField {
+        field: field.to_string(),
+        value: value.to_string(),
+        rule: rule.to_string(),
+    }
+}
+
+/// The W grid `from, from + step, ..., to` (inclusive to rounding).
+///
+/// # Errors
+/// [`ModelError::InvalidField`] for an empty or reversed range, a bad step, a range
+/// beyond the allowed mesh frequencies, or more than 10^6 points.
+pub fn grid(from: f64, to: f64, step: f64) -> Result<Vec<f64>, ModelError> {
+    for (name, v) in [("from", from), ("to", to), ("step", step)] {
+        if !v.is_finite() {
+            return Err(field(name, v, "must be a finite number"));
+        }
+    }
+    if from <= 0.0 {
+        return Err(field("from", from, "the mesh frequency must be > 0"));
+    }
+    if to > OMEGA_MAX {
+        return Err(field(
+            "to",
+            to,
+            "the mesh frequency must be <= 1e4 (dimensionless)",
+        ));
+    }
+    if to < from {
+        return Err(field(
+            "to",
+            to,
+            "must be >= from (the direction is chosen by --direction)",
+        ));
+    }
+    if step <= 0.0 {
+        return Err(field("step", step, "must be > 0"));
+    }
+    let n = ((to - from) / step + 1e-9).floor() as usize + 1;
+    if n > 1_000_000 {
+        return Err(field("step", step, "gives more than 10^6 points"));
+    }
+    Ok((0..n).map(|i| from + i as f64 * step).collect())
+}
+
+/// What a carry-sweep sweeps: parameter `param` of `params`, with these solver settings.
+#[derive(Debug, Clone, Copy)]
+pub struct SweepSpec<'a> {
+    /// The fixed parameters.
+    pub params: &'a Params,
+    /// A parameter name of [`Params::set`].
+    pub param: &'a str,
+    /// Engine options of every march.
+    pub flow: &'a FlowOptions,
+    /// Steady-state detection of every march.
+    pub steady: &'a SteadyOptions,
+}
+
+/// A sweep that stopped on a failed point: the points done, and why
+/// ([`AnalysisError::SweepPoint`]).
+pub type SweepFailure = Interrupted<Response, AnalysisError>;
+
+/// The steady response at `param = value`, marched from `x` (else the static state).
+fn point(s: &SweepSpec<'_>, value: f64, x: Option<&[f64]>) -> Result<Response, AnalysisError> {
+    let mut p = s.params.clone();
+    p.set(s.param, value)?;
+    p.validate()?;
+    let sys = GearSystem::new(&p)?;
+    let x0 = x.map_or_else(|| sys.static_state(), <[f64]>::to_vec);
+    steady_response(&sys, &x0, s.flow, s.steady)
+}
+
+/// Sweep over `values` in the given order, continuing each point from the last state
+/// (the first from `x_start`, else the static state); `progress` is called after each
+/// point.
+///
+/// # Errors
+/// [`SweepFailure`] with the points done so far; an unknown name or an invalid value
+/// fails at the first point.
+pub fn sweep(
+    s: &SweepSpec<'_>,
+    values: &[f64],
+    x_start: Option<&[f64]>,
+    progress: &mut dyn FnMut(),
+) -> Result<Vec<Response>, SweepFailure> {
+    carry(
+        values.iter().copied(),
+        x_start.map(<[f64]>::to_vec),
+        true,
+        |v, x: &Option<Vec<f64>>| match point(s, v, x.as_deref()) {
+            Ok(r) => {
+                let end = Some(r.state.clone());
+                Ok((r, end))
+            }
+            Err(e) => Err(AnalysisError::SweepPoint {
+                param: s.param.to_string(),
+                value: v,
+                source: Box::new(e),
+            }),
+        },
+        progress,
+    )
+}
+
+/// Sweep over `values` from the static state like [`sweep`], but a failed point is
+/// recorded and skipped, and the sweep resumes from the static state: the points done
+/// and the failures, each an [`AnalysisError::SweepPoint`].
+pub fn sweep_skipping(s: &SweepSpec<'_>, values: &[f64]) -> (Vec<Response>, Vec<AnalysisError>) {
+    let (mut points, mut failures) = (Vec::with_capacity(values.len()), Vec::new());
+    let mut rest = values;
+    while !rest.is_empty() {
+        match sweep(s, rest, None, &mut || {}) {
+            Ok(done) => {
+                points.extend(done);
+                break;
+            }
+            Err(f) => {
+                let skip = f.points.len() + 1;
+                points.extend(f.points);
+                failures.push(f.error);
+                rest = &rest[skip.min(rest.len())..];
+            }
+        }
+    }
+    (points, failures)
+}

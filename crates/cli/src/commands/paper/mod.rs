@@ -1,0 +1,179 @@
+//! `geardyn paper FIG`: a figure of the paper as data and a picture. The numbers are
+//! the figure jobs of `geardyn_analysis::paper`; this shell validates the arguments,
+//! runs the job, wraps its result in the output document and draws it.
+
+mod bifurcation;
+mod physical;
+
+use super::{solver_of, RunConfig, Solver};
+use crate::args::{CommonArgs, MagnusArg, PaperArgs};
+use crate::output::{write_json, InputError, Schema};
+use crate::render;
+use geardyn_analysis::paper::physical::PHYSICAL_FIGURES;
+use geardyn_analysis::paper::{Curve, FigureJob, HistoryCurve, FIGURES, PLOTS};
+use geardyn_model::physical::PhysicalCase;
+use geardyn_model::{Case, Params};
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+#[derive(Serialize)]
+struct PaperDoc<'a> {
+    schema: Schema,
+    figure: u32,
+    case: &'a str,
+    title: &'a str,
+    model: geardyn_model::ModelKind,
+    /// The case's parameters (each curve sets its own eps, and Fig. 7 its damping).
+    params: &'a Params,
+    solver: &'a Solver,
+    /// `ok`, or `partial` when some curve has failures.
+    status: &'static str,
+    omega_range: [f64; 2],
+    step: f64,
+    plots: &'a [String],
+    #[serde(skip_serializing_if = "<[_]>::is_empty")]
+    curves: &'a [Curve],
+    #[serde(skip_serializing_if = "<[_]>::is_empty")]
+    histories: &'a [HistoryCurve],
+}
+
+fn status(failures: usize) -> &'static str {
+    if failures > 0 {
+        "partial"
+    } else {
+        "ok"
+    }
+}
+
+/// Write `stem.json` and `stem.svg` into `out`.
+fn write_figure<T: Serialize>(out: &Path, stem: &str, doc: &T, svg: &str) -> anyhow::Result<()> {
+    write_json(doc, Some(&out.join(format!("{stem}.json"))))?;
+    let svg_path = out.join(format!("{stem}.svg"));
+    crate::output::write_picture(&svg_path, svg)
+}
+
+/// Compute figure `number` from `case` and write `figNN.json` and `figNN.svg` into `out`.
+fn figure(
+    case: &Case,
+    solver: &Solver,
+    step: f64,
+    max_steps: usize,
+    out: &Path,
+) -> anyhow::Result<usize> {
+    let fig = case
+        .figure
+        .as_ref()
+        .ok_or_else(|| InputError(format!("case {}: no `figure` block", case.name)))?;
+    if let Some(q) = fig.plots.iter().find(|q| !PLOTS.contains(&q.as_str())) {
+        return Err(InputError(format!("case {}: unknown plot {q:?}", case.name)).into());
+    }
+    let job = FigureJob::new(case, fig, solver, step, max_steps)?;
+    let data = job.run();
+    let failures = data.failures();
+    let doc = PaperDoc {
+        schema: Schema {
+            name: "geardyn.paper",
+            version: 1,
+        },
+        figure: fig.number,
+        case: &case.name,
+        title: &case.title,
+        model: case.model,
+        params: &case.params,
+        solver,
+        status: status(failures),
+        omega_range: fig.omega_range,
+        step,
+        plots: &fig.plots,
+        curves: &data.curves,
+        histories: &data.histories,
+    };
+    let svg = render::paper::figure(
+        &case.title,
+        &data,
+        &fig.plots,
+        job.with_branch(),
+        case.params.mesh.omega,
+    )?;
+    write_figure(out, &format!("fig{:02}", fig.number), &doc, &svg)?;
+    Ok(failures)
+}
+
+/// The figure numbers of `FIG` (a number or `all`).
+fn numbers(fig: &str) -> Result<Vec<u32>, InputError> {
+    if fig.eq_ignore_ascii_case("all") {
+        return Ok(FIGURES.to_vec());
+    }
+    let n: u32 = fig
+        .trim()
+        .parse()
+        .map_err(|_| InputError(format!("FIG {fig:?}: expected a figure number or `all`")))?;
+    if !FIGURES.contains(&n) {
+        return Err(InputError(format!(
+            "FIG {n}: geardyn reproduces figures {FIGURES:?} (or `all`)"
+        )));
+    }
+    Ok(vec![n])
+}
+
+/// The solver arguments of `paper` for the case file `case`.
+fn common(a: &PaperArgs, case: PathBuf) -> CommonArgs {
+    CommonArgs {
+        case,
+        sets: Vec::new(),
+        out: None,
+        order: MagnusArg::Six,
+        tol: a.tol,
+        cells: None,
+        steady_tol: a.steady_tol,
+        max_periods: a.max_periods,
+    }
+}
+
+pub(crate) fn run(a: &PaperArgs) -> anyhow::Result<()> {
+    let numbers = numbers(&a.fig)?;
+    if !(a.step.is_finite() && a.step > 0.0) {
+        return Err(InputError(format!("--step {}: must be > 0", a.step)).into());
+    }
+    if a.max_steps == 0 {
+        return Err(InputError("--max-steps: must be >= 1".into()).into());
+    }
+    std::fs::create_dir_all(&a.out)
+        .map_err(|e| InputError(format!("--out {}: {e}", a.out.display())))?;
+    for n in numbers {
+        let t = Instant::now();
+        if let Some((_, stem)) = PHYSICAL_FIGURES.iter().find(|(f, _)| *f == n) {
+            let c = common(a, a.experiments.join(format!("{stem}.json")));
+            let solver = solver_of(&c)?;
+            let pc = PhysicalCase::load(&c.case)?;
+            let failures = physical::physical(n, &pc, &solver, a.step, &a.out)?;
+            report(&format!("fig{n:02}"), t, failures, &a.out);
+            continue;
+        }
+        let c = common(a, a.data.join(format!("fig{n:02}.json")));
+        if let Some(spec) = &a.bifurcation {
+            let RunConfig { case, solver } = RunConfig::load(&c)?;
+            let failures = bifurcation::diagrams(&case, &solver, spec, &a.out)?;
+            report(&format!("fig{n:02}-bifurcation"), t, failures, &a.out);
+            continue;
+        }
+        let RunConfig { case, solver } = RunConfig::steady(&c)?;
+        let failures = figure(&case, &solver, a.step, a.max_steps, &a.out)?;
+        report(&format!("fig{n:02}"), t, failures, &a.out);
+    }
+    Ok(())
+}
+
+fn report(stem: &str, t: Instant, failures: usize, out: &Path) {
+    let note = if failures > 0 {
+        format!(" ({failures} failed computations recorded in the JSON)")
+    } else {
+        String::new()
+    };
+    eprintln!(
+        "{stem}: {:.1} s -> {}{note}",
+        t.elapsed().as_secs_f64(),
+        out.join(format!("{stem}.{{json,svg}}")).display()
+    );
+}
