@@ -1,5 +1,7 @@
 //! Integration tests of geardyn: one test binary (see Cargo.toml).
 
+mod brute_force_rotor;
+mod brute_ref;
 mod chart;
 mod cli;
 mod common;
