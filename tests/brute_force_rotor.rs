@@ -22,7 +22,7 @@ use nalgebra::{DMatrix, DVector};
 pub const STEPS: usize = 20_000;
 
 /// The engine's period-`per` fixed point (march from `x0`, then Newton with the engine's
-/// own monodromy) and its physical monodromy there.
+/// own monodromy, at most 8 steps) and its physical monodromy there.
 pub fn engine_fixed_point(params: &Params, x0: &[f64], per: usize) -> (Vec<f64>, DMatrix<f64>) {
     let sys = GearSystem::new(params).unwrap();
     let mut eng = Engine::new(&sys, FlowOptions::default()).unwrap();
@@ -41,10 +41,9 @@ pub fn engine_fixed_point(params: &Params, x0: &[f64], per: usize) -> (Vec<f64>,
             x[i] -= dx[i];
         }
     }
-    panic!(
-        "engine Newton did not converge at W = {}",
-        params.mesh.omega
-    );
+    // not converged: the comparison with the reference judges the last iterate
+    let (_, mono) = engine_map(&mut eng, &x, per);
+    (x, mono)
 }
 
 /// `per` periods of the engine from `x`: end state and physical monodromy.
@@ -86,8 +85,18 @@ pub fn compare(case: &str, sets: &[(&str, f64)], kick: f64, per: usize) -> (Run,
     x0[k + sys.dof()] += kick;
     let (xe, me) = engine_fixed_point(&params, &x0, per);
     let model = Model::of(&params);
-    let (xr, mr) = model.fixed_point(&xe, per, STEPS);
     let at = format!("{case} {sets:?}");
+    // first: the engine's orbit is an orbit of the reference
+    let res = inf(model
+        .map(&xe, per, STEPS)
+        .iter()
+        .zip(&xe)
+        .map(|(a, b)| a - b));
+    assert!(
+        res <= 1e-9 * (1.0 + inf(xe.iter().copied())),
+        "{at}: the reference moves the engine's fixed point by {res:e}"
+    );
+    let (xr, mr) = model.fixed_point(&xe, per, STEPS);
     let dx = inf(xe.iter().zip(&xr).map(|(a, b)| a - b));
     assert!(
         dx <= 1e-9 * (1.0 + inf(xr.iter().copied())),
@@ -168,4 +177,39 @@ fn eq12_against_brute_force() {
     assert_eq!(run.crossings, [2]);
     let (run, _) = compare("paper/fig07.json", &[("omega", 1.6)], 3.0, 2);
     assert_eq!(run.visited, [[true, true, true]]);
+}
+
+/// The engine's sixth order, seen on impacting orbits against the reference: the error of
+/// its period map at a fixed, coarse cell count `N` falls by at least `2^5.3 = 40` when `N`
+/// doubles (sixth order gives 64; a fourth-order Magnus step would give 16). The
+/// reference's own error (`< 1e-12`) is far below the engine errors compared (`> 1e-10`).
+#[test]
+fn sixth_order_on_impacting_orbits() {
+    for (case, w, cells) in [("paper/fig11.json", 1.3, 12), ("paper/fig07.json", 0.9, 16)] {
+        let params = case_params(case, &[("omega", w)]);
+        let sys = GearSystem::new(&params).unwrap();
+        let (x, _) = engine_fixed_point(&params, &sys.static_state(), 1);
+        let exact = Model::of(&params).map(&x, 1, STEPS);
+        let err = |n: usize| {
+            let opts = FlowOptions {
+                cells: Some(n),
+                ..FlowOptions::default()
+            };
+            let mut eng = Engine::new(&sys, opts).unwrap();
+            let (fx, _) = engine_map(&mut eng, &x, 1);
+            inf(fx.iter().zip(&exact).map(|(a, b)| a - b))
+        };
+        let (e1, e2) = (err(cells), err(2 * cells));
+        eprintln!(
+            "{case} W {w}: error {e1:.2e} at {cells} cells, {e2:.2e} at {}, ratio {:.1}",
+            2 * cells,
+            e1 / e2
+        );
+        assert!(e2 > 1e-10, "{case}: too fine to see the order ({e2:e})");
+        assert!(
+            e1 / e2 >= 40.0,
+            "{case}: error ratio {} on doubling the cells",
+            e1 / e2
+        );
+    }
 }
