@@ -335,34 +335,36 @@ impl Model {
     }
 
     /// The reference's own fixed point of the `per`-period map by Newton from `guess`,
-    /// with its finite-difference monodromy there. Panics unless Newton's
-    /// correction falls to `1e-13 (1 + |x|)`.
+    /// with its finite-difference monodromy there. Panics unless the
+    /// residual falls to `1e-13 (1 + |x|)`.
     pub fn fixed_point(&self, guess: &[f64], per: usize, steps: usize) -> (Vec<f64>, DMatrix<f64>) {
         let m = guess.len();
         let mut x = guess.to_vec();
-        // Newton steps until the correction is at rounding level (at least one step,
-        // so a guess from the engine is moved to the reference's own fixed point)
-        for _ in 0..8 {
+        // Newton steps until the residual is at rounding level (at least one step, so
+        // a guess from the engine is moved to the reference's own fixed point)
+        let mut res = vec![];
+        for it in 0..12 {
             let r: Vec<f64> = self
                 .map(&x, per, steps)
                 .iter()
                 .zip(&x)
                 .map(|(a, b)| a - b)
                 .collect();
-            let j = self.monodromy(&x, per, steps) - DMatrix::identity(m, m);
-            let dx = j
-                .clone()
+            let size = 1.0 + x.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+            res.push(r.iter().fold(0.0f64, |a, v| a.max(v.abs())) / size);
+            let j = self.monodromy(&x, per, steps);
+            if it > 0 && res[it] <= 1e-13 {
+                return (x, j);
+            }
+            let dx = (j - DMatrix::identity(m, m))
                 .lu()
                 .solve(&nalgebra::DVector::from_vec(r))
                 .expect("I - Phi regular");
             for i in 0..m {
                 x[i] -= dx[i];
             }
-            if dx.amax() <= 1e-13 * (1.0 + x.iter().fold(0.0f64, |a, v| a.max(v.abs()))) {
-                return (x, j + DMatrix::identity(m, m));
-            }
         }
-        panic!("reference Newton did not converge from {guess:?}");
+        panic!("reference Newton did not converge from {guess:?}: residuals {res:?}");
     }
 }
 

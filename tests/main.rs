@@ -16,3 +16,4 @@ mod physical;
 mod props;
 mod reference;
 mod rotor_lti;
+mod stability_ref;

@@ -1,0 +1,95 @@
+//! Stability flags of continuation branches judged by the brute-force reference of
+//! `brute_ref`: at each branch point the reference's own fixed point (Newton on its RK4
+//! period map from the branch state) and the multipliers of its finite-difference
+//! monodromy (error `~1e-8`, see `brute_force_rotor`). A point is stable when the
+//! reference's spectral radius is below 1; points with `| |mu| - 1 | < 1e-6` (too close
+//! to call) are skipped and counted.
+
+use crate::brute_force_rotor::STEPS;
+use crate::brute_ref::{eigenvalues, Model};
+use crate::common::case_params;
+use geardyn_cont::{branch, BranchOptions, BranchPoint, SpecialKind};
+use geardyn_model::Params;
+
+/// Reference multipliers at a branch point (parameter `omega`).
+fn reference_multipliers(
+    params: &Params,
+    pt: &BranchPoint,
+    per: usize,
+) -> Vec<nalgebra::Complex<f64>> {
+    let mut p = params.clone();
+    p.mesh.omega = pt.value;
+    let (_, mono) = Model::of(&p).fixed_point(&pt.state, per, STEPS);
+    eigenvalues(&mono)
+}
+
+/// Every branch point within `window` of a special point of `kind`: its flag equals the
+/// reference's verdict. Returns how many points were checked with a reference radius in
+/// `(1, 1.01]` (where a loosened `|mu| <= 1.01` rule would call them stable).
+fn check_flags_near(
+    params: &Params,
+    (from, to): (f64, f64),
+    kind: SpecialKind,
+    window: f64,
+    ds_max: f64,
+) -> usize {
+    let mut opts = BranchOptions::default();
+    opts.cont.ds_max = ds_max;
+    opts.cont.ds = opts.cont.ds.min(ds_max);
+    let br = branch(params, "omega", from, to, &opts).unwrap();
+    let specials: Vec<f64> = br
+        .special_points
+        .iter()
+        .filter(|s| s.kind == kind)
+        .map(|s| s.data.value)
+        .collect();
+    assert!(!specials.is_empty(), "no {kind:?} in [{from}, {to}]");
+    let (mut near_one, mut stable, mut unstable) = (0, 0, 0);
+    for pt in &br.points {
+        if !specials.iter().any(|w| (pt.value - w).abs() <= window) {
+            continue;
+        }
+        let r = reference_multipliers(params, pt, br.period)[0].norm();
+        if (r - 1.0).abs() < 1e-6 {
+            continue;
+        }
+        assert_eq!(
+            pt.stable,
+            r < 1.0,
+            "W {}: flag {} but the reference's spectral radius is {r}",
+            pt.value,
+            pt.stable
+        );
+        if r > 1.0 && r <= 1.01 {
+            near_one += 1;
+        }
+        if r < 1.0 {
+            stable += 1;
+        } else {
+            unstable += 1;
+        }
+    }
+    eprintln!("{kind:?} at {specials:?}: {stable} stable, {unstable} unstable points checked, {near_one} with radius in (1, 1.01]");
+    assert!(
+        stable > 0 && unstable > 0,
+        "both sides of the {kind:?} checked"
+    );
+    near_one
+}
+
+/// Fig. 4, eps = 0.2: the points on both sides of the two folds of the resonance.
+#[test]
+fn fold_stability_against_brute_force() {
+    let p = case_params("paper/fig04.json", &[("eps", 0.2)]);
+    check_flags_near(&p, (0.55, 0.85), SpecialKind::Fold, 0.02, 0.02);
+}
+
+/// Fig. 4, eps = 0.4: the points on both sides of the period doubling near W = 2. The
+/// step is held to `0.005` so that an unstable point lies within `1%` of `|mu| = 1` (a
+/// stability rule loosened to `|mu| <= 1.01` must be seen).
+#[test]
+fn period_doubling_stability_against_brute_force() {
+    let p = case_params("paper/fig04.json", &[("eps", 0.4)]);
+    let near = check_flags_near(&p, (1.95, 2.4), SpecialKind::PeriodDoubling, 0.02, 0.005);
+    assert!(near > 0, "no checked point has a radius in (1, 1.01]");
+}
