@@ -93,3 +93,61 @@ fn period_doubling_stability_against_brute_force() {
     let near = check_flags_near(&p, (1.95, 2.4), SpecialKind::PeriodDoubling, 0.02, 0.005);
     assert!(near > 0, "no checked point has a radius in (1, 1.01]");
 }
+
+/// Fig. 11 (3-DOF, backlash), eps = 0.2: the Neimark–Sacker points continuation finds
+/// near the first resonance are confirmed by the reference: on the points next to each,
+/// the reference's dominant multipliers are a complex pair, inside the unit circle on the
+/// stable side and outside on the other, and the branch's flags agree.
+#[test]
+fn neimark_sacker_of_rotor_against_brute_force() {
+    let p = case_params("paper/fig11.json", &[("eps", 0.2)]);
+    let br = branch(&p, "omega", 0.50, 0.58, &BranchOptions::default()).unwrap();
+    let ns: Vec<_> = br
+        .special_points
+        .iter()
+        .filter(|s| s.kind == SpecialKind::NeimarkSacker)
+        .collect();
+    eprintln!(
+        "NS at {:?}",
+        ns.iter().map(|s| s.data.value).collect::<Vec<_>>()
+    );
+    assert!(!ns.is_empty(), "no Neimark–Sacker point in [0.50, 0.58]");
+    for s in ns {
+        let (a, b) = (&br.points[s.after_point], &br.points[s.after_point + 1]);
+        let (ma, mb) = (
+            reference_multipliers(&p, a, br.period),
+            reference_multipliers(&p, b, br.period),
+        );
+        eprintln!(
+            "W {} -> {}: |mu| {} -> {}, {:?} {:?}",
+            a.value,
+            b.value,
+            ma[0].norm(),
+            mb[0].norm(),
+            ma[0],
+            mb[0]
+        );
+        for (pt, mu) in [(a, &ma), (b, &mb)] {
+            assert!(
+                mu[0].im.abs() > 1e-3,
+                "W {}: dominant multiplier {} is real",
+                pt.value,
+                mu[0]
+            );
+            assert!(
+                (mu[0].norm() - mu[1].norm()).abs() < 1e-9,
+                "a conjugate pair"
+            );
+            assert_eq!(
+                pt.stable,
+                mu[0].norm() < 1.0,
+                "W {}: flag vs reference",
+                pt.value
+            );
+        }
+        assert!(
+            (ma[0].norm() - 1.0) * (mb[0].norm() - 1.0) < 0.0,
+            "the pair crosses |mu| = 1"
+        );
+    }
+}
