@@ -520,7 +520,8 @@ fn smoke_jumps() {
     run_json(&["jumps", &shipped("fig04.json")], "geardyn.jumps");
 }
 
-/// The README table's format: one row per eps with the located jump frequencies, and
+/// The README table's format: one row per eps with the located jump frequencies (those
+/// of the JSON output), and
 /// no footnote mark when every landing attractor is periodic.
 #[test]
 fn jumps_markdown_row() {
@@ -537,8 +538,20 @@ fn jumps_markdown_row() {
         .find(|l| l.starts_with("| fig04 | 0.2 |"))
         .unwrap_or_else(|| panic!("no eps = 0.2 row in\n{text}"));
     let cells: Vec<&str> = row.split('|').map(str::trim).collect();
-    assert_eq!(cells[3], "0.7561953713", "{row}");
-    assert_eq!(cells[5], "0.6054594069", "{row}");
+    // the values themselves are checked against a brute-force sweep
+    // (cli_values::jumps_against_brute_force_sweep); here: the row prints the JSON's
+    let (v, _) = run_json(&["jumps", &fig04, "--set", "eps=0.2"], "geardyn.jumps");
+    let at = |k: &str| {
+        let j = v["jumps"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|j| j["kind"] == k)
+            .unwrap();
+        format!("{:.10}", j["omega"].as_f64().unwrap())
+    };
+    assert_eq!(cells[3], at("up_sweep"), "{row}");
+    assert_eq!(cells[5], at("down_sweep"), "{row}");
     assert!(!text.contains('*'), "{text}");
 }
 

@@ -4,7 +4,8 @@
 
 use crate::common::case_params;
 use geardyn_flow::lyapunov::{
-    bifurcation_diagram, classify, section_record, Classification, DiagramOptions, LyapunovOptions,
+    bifurcation_diagram, classify, largest_lyapunov, section_record, Classification,
+    DiagramOptions, LyapunovOptions,
 };
 use geardyn_flow::{march_to_steady, Engine, FlowOptions, Periodicity, Record, SteadyOptions};
 use geardyn_model::{GearSystem, Params};

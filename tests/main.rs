@@ -4,6 +4,7 @@ mod brute_force_rotor;
 mod brute_ref;
 mod chart;
 mod cli;
+mod cli_values;
 mod common;
 mod engine_brute_force;
 mod engine_closed_form;

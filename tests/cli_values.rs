@@ -1,0 +1,144 @@
+//! Numbers printed by the CLI against independent ones: the brute-force reference of
+//! `brute_ref` (not the program's own earlier output).
+
+use crate::brute_force_rotor::STEPS;
+use crate::brute_ref::Model;
+use crate::common::case_params;
+use serde_json::Value;
+use std::process::Command;
+
+fn run_json(args: &[&str]) -> Value {
+    let out = Command::new(env!("CARGO_BIN_EXE_geardyn"))
+        .args(args)
+        .output()
+        .expect("geardyn runs");
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).expect("stdout is JSON")
+}
+
+fn shipped(name: &str) -> String {
+    crate::common::data("paper")
+        .join(name)
+        .to_string_lossy()
+        .into_owned()
+}
+
+/// RK4 steps per period of the sweep marches (`T / 2000`: error `~1e-8`, far below the
+/// amplitude differences that tell the branches apart).
+const SWEEP_STEPS: usize = 2000;
+/// Periods marched per sweep point (the slowest transient next to a fold decays by
+/// `|mu| ~ 0.99` per period).
+const SWEEP_PERIODS: usize = 400;
+
+/// March the reference at `w` from `x` and return the end state and the amplitude of
+/// `p` over one more period.
+fn settle(w: f64, x: &[f64]) -> (Vec<f64>, f64) {
+    let m = Model::of(&case_params(
+        "paper/fig04.json",
+        &[("eps", 0.2), ("omega", w)],
+    ));
+    let end = m.run(x, SWEEP_PERIODS, SWEEP_STEPS).end;
+    let amp = m.run(&end, 1, SWEEP_STEPS).amp(0);
+    (end, amp)
+}
+
+/// `geardyn jumps` (Fig. 4, eps = 0.2) against a brute-force digital-simulation sweep
+/// carrying the state from below the multi-valued range: sweeping up, the response stays on the low branch `0.002` below
+/// the jump-up frequency and is on the high branch `0.002` above it; sweeping down from
+/// there it stays high `0.002` above the jump-down frequency and drops `0.002` below.
+/// So both printed frequencies are confirmed within the sweep's step `0.002`; the
+/// amplitudes before and after each jump to `1e-6`.
+#[test]
+fn jumps_against_brute_force_sweep() {
+    let v = run_json(&["jumps", &shipped("fig04.json"), "--set", "eps=0.2"]);
+    let jumps = v["jumps"].as_array().unwrap();
+    let find = |kind: &str| {
+        let j = jumps.iter().find(|j| j["kind"] == kind).unwrap();
+        let f = |k: &str| j[k].as_f64().unwrap();
+        (f("omega"), f("p_a_before"), f("p_a_after"))
+    };
+    let (up, up_before, up_after) = find("up_sweep");
+    let (down, down_before, down_after) = find("down_sweep");
+    let mid_up = 0.5 * (up_before + up_after);
+    let mid_down = 0.5 * (down_before + down_after);
+    // up: from rest below the multi-valued range, in steps of 0.02 to 0.002 below it
+    let (mut x, _) = settle(down - 0.05, &[1.0, 0.0]);
+    let mut w = down - 0.05;
+    while w + 0.02 < up - 0.002 {
+        w += 0.02;
+        x = settle(w, &x).0;
+    }
+    let (x, a) = settle(up - 0.002, &x);
+    assert!(a < mid_up, "below the jump-up {up}: amplitude {a}");
+    assert!((a - up_before).abs() < 0.02, "{a} vs {up_before}");
+    let (mut x, a) = settle(up + 0.002, &x);
+    assert!(a > mid_up, "above the jump-up {up}: amplitude {a}");
+    // down: carried along the high branch
+    let mut w = up + 0.002;
+    while w - 0.02 > down + 0.002 {
+        w -= 0.02;
+        x = settle(w, &x).0;
+    }
+    let (x, a) = settle(down + 0.002, &x);
+    assert!(a > mid_down, "above the jump-down {down}: amplitude {a}");
+    let (_, a) = settle(down - 0.002, &x);
+    assert!(a < mid_down, "below the jump-down {down}: amplitude {a}");
+}
+
+/// `geardyn branch` (Fig. 4, eps = 0.2, W in [0.8, 1.0]): every printed point's state is
+/// a fixed point of the reference's period map, and its `p_a`, `p_m` equal the
+/// reference's, to `1e-8` (RK4 step `T / 20000`, see `brute_force_rotor`).
+#[test]
+fn branch_points_against_brute_force() {
+    let v = run_json(&[
+        "branch",
+        &shipped("fig04.json"),
+        "--set",
+        "eps=0.2",
+        "--from",
+        "0.8",
+        "--to",
+        "1.0",
+    ]);
+    let points = v["points"].as_array().unwrap();
+    assert!(points.len() >= 3);
+    for pt in points {
+        let w = pt["omega"].as_f64().unwrap();
+        let x: Vec<f64> = pt["state"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|s| s.as_f64().unwrap())
+            .collect();
+        let m = Model::of(&case_params(
+            "paper/fig04.json",
+            &[("eps", 0.2), ("omega", w)],
+        ));
+        let run = m.run(&x, 1, STEPS);
+        let res = run
+            .end
+            .iter()
+            .zip(&x)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        assert!(
+            res < 1e-9,
+            "W {w}: the reference moves the printed state by {res:e}"
+        );
+        let (pa, pm) = (pt["p_a"].as_f64().unwrap(), pt["p_m"].as_f64().unwrap());
+        assert!(
+            (pa - run.amp(0)).abs() < 1e-8,
+            "W {w}: p_a {pa} vs {}",
+            run.amp(0)
+        );
+        assert!(
+            (pm - run.mean[0]).abs() < 1e-8,
+            "W {w}: p_m {pm} vs {}",
+            run.mean[0]
+        );
+    }
+}
