@@ -92,6 +92,29 @@ fn period_doubling_stability_against_brute_force() {
     let p = case_params("paper/fig04.json", &[("eps", 0.4)]);
     let near = check_flags_near(&p, (1.95, 2.4), SpecialKind::PeriodDoubling, 0.02, 0.005);
     assert!(near > 0, "no checked point has a radius in (1, 1.01]");
+    // the located doubling: a real reference multiplier crosses -1 between its neighbours
+    let br = branch(&p, "omega", 1.95, 2.4, &BranchOptions::default()).unwrap();
+    let pd: Vec<_> = br
+        .special_points
+        .iter()
+        .filter(|s| s.kind == SpecialKind::PeriodDoubling)
+        .collect();
+    assert_eq!(pd.len(), 1);
+    let lowest = |pt: &BranchPoint| {
+        reference_multipliers(&p, pt, 1)
+            .iter()
+            .filter(|m| m.im.abs() < 1e-9)
+            .map(|m| m.re)
+            .fold(f64::INFINITY, f64::min)
+    };
+    let (a, b) = (
+        lowest(&br.points[pd[0].after_point]),
+        lowest(&br.points[pd[0].after_point + 1]),
+    );
+    assert!(
+        (a + 1.0) * (b + 1.0) < 0.0,
+        "real multipliers {a}, {b} do not bracket -1"
+    );
 }
 
 /// Fig. 11 (3-DOF, backlash), eps = 0.2: the Neimark–Sacker points continuation finds
