@@ -117,11 +117,6 @@ impl Model {
         2.0 * std::f64::consts::PI / self.w
     }
 
-    /// Number of clearances.
-    pub fn gaps(&self) -> usize {
-        self.gaps.len()
-    }
-
     fn side_of(&self, g: Gap, q: f64, v: f64) -> Side {
         if q > g.b || (q == g.b && v > 0.0) {
             1
@@ -221,7 +216,7 @@ impl Model {
         let mut y: Vec<f64> = x0
             .iter()
             .copied()
-            .chain(std::iter::repeat(0.0).take(n))
+            .chain(std::iter::repeat_n(0.0, n))
             .collect();
         let mut sides: Vec<Side> = self
             .gaps
@@ -373,9 +368,4 @@ pub fn eigenvalues(a: &DMatrix<f64>) -> Vec<Complex<f64>> {
     let mut e: Vec<Complex<f64>> = a.complex_eigenvalues().iter().copied().collect();
     e.sort_by(|x, y| y.norm().total_cmp(&x.norm()));
     e
-}
-
-/// Largest modulus of the eigenvalues.
-pub fn spectral_radius(a: &DMatrix<f64>) -> f64 {
-    eigenvalues(a)[0].norm()
 }
