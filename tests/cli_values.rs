@@ -142,3 +142,54 @@ fn branch_points_against_brute_force() {
         );
     }
 }
+
+/// `geardyn floquet-map` of the undamped Mathieu case (Fig. 4 with `zeta = 0`, `b = 0`):
+/// on every printed boundary point of the principal tongue the reference's monodromy
+/// (central differences of its RK4 period map, which is affine here, so exact to
+/// rounding and RK4's `1e-12`) has trace `-2`, i.e. a multiplier `-1`, to `1e-7`; and
+/// the edges at `eps = 0.1` agree with the small-eps closed form `W = 2 -+ eps / 2`
+/// to its `O(eps^2)` error (`1e-3`).
+#[test]
+fn floquet_map_tongue_against_brute_force() {
+    let v = run_json(&[
+        "floquet-map",
+        &shipped("fig04.json"),
+        "--omega",
+        "1.8:2.2:5",
+        "--eps",
+        "0:0.2:3",
+        "--set",
+        "zeta=0",
+        "--set",
+        "b=0",
+    ]);
+    let tongue = v["boundaries"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|b| b["tongue"] == "2w1/1")
+        .expect("the principal tongue");
+    let points: Vec<(f64, f64)> = tongue["points"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| (p[0].as_f64().unwrap(), p[1].as_f64().unwrap()))
+        .collect();
+    assert!(points.len() >= 5, "{points:?}");
+    for &(w, eps) in &points {
+        let m = Model::of(&case_params(
+            "paper/fig04.json",
+            &[("zeta", 0.0), ("b", 0.0), ("omega", w), ("eps", eps)],
+        ));
+        let tr = m.monodromy(&[0.0, 0.0], 1, STEPS).trace();
+        assert!((tr + 2.0).abs() < 1e-7, "W {w}, eps {eps}: trace {tr}");
+    }
+    for (w, eps) in points.iter().filter(|p| (p.1 - 0.1).abs() < 1e-12) {
+        let closed = if *w < 2.0 {
+            2.0 - eps / 2.0
+        } else {
+            2.0 + eps / 2.0
+        };
+        assert!((w - closed).abs() < 1e-3, "edge {w} vs {closed}");
+    }
+}
