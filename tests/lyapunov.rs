@@ -149,7 +149,9 @@ fn exponent_positive_on_fig11_chaos() {
     // 1.25 < W < 1.7 where the paper reports chaotic and/or quasi-periodic responses.
     // From the static state the response is the period-1 single-sided orbit; from a
     // large-amplitude start (p + 3, p' + 3) it settles on a non-periodic attractor with
-    // double-sided impacts and a clearly positive exponent (docs/three-dof.md).
+    // double-sided impacts and a clearly positive exponent. Independent source of the
+    // label: chaos_ref::fig11_chaos_label_against_brute_force (separation rate 0.033 of
+    // two brute-force RK4 trajectories).
     let w = 1.5;
     let p = case_params("paper/fig11.json", &[("omega", w), ("eps", 0.4)]);
     let (sys, sopts) = steady(&p);

@@ -2,6 +2,7 @@
 
 mod brute_force_rotor;
 mod brute_ref;
+mod chaos_ref;
 mod chart;
 mod cli;
 mod cli_values;

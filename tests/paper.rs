@@ -254,6 +254,7 @@ fn paper_fig03_unbounded_inside_the_tongue() {
 }
 
 /// `paper 11 --bifurcation`: at W = 1.5, eps = 0.4 the kicked start lands on the chaotic
+/// (label confirmed independently by chaos_ref::fig11_chaos_label_against_brute_force)
 /// attractor (positive exponent, no repeating section samples) while the static start
 /// stays on the period-1 orbit (one repeated sample); a bad range is an input error.
 #[test]
