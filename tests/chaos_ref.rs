@@ -37,7 +37,7 @@ fn separation_rate(kick: f64, transient: usize, periods: usize) -> f64 {
         a = m.run(&a, 1, STEPS).end;
         b = m.run(&b, 1, STEPS).end;
         let d = dist(&a, &b);
-        if d > 1e-5 || d < 1e-12 {
+        if !(1e-12..=1e-5).contains(&d) {
             log_growth += (d / d_start).ln();
             for i in 0..b.len() {
                 b[i] = a[i] + (b[i] - a[i]) * d0 / d;

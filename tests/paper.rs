@@ -254,9 +254,9 @@ fn paper_fig03_unbounded_inside_the_tongue() {
 }
 
 /// `paper 11 --bifurcation`: at W = 1.5, eps = 0.4 the kicked start lands on the chaotic
-/// (label confirmed independently by chaos_ref::fig11_chaos_label_against_brute_force)
 /// attractor (positive exponent, no repeating section samples) while the static start
 /// stays on the period-1 orbit (one repeated sample); a bad range is an input error.
+/// The chaos label's independent source: chaos_ref::fig11_chaos_label_against_brute_force.
 #[test]
 fn paper_fig11_bifurcation_diagram() {
     let dir = std::env::temp_dir().join(format!("geardyn-bif-{}", std::process::id()));
