@@ -112,9 +112,6 @@ fn exponent_matches_floquet_on_stable_orbits() {
             .collect();
         mods.sort_by(|a, b| b.total_cmp(a));
         println!("  Floquet exponents {mods:?}");
-        if std::env::var("LYAP_SCAN").is_ok() {
-            continue;
-        }
         assert!(l.exponent < 0.0, "{name}");
         assert!(diff < 1e-6, "{name}: {diff:e}");
         // the convergence estimate is not smaller than the actual error by much
@@ -152,7 +149,9 @@ fn exponent_positive_on_fig11_chaos() {
     // 1.25 < W < 1.7 where the paper reports chaotic and/or quasi-periodic responses.
     // From the static state the response is the period-1 single-sided orbit; from a
     // large-amplitude start (p + 3, p' + 3) it settles on a non-periodic attractor with
-    // double-sided impacts and a clearly positive exponent (docs/three-dof.md).
+    // double-sided impacts and a clearly positive exponent. Independent source of the
+    // label: chaos_ref::fig11_chaos_label_against_brute_force (separation rate 0.033 of
+    // two brute-force RK4 trajectories).
     let w = 1.5;
     let p = case_params("paper/fig11.json", &[("omega", w), ("eps", 0.4)]);
     let (sys, sopts) = steady(&p);
@@ -247,184 +246,4 @@ fn bifurcation_diagram_period_doubling_to_chaos() {
     assert_eq!(diagram[2].classification, Classification::Chaotic);
     assert!(diagram[2].exponent.unwrap()[0] > 0.01);
     assert!(distinct(&diagram[2].samples) > 100);
-}
-
-/// The exponent of the chaotic fig11 point over longer windows (docs/three-dof.md).
-/// `cargo test --release --test integration lyapunov::chaos_convergence -- --ignored --nocapture`
-#[test]
-#[ignore]
-fn chaos_convergence() {
-    let p = case_params("paper/fig11.json", &[("omega", 1.5), ("eps", 0.4)]);
-    let (sys, _) = steady(&p);
-    let mut engine = Engine::new(&sys, FlowOptions::default()).unwrap();
-    let mut x0 = sys.static_state();
-    x0[2] += 3.0;
-    x0[5] += 3.0;
-    for periods in [1000, 2000, 4000, 8000, 16000] {
-        let mut st = engine.state(&x0, 0).unwrap();
-        let opts = LyapunovOptions {
-            transient: 4000,
-            periods,
-            ..LyapunovOptions::default()
-        };
-        let l = largest_lyapunov(&mut engine, &mut st, &opts).unwrap();
-        println!(
-            "periods {periods}: lambda = {:.5} +- {:.1e}, plain mean {:.5}",
-            l.exponent, l.error, l.mean_rate
-        );
-    }
-}
-
-/// A W scan of fig11 (3-DOF, b = 1) over the paper's non-periodic windows, sweeping W
-/// up and down (each point starts from the last state of its neighbour, as a digital
-/// simulation sweep does) and from a large-amplitude start: prints the class and
-/// exponent of each point (the numbers in docs/three-dof.md).
-/// `cargo test --release --test integration lyapunov::scan_fig11 -- --ignored --nocapture`
-#[test]
-#[ignore]
-fn scan_fig11() {
-    let ws: Vec<f64> = (0..=20).map(|i| 1.2 + 0.03 * i as f64).collect();
-    for eps in [0.2, 0.4] {
-        for mode in ["up", "down", "kick"] {
-            let order: Vec<f64> = match mode {
-                "down" => ws.iter().rev().copied().collect(),
-                _ => ws.clone(),
-            };
-            let mut carried: Option<Vec<f64>> = None;
-            for w in order {
-                let p = case_params("paper/fig11.json", &[("omega", w), ("eps", eps)]);
-                let (sys, mut sopts) = steady(&p);
-                sopts.max_periods = 2000;
-                let mut engine = Engine::new(&sys, FlowOptions::default()).unwrap();
-                let x0 = match (&carried, mode) {
-                    (_, "kick") => {
-                        let mut x = sys.static_state();
-                        x[2] += 3.0;
-                        x[5] += 3.0;
-                        x
-                    }
-                    (Some(x), _) => x.clone(),
-                    (None, _) => sys.static_state(),
-                };
-                let st = engine.state(&x0, 0).unwrap();
-                let opts = LyapunovOptions {
-                    transient: 0,
-                    ..LyapunovOptions::default()
-                };
-                match classify(&mut engine, st, &sopts, &opts) {
-                    Ok(c) => {
-                        let mut s = c.state.clone();
-                        let rec = section_record(&mut engine, &mut s, 100).unwrap();
-                        carried = Some(rec.samples[0].clone());
-                        let ps = rec.coordinate(2);
-                        let (lo, hi) = ps
-                            .iter()
-                            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
-                                (a.min(*v), b.max(*v))
-                            });
-                        let orbit =
-                            geardyn_analysis::response::measure_orbit(&mut engine, &s, 20).unwrap();
-                        let pst = orbit.stats[2];
-                        println!(
-                            "eps {eps} {mode:>4} W {w:.3}: {:?} lambda {:?}, section p in [{lo:.4}, {hi:.4}], p in [{:.3}, {:.3}] over 20 periods",
-                            c.classification,
-                            c.lyapunov.map(|l| (l.exponent, l.error)),
-                            pst.min,
-                            pst.max
-                        );
-                    }
-                    Err(e) => {
-                        carried = None;
-                        println!("eps {eps} {mode} W {w:.3}: error {e}")
-                    }
-                }
-            }
-        }
-    }
-}
-
-/// Several starts per point (the static state and large-amplitude kicks) with extra
-/// parameter overrides: the attractors found.
-fn scan_starts(extra: &[(&str, f64)], eps_values: &[f64], ws: &[f64]) {
-    let kicks = [
-        (0.0, 0.0),
-        (1.0, 0.0),
-        (2.0, 2.0),
-        (3.0, 3.0),
-        (5.0, -2.0),
-        (-3.0, 4.0),
-    ];
-    for &eps in eps_values {
-        for &w in ws {
-            let mut sets = vec![("omega", w), ("eps", eps)];
-            sets.extend_from_slice(extra);
-            let p = case_params("paper/fig11.json", &sets);
-            let (sys, sopts) = steady(&p);
-            let mut engine = Engine::new(&sys, FlowOptions::default()).unwrap();
-            let mut found = Vec::new();
-            for (dp, dv) in kicks {
-                let mut x0 = sys.static_state();
-                x0[2] += dp;
-                x0[5] += dv;
-                let st = engine.state(&x0, 0).unwrap();
-                let c = classify(&mut engine, st, &sopts, &LyapunovOptions::default()).unwrap();
-                let tag = match (c.classification, &c.lyapunov) {
-                    (Classification::Periodic { period }, _) => format!("P{period}"),
-                    (k, Some(l)) => format!("{k:?}({:.4}+-{:.0e})", l.exponent, l.error),
-                    (k, None) => format!("{k:?}"),
-                };
-                found.push(format!("({dp}, {dv}): {tag}"));
-            }
-            println!("eps {eps} W {w:.2}: {}", found.join("; "));
-        }
-    }
-}
-
-/// Fig. 11 as shipped (kappa_ii = 0.5, kappa_i3 = 0.25) in the paper's windows.
-/// `cargo test --release --test integration lyapunov::scan_fig11_starts -- --ignored --nocapture`
-#[test]
-#[ignore]
-fn scan_fig11_starts() {
-    let ws: Vec<f64> = (0..=6).map(|i| 1.35 + 0.05 * i as f64).collect();
-    scan_starts(&[], &[0.2, 0.4], &ws);
-}
-
-/// Fig. 11 with kappa_ii = 0.25 (natural frequencies 0.396, 1.262, near the paper's
-/// quoted 0.4, 1.25: docs/three-dof.md).
-/// `cargo test --release --test integration lyapunov::scan_fig11_kappa_quarter -- --ignored --nocapture`
-#[test]
-#[ignore]
-fn scan_fig11_kappa_quarter() {
-    let ws: Vec<f64> = (0..=12).map(|i| 1.2 + 0.05 * i as f64).collect();
-    scan_starts(&[("kappa11", 0.25), ("kappa22", 0.25)], &[0.2, 0.4], &ws);
-}
-
-/// The "unresolved" points of the fig11 eps = 0.4 scans (exponent = -zeta_11): looked
-/// at with a longer march and periods up to 64 (docs/three-dof.md).
-/// `cargo test --release --test integration lyapunov::fig11_high_period -- --ignored --nocapture`
-#[test]
-#[ignore]
-fn fig11_high_period() {
-    for w in [1.6, 1.65, 1.71] {
-        let p = case_params("paper/fig11.json", &[("omega", w), ("eps", 0.4)]);
-        let sys = GearSystem::new(&p).unwrap();
-        let sopts = SteadyOptions {
-            tol: 1e-10,
-            max_periods: 20_000,
-            max_subharmonic: 64,
-            ..SteadyOptions::default()
-        };
-        let mut engine = Engine::new(&sys, FlowOptions::default()).unwrap();
-        let mut x0 = sys.static_state();
-        x0[2] += 3.0;
-        x0[5] += 3.0;
-        let st = engine.state(&x0, 0).unwrap();
-        let c = classify(&mut engine, st, &sopts, &LyapunovOptions::default()).unwrap();
-        println!(
-            "eps 0.4 W {w}: {:?} after {} periods, lambda {:?}",
-            c.classification,
-            c.steady_periods,
-            c.lyapunov.map(|l| (l.exponent, l.error))
-        );
-    }
 }

@@ -1,7 +1,11 @@
 //! Integration tests of geardyn: one test binary (see Cargo.toml).
 
+mod brute_force_rotor;
+mod brute_ref;
+mod chaos_ref;
 mod chart;
 mod cli;
+mod cli_values;
 mod common;
 mod engine_brute_force;
 mod engine_closed_form;
@@ -16,3 +20,4 @@ mod physical;
 mod props;
 mod reference;
 mod rotor_lti;
+mod stability_ref;
