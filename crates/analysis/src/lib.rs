@@ -5,3 +5,35 @@
 //! `geardyn-model`: steady responses, sweeps, regime grids, branches and jumps, Floquet
 //! maps and regime charts of gear cases, and the paper's figure jobs. It returns numbers;
 //! drawing and the command line live in the `geardyn` binary.
+//!
+//! | item | role |
+//! |---|---|
+//! | [`GearProblem`] | a gear case as a [`geardyn_cont::PeriodicProblem`] in any named parameter |
+//! | [`branch()`], [`core_branch`], [`period_doubling_branch`] | branches of periodic orbits with their special points, serialisable as [`Branch`] |
+//! | [`jumps()`], [`jumps_of`] | the jumps of a frequency range and where they land |
+//! | [`Plane`] | a gear case as a [`geardyn_cont::PlaneProblem`] in two named parameters |
+//! | [`trace_curves`] | the curves of special points of a chart and the regimes beside them |
+//! | [`regime`] | regime grids: contact, multi-valuedness and periodicity per cell of a two-parameter grid, by sweeps |
+//! | [`AnalysisError`] | every failure, with [`AnalysisError::is_bad_input`] |
+
+#![warn(missing_docs)]
+
+pub mod branch;
+pub mod curves;
+mod error;
+pub mod jumps;
+mod landing;
+mod orbit;
+pub mod plane;
+pub mod problem;
+pub mod regime;
+
+pub use branch::{
+    branch, core_branch, multipliers_at, period_doubling_branch, start_orbit, to_branch, Branch,
+    BranchOptions, BranchPoint, SpecialPoint,
+};
+pub use curves::{test_function, trace_curves, CurveOptions, CurveSet, CurveStats, Regime};
+pub use error::AnalysisError;
+pub use jumps::{jumps, jumps_of, Jump, JumpKind, Jumps};
+pub use plane::Plane;
+pub use problem::{GearProblem, GearSummary, RECHOOSE};

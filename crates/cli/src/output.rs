@@ -33,6 +33,9 @@ pub fn exit_code(err: &anyhow::Error) -> u8 {
     if let Some(geardyn_cont::ContError::InvalidOption { .. }) = err.downcast_ref() {
         return 2;
     }
+    if let Some(e) = err.downcast_ref::<geardyn_analysis::AnalysisError>() {
+        return if e.is_bad_input() { 2 } else { 1 };
+    }
     match err.downcast_ref::<ModelError>() {
         Some(ModelError::Flow { .. }) | None => 1,
         Some(_) => 2,

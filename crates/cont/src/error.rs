@@ -1,10 +1,14 @@
 //! Errors of shooting and continuation. Variants carry the data needed to diagnose the
-//! failure: the parameter value, the Newton residual history.
+//! failure: the parameter value, the Newton residual history, the problem's own error.
 
 use geardyn_flow::FlowError;
 
+/// The error of a problem (a model that rejects a parameter value, ...), kept as the
+/// source of [`ContError::Model`].
+pub type ProblemError = Box<dyn std::error::Error + Send + Sync>;
+
 /// A failure of shooting, continuation or a special-point search.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum ContError {
     /// The flow engine failed.
@@ -15,13 +19,14 @@ pub enum ContError {
         /// The engine's error.
         source: FlowError,
     },
-    /// The model rejected a parameter value or could not be built.
-    #[error("model failure at parameter {param}: {reason}")]
+    /// The problem rejected a parameter value or could not be built.
+    #[error("model failure at parameter {param}: {source}")]
     Model {
         /// Parameter value.
         param: f64,
-        /// What the model said.
-        reason: String,
+        /// The problem's own error.
+        #[source]
+        source: ProblemError,
     },
     /// Newton did not reach the residual tolerance.
     #[error(
@@ -64,4 +69,21 @@ pub enum ContError {
         /// Why.
         why: String,
     },
+}
+
+impl ContError {
+    /// The problem's error at `param` as a [`ContError::Model`].
+    pub fn model(param: f64, source: impl Into<ProblemError>) -> Self {
+        ContError::Model {
+            param,
+            source: source.into(),
+        }
+    }
+
+    /// True for errors of the input (an option out of range), false for failures of the
+    /// computation. A [`ContError::Model`] is the problem's to judge: it counts as a
+    /// failure here.
+    pub fn is_bad_input(&self) -> bool {
+        matches!(self, ContError::InvalidOption { .. })
+    }
 }

@@ -17,31 +17,32 @@
 //! | [`floquet`] | multipliers (faer), stability, test functions |
 //! | [`switching`] | branch switching at a period doubling |
 //! | [`samples`] | reference problems with closed forms |
-//! | [`curves`] | two-parameter continuation of fold, period-doubling, Neimark–Sacker and grazing curves, codimension-two points |
-//! | [`gear`] | the adapter to `geardyn-model` and the CLI entry points [`branch`], [`jumps`] |
+//! | [`curves`] | two-parameter continuation of fold, period-doubling, Neimark–Sacker and grazing curves behind [`PlaneProblem`], codimension-two points |
 //!
-//! The core modules (`problem`, `shooting`, `palc`, `floquet`, `switching`, `linalg`)
-//! do not use `geardyn-model`; only [`gear`] and [`curves`] do.
+//! The crate knows no model: the gear models' adapter (a [`PeriodicProblem`] and a
+//! [`PlaneProblem`] of a gear case), branches and jumps in named parameters and their
+//! JSON live in `geardyn-analysis`.
 //!
 //! ## Tolerances (defaults)
 //!
 //! | what | rule |
 //! |---|---|
 //! | shooting residual | `|phi_{mT}(x) - x|_inf <= 1e-11 (1 + |x|_inf)` ([`NewtonOptions::tol`]) |
-//! | `G_lambda` | in the corrector a forward difference from the iterate's own period map, `h = 1e-7 (1 + |lambda|)` (one propagation); reused inside one corrector while the iterate moves less than `1e-6 (1 + |u|_inf)`; the first corrector step of a continuation step uses `G_lambda` extrapolated along the branch (`correct_guided`), a step at fixed parameter none until the solution; starting points (`solve_at`) central differences, `h = 1e-5 (1 + |lambda|)` |
+//! | `G_lambda` | in the corrector a forward difference from the iterate's own period map, `h = 1e-7 (1 + |lambda|)` (one propagation); reused inside one corrector while the iterate moves less than `1e-6 (1 + |u|_inf)`; the first corrector step of a continuation step uses `G_lambda` extrapolated along the branch (`shooting::corrector`), a step at fixed parameter none until the solution; starting points (`solve_at`) central differences, `h = 1e-5 (1 + |lambda|)` |
 //! | corrector | at the predictor's parameter value (natural parameter: every Newton iterate shares one parameter value, so the gear model's cell propagators are computed once per step) while the last tangent's parameter component is `>= 0.3`; pseudo-arclength otherwise, so folds are always met by pseudo-arclength |
 //! | special points | Illinois on arclength until the parameter bracket is `<= 1e-11` and the arclength bracket `<= 1e-7` (each reported with its `param_bracket`) |
 //! | step control | reject when Newton fails, the tangent turns by more than `acos(0.97)` or the corrected point lies more than `0.5 ds` from the predictor; adapt towards 0.12 rad per step; `1e-7 <= ds <= 0.08` |
-//! | integrator | the engine's `FlowOptions::tol` (1e-12) chooses the cell count at an accepted point (searched from the last count, `Engine::new_near`) once the parameter has moved more than `0.01 (1 + |lambda|)` from where it was last chosen (a continuation step's Newton iterates move further on the count in use); it is held fixed until the next, so the period map is smooth in `lambda` |
+//! | integrator (gear models) | the engine's `FlowOptions::tol` (1e-12) chooses the cell count at an accepted point (searched from the last count, `Engine::new_near`) once the parameter has moved more than `0.01 (1 + |lambda|)` from where it was last chosen (a continuation step's Newton iterates move further on the count in use); it is held fixed until the next, so the period map is smooth in `lambda` |
 //!
-//! Measured on Fig. 4 (eps = 0.2; `cargo test --release -p geardyn-cont --test
+//! Measured on Fig. 4 (eps = 0.2; `cargo test --release -p geardyn-analysis --test
 //! convergence -- --nocapture`): halving the integrator tolerance from 1e-12 moves the
 //! two folds by 3.1e-15 and 6.4e-14 (from 1e-10: 2.3e-13 and 7.7e-12).
+
+#![warn(missing_docs)]
 
 pub mod curves;
 mod error;
 pub mod floquet;
-pub mod gear;
 pub mod linalg;
 pub mod palc;
 mod problem;
@@ -49,11 +50,8 @@ pub mod samples;
 pub mod shooting;
 pub mod switching;
 
-pub use error::ContError;
-pub use gear::{
-    branch, jumps, Branch, BranchOptions, BranchPoint, GearProblem, Jump, JumpKind, Jumps,
-    SpecialPoint,
-};
-pub use palc::{continuation, ContOptions, CoreBranch, SpecialKind, Stop};
+pub use curves::PlaneProblem;
+pub use error::{ContError, ProblemError};
+pub use palc::{continuation, ContOptions, ContStats, CoreBranch, Point, Special, SpecialKind, Stop};
 pub use problem::{OrbitInfo, PeriodicProblem, Propagation};
 pub use shooting::{NewtonOptions, Solution};

@@ -17,12 +17,13 @@
 use crate::floquet::{has_unit_complex_pair, is_stable, multipliers, test_functions};
 use crate::problem::{OrbitInfo, PeriodicProblem};
 use crate::shooting::{
-    correct, correct_guided, corrector, g_lambda, g_lambda_forward, newton, pack, tangent,
+    correct, corrector, fixed_normal, g_lambda, g_lambda_forward, newton, pack, tangent,
     NewtonOptions, Solution,
 };
 use crate::ContError;
 use nalgebra::DVector;
 use serde::{Deserialize, Serialize};
+use std::sync::Arc;
 
 /// Options of [`continuation`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -196,9 +197,9 @@ pub struct Special<S> {
     pub crossings: [usize; 2],
 }
 
-/// Why a branch ended.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "status", rename_all = "snake_case")]
+/// Why a branch ended. Serialised with a `status` tag (`completed`, `max_steps`,
+/// `unbounded`, `failed`); a failure's error as its message under `reason`.
+#[derive(Debug, Clone)]
 pub enum Stop {
     /// The parameter reached the end of the interval (the last point is on it).
     Completed,
@@ -214,11 +215,68 @@ pub enum Stop {
     },
     /// The continuation could not proceed.
     Failed {
-        /// What went wrong.
-        reason: String,
+        /// What went wrong (shared: a branch is cloned into its serialisable forms).
+        error: Arc<ContError>,
         /// Parameter value of the last accepted point.
         last_param: f64,
     },
+}
+
+impl Stop {
+    fn failed(error: ContError, last_param: f64) -> Self {
+        Stop::Failed {
+            error: Arc::new(error),
+            last_param,
+        }
+    }
+}
+
+/// Two failures are equal when their messages and last parameters are.
+impl PartialEq for Stop {
+    fn eq(&self, other: &Self) -> bool {
+        match (self, other) {
+            (Stop::Completed, Stop::Completed) | (Stop::MaxSteps, Stop::MaxSteps) => true,
+            (
+                Stop::Unbounded { norm, last_param },
+                Stop::Unbounded {
+                    norm: n2,
+                    last_param: l2,
+                },
+            ) => norm == n2 && last_param == l2,
+            (
+                Stop::Failed { error, last_param },
+                Stop::Failed {
+                    error: e2,
+                    last_param: l2,
+                },
+            ) => error.to_string() == e2.to_string() && last_param == l2,
+            _ => false,
+        }
+    }
+}
+
+#[derive(Serialize)]
+#[serde(tag = "status", rename_all = "snake_case")]
+enum StopDoc {
+    Completed,
+    MaxSteps,
+    Unbounded { norm: f64, last_param: f64 },
+    Failed { reason: String, last_param: f64 },
+}
+
+impl Serialize for Stop {
+    fn serialize<S: serde::Serializer>(&self, ser: S) -> Result<S::Ok, S::Error> {
+        match self {
+            Stop::Completed => StopDoc::Completed,
+            Stop::MaxSteps => StopDoc::MaxSteps,
+            &Stop::Unbounded { norm, last_param } => StopDoc::Unbounded { norm, last_param },
+            Stop::Failed { error, last_param } => StopDoc::Failed {
+                reason: error.to_string(),
+                last_param: *last_param,
+            },
+        }
+        .serialize(ser)
+    }
 }
 
 /// Counters.
@@ -317,18 +375,12 @@ pub fn continuation<P: PeriodicProblem + ?Sized>(
         stats: ContStats::default(),
     };
     if let Err(e) = opts.validate() {
-        br.stop = Stop::Failed {
-            reason: e.to_string(),
-            last_param: start.param,
-        };
+        br.stop = Stop::failed(e, start.param);
         return br;
     }
     let (lo, hi) = bounds;
     let fail = |br: &mut CoreBranch<P::Summary>, e: ContError, last: f64| {
-        br.stop = Stop::Failed {
-            reason: e.to_string(),
-            last_param: last,
-        };
+        br.stop = Stop::failed(e, last);
     };
     let first = tangent(&start, guide).and_then(|t| make_point(p, &start, t, 0.0, m));
     match first {
@@ -360,14 +412,12 @@ pub fn continuation<P: PeriodicProblem + ?Sized>(
         let n = a.x.len();
         let natural = a.tangent[n].abs() >= opts.natural_min;
         let normal = if natural {
-            let mut e = DVector::zeros(n + 1);
-            e[n] = 1.0;
-            e
+            fixed_normal(n)
         } else {
             a.tangent.clone()
         };
         let trial =
-            correct_guided(p, &up, &normal, m, &opts.newton, Some(&guess)).and_then(|sol| {
+            corrector(p, &up, &normal, m, &opts.newton, Some(&guess), true).and_then(|sol| {
                 let t = tangent(&sol, &a.tangent)?;
                 Ok((sol, t))
             });
@@ -486,11 +536,9 @@ fn end_point<P: PeriodicProblem + ?Sized>(
     let (ua, ub) = (point_u(a), point_u(b));
     let theta = (bound - a.param) / (b.param - a.param);
     let up = &ua + (&ub - &ua) * theta;
-    let mut normal = DVector::zeros(n + 1);
-    normal[n] = 1.0;
     let mut up = up;
     up[n] = bound;
-    let sol = correct(p, &up, &normal, m, &opts.newton)?;
+    let sol = correct(p, &up, &fixed_normal(n), m, &opts.newton)?;
     let t = tangent(&sol, &a.tangent)?;
     // arclength along a's tangent, as for every other step (`locate` relies on it)
     let s = a.s + a.tangent.dot(&(pack(&sol) - &ua));
@@ -651,8 +699,7 @@ where
     let n = a.x.len();
     let (ua, ub) = (point_u(a), point_u(b));
     let natural = !needs_tangent && a.tangent[n].abs() >= opts.natural_min;
-    let mut fixed = DVector::zeros(n + 1);
-    fixed[n] = 1.0;
+    let fixed = fixed_normal(n);
     type Probe = (Solution, Option<DVector<f64>>);
     // the predictor at `s` interpolates the solutions at the bracket's ends `(s0, u0)`,
     // `(s1, u1)`: on the probe's hyperplane (both modes), and within the bracket's

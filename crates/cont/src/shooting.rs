@@ -162,7 +162,17 @@ fn tol_of(opts: &NewtonOptions, x: &DVector<f64>) -> f64 {
     opts.tol * (1.0 + amax(x))
 }
 
-/// Newton at the current (fixed) parameter: `(Phi - I) dx = -G`.
+/// The normal `e_lambda = (0, ..., 0, 1)` of the hyperplane `lambda = const` in
+/// `u = (x, lambda)` (dimension `n + 1`): a corrector with it keeps the parameter fixed.
+pub fn fixed_normal(n: usize) -> DVector<f64> {
+    let mut e = DVector::zeros(n + 1);
+    e[n] = 1.0;
+    e
+}
+
+/// Newton at the current (fixed) parameter, `(Phi - I) dx = -G`: the [`corrector`] on
+/// the hyperplane of the current parameter value ([`fixed_normal`]), without
+/// `G_lambda`.
 ///
 /// # Errors
 /// [`ContError::NewtonNoConvergence`] with the residual history, [`ContError::Singular`].
@@ -172,35 +182,11 @@ pub fn newton<P: PeriodicProblem + ?Sized>(
     m: usize,
     opts: &NewtonOptions,
 ) -> Result<Solution, ContError> {
-    let n = p.dim();
-    let mut x = x0.clone();
-    let mut history = Vec::new();
-    for it in 0..=opts.max_iter {
-        let (g, _, mono, crossings) = residual(p, &x, m)?;
-        let r = amax(&g);
-        history.push(r);
-        if r <= tol_of(opts, &x) {
-            return Ok(Solution {
-                x,
-                param: p.param(),
-                monodromy: mono,
-                g_lambda: None,
-                residual: r,
-                crossings,
-                iterations: it,
-            });
-        }
-        if it == opts.max_iter || !r.is_finite() {
-            break;
-        }
-        let j = &mono - DMatrix::identity(n, n);
-        let dx = solve(&j, &(-g)).ok_or(ContError::Singular { param: p.param() })?;
-        x += dx;
-    }
-    Err(ContError::NewtonNoConvergence {
-        param: p.param(),
-        residuals: history,
-    })
+    let n = x0.len();
+    let mut u_p = DVector::zeros(n + 1);
+    u_p.rows_mut(0, n).copy_from(x0);
+    u_p[n] = p.param();
+    corrector(p, &u_p, &fixed_normal(n), m, opts, None, false)
 }
 
 /// The pseudo-arclength corrector: solve `G(x, lambda) = 0` and
@@ -224,31 +210,17 @@ pub fn correct<P: PeriodicProblem + ?Sized>(
     m: usize,
     opts: &NewtonOptions,
 ) -> Result<Solution, ContError> {
-    correct_guided(p, u_p, normal, m, opts, None)
+    corrector(p, u_p, normal, m, opts, None, true)
 }
 
 /// [`correct`] with a guess of `G_lambda` at the predictor `u_p` (e.g. extrapolated along
 /// the branch), used in place of a difference while the iterate stays within
 /// `gl_reuse (1 + |u|_inf)` of `u_p` — in practice for the first Newton step, which an
-/// `O(ds^2)` error in the `G_lambda` column leaves as good as exact. Later iterates and
-/// the returned solution get forward differences as in [`correct`]; the converged `u`
-/// satisfies the same residual tolerance.
-///
-/// # Errors
-/// As [`correct`].
-pub fn correct_guided<P: PeriodicProblem + ?Sized>(
-    p: &mut P,
-    u_p: &DVector<f64>,
-    normal: &DVector<f64>,
-    m: usize,
-    opts: &NewtonOptions,
-    gl_guess: Option<&DVector<f64>>,
-) -> Result<Solution, ContError> {
-    corrector(p, u_p, normal, m, opts, gl_guess, true)
-}
-
-/// [`correct_guided`] that returns `g_lambda: None` unless `want_gl` (a point that is only
-/// probed, e.g. while locating a special point by a test function without the tangent).
+/// `O(ds^2)` error in the `G_lambda` column leaves as good as exact; later iterates get
+/// forward differences. The solution gets `G_lambda` only when `want_gl` (a point that
+/// is only probed, e.g. while locating a special point by a test function without the
+/// tangent, needs none). With a [`fixed_normal`] the column multiplies a zero step, so
+/// no difference is taken until the solution: this is [`newton`].
 ///
 /// # Errors
 /// As [`correct`].

@@ -13,13 +13,11 @@
 //! | [`GearSystem`] | the model as a [`geardyn_flow::PwlSystem`] |
 //! | [`response`] | steady-state measures (`p_a`, `p_m`, ...) |
 //! | [`sweep`] | frequency sweeps up and down |
-//! | [`regime`] | regime grids: contact, multi-valuedness and periodicity per cell of a two-parameter grid, by sweeps |
 
 mod case;
 mod error;
 mod params;
 pub mod physical;
-pub mod regime;
 pub mod response;
 pub mod sweep;
 mod system;

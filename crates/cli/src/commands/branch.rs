@@ -3,8 +3,8 @@
 use super::{require_damping, setup, Solver};
 use crate::args::{BranchArgs, CommonArgs, ContArgs, JumpsArgs};
 use crate::output::{write_json, InputError, Schema, SolverFailure};
-use geardyn_cont::gear::{branch, jumps, BranchOptions, Jumps};
-use geardyn_cont::palc::Stop;
+use geardyn_analysis::{branch, jumps, BranchOptions, Jump, JumpKind, Jumps};
+use geardyn_cont::Stop;
 use geardyn_model::{Case, Params};
 use serde::Serialize;
 use std::fmt::Write as _;
@@ -75,8 +75,8 @@ struct BranchDoc<'a, T: Serialize> {
 
 fn failed(stop: &Stop) -> Option<String> {
     match stop {
-        Stop::Failed { reason, last_param } => {
-            Some(format!("{reason} (last point at {last_param})"))
+        Stop::Failed { error, last_param } => {
+            Some(format!("{error} (last point at {last_param})"))
         }
         _ => None,
     }
@@ -149,7 +149,7 @@ fn markdown(rows: &[(String, Vec<EpsJumps>)]) -> String {
     let mut s = String::from("| case | eps | jump-up W (up sweep) | p_a before -> after | jump-down W (down sweep) | p_a before -> after |\n|---|---|---|---|---|---|\n");
     for (name, list) in rows {
         for ej in list {
-            let cell = |kind: geardyn_cont::gear::JumpKind| {
+            let cell = |kind: JumpKind| {
                 let js: Vec<_> = ej.jumps.jumps.iter().filter(|j| j.kind == kind).collect();
                 if js.is_empty() {
                     return ("none".to_string(), String::new());
@@ -171,8 +171,8 @@ fn markdown(rows: &[(String, Vec<EpsJumps>)]) -> String {
                     .join(", ");
                 (w, p)
             };
-            let (uw, up) = cell(geardyn_cont::gear::JumpKind::UpSweep);
-            let (dw, dp) = cell(geardyn_cont::gear::JumpKind::DownSweep);
+            let (uw, up) = cell(JumpKind::UpSweep);
+            let (dw, dp) = cell(JumpKind::DownSweep);
             let status = match failed(&ej.jumps.status) {
                 Some(r) => format!(" (branch failed: {r})"),
                 None => String::new(),
@@ -229,7 +229,7 @@ pub(crate) fn run_jumps(a: &JumpsArgs) -> anyhow::Result<()> {
     let fail = list.iter().find_map(|e| failed(&e.jumps.status));
     #[derive(Serialize)]
     struct Result {
-        jumps: Vec<geardyn_cont::gear::Jump>,
+        jumps: Vec<Jump>,
         from: f64,
         to: f64,
         #[serde(skip_serializing_if = "Vec::is_empty")]

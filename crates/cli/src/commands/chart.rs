@@ -1,7 +1,7 @@
 //! `geardyn chart`: regime chart over two parameters. The regime grid (by sweeps up
 //! and down along x, one row per y value, rows in parallel) comes from
-//! `geardyn_model::regime`; the curves of special points from
-//! `geardyn_cont::curves::trace_curves`. JSON, and an SVG drawn from the JSON document
+//! `geardyn_analysis::regime`; the curves of special points from
+//! `geardyn_analysis::trace_curves`. JSON, and an SVG drawn from the JSON document
 //! (so `geardyn merge --svg` draws the same picture from shards).
 
 use super::{progress, require_damping, setup, Solver};
@@ -9,10 +9,10 @@ use crate::args::ChartArgs;
 use crate::output::{write_json, InputError, SolverFailure};
 use crate::shard::{units, DocSchema, Shard};
 use anyhow::Context;
-use geardyn_cont::curves::{trace_curves, CurveOptions};
-use geardyn_model::regime::{
+use geardyn_analysis::regime::{
     regime_rows, CellPeriodicity, GridAxis, RegimeOptions, Row, MAX_GRID_POINTS,
 };
+use geardyn_analysis::{trace_curves, CurveOptions};
 use geardyn_model::{Contact, ModelKind, Params};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -255,7 +255,7 @@ pub(crate) fn run(a: &ChartArgs) -> anyhow::Result<()> {
             c,
         ) {
             Ok(set) => doc.curves = Some(serde_json::to_value(&set)?),
-            Err(e @ geardyn_cont::ContError::InvalidOption { .. }) => return Err(e.into()),
+            Err(e) if e.is_bad_input() => return Err(e.into()),
             Err(e) => {
                 doc.failure = Some(ChartFailure {
                     stage: "curves".into(),

@@ -8,7 +8,7 @@ use super::{require_damping, setup, solver_of, Solver};
 use crate::args::{CommonArgs, MagnusArg, PaperArgs};
 use crate::output::{write_json, InputError, Schema};
 use crate::plot::{figure_svg, Panel, Series, Style};
-use geardyn_cont::gear::{core_branch, jumps_of, to_branch, Branch, BranchOptions, Jump};
+use geardyn_analysis::{core_branch, jumps_of, to_branch, Branch, BranchOptions, Jump};
 use geardyn_cont::Stop;
 use geardyn_flow::lyapunov::{
     bifurcation_diagram, BifurcationPoint, Classification, DiagramOptions, LyapunovOptions,
@@ -149,7 +149,7 @@ fn of_response(r: &Response, q: &str) -> Option<f64> {
 }
 
 /// The value of a plotted quantity on a branch point (p only).
-fn of_branch(p: &geardyn_cont::gear::BranchPoint, q: &str) -> Option<f64> {
+fn of_branch(p: &geardyn_analysis::BranchPoint, q: &str) -> Option<f64> {
     match q {
         "p_a" => Some(p.p_a),
         "p_m" => Some(p.p_m),
@@ -674,10 +674,10 @@ fn figure(
                         Ok((b, jumps)) => {
                             let last = b.points.last().map_or(f64::NAN, |p| p.value);
                             match &b.status {
-                                Stop::Failed { reason, last_param } => {
+                                Stop::Failed { error, last_param } => {
                                     c.failures.push(FailureDoc {
                                         what: "branch",
-                                        reason: format!("{reason} (last point at {last_param})"),
+                                        reason: format!("{error} (last point at {last_param})"),
                                     });
                                 }
                                 Stop::MaxSteps => c.failures.push(FailureDoc {

@@ -17,11 +17,9 @@
 //! Rows run in parallel (rayon); a row depends only on its own inputs, so the result does
 //! not depend on the thread count.
 
-use crate::params::Params;
-use crate::response::{steady_response, Contact, Response};
-use crate::sweep::SweepFailure;
-use crate::system::GearSystem;
-use crate::ModelError;
+use geardyn_model::response::{steady_response, Contact, Response};
+use geardyn_model::sweep::SweepFailure;
+use geardyn_model::{GearSystem, ModelError, Params};
 use geardyn_flow::{FlowOptions, Periodicity, SteadyOptions};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
