@@ -2,7 +2,7 @@
 //!
 //! - `curves`: every fold, period-doubling, Neimark–Sacker and grazing curve and the
 //!   codimension-two points, by two-parameter continuation
-//!   (`geardyn_cont::curves::trace_curves`, default options) — the boundaries of the
+//!   (`geardyn_analysis::trace_curves`, default options) — the boundaries of the
 //!   chart;
 //! - `grid_46x26`: the default coarse regime grid (`geardyn chart`'s `--grid 46:26`), by
 //!   sweeps up and down per row (rows in parallel).
@@ -14,8 +14,8 @@
 //! Run: `cargo bench --bench chart` (each iteration takes seconds to minutes; 10 samples).
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use geardyn_cont::curves::{trace_curves, CurveOptions};
-use geardyn_model::regime::{regime_rows, GridAxis, RegimeOptions};
+use geardyn_analysis::{trace_curves, CurveOptions};
+use geardyn_analysis::regime::{regime_rows, GridAxis, RegimeOptions};
 use geardyn_model::{Case, Params};
 use std::hint::black_box;
 use std::time::Duration;

@@ -5,7 +5,7 @@
 
 use crate::common::case_params;
 use geardyn_flow::Periodicity;
-use geardyn_model::regime::{regime_row, CellPeriodicity, GridAxis, RegimeOptions};
+use geardyn_analysis::regime::{regime_row, CellPeriodicity, GridAxis, RegimeOptions};
 use geardyn_model::{Contact, Params};
 use serde_json::Value;
 use std::path::{Path, PathBuf};

@@ -346,7 +346,6 @@ pub fn branch(
     Ok(to_branch(name, from, to, &core, opts.cont.newton.tol))
 }
 
-
 /// Switch at a period doubling of a computed branch onto the period-`2m` branch and
 /// continue it within `[from, to]` of the parameter `name`.
 ///

@@ -13,8 +13,7 @@ use crate::plane::Plane;
 use crate::problem::{GearProblem, GearSummary};
 use crate::AnalysisError;
 use geardyn_cont::curves::{
-    self, trace_curve, Codim2Point, Curve, CurveKind, CurveRun, TestFunction, TraceOptions,
-    Traced,
+    self, trace_curve, Codim2Point, Curve, CurveKind, CurveRun, TestFunction, TraceOptions, Traced,
 };
 use geardyn_cont::floquet::{is_stable, multipliers};
 use geardyn_cont::shooting::{correct, fixed_normal, NewtonOptions};
@@ -73,7 +72,6 @@ pub(crate) fn contact_name(c: Contact) -> &'static str {
     }
 }
 
-
 /// Counters of a [`trace_curves`] run.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
 pub struct CurveStats {
@@ -108,7 +106,6 @@ pub struct CurveSet {
     /// Counters.
     pub stats: CurveStats,
 }
-
 
 /// Options of [`trace_curves`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -525,4 +522,3 @@ fn regime_at(
         branch_status,
     })
 }
-

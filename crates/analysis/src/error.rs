@@ -75,7 +75,9 @@ mod tests {
         // a model error wrapped by the continuation layer is a failure there
         let wrapped = ContError::model(0.5, field);
         assert!(!AnalysisError::from(wrapped).is_bad_input());
-        let same = StabilityError::SameParameter { name: "omega".into() };
+        let same = StabilityError::SameParameter {
+            name: "omega".into(),
+        };
         assert!(AnalysisError::from(same).is_bad_input());
     }
 }

@@ -4,8 +4,8 @@
 use crate::branch::BranchOptions;
 use crate::orbit::measure;
 use crate::problem::{GearProblem, GearSummary};
-use geardyn_cont::shooting::newton;
 use geardyn_cont::floquet::{is_stable, multipliers};
+use geardyn_cont::shooting::newton;
 use geardyn_cont::{ContError, PeriodicProblem};
 use geardyn_flow::{Engine, FlowOptions, PwlSystem, SteadyOptions};
 use geardyn_model::GearSystem;
@@ -70,4 +70,3 @@ pub(crate) fn land(
     let info = measure(&mut engine, end.state, k).map_err(wrap)?;
     Ok((x, end.periodicity, info.summary))
 }
-

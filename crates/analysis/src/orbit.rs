@@ -48,7 +48,6 @@ pub(crate) fn measure(
     })
 }
 
-
 /// Extremes of every position coordinate and the mean of one.
 struct OrbitStats {
     range: Vec<(f64, f64)>,

@@ -30,7 +30,9 @@ impl Plane {
     pub fn new(params: &Params, x: &str, y: &str, flow: &FlowOptions) -> Result<Self, ContError> {
         let sys = GearSystem::new(params).map_err(|e| ContError::model(f64::NAN, e))?;
         for name in [x, y] {
-            params.get(name).map_err(|e| ContError::model(f64::NAN, e))?;
+            params
+                .get(name)
+                .map_err(|e| ContError::model(f64::NAN, e))?;
         }
         Ok(Self {
             base: params.clone(),

@@ -42,14 +42,15 @@ pub struct GearProblem {
     pub(crate) held: Option<(f64, Propagators)>,
 }
 
-
 impl GearProblem {
     /// The problem at `params`, continued in `name` (any name of [`Params::set`]).
     ///
     /// # Errors
     /// [`ContError::Model`] for an unknown name or invalid parameters.
     pub fn new(params: &Params, name: &str, flow: FlowOptions) -> Result<Self, ContError> {
-        let value = params.get(name).map_err(|e| ContError::model(f64::NAN, e))?;
+        let value = params
+            .get(name)
+            .map_err(|e| ContError::model(f64::NAN, e))?;
         let sys = GearSystem::new(params).map_err(|e| ContError::model(value, e))?;
         flow.validate().map_err(|source| ContError::Flow {
             param: value,
@@ -224,4 +225,3 @@ impl PeriodicProblem for GearProblem {
         info.map_err(wrap)
     }
 }
-

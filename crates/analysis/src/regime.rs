@@ -17,10 +17,10 @@
 //! Rows run in parallel (rayon); a row depends only on its own inputs, so the result does
 //! not depend on the thread count.
 
+use geardyn_flow::{FlowOptions, Periodicity, SteadyOptions};
 use geardyn_model::response::{steady_response, Contact, Response};
 use geardyn_model::sweep::SweepFailure;
 use geardyn_model::{GearSystem, ModelError, Params};
-use geardyn_flow::{FlowOptions, Periodicity, SteadyOptions};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 

@@ -75,9 +75,7 @@ struct BranchDoc<'a, T: Serialize> {
 
 fn failed(stop: &Stop) -> Option<String> {
     match stop {
-        Stop::Failed { error, last_param } => {
-            Some(format!("{error} (last point at {last_param})"))
-        }
+        Stop::Failed { error, last_param } => Some(format!("{error} (last point at {last_param})")),
         _ => None,
     }
 }

@@ -108,7 +108,6 @@ pub struct LevelCrossing {
     pub state: Vec<f64>,
 }
 
-
 /// A traced curve. `R` describes the regime probed on each side of it, filled in by the
 /// caller ([`trace_curve`] leaves `sides` and `side_regimes` empty).
 #[derive(Debug, Clone, Serialize)]
@@ -171,7 +170,6 @@ pub struct Codim2Point {
     pub bracket: f64,
 }
 
-
 /// The scalar condition `h` of a curve kind and its gradient in `u = (x, a, b)` at one
 /// point (for checks of the derivatives; [`trace_curve`] uses the same evaluation).
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -187,7 +185,6 @@ pub struct TestFunction {
     /// The fold's quadratic coefficient up to a positive factor (NaN for other kinds).
     pub quadratic: f64,
 }
-
 
 /// Options of [`trace_curve`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -40,7 +40,11 @@ pub trait PlaneProblem: Sync {
 }
 
 /// Run `f(0..count)` on up to `threads` threads, keeping the order.
-pub(crate) fn par_map<T: Send, F: Fn(usize) -> T + Sync>(count: usize, threads: usize, f: F) -> Vec<T> {
+pub(crate) fn par_map<T: Send, F: Fn(usize) -> T + Sync>(
+    count: usize,
+    threads: usize,
+    f: F,
+) -> Vec<T> {
     let threads = threads.clamp(1, count.max(1));
     if threads == 1 {
         return (0..count).map(&f).collect();
@@ -65,13 +69,10 @@ pub(crate) fn par_map<T: Send, F: Fn(usize) -> T + Sync>(count: usize, threads: 
 /// # Errors
 /// [`ContError::InvalidOption`] when there is no margin `k`.
 pub(crate) fn margin_of(margins: &[f64], k: usize) -> Result<f64, ContError> {
-    margins
-        .get(k)
-        .copied()
-        .ok_or(ContError::InvalidOption {
-            name: "margin",
-            why: format!("the orbit has no margin {k}"),
-        })
+    margins.get(k).copied().ok_or(ContError::InvalidOption {
+        name: "margin",
+        why: format!("the orbit has no margin {k}"),
+    })
 }
 
 /// `S(M)` of a bordered kind.
@@ -196,7 +197,9 @@ impl<P: PlaneProblem> System<'_, P> {
         let at_shifts = || -> Result<Vec<_>, ContError> {
             shifts
                 .iter()
-                .map(|&(pa, pb)| plane.propagate_states([pa, pb], std::slice::from_ref(&x), !grazing))
+                .map(|&(pa, pb)| {
+                    plane.propagate_states([pa, pb], std::slice::from_ref(&x), !grazing)
+                })
                 .map(|r| r.map(|mut v| v.remove(0)))
                 .collect()
         };
@@ -286,8 +289,7 @@ impl<P: PlaneProblem> System<'_, P> {
         let n = self.n();
         let g = amax(&ev.f.rows(0, n).into_owned());
         let x = amax(&u.rows(0, n).into_owned());
-        g <= self.opts.newton.tol * (1.0 + x)
-            && ev.f[n].abs() <= self.opts.test_tol * (1.0 + x)
+        g <= self.opts.newton.tol * (1.0 + x) && ev.f[n].abs() <= self.opts.test_tol * (1.0 + x)
     }
 
     /// Newton on `[F(u); normal . (z - z_p)] = 0` in scaled unknowns.
@@ -329,7 +331,11 @@ impl<P: PlaneProblem> System<'_, P> {
     }
 
     /// Unit tangent (scaled) oriented along `prev`.
-    pub(crate) fn tangent(&self, ev: &Eval, prev: &DVector<f64>) -> Result<DVector<f64>, ContError> {
+    pub(crate) fn tangent(
+        &self,
+        ev: &Eval,
+        prev: &DVector<f64>,
+    ) -> Result<DVector<f64>, ContError> {
         let n = self.n();
         let jz = self.scaled_jac(ev);
         let mut a = DMatrix::zeros(n + 2, n + 2);
@@ -391,7 +397,6 @@ impl<P: PlaneProblem> System<'_, P> {
         self.plane.adapt([u[n], u[n + 1]])
     }
 }
-
 
 #[cfg(test)]
 mod tests {

@@ -38,7 +38,12 @@ impl<'a, P: PlaneProblem> Tracer<'a, P> {
         self.sys.n()
     }
 
-    pub(crate) fn point(&mut self, u: DVector<f64>, ev: &Eval, t: DVector<f64>) -> Result<CPt, ContError> {
+    pub(crate) fn point(
+        &mut self,
+        u: DVector<f64>,
+        ev: &Eval,
+        t: DVector<f64>,
+    ) -> Result<CPt, ContError> {
         let n = self.n();
         let margins = if matches!(self.sys.kind, CurveKind::Fold | CurveKind::PeriodDoubling) {
             self.sys.plane.margins(&u)?

@@ -2,7 +2,7 @@
 //! with its codimension-two points and the regimes on both sides of every curve.
 
 use criterion::{criterion_group, criterion_main, Criterion, SamplingMode};
-use geardyn_cont::curves::{trace_curves, CurveOptions};
+use geardyn_analysis::{trace_curves, CurveOptions};
 use geardyn_model::Case;
 use std::hint::black_box;
 

@@ -4,8 +4,8 @@
 
 mod common;
 
-use geardyn_cont::gear::{jumps_of, GearSummary};
-use geardyn_cont::{BranchOptions, CoreBranch, JumpKind, SpecialKind};
+use geardyn_analysis::{jumps_of, BranchOptions, GearSummary, JumpKind};
+use geardyn_cont::{CoreBranch, SpecialKind};
 use geardyn_flow::{Engine, FlowOptions, PwlSystem, Record, SteadyOptions};
 use geardyn_model::sweep::sweep;
 use geardyn_model::{GearSystem, Params};

@@ -10,8 +10,8 @@
 
 mod common;
 
-use geardyn_cont::gear::{start_orbit, GearProblem};
-use geardyn_cont::{BranchOptions, PeriodicProblem};
+use geardyn_analysis::{start_orbit, BranchOptions, GearProblem};
+use geardyn_cont::PeriodicProblem;
 use geardyn_flow::{Clearance, Engine, FlowOptions, PwlSystem, Record, Region};
 use geardyn_model::{Case, GearSystem, Params};
 use nalgebra::{DMatrix, DVector};
@@ -200,7 +200,7 @@ fn held_propagators_change_no_result() {
 /// never the guess.
 #[test]
 fn guessed_g_lambda_changes_no_solution() {
-    use geardyn_cont::shooting::{correct, correct_guided, g_lambda, pack, tangent};
+    use geardyn_cont::shooting::{correct, corrector, g_lambda, pack, tangent};
     let params = common::fig04(0.2);
     let opts = BranchOptions::default();
     let newton = &opts.cont.newton;
@@ -215,7 +215,7 @@ fn guessed_g_lambda_changes_no_solution() {
     let plain = correct(&mut prob, &up, &t, 1, newton).unwrap();
     let gl_plain = plain.g_lambda.clone().unwrap();
     for guess in [gl0.clone(), &gl0 * 1.5, &gl0 * -1.0] {
-        let s = correct_guided(&mut prob, &up, &t, 1, newton, Some(&guess)).unwrap();
+        let s = corrector(&mut prob, &up, &t, 1, newton, Some(&guess), true).unwrap();
         let tol = newton.tol * (1.0 + s.x.amax());
         assert!(s.residual <= tol, "residual {:e}", s.residual);
         let du = (pack(&s) - pack(&plain)).amax();
@@ -284,7 +284,7 @@ fn lazy_cells_equal_eager_cells() {
 /// beyond it.
 #[test]
 fn adapt_rechooses_beyond_the_parameter_move() {
-    use geardyn_cont::gear::RECHOOSE;
+    use geardyn_analysis::RECHOOSE;
     let p = case("fig04", &[("eps", 0.2), ("omega", 0.2)]);
     let opts = FlowOptions::default();
     let mut prob = GearProblem::new(&p, "omega", opts.clone()).unwrap();

@@ -4,8 +4,8 @@
 
 mod common;
 
-use geardyn_cont::gear::{core_branch, GearProblem};
-use geardyn_cont::{BranchOptions, ContError, PeriodicProblem, SpecialKind};
+use geardyn_analysis::{core_branch, AnalysisError, BranchOptions, GearProblem};
+use geardyn_cont::{ContError, PeriodicProblem, SpecialKind};
 use nalgebra::DVector;
 
 #[test]
@@ -64,7 +64,9 @@ fn natural_threshold_must_keep_folds_for_pseudo_arclength() {
     // a step may turn the tangent by acos(0.97) = 14 degrees: sin of that is 0.243
     opts.cont.natural_min = 0.2;
     match core_branch(&params, "omega", 0.2, 2.0, &opts) {
-        Err(ContError::InvalidOption { name, .. }) => assert_eq!(name, "natural_min"),
+        Err(AnalysisError::Cont(ContError::InvalidOption { name, .. })) => {
+            assert_eq!(name, "natural_min")
+        }
         other => panic!("expected an invalid natural_min, got {other:?}"),
     }
     opts.cont.natural_min = 0.25;

@@ -3,8 +3,7 @@
 //! the jumps (each landing simulated).
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use geardyn_cont::gear::{core_branch, jumps_of};
-use geardyn_cont::BranchOptions;
+use geardyn_analysis::{core_branch, jumps_of, BranchOptions};
 use geardyn_model::Case;
 use std::hint::black_box;
 

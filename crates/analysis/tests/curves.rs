@@ -3,11 +3,11 @@
 
 mod common;
 
-use geardyn_cont::curves::{
-    test_function, trace_curves, Codim2Kind, CurveKind, CurveOptions, CurveSet,
+use geardyn_analysis::{
+    core_branch, test_function, trace_curves, BranchOptions, CurveOptions, CurveSet,
 };
-use geardyn_cont::gear::core_branch;
-use geardyn_cont::{BranchOptions, SpecialKind};
+use geardyn_cont::curves::{Codim2Kind, CurveKind};
+use geardyn_cont::SpecialKind;
 use geardyn_model::Params;
 
 fn opts(kinds: &[CurveKind], seeds: &[f64], levels: &[f64]) -> CurveOptions {
@@ -323,7 +323,7 @@ fn fold_curve_sides_differ_by_a_pair_of_orbits() {
     for c in &set.curves {
         eprintln!("sides {:?}", c.sides);
         assert_eq!(c.side_regimes.len(), 2);
-        let count = |r: &geardyn_cont::curves::Regime| (r.stable.len(), r.unstable.len());
+        let count = |r: &geardyn_analysis::Regime| (r.stable.len(), r.unstable.len());
         let (a, b) = (count(&c.side_regimes[0]), count(&c.side_regimes[1]));
         let (few, many) = if a.0 + a.1 < b.0 + b.1 {
             (a, b)

@@ -1,9 +1,8 @@
 //! Shared helpers of the integration tests.
 #![allow(dead_code)]
 
-use geardyn_cont::gear::core_branch;
-use geardyn_cont::gear::GearSummary;
-use geardyn_cont::{BranchOptions, CoreBranch, SpecialKind};
+use geardyn_analysis::{core_branch, BranchOptions, GearSummary};
+use geardyn_cont::{CoreBranch, SpecialKind};
 use geardyn_model::{Case, Params};
 
 /// Fig. 4's case with `eps` set.

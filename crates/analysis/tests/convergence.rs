@@ -2,8 +2,8 @@
 
 mod common;
 
-use geardyn_cont::gear::core_branch;
-use geardyn_cont::{BranchOptions, SpecialKind};
+use geardyn_analysis::{core_branch, BranchOptions};
+use geardyn_cont::SpecialKind;
 
 fn folds(eps: f64, tol: f64) -> Vec<f64> {
     let params = common::fig04(eps);

@@ -5,8 +5,7 @@
 
 mod common;
 
-use geardyn_cont::gear::core_branch;
-use geardyn_cont::BranchOptions;
+use geardyn_analysis::{core_branch, BranchOptions};
 
 #[test]
 fn lti_branch_equals_closed_form() {

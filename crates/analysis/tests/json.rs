@@ -3,7 +3,7 @@
 
 mod common;
 
-use geardyn_cont::{branch, jumps, BranchOptions};
+use geardyn_analysis::{branch, jumps, BranchOptions};
 
 #[test]
 fn branch_json_has_the_documented_keys() {

@@ -4,9 +4,9 @@
 
 mod common;
 
-use geardyn_cont::gear::{start_orbit, GearProblem};
+use geardyn_analysis::{start_orbit, BranchOptions, GearProblem};
 use geardyn_cont::shooting::{g_lambda, g_lambda_forward};
-use geardyn_cont::{BranchOptions, PeriodicProblem};
+use geardyn_cont::PeriodicProblem;
 
 #[test]
 fn central_difference_matches_richardson() {

@@ -4,8 +4,7 @@
 //! `DSMAX=`, `ANGLE=`, `MINCOS=`, `NATMIN=`, `GLREUSE=` override `cont.ds_max`,
 //! `cont.target_angle`, `cont.min_cos`, `cont.natural_min`, `cont.newton.gl_reuse`).
 
-use geardyn_cont::gear::{core_branch, jumps_of, to_branch};
-use geardyn_cont::BranchOptions;
+use geardyn_analysis::{core_branch, jumps_of, to_branch, BranchOptions};
 use geardyn_model::Case;
 
 fn main() {
