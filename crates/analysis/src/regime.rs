@@ -17,6 +17,7 @@
 //! Rows run in parallel (rayon); a row depends only on its own inputs, so the result does
 //! not depend on the thread count.
 
+use geardyn_flow::sweep::carry;
 use geardyn_flow::{FlowOptions, Periodicity, SteadyOptions};
 use geardyn_model::response::{steady_response, Contact, Response};
 use geardyn_model::sweep::SweepFailure;
@@ -239,27 +240,25 @@ pub fn sweep_param(
     steady: &SteadyOptions,
     x_start: Option<&[f64]>,
 ) -> Result<Vec<Response>, SweepFailure> {
-    let mut points: Vec<Response> = Vec::with_capacity(values.len());
-    let mut x: Option<Vec<f64>> = x_start.map(<[f64]>::to_vec);
-    for &v in values {
+    let start = x_start.map(<[f64]>::to_vec);
+    let point = |v: f64, x: &Option<Vec<f64>>| {
         let mut p = params.clone();
-        let res = p
-            .set(name, v)
+        p.set(name, v)
             .and_then(|()| p.validate())
             .and_then(|()| GearSystem::new(&p))
             .and_then(|sys| {
                 let x0 = x.clone().unwrap_or_else(|| sys.static_state());
                 steady_response(&sys, &x0, flow, steady)
-            });
-        match res {
-            Ok(r) => {
-                x = Some(r.state.clone());
-                points.push(r);
-            }
-            Err(error) => return Err(SweepFailure { points, error }),
-        }
-    }
-    Ok(points)
+            })
+            .map(|r| {
+                let end = Some(r.state.clone());
+                (r, end)
+            })
+    };
+    carry(values.iter().copied(), start, true, point, || {}).map_err(|i| SweepFailure {
+        points: i.points,
+        error: i.error,
+    })
 }
 
 /// The regime row `y = ys[j]`: sweep x up, then down, and classify each cell.

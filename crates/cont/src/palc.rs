@@ -21,6 +21,7 @@ use crate::shooting::{
     NewtonOptions, Solution,
 };
 use crate::ContError;
+use geardyn_flow::root;
 use nalgebra::DVector;
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
@@ -731,40 +732,65 @@ where
             why: format!("no sign change to locate ({fa:e}, {fb:e})"),
         });
     }
-    let (mut s0, mut f0, mut l0, mut u0) = (0.0, fa, a.param, ua.clone());
-    let (mut s1, mut f1, mut l1, mut u1) = (ds, fb, b.param, ub.clone());
-    let mut best: Option<(Probe, f64)> = None;
-    for _ in 0..200 {
-        if (l1 - l0).abs() <= opts.locate_tol && (s1 - s0).abs() <= 1e-7 {
-            break;
-        }
-        let s = if discrete {
-            0.5 * (s0 + s1)
+    // every probe by its arclength: `(s, param, u)`; the bracket ends are probes or `a`, `b`
+    let mut ends: Vec<(f64, f64, DVector<f64>)> = vec![(0.0, a.param, ua.clone()), (ds, b.param, ub.clone())];
+    let mut bracket = (0.0, ds);
+    let mut last: Option<(Probe, f64)> = None;
+    let find = |s: f64, ends: &[(f64, f64, DVector<f64>)]| {
+        ends.iter()
+            .rev()
+            .find(|e| e.0 == s)
+            .map(|e| (e.1, e.2.clone()))
+            .expect("a bracket end is a probe")
+    };
+    let settings = root::Settings {
+        method: if discrete {
+            root::Method::Bisection
         } else {
-            let s = s1 - f1 * (s1 - s0) / (f1 - f0);
-            if s.is_finite() && s > s0.min(s1) && s < s0.max(s1) {
-                s
-            } else {
-                0.5 * (s0 + s1)
-            }
-        };
-        let (sol, t) = eval(p, s, (s0, &u0), (s1, &u1))?;
-        let fs = f(p, &sol, t.as_ref())?;
-        let ls = sol.param;
-        // a zero counts as negative, so the bracket always shrinks
-        if (fs > 0.0) != (f1 > 0.0) {
-            (s0, f0, l0) = (s1, f1, l1);
-            u0 = u1;
-        } else if !discrete {
-            f0 *= 0.5;
-        }
-        (s1, f1, l1, u1) = (s, fs, ls, pack(&sol));
-        best = Some(((sol, t), s));
+            root::Method::Illinois
+        },
+        max_iter: 200,
+    };
+    let ends_cell = std::cell::RefCell::new(&mut ends);
+    let bracket_cell = std::cell::Cell::new(bracket);
+    let br = root::find(
+        |s| {
+            let (s0, s1) = bracket_cell.get();
+            let (u0, u1) = {
+                let e = ends_cell.borrow();
+                (find(s0, &e).1, find(s1, &e).1)
+            };
+            let (sol, t) = eval(p, s, (s0, &u0), (s1, &u1))?;
+            let fs = f(p, &sol, t.as_ref())?;
+            ends_cell.borrow_mut().push((s, sol.param, pack(&sol)));
+            last = Some(((sol, t), s));
+            Ok(fs)
+        },
+        (0.0, fa),
+        (ds, fb),
+        &settings,
+        |br| {
+            bracket_cell.set((br.a, br.b));
+            let e = ends_cell.borrow();
+            let (l0, l1) = (find(br.a, &e).0, find(br.b, &e).0);
+            (l1 - l0).abs() <= opts.locate_tol && br.width() <= 1e-7
+        },
+    )?;
+    if br.status == root::Status::NotBracketed {
+        return Err(ContError::InvalidOption {
+            name: "locate",
+            why: format!("values that do not bracket a sign change ({fa:e}, {fb:e})"),
+        });
     }
+    bracket = (br.a, br.b);
+    let (l0, l1) = (find(bracket.0, &ends).0, find(bracket.1, &ends).0);
     let width = (l1 - l0).abs();
-    let ((mut sol, t), s) = match best {
+    let ((mut sol, t), s) = match last {
         Some(b) => b,
-        None => (eval(p, s1, (s0, &u0), (s1, &u1))?, s1),
+        None => {
+            let (u0, u1) = (find(bracket.0, &ends).1, find(bracket.1, &ends).1);
+            (eval(p, bracket.1, (bracket.0, &u0), (bracket.1, &u1))?, bracket.1)
+        }
     };
     let t = match t {
         Some(t) => t,

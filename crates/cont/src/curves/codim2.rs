@@ -1,10 +1,11 @@
 //! Codimension-two points on a curve: detection between accepted points by sign changes
-//! of their test functions, location by Illinois on the arclength.
+//! of their test functions, location by Illinois on the arclength (`geardyn_flow::root`).
 
 use super::system::{margin_of, Eval, PlaneProblem, System};
 use super::tracer::{CPt, Tracer};
 use super::{Codim2Kind, Codim2Point, CurveKind};
 use crate::ContError;
+use geardyn_flow::root;
 use nalgebra::DVector;
 
 impl<'a, P: PlaneProblem> Tracer<'a, P> {
@@ -90,34 +91,25 @@ impl<'a, P: PlaneProblem> Tracer<'a, P> {
         let n = self.n();
         let za = self.z(&a.u);
         let sb = (self.z(&b.u) - &za).dot(&a.t);
-        let (mut s0, mut f0, mut s1, mut f1) = (0.0, fa, sb, fb);
         let mut best: Option<(DVector<f64>, f64)> = None;
-        for _ in 0..80 {
-            if (s1 - s0).abs() <= 1e-11 {
-                break;
-            }
-            let s = {
-                let s = s1 - f1 * (s1 - s0) / (f1 - f0);
-                if s.is_finite() && s > s0.min(s1) && s < s0.max(s1) {
-                    s
-                } else {
-                    0.5 * (s0 + s1)
-                }
-            };
-            let zp = &za + &a.t * s;
-            let (u, ev, _) = self.sys.correct(&zp, &a.t)?;
-            let fs = f(&mut self.sys, &u, &ev, &a.t)?;
-            if (fs > 0.0) != (f1 > 0.0) {
-                (s0, f0) = (s1, f1);
-            } else {
-                f0 *= 0.5;
-            }
-            (s1, f1) = (s, fs);
-            best = Some((u, fs));
-            if fs == 0.0 {
-                break;
-            }
-        }
+        let settings = root::Settings {
+            method: root::Method::Illinois,
+            max_iter: 80,
+        };
+        let sys = &mut self.sys;
+        let br = root::find(
+            |s| {
+                let zp = &za + &a.t * s;
+                let (u, ev, _) = sys.correct(&zp, &a.t)?;
+                let fs = f(sys, &u, &ev, &a.t)?;
+                best = Some((u, fs));
+                Ok(fs)
+            },
+            (0.0, fa),
+            (sb, fb),
+            &settings,
+            |br| br.width() <= 1e-11,
+        )?;
         let (u, value) = best.ok_or(ContError::InvalidOption {
             name: "locate",
             why: "no trial point".into(),
@@ -130,7 +122,7 @@ impl<'a, P: PlaneProblem> Tracer<'a, P> {
             state: u.rows(0, n).iter().copied().collect(),
             index: None,
             test_value: value,
-            bracket: (s1 - s0).abs(),
+            bracket: br.width(),
         })
     }
 }
