@@ -14,8 +14,8 @@
 //! Run: `cargo bench --bench chart` (each iteration takes seconds to minutes; 10 samples).
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use geardyn_analysis::{trace_curves, CurveOptions};
 use geardyn_analysis::regime::{regime_rows, GridAxis, RegimeOptions};
+use geardyn_analysis::{trace_curves, CurveOptions};
 use geardyn_model::{Case, Params};
 use std::hint::black_box;
 use std::time::Duration;

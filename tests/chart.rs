@@ -4,8 +4,8 @@
 //! not belong together, and the shape of the chart JSON.
 
 use crate::common::case_params;
-use geardyn_flow::Periodicity;
 use geardyn_analysis::regime::{regime_row, CellPeriodicity, GridAxis, RegimeOptions};
+use geardyn_flow::Periodicity;
 use geardyn_model::{Contact, Params};
 use serde_json::Value;
 use std::path::{Path, PathBuf};

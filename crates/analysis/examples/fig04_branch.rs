@@ -1,5 +1,5 @@
 //! The W branch of Fig. 4 with its special points and jumps:
-//! `cargo run --release -p geardyn-cont --example fig04_branch -- [eps] [from] [to] [name=value ...]`
+//! `cargo run --release -p geardyn-analysis --example fig04_branch -- [eps] [from] [to] [name=value ...]`
 //! (defaults 0.2, 0.2, 2.0; another case file by `CASE=path`; `POINTS=1` lists the points;
 //! `DSMAX=`, `ANGLE=`, `MINCOS=`, `NATMIN=`, `GLREUSE=` override `cont.ds_max`,
 //! `cont.target_angle`, `cont.min_cos`, `cont.natural_min`, `cont.newton.gl_reuse`).

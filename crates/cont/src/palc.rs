@@ -674,7 +674,7 @@ fn special<S>(
 }
 
 /// Locate a sign change of `f` between accepted points `a` and `b` (`ds` apart along
-/// `a`'s tangent), by Illinois, or bisection for a discrete `f`, correcting every probe
+/// `a`'s tangent), by Illinois, or bisection for a discrete `f` (`geardyn_flow::root`), correcting every probe
 /// onto the branch: at arclength `s in (0, ds)` along `a`'s tangent by pseudo-arclength,
 /// or — when `a` is a natural-parameter point ([`ContOptions::natural_min`]; never the
 /// bracket of a fold) and `f` needs no tangent — at the parameter a fraction `s / ds` of
@@ -732,9 +732,9 @@ where
             why: format!("no sign change to locate ({fa:e}, {fb:e})"),
         });
     }
-    // every probe by its arclength: `(s, param, u)`; the bracket ends are probes or `a`, `b`
-    let mut ends: Vec<(f64, f64, DVector<f64>)> = vec![(0.0, a.param, ua.clone()), (ds, b.param, ub.clone())];
-    let mut bracket = (0.0, ds);
+    // `(s, param, u)` of `a`, `b` and every probe: the bracket's ends are among them
+    let mut ends: Vec<(f64, f64, DVector<f64>)> =
+        vec![(0.0, a.param, ua.clone()), (ds, b.param, ub.clone())];
     let mut last: Option<(Probe, f64)> = None;
     let find = |s: f64, ends: &[(f64, f64, DVector<f64>)]| {
         ends.iter()
@@ -752,7 +752,8 @@ where
         max_iter: 200,
     };
     let ends_cell = std::cell::RefCell::new(&mut ends);
-    let bracket_cell = std::cell::Cell::new(bracket);
+    // the bracket before each probe (the predictor interpolates its ends)
+    let bracket_cell = std::cell::Cell::new((0.0, ds));
     let br = root::find(
         |s| {
             let (s0, s1) = bracket_cell.get();
@@ -782,14 +783,17 @@ where
             why: format!("values that do not bracket a sign change ({fa:e}, {fb:e})"),
         });
     }
-    bracket = (br.a, br.b);
+    let bracket = (br.a, br.b);
     let (l0, l1) = (find(bracket.0, &ends).0, find(bracket.1, &ends).0);
     let width = (l1 - l0).abs();
     let ((mut sol, t), s) = match last {
         Some(b) => b,
         None => {
             let (u0, u1) = (find(bracket.0, &ends).1, find(bracket.1, &ends).1);
-            (eval(p, bracket.1, (bracket.0, &u0), (bracket.1, &u1))?, bracket.1)
+            (
+                eval(p, bracket.1, (bracket.0, &u0), (bracket.1, &u1))?,
+                bracket.1,
+            )
         }
     };
     let t = match t {

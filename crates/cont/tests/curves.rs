@@ -1,0 +1,95 @@
+//! The generic two-parameter tracer on a closed form: the map
+//! `phi(x; a, b) = x + a + b x - x^2` has its fold where `G = a + b x - x^2 = 0` and
+//! `G_x = b - 2 x = 0`, i.e. on the parabola `a = -b^2 / 4` with `x = b / 2`.
+
+use geardyn_cont::curves::{test_function, trace_curve, CurveEnd, CurveKind, TraceOptions};
+use geardyn_cont::{ContError, PlaneProblem};
+use nalgebra::{DMatrix, DVector};
+
+struct Quadratic;
+
+impl PlaneProblem for Quadratic {
+    fn dim(&self) -> usize {
+        1
+    }
+    fn adapt(&mut self, _: [f64; 2]) -> Result<(), ContError> {
+        Ok(())
+    }
+    fn propagate_states(
+        &self,
+        [a, b]: [f64; 2],
+        xs: &[DVector<f64>],
+        monodromy: bool,
+    ) -> Result<Vec<(DVector<f64>, Option<DMatrix<f64>>)>, ContError> {
+        Ok(xs
+            .iter()
+            .map(|x| {
+                let v = x[0];
+                let m = monodromy.then(|| DMatrix::from_element(1, 1, 1.0 + b - 2.0 * v));
+                (DVector::from_element(1, v + a + b * v - v * v), m)
+            })
+            .collect())
+    }
+    fn margins(&self, _: &DVector<f64>) -> Result<Vec<f64>, ContError> {
+        Ok(Vec::new())
+    }
+}
+
+#[test]
+fn fold_curve_of_the_quadratic_map_is_the_parabola() {
+    let (b0, rect) = (0.5, [(-1.0, 0.2), (-1.0, 1.0)]);
+    // a seed near the curve: the tracer corrects it at its b
+    let u0 = DVector::from_vec(vec![0.26, -0.06, b0]);
+    let opts = TraceOptions::default();
+    let run = trace_curve::<(), _>(Quadratic, CurveKind::Fold, None, &u0, rect, &[0.0], &opts);
+    assert!(run.propagations > 0);
+    let tr = run.outcome.expect("traced");
+    let c = &tr.curve;
+    assert!(c.points.len() > 10, "{} points", c.points.len());
+    for (p, x) in c.points.iter().zip(&c.states) {
+        let [a, b] = *p;
+        assert!((a + b * b / 4.0).abs() < 1e-10, "({a}, {b})");
+        assert!((x[0] - b / 2.0).abs() < 1e-10, "x = {} at b = {b}", x[0]);
+    }
+    // both ends on the sides b = -1 and b = 1 (a = -1/4 there)
+    assert_eq!(c.ends, [CurveEnd::Boundary, CurveEnd::Boundary]);
+    let ys: Vec<f64> = [c.points[0], *c.points.last().unwrap()]
+        .iter()
+        .map(|p| p[1])
+        .collect();
+    assert!(ys.iter().any(|y| (y + 1.0).abs() < 1e-12), "{ys:?}");
+    assert!(ys.iter().any(|y| (y - 1.0).abs() < 1e-12), "{ys:?}");
+    // the seed's level and the level b = 0, where the fold is at a = 0, x = 0
+    let zero = c.crossings.iter().find(|l| l.y == 0.0).expect("level 0");
+    assert!(
+        zero.x.abs() < 1e-12 && zero.state[0].abs() < 1e-12,
+        "{zero:?}"
+    );
+    assert!(c.crossings.iter().any(|l| l.y == b0));
+    // phi_xx = -2 everywhere: no cusp
+    assert!(tr.codim2.is_empty(), "{:?}", tr.codim2);
+}
+
+#[test]
+fn fold_test_function_and_gradient_in_closed_form() {
+    // 1x1 bordered system: [S, bb; cc, 0] [v; g] = [0; 1] gives g = -S / (bb cc),
+    // S = b - 2x, so dg/d(x, a, b) = (2, 0, -1) / (bb cc)
+    let u = [0.3, -0.1, 0.2];
+    let opts = TraceOptions::default();
+    let tf = test_function(Quadratic, &u, CurveKind::Fold, None, None, &opts).unwrap();
+    let (bb, cc) = tf.borders.clone().unwrap();
+    let k = bb[0] * cc[0];
+    let s = u[2] - 2.0 * u[0];
+    assert!(
+        (tf.value + s / k).abs() < 1e-14,
+        "{} vs {}",
+        tf.value,
+        -s / k
+    );
+    for (g, want) in tf.gradient.iter().zip([2.0 / k, 0.0, -1.0 / k]) {
+        assert!((g - want).abs() < 1e-9, "{:?}", tf.gradient);
+    }
+    let g = u[1] + u[2] * u[0] - u[0] * u[0];
+    assert!((tf.residual - g.abs()).abs() < 1e-15);
+    assert!(test_function(Quadratic, &u[..2], CurveKind::Fold, None, None, &opts).is_err());
+}
