@@ -274,7 +274,7 @@ pub fn test_function(
 ///
 /// Each seed special point is followed in both directions until the curve leaves the
 /// rectangle (its last point placed on the boundary), closes, runs out of points, or
-/// fails ([`CurveEnd::Failed`] with the reason). A seed through which an already traced
+/// fails ([`CurveEnd::Failed`](geardyn_cont::curves::CurveEnd::Failed) with the reason). A seed through which an already traced
 /// curve of the same kind passes (its exact level crossing within `1e-7 (1 + |x|)`) is
 /// not traced again. Seed branches that fail are reported in [`CurveSet::status`].
 ///
