@@ -394,5 +394,5 @@ pub fn multipliers_at(
     let mono = pr.monodromy.ok_or(ContError::Singular {
         param: prob.param(),
     })?;
-    Ok(multipliers(&mono, prob.param())?)
+    Ok(multipliers(&mono, prob.param())?.pairs())
 }

@@ -15,7 +15,7 @@ use crate::AnalysisError;
 use geardyn_cont::curves::{
     self, trace_curve, Codim2Point, Curve, CurveKind, CurveRun, TestFunction, TraceOptions, Traced,
 };
-use geardyn_cont::floquet::{is_stable, multipliers};
+use geardyn_cont::floquet::multipliers;
 use geardyn_cont::shooting::{correct, fixed_normal, NewtonOptions};
 use geardyn_cont::{ContError, CoreBranch, PeriodicProblem, Stop};
 use geardyn_model::response::Contact;
@@ -503,7 +503,7 @@ fn regime_at(
         let sol = correct(&mut prob, &up, &normal, 1, &newton)?;
         let mu = multipliers(&sol.monodromy, x)?;
         let contact = prob.orbit_info(&sol.x, 1)?.summary.contact;
-        if is_stable(&mu) {
+        if mu.is_stable() {
             stable.push(contact);
         } else {
             unstable.push(contact);

@@ -4,7 +4,7 @@
 use crate::branch::BranchOptions;
 use crate::orbit::measure;
 use crate::problem::{GearProblem, GearSummary};
-use geardyn_cont::floquet::{is_stable, multipliers};
+use geardyn_cont::floquet::multipliers;
 use geardyn_cont::shooting::newton;
 use geardyn_cont::{ContError, PeriodicProblem};
 use geardyn_flow::{Engine, FlowOptions, PwlSystem, SteadyOptions};
@@ -54,7 +54,7 @@ pub(crate) fn land(
         let x = DVector::from_column_slice(&first.state.z.as_slice()[..n]);
         // a failed shot (diverged, singular) or an unstable orbit leaves the march to decide
         if let Ok(sol) = newton(&mut prob, &x, k, &opts.cont.newton) {
-            if multipliers(&sol.monodromy, omega).is_ok_and(|mu| is_stable(&mu)) {
+            if multipliers(&sol.monodromy, omega).is_ok_and(|mu| mu.is_stable()) {
                 let info = prob.orbit_info(&sol.x, k)?;
                 return Ok((sol.x.as_slice().to_vec(), first.periodicity, info.summary));
             }

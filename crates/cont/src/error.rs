@@ -45,12 +45,6 @@ pub enum ContError {
         /// Parameter value.
         param: f64,
     },
-    /// The eigenvalues of the monodromy matrix did not converge (faer `EvdError`).
-    #[error("monodromy eigenvalues did not converge at parameter {param}")]
-    Eigen {
-        /// Parameter value.
-        param: f64,
-    },
     /// An option is out of range.
     #[error("invalid continuation option `{name}`: {why}")]
     InvalidOption {

@@ -1,32 +1,32 @@
-//! Floquet multipliers (eigenvalues of the monodromy matrix, via faer), stability, and
-//! the smooth test functions of the special points:
+//! Floquet multipliers (one type, [`Multipliers`] of `geardyn_flow`), and the smooth test
+//! functions of the special points:
 //!
 //! ```text
 //! fold:             det(Phi - I)        = prod (mu_i - 1)
 //! period doubling:  det(Phi + I)        = prod (mu_i + 1)
 //! Neimark-Sacker:   det(Phi (.) Phi - I) = prod_{i<j} (mu_i mu_j - 1)   (second compound)
 //! ```
+//!
+//! Branch points keep the multipliers as `[re, im]` pairs ([`Multipliers::pairs`], the
+//! JSON form); [`of_pairs`] turns them back into the type.
 
-use crate::linalg::{det_shifted, eigenvalues, second_compound};
+use crate::linalg::{det_shifted, second_compound};
 use crate::ContError;
-use nalgebra::DMatrix;
+pub use geardyn_flow::floquet::Multipliers;
+use nalgebra::{Complex, DMatrix};
 
-/// Floquet multipliers as `(re, im)` pairs, largest modulus first.
+/// The Floquet multipliers of the monodromy `mono` at parameter `param`.
 ///
 /// # Errors
-/// [`ContError::Eigen`] when faer's eigenvalue iteration fails.
-pub fn multipliers(mono: &DMatrix<f64>, param: f64) -> Result<Vec<[f64; 2]>, ContError> {
-    eigenvalues(mono).ok_or(ContError::Eigen { param })
+/// [`ContError::Flow`] when they cannot be computed (a non-finite monodromy, faer's
+/// eigenvalue iteration failing).
+pub fn multipliers(mono: &DMatrix<f64>, param: f64) -> Result<Multipliers, ContError> {
+    Multipliers::from_monodromy(mono).map_err(|source| ContError::Flow { param, source })
 }
 
-/// Largest multiplier modulus.
-pub fn spectral_radius(mu: &[[f64; 2]]) -> f64 {
-    mu.iter().map(|m| m[0].hypot(m[1])).fold(0.0, f64::max)
-}
-
-/// Asymptotically stable: every multiplier strictly inside the unit circle.
-pub fn is_stable(mu: &[[f64; 2]]) -> bool {
-    spectral_radius(mu) < 1.0
+/// The multipliers of `[re, im]` pairs.
+pub fn of_pairs(mu: &[[f64; 2]]) -> Multipliers {
+    Multipliers::from_values(mu.iter().map(|m| Complex::new(m[0], m[1])).collect())
 }
 
 /// The three test functions `(fold, period_doubling, neimark_sacker)` of a monodromy.
@@ -37,10 +37,4 @@ pub fn test_functions(mono: &DMatrix<f64>) -> [f64; 3] {
         -1.0
     };
     [det_shifted(mono, -1.0), det_shifted(mono, 1.0), ns]
-}
-
-/// True when the multipliers hold a complex pair on the unit circle (to `tol`).
-pub fn has_unit_complex_pair(mu: &[[f64; 2]], tol: f64) -> bool {
-    mu.iter()
-        .any(|m| m[1].abs() > tol && (m[0].hypot(m[1]) - 1.0).abs() <= tol)
 }

@@ -14,7 +14,7 @@
 //! | [`PeriodicProblem`] | what the core sees: set a parameter, propagate over m periods with the monodromy |
 //! | [`shooting`] | Newton, `G_lambda` by central differences, bordered corrector, tangent |
 //! | [`palc`] | pseudo-arclength continuation, step control, special-point location |
-//! | [`floquet`] | multipliers (faer), stability, test functions |
+//! | [`floquet`] | multipliers (`geardyn_flow::floquet::Multipliers`), test functions |
 //! | [`switching`] | branch switching at a period doubling |
 //! | [`samples`] | reference problems with closed forms |
 //! | [`curves`] | two-parameter continuation of fold, period-doubling, Neimark–Sacker and grazing curves behind [`PlaneProblem`], codimension-two points |

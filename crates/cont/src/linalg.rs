@@ -1,21 +1,6 @@
-//! Small dense linear algebra: nalgebra for solves and determinants, faer for the
-//! eigenvalues of the monodromy matrix (all conversion happens here).
+//! Small dense linear algebra on nalgebra: solves, determinants, the second compound.
 
 use nalgebra::{DMatrix, DVector};
-
-/// Eigenvalues of a real square matrix as `(re, im)` pairs, sorted by decreasing modulus.
-/// `None` when faer's QR iteration does not converge.
-pub fn eigenvalues(m: &DMatrix<f64>) -> Option<Vec<[f64; 2]>> {
-    let n = m.nrows();
-    let a = faer::Mat::<f64>::from_fn(n, n, |i, j| m[(i, j)]);
-    let ev = a.eigenvalues().ok()?;
-    let mut out: Vec<[f64; 2]> = ev.iter().map(|c| [c.re, c.im]).collect();
-    out.sort_by(|a, b| {
-        let (ma, mb) = (a[0].hypot(a[1]), b[0].hypot(b[1]));
-        mb.total_cmp(&ma).then(b[1].total_cmp(&a[1]))
-    });
-    Some(out)
-}
 
 /// Solve `a x = b` by LU with partial pivoting; `None` if singular.
 pub fn solve(a: &DMatrix<f64>, b: &DVector<f64>) -> Option<DVector<f64>> {
@@ -56,20 +41,12 @@ mod tests {
     fn compound_eigenvalues_are_products() {
         let a = DMatrix::from_row_slice(3, 3, &[2.0, 1.0, 0.0, 0.0, 3.0, 1.0, 0.0, 0.0, 5.0]);
         let c = second_compound(&a);
-        let mut ev: Vec<f64> = eigenvalues(&c).unwrap().iter().map(|e| e[0]).collect();
+        let mu = geardyn_flow::floquet::Multipliers::from_monodromy(&c).unwrap();
+        let mut ev: Vec<f64> = mu.values().iter().map(|e| e.re).collect();
         ev.sort_by(f64::total_cmp);
         for (e, want) in ev.iter().zip([6.0, 10.0, 15.0]) {
             assert!((e - want).abs() < 1e-12, "{e} vs {want}");
         }
         assert!((det_shifted(&a, -1.0) - 8.0).abs() < 1e-12);
-    }
-
-    #[test]
-    fn eigenvalues_of_rotation() {
-        let (c, s) = (0.3f64.cos(), 0.3f64.sin());
-        let a = DMatrix::from_row_slice(2, 2, &[c, -s, s, c]);
-        let ev = eigenvalues(&a).unwrap();
-        assert!((ev[0][0] - c).abs() < 1e-14 && (ev[0][1] - s).abs() < 1e-14);
-        assert!((ev[1][1] + s).abs() < 1e-14);
     }
 }

@@ -14,7 +14,7 @@
 //! between two accepted points by Illinois iteration on the arclength of the first
 //! point's tangent, each trial point being corrected back onto the branch.
 
-use crate::floquet::{has_unit_complex_pair, is_stable, multipliers, test_functions};
+use crate::floquet::{multipliers, of_pairs, test_functions};
 use crate::problem::{OrbitInfo, PeriodicProblem};
 use crate::shooting::{
     correct, corrector, fixed_normal, g_lambda, g_lambda_forward, newton, pack, tangent,
@@ -325,8 +325,8 @@ pub fn make_point<P: PeriodicProblem + ?Sized>(
     Ok(Point {
         param: sol.param,
         x: sol.x.clone(),
-        stable: is_stable(&mu),
-        multipliers: mu,
+        stable: mu.is_stable(),
+        multipliers: mu.pairs(),
         crossings: sol.crossings,
         residual: sol.residual,
         tests: test_functions(&sol.monodromy),
@@ -614,7 +614,7 @@ fn detect<P: PeriodicProblem + ?Sized>(
             f,
             false,
         )?;
-        if has_unit_complex_pair(&pt.multipliers, 1e-6) {
+        if of_pairs(&pt.multipliers).has_unit_complex_pair(1e-6) {
             found.push(special(
                 SpecialKind::NeimarkSacker,
                 pt,

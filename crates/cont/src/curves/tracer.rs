@@ -4,7 +4,7 @@
 
 use super::system::{Eval, PlaneProblem, System};
 use super::{Codim2Point, Curve, CurveEnd, CurveKind, LevelCrossing, Traced};
-use crate::floquet::{has_unit_complex_pair, multipliers};
+use crate::floquet::multipliers;
 use crate::ContError;
 use nalgebra::{DMatrix, DVector};
 
@@ -128,7 +128,7 @@ impl<'a, P: PlaneProblem> Tracer<'a, P> {
                     let k = ev.jac.nrows() - 1;
                     let m = ev.jac.view((0, 0), (k, k)) + DMatrix::identity(k, k);
                     let mu = multipliers(&m, u[k])?;
-                    if !has_unit_complex_pair(&mu, 1e-6) {
+                    if !mu.has_unit_complex_pair(1e-6) {
                         return Err(ContError::InvalidOption {
                             name: "neimark_sacker",
                             why: format!(
