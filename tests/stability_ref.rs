@@ -8,7 +8,8 @@
 use crate::brute_force_rotor::STEPS;
 use crate::brute_ref::{eigenvalues, Model};
 use crate::common::case_params;
-use geardyn_cont::{branch, BranchOptions, BranchPoint, SpecialKind};
+use geardyn_analysis::{branch, BranchOptions, BranchPoint};
+use geardyn_cont::SpecialKind;
 use geardyn_model::Params;
 
 /// Reference multipliers at a branch point (parameter `omega`).

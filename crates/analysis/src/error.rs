@@ -1,16 +1,22 @@
-//! Errors of the gear analyses: bad parameters (from the model), engine failures with
-//! the point they happened at, and sweep points naming the swept parameter.
+//! Errors of the gear analyses: the generic crates' errors kept as sources, engine
+//! failures with the point they happened at, sweep points naming the swept parameter,
+//! and one rule for what is bad input.
 
+use geardyn_cont::ContError;
 use geardyn_flow::FlowError;
 use geardyn_model::ModelError;
+use geardyn_stability::StabilityError;
 
-/// An analysis failure; every variant names where it happened.
+/// A failure of a gear analysis; every variant names where it happened.
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum AnalysisError {
-    /// Bad parameters or case.
+    /// A bad case or parameter, or a model failure.
     #[error(transparent)]
     Model(#[from] ModelError),
+    /// The flow engine failed.
+    #[error(transparent)]
+    Flow(#[from] FlowError),
     /// The engine failed on the system at mesh frequency `omega`.
     #[error("solver failure at omega = {omega}: {source}")]
     FlowAt {
@@ -31,11 +37,82 @@ pub enum AnalysisError {
         #[source]
         source: Box<AnalysisError>,
     },
+    /// Shooting or continuation failed, or an option is out of range.
+    #[error(transparent)]
+    Cont(#[from] ContError),
+    /// A stability map failed, or its axes or options are bad.
+    #[error(transparent)]
+    Stability(#[from] StabilityError),
+}
+
+/// Bad input in a model error: everything but an engine failure.
+fn model_bad_input(e: &ModelError) -> bool {
+    !matches!(e, ModelError::Flow { .. })
 }
 
 impl AnalysisError {
     /// `FlowAt` at `omega`: the wrapper of every engine call on one system.
     pub fn flow(omega: f64) -> impl Fn(FlowError) -> Self {
         move |source| Self::FlowAt { omega, source }
+    }
+
+    /// True when the input is at fault (a bad case, parameter, option or axis: exit code
+    /// 2 in the CLI), false for a failure of the computation (exit code 1).
+    pub fn is_bad_input(&self) -> bool {
+        match self {
+            AnalysisError::Model(e) => model_bad_input(e),
+            AnalysisError::Flow(_) | AnalysisError::FlowAt { .. } => false,
+            AnalysisError::SweepPoint { source, .. } => source.is_bad_input(),
+            AnalysisError::Cont(e) => e.is_bad_input(),
+            AnalysisError::Stability(e) => match e {
+                StabilityError::Model(m) => model_bad_input(m),
+                StabilityError::BadValue { .. }
+                | StabilityError::SameParameter { .. }
+                | StabilityError::InvalidOption { .. }
+                | StabilityError::InvalidRegion { .. }
+                | StabilityError::TooFewPoints { .. }
+                | StabilityError::TooManyPoints { .. }
+                | StabilityError::ReversedRange { .. }
+                | StabilityError::NonFiniteRange { .. } => true,
+                _ => false,
+            },
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bad_input_and_failures_are_told_apart() {
+        let opt = ContError::InvalidOption {
+            name: "ds",
+            why: "x".into(),
+        };
+        assert!(AnalysisError::from(opt).is_bad_input());
+        let singular = ContError::Singular { param: 1.0 };
+        assert!(!AnalysisError::from(singular).is_bad_input());
+        let field = ModelError::InvalidField {
+            field: "eps".into(),
+            value: "-1".into(),
+            rule: "must be >= 0".into(),
+        };
+        assert!(AnalysisError::from(field.clone()).is_bad_input());
+        // a model error wrapped by the continuation layer is a failure there
+        let wrapped = ContError::model(0.5, field.clone());
+        assert!(!AnalysisError::from(wrapped).is_bad_input());
+        let same = StabilityError::SameParameter {
+            name: "omega".into(),
+        };
+        assert!(AnalysisError::from(same).is_bad_input());
+        let point = AnalysisError::SweepPoint {
+            param: "eps".into(),
+            value: 2.0,
+            source: Box::new(AnalysisError::from(field)),
+        };
+        assert!(point.is_bad_input());
+        let failed = AnalysisError::flow(0.9)(FlowError::NonFinite { t: 1.0 });
+        assert!(!failed.is_bad_input());
     }
 }

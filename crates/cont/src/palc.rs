@@ -14,15 +14,17 @@
 //! between two accepted points by Illinois iteration on the arclength of the first
 //! point's tangent, each trial point being corrected back onto the branch.
 
-use crate::floquet::{has_unit_complex_pair, is_stable, multipliers, test_functions};
+use crate::floquet::{multipliers, of_pairs, test_functions};
 use crate::problem::{OrbitInfo, PeriodicProblem};
 use crate::shooting::{
-    correct, correct_guided, corrector, g_lambda, g_lambda_forward, newton, pack, tangent,
+    correct, corrector, fixed_normal, g_lambda, g_lambda_forward, newton, pack, tangent,
     NewtonOptions, Solution,
 };
 use crate::ContError;
+use geardyn_flow::root;
 use nalgebra::DVector;
 use serde::{Deserialize, Serialize};
+use std::sync::Arc;
 
 /// Options of [`continuation`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -196,9 +198,9 @@ pub struct Special<S> {
     pub crossings: [usize; 2],
 }
 
-/// Why a branch ended.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "status", rename_all = "snake_case")]
+/// Why a branch ended. Serialised with a `status` tag (`completed`, `max_steps`,
+/// `unbounded`, `failed`); a failure's error as its message under `reason`.
+#[derive(Debug, Clone)]
 pub enum Stop {
     /// The parameter reached the end of the interval (the last point is on it).
     Completed,
@@ -214,11 +216,68 @@ pub enum Stop {
     },
     /// The continuation could not proceed.
     Failed {
-        /// What went wrong.
-        reason: String,
+        /// What went wrong (shared: a branch is cloned into its serialisable forms).
+        error: Arc<ContError>,
         /// Parameter value of the last accepted point.
         last_param: f64,
     },
+}
+
+impl Stop {
+    fn failed(error: ContError, last_param: f64) -> Self {
+        Stop::Failed {
+            error: Arc::new(error),
+            last_param,
+        }
+    }
+}
+
+/// Two failures are equal when their messages and last parameters are.
+impl PartialEq for Stop {
+    fn eq(&self, other: &Self) -> bool {
+        match (self, other) {
+            (Stop::Completed, Stop::Completed) | (Stop::MaxSteps, Stop::MaxSteps) => true,
+            (
+                Stop::Unbounded { norm, last_param },
+                Stop::Unbounded {
+                    norm: n2,
+                    last_param: l2,
+                },
+            ) => norm == n2 && last_param == l2,
+            (
+                Stop::Failed { error, last_param },
+                Stop::Failed {
+                    error: e2,
+                    last_param: l2,
+                },
+            ) => error.to_string() == e2.to_string() && last_param == l2,
+            _ => false,
+        }
+    }
+}
+
+#[derive(Serialize)]
+#[serde(tag = "status", rename_all = "snake_case")]
+enum StopDoc {
+    Completed,
+    MaxSteps,
+    Unbounded { norm: f64, last_param: f64 },
+    Failed { reason: String, last_param: f64 },
+}
+
+impl Serialize for Stop {
+    fn serialize<S: serde::Serializer>(&self, ser: S) -> Result<S::Ok, S::Error> {
+        match self {
+            Stop::Completed => StopDoc::Completed,
+            Stop::MaxSteps => StopDoc::MaxSteps,
+            &Stop::Unbounded { norm, last_param } => StopDoc::Unbounded { norm, last_param },
+            Stop::Failed { error, last_param } => StopDoc::Failed {
+                reason: error.to_string(),
+                last_param: *last_param,
+            },
+        }
+        .serialize(ser)
+    }
 }
 
 /// Counters.
@@ -266,8 +325,8 @@ pub fn make_point<P: PeriodicProblem + ?Sized>(
     Ok(Point {
         param: sol.param,
         x: sol.x.clone(),
-        stable: is_stable(&mu),
-        multipliers: mu,
+        stable: mu.is_stable(),
+        multipliers: mu.pairs(),
         crossings: sol.crossings,
         residual: sol.residual,
         tests: test_functions(&sol.monodromy),
@@ -317,18 +376,12 @@ pub fn continuation<P: PeriodicProblem + ?Sized>(
         stats: ContStats::default(),
     };
     if let Err(e) = opts.validate() {
-        br.stop = Stop::Failed {
-            reason: e.to_string(),
-            last_param: start.param,
-        };
+        br.stop = Stop::failed(e, start.param);
         return br;
     }
     let (lo, hi) = bounds;
     let fail = |br: &mut CoreBranch<P::Summary>, e: ContError, last: f64| {
-        br.stop = Stop::Failed {
-            reason: e.to_string(),
-            last_param: last,
-        };
+        br.stop = Stop::failed(e, last);
     };
     let first = tangent(&start, guide).and_then(|t| make_point(p, &start, t, 0.0, m));
     match first {
@@ -360,14 +413,12 @@ pub fn continuation<P: PeriodicProblem + ?Sized>(
         let n = a.x.len();
         let natural = a.tangent[n].abs() >= opts.natural_min;
         let normal = if natural {
-            let mut e = DVector::zeros(n + 1);
-            e[n] = 1.0;
-            e
+            fixed_normal(n)
         } else {
             a.tangent.clone()
         };
         let trial =
-            correct_guided(p, &up, &normal, m, &opts.newton, Some(&guess)).and_then(|sol| {
+            corrector(p, &up, &normal, m, &opts.newton, Some(&guess), true).and_then(|sol| {
                 let t = tangent(&sol, &a.tangent)?;
                 Ok((sol, t))
             });
@@ -486,11 +537,9 @@ fn end_point<P: PeriodicProblem + ?Sized>(
     let (ua, ub) = (point_u(a), point_u(b));
     let theta = (bound - a.param) / (b.param - a.param);
     let up = &ua + (&ub - &ua) * theta;
-    let mut normal = DVector::zeros(n + 1);
-    normal[n] = 1.0;
     let mut up = up;
     up[n] = bound;
-    let sol = correct(p, &up, &normal, m, &opts.newton)?;
+    let sol = correct(p, &up, &fixed_normal(n), m, &opts.newton)?;
     let t = tangent(&sol, &a.tangent)?;
     // arclength along a's tangent, as for every other step (`locate` relies on it)
     let s = a.s + a.tangent.dot(&(pack(&sol) - &ua));
@@ -565,7 +614,7 @@ fn detect<P: PeriodicProblem + ?Sized>(
             f,
             false,
         )?;
-        if has_unit_complex_pair(&pt.multipliers, 1e-6) {
+        if of_pairs(&pt.multipliers).has_unit_complex_pair(1e-6) {
             found.push(special(
                 SpecialKind::NeimarkSacker,
                 pt,
@@ -625,7 +674,7 @@ fn special<S>(
 }
 
 /// Locate a sign change of `f` between accepted points `a` and `b` (`ds` apart along
-/// `a`'s tangent), by Illinois, or bisection for a discrete `f`, correcting every probe
+/// `a`'s tangent), by Illinois, or bisection for a discrete `f` (`geardyn_flow::root`), correcting every probe
 /// onto the branch: at arclength `s in (0, ds)` along `a`'s tangent by pseudo-arclength,
 /// or — when `a` is a natural-parameter point ([`ContOptions::natural_min`]; never the
 /// bracket of a fold) and `f` needs no tangent — at the parameter a fraction `s / ds` of
@@ -651,8 +700,7 @@ where
     let n = a.x.len();
     let (ua, ub) = (point_u(a), point_u(b));
     let natural = !needs_tangent && a.tangent[n].abs() >= opts.natural_min;
-    let mut fixed = DVector::zeros(n + 1);
-    fixed[n] = 1.0;
+    let fixed = fixed_normal(n);
     type Probe = (Solution, Option<DVector<f64>>);
     // the predictor at `s` interpolates the solutions at the bracket's ends `(s0, u0)`,
     // `(s1, u1)`: on the probe's hyperplane (both modes), and within the bracket's
@@ -684,40 +732,69 @@ where
             why: format!("no sign change to locate ({fa:e}, {fb:e})"),
         });
     }
-    let (mut s0, mut f0, mut l0, mut u0) = (0.0, fa, a.param, ua.clone());
-    let (mut s1, mut f1, mut l1, mut u1) = (ds, fb, b.param, ub.clone());
-    let mut best: Option<(Probe, f64)> = None;
-    for _ in 0..200 {
-        if (l1 - l0).abs() <= opts.locate_tol && (s1 - s0).abs() <= 1e-7 {
-            break;
-        }
-        let s = if discrete {
-            0.5 * (s0 + s1)
+    // `(s, param, u)` of `a`, `b` and every probe: the bracket's ends are among them
+    let mut ends: Vec<(f64, f64, DVector<f64>)> =
+        vec![(0.0, a.param, ua.clone()), (ds, b.param, ub.clone())];
+    let mut last: Option<(Probe, f64)> = None;
+    let find = |s: f64, ends: &[(f64, f64, DVector<f64>)]| {
+        ends.iter()
+            .rev()
+            .find(|e| e.0 == s)
+            .map(|e| (e.1, e.2.clone()))
+            .expect("a bracket end is a probe")
+    };
+    let settings = root::Settings {
+        method: if discrete {
+            root::Method::Bisection
         } else {
-            let s = s1 - f1 * (s1 - s0) / (f1 - f0);
-            if s.is_finite() && s > s0.min(s1) && s < s0.max(s1) {
-                s
-            } else {
-                0.5 * (s0 + s1)
-            }
-        };
-        let (sol, t) = eval(p, s, (s0, &u0), (s1, &u1))?;
-        let fs = f(p, &sol, t.as_ref())?;
-        let ls = sol.param;
-        // a zero counts as negative, so the bracket always shrinks
-        if (fs > 0.0) != (f1 > 0.0) {
-            (s0, f0, l0) = (s1, f1, l1);
-            u0 = u1;
-        } else if !discrete {
-            f0 *= 0.5;
-        }
-        (s1, f1, l1, u1) = (s, fs, ls, pack(&sol));
-        best = Some(((sol, t), s));
+            root::Method::Illinois
+        },
+        max_iter: 200,
+    };
+    let ends_cell = std::cell::RefCell::new(&mut ends);
+    // the bracket before each probe (the predictor interpolates its ends)
+    let bracket_cell = std::cell::Cell::new((0.0, ds));
+    let br = root::find(
+        |s| {
+            let (s0, s1) = bracket_cell.get();
+            let (u0, u1) = {
+                let e = ends_cell.borrow();
+                (find(s0, &e).1, find(s1, &e).1)
+            };
+            let (sol, t) = eval(p, s, (s0, &u0), (s1, &u1))?;
+            let fs = f(p, &sol, t.as_ref())?;
+            ends_cell.borrow_mut().push((s, sol.param, pack(&sol)));
+            last = Some(((sol, t), s));
+            Ok(fs)
+        },
+        (0.0, fa),
+        (ds, fb),
+        &settings,
+        |br| {
+            bracket_cell.set((br.a, br.b));
+            let e = ends_cell.borrow();
+            let (l0, l1) = (find(br.a, &e).0, find(br.b, &e).0);
+            (l1 - l0).abs() <= opts.locate_tol && br.width() <= 1e-7
+        },
+    )?;
+    if br.status == root::Status::NotBracketed {
+        return Err(ContError::InvalidOption {
+            name: "locate",
+            why: format!("values that do not bracket a sign change ({fa:e}, {fb:e})"),
+        });
     }
+    let bracket = (br.a, br.b);
+    let (l0, l1) = (find(bracket.0, &ends).0, find(bracket.1, &ends).0);
     let width = (l1 - l0).abs();
-    let ((mut sol, t), s) = match best {
+    let ((mut sol, t), s) = match last {
         Some(b) => b,
-        None => (eval(p, s1, (s0, &u0), (s1, &u1))?, s1),
+        None => {
+            let (u0, u1) = (find(bracket.0, &ends).1, find(bracket.1, &ends).1);
+            (
+                eval(p, bracket.1, (bracket.0, &u0), (bracket.1, &u1))?,
+                bracket.1,
+            )
+        }
     };
     let t = match t {
         Some(t) => t,

@@ -13,21 +13,26 @@
 //! | [`expm`] | Padé scaling-and-squaring `exp(A)`, Taylor `exp(A) v` |
 //! | [`Engine`] | cell propagators per region (each computed on first use, reused every period; [`Propagators`] hands them to a later engine of the same system), crossings, saltation, monodromy |
 //! | kernels | for systems affine in one scalar ([`PwlSystem::affine_parts`]): sixth-order cells with one commutator on fixed-size matrices, one exponential for a time-invariant region |
+//! | [`floquet`] | Floquet multipliers of a monodromy: one type, spectral radius, stability |
 //! | [`steady`] | march to a steady state, detect period k |
+//! | [`root`] | the one bracketing root finder (Illinois, bisection mode) |
 //! | [`sweep`] | the carry-sweep: each point from the previous point's final state |
 //! | [`measures`] | exact extrema, averages and samples of recorded segments |
 //!
 //! A region whose matrix does not depend on time is integrated exactly (to rounding): the
 //! Magnus series then reduces to `Omega = h A`.
 
+pub mod count;
 mod engine;
 mod error;
 pub mod expm;
+pub mod floquet;
 mod kernel;
 pub mod lyapunov;
 pub mod magnus;
 pub mod measures;
 mod options;
+pub mod root;
 pub mod steady;
 pub mod sweep;
 mod system;

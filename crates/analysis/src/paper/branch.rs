@@ -1,7 +1,7 @@
 //! The W branch of period-1 orbits of a figure, and its jumps.
 
 use crate::Solver;
-use geardyn_cont::gear::{core_branch, jumps_of, to_branch, Branch, BranchOptions, Jump};
+use crate::{core_branch, jumps_of, to_branch, Branch, BranchOptions, Jump};
 use geardyn_model::Params;
 
 /// A figure's branch ends as `unbounded` once its section state exceeds this times

@@ -21,7 +21,7 @@ pub use sweeps::Unbounded;
 use crate::response::Response;
 use crate::sweep::grid;
 use crate::Solver;
-use geardyn_cont::gear::{Branch, Jump};
+use crate::{Branch, Jump};
 use geardyn_cont::Stop;
 use geardyn_model::{Case, Figure, MeshDamping, ModelError, Params};
 use rayon::prelude::*;
@@ -325,10 +325,10 @@ fn add_branch(c: &mut Curve, res: Result<(Branch, Vec<Jump>), String>, max_steps
         Ok((b, jumps)) => {
             let last = b.points.last().map_or(f64::NAN, |p| p.value);
             match &b.status {
-                Stop::Failed { reason, last_param } => {
+                Stop::Failed { error, last_param } => {
                     c.failures.push(Failure {
                         what: "branch",
-                        reason: format!("{reason} (last point at {last_param})"),
+                        reason: format!("{error} (last point at {last_param})"),
                     });
                 }
                 Stop::MaxSteps => c.failures.push(Failure {

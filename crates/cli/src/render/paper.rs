@@ -6,7 +6,7 @@ use geardyn_analysis::paper::bifurcation::{Bifurcation, BIF_STARTS};
 use geardyn_analysis::paper::physical::{PhysPoint, PhysicalFigure};
 use geardyn_analysis::paper::{Curve, FigureData, HistoryCurve};
 use geardyn_analysis::Response;
-use geardyn_cont::gear::{Branch, BranchPoint};
+use geardyn_analysis::{Branch, BranchPoint};
 
 /// The value of a plotted quantity in a sweep point.
 fn of_response(r: &Response, q: &str) -> Option<f64> {
