@@ -14,6 +14,7 @@
 //! | [`Engine`] | cell propagators per region (each computed on first use, reused every period; [`Propagators`] hands them to a later engine of the same system), crossings, saltation, monodromy |
 //! | kernels | for systems affine in one scalar ([`PwlSystem::affine_parts`]): sixth-order cells with one commutator on fixed-size matrices, one exponential for a time-invariant region |
 //! | [`steady`] | march to a steady state, detect period k |
+//! | [`root`] | the one bracketing root finder (Illinois, bisection mode) |
 //! | [`measures`] | exact extrema, averages and samples of recorded segments |
 //!
 //! A region whose matrix does not depend on time is integrated exactly (to rounding): the
@@ -27,6 +28,7 @@ pub mod lyapunov;
 pub mod magnus;
 pub mod measures;
 mod options;
+pub mod root;
 pub mod steady;
 mod system;
 

@@ -3,6 +3,7 @@
 //! quadrature per segment, and time histories sampled on the exact flow.
 
 use crate::engine::{Engine, Segment};
+use crate::root::{self, Method, Settings};
 use crate::system::PwlSystem;
 use crate::FlowError;
 use nalgebra::DVector;
@@ -138,7 +139,8 @@ pub fn coordinate_stats<S: PwlSystem + ?Sized>(
 }
 
 /// Root in `[0, seg.tau]` of `g(z(s))` on the exact in-segment flow, given the end
-/// values `g0`, `g1` of opposite signs (Illinois).
+/// values `g0`, `g1` of opposite signs ([`root::find`], Illinois, to a bracket of
+/// `1e-15 (1 + tau)`; the midpoint).
 ///
 /// # Errors
 /// A failed in-cell evaluation.
@@ -149,37 +151,23 @@ pub fn segment_root<S: PwlSystem + ?Sized>(
     g0: f64,
     g1: f64,
 ) -> Result<f64, FlowError> {
-    // Illinois on the exact in-segment flow
-    let (mut a, mut fa, mut b, mut fb) = (0.0, g0, seg.tau, g1);
     let mut z = seg.z0.clone();
-    let mut side = 0;
-    for _ in 0..200 {
-        if (b - a).abs() <= 1e-15 * (1.0 + seg.tau) {
-            break;
-        }
-        let s = (a * fb - b * fa) / (fb - fa);
-        engine.eval(seg.region, seg.phase0, s, &seg.z0, &mut z)?;
-        let fs = g(&z);
-        if fs == 0.0 {
-            return Ok(s);
-        }
-        if fs * fa > 0.0 {
-            a = s;
-            fa = fs;
-            if side == -1 {
-                fb *= 0.5;
-            }
-            side = -1;
-        } else {
-            b = s;
-            fb = fs;
-            if side == 1 {
-                fa *= 0.5;
-            }
-            side = 1;
-        }
-    }
-    Ok(0.5 * (a + b))
+    let settings = Settings {
+        method: Method::Illinois,
+        max_iter: 200,
+    };
+    let tol = 1e-15 * (1.0 + seg.tau);
+    let br = root::find(
+        |s| {
+            engine.eval(seg.region, seg.phase0, s, &seg.z0, &mut z)?;
+            Ok(g(&z))
+        },
+        (0.0, g0),
+        (seg.tau, g1),
+        &settings,
+        |b| b.width() <= tol,
+    )?;
+    Ok(br.midpoint())
 }
 
 const EXTRA_SAMPLES: usize = 16;

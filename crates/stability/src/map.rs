@@ -23,6 +23,7 @@ use crate::tests_fn::{
     complex_on_circle, point_values, slot, test_value, BoundaryTest, PointValues,
 };
 use crate::{StabilityError, MAX_AXIS_POINTS};
+use geardyn_flow::root::{self, Method, Settings};
 use geardyn_flow::Region;
 use geardyn_model::Params;
 use nalgebra::DMatrix;
@@ -487,52 +488,18 @@ impl SegmentFn<'_> {
     }
 }
 
-/// A zero of `f` on `[0, 1]` given a sign change of the (grid) end values: a safeguarded
-/// Illinois iteration (regula falsi with halving of a stagnant end, bisection when the
-/// step leaves the bracket), to `|b - a| <= 1e-14`. If the refined end values do not
-/// bracket (a grid value within the tolerance of zero), the end of smaller `|f|` is taken.
+/// A zero of `f` on `[0, 1]` given a sign change of the (grid) end values:
+/// [`root::find`] (Illinois, bisection when the step leaves the bracket) to
+/// `|b - a| <= 1e-14`, then the end of smaller `|f|`. If the refined end values do not
+/// bracket (a grid value within the tolerance of zero), that is the end taken.
 fn illinois(f: &mut impl FnMut(f64) -> Result<f64, StabilityError>) -> Result<f64, StabilityError> {
-    let (mut a, mut b) = (0.0f64, 1.0f64);
-    let (mut fa, mut fb) = (f(a)?, f(b)?);
-    if fa == 0.0 {
-        return Ok(a);
-    }
-    if fb == 0.0 {
-        return Ok(b);
-    }
-    if fa.signum() == fb.signum() || !fa.is_finite() || !fb.is_finite() {
-        return Ok(if fa.abs() <= fb.abs() { a } else { b });
-    }
-    let mut side = 0i8;
-    for _ in 0..200 {
-        if (b - a).abs() <= 1e-14 {
-            break;
-        }
-        let mut c = (a * fb - b * fa) / (fb - fa);
-        if !(c > a && c < b) {
-            c = 0.5 * (a + b);
-        }
-        let fc = f(c)?;
-        if fc == 0.0 {
-            return Ok(c);
-        }
-        if fc.signum() == fb.signum() {
-            b = c;
-            fb = fc;
-            if side == -1 {
-                fa *= 0.5;
-            }
-            side = -1;
-        } else {
-            a = c;
-            fa = fc;
-            if side == 1 {
-                fb *= 0.5;
-            }
-            side = 1;
-        }
-    }
-    Ok(if fa.abs() <= fb.abs() { a } else { b })
+    let (fa, fb) = (f(0.0)?, f(1.0)?);
+    let settings = Settings {
+        method: Method::Illinois,
+        max_iter: 200,
+    };
+    let br = root::find(f, (0.0, fa), (1.0, fb), &settings, |b| b.width() <= 1e-14)?;
+    Ok(br.best())
 }
 
 /// A grid edge: horizontal `(i, j)-(i+1, j)` or vertical `(i, j)-(i, j+1)`.
