@@ -3,7 +3,7 @@
 //! e.g. `... -- data/paper/fig03.json 0.1:3:400 0:1:400 /tmp/fig03_map`.
 
 use geardyn_model::Case;
-use geardyn_stability::{floquet_map, heat_map_svg, Axis, MapOptions};
+use geardyn_stability::{floquet_map, heat_map_svg, Axis, MapOptions, MAX_AXIS_POINTS};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -13,8 +13,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let case = Case::load(case)?;
     let map = floquet_map(
         &case.params,
-        &Axis::parse("omega", omega)?,
-        &Axis::parse("eps", eps)?,
+        &Axis::parse_range("OMEGA", "omega", omega, MAX_AXIS_POINTS)?,
+        &Axis::parse_range("EPS", "eps", eps, MAX_AXIS_POINTS)?,
         &MapOptions::default(),
     )?;
     std::fs::write(format!("{out}.json"), serde_json::to_string(&map)?)?;

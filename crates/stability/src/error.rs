@@ -1,5 +1,6 @@
 //! Errors of the stability maps. Every variant names what is wrong.
 
+use crate::AxisError;
 use geardyn_flow::FlowError;
 use geardyn_model::ModelError;
 
@@ -10,18 +11,9 @@ pub const MAX_AXIS_POINTS: usize = 4000;
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum StabilityError {
-    /// An axis has fewer than two points.
-    #[error("axis `{axis}` has {n} points: a map needs at least 2 per axis")]
-    TooFewPoints { axis: String, n: usize },
-    /// An axis has more points than [`MAX_AXIS_POINTS`].
-    #[error("axis `{axis}` has {n} points: at most {max} per axis are allowed")]
-    TooManyPoints { axis: String, n: usize, max: usize },
-    /// An axis range is reversed or empty.
-    #[error("axis `{axis}` range {from}:{to} must increase (from < to)")]
-    ReversedRange { axis: String, from: f64, to: f64 },
-    /// An axis bound is NaN or infinite.
-    #[error("axis `{axis}` range {from}:{to} must be finite")]
-    NonFiniteRange { axis: String, from: f64, to: f64 },
+    /// A bad axis.
+    #[error(transparent)]
+    Axis(#[from] AxisError),
     /// Both axes name the same parameter.
     #[error("both axes are `{name}`: choose two different parameters")]
     SameParameter { name: String },

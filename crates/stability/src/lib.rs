@@ -29,8 +29,8 @@
 //! ).unwrap();
 //! let map = floquet_map(
 //!     &params,
-//!     &Axis::parse("omega", "1.5:2.5:41")?,
-//!     &Axis::parse("eps", "0:0.5:11")?,
+//!     &Axis::parse("--x", "omega:1.5:2.5:41", 100)?,
+//!     &Axis::parse("--y", "eps:0:0.5:11", 100)?,
 //!     &MapOptions::default(),
 //! )?;
 //! // the principal tongue W ~ 2 w1 / 1, bounded by a multiplier at -1
@@ -45,6 +45,7 @@
 //! stable region, which is why the boundaries are zeros of smooth test functions and
 //! never of `radius - 1`.
 
+pub mod axis;
 mod error;
 pub mod hill;
 mod kernel;
@@ -53,10 +54,11 @@ mod map;
 mod svg;
 mod tests_fn;
 
+pub use axis::{Axis, AxisError, AxisProblem};
 pub use error::{StabilityError, MAX_AXIS_POINTS};
 pub use ltv::Homogeneous;
 pub use map::{
-    floquet_map, floquet_map_from_lines, floquet_map_lines, monodromy, Axis, Boundary, FloquetMap,
+    floquet_map, floquet_map_from_lines, floquet_map_lines, monodromy, Boundary, FloquetMap,
     MapLine, MapOptions, MapStats, Monodromy, MAP_SCHEMA,
 };
 pub use svg::heat_map_svg;

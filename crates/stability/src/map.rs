@@ -22,7 +22,7 @@ use crate::ltv::{choose_cells, keeps_matrices, Excitation, Homogeneous, Kernel};
 use crate::tests_fn::{
     complex_on_circle, point_values, slot, test_value, BoundaryTest, PointValues,
 };
-use crate::{StabilityError, MAX_AXIS_POINTS};
+use crate::{Axis, StabilityError, MAX_AXIS_POINTS};
 use geardyn_flow::root::{self, Method, Settings};
 use geardyn_flow::Region;
 use geardyn_model::Params;
@@ -33,101 +33,6 @@ use std::collections::BTreeMap;
 
 /// Schema name of the map output.
 pub const MAP_SCHEMA: &str = "geardyn.floquet_map/1";
-
-/// One axis of a map: `n` equally spaced values of parameter `name` from `from` to `to`
-/// (both included).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Axis {
-    /// A parameter name of [`Params::set`] (`omega`, `eps`, `zeta`, `kappa13`, ...).
-    pub name: String,
-    /// First value.
-    pub from: f64,
-    /// Last value.
-    pub to: f64,
-    /// Number of values, 2 ..= [`MAX_AXIS_POINTS`].
-    pub n: usize,
-}
-
-impl Axis {
-    /// An axis.
-    pub fn new(name: &str, from: f64, to: f64, n: usize) -> Self {
-        Self {
-            name: name.to_string(),
-            from,
-            to,
-            n,
-        }
-    }
-
-    /// Parse `A:B:N` (as in `--omega 0.1:3:400`).
-    ///
-    /// # Errors
-    /// [`StabilityError::InvalidOption`] for a malformed spec; then as [`Axis::validate`].
-    pub fn parse(name: &str, spec: &str) -> Result<Self, StabilityError> {
-        let bad = || StabilityError::InvalidOption {
-            name: "axis",
-            why: format!("`{name}` range `{spec}` must be FROM:TO:N, e.g. 0.1:3:400"),
-        };
-        let parts: Vec<&str> = spec.split(':').collect();
-        if parts.len() != 3 {
-            return Err(bad());
-        }
-        let from = parts[0].trim().parse().map_err(|_| bad())?;
-        let to = parts[1].trim().parse().map_err(|_| bad())?;
-        let n = parts[2].trim().parse().map_err(|_| bad())?;
-        let axis = Self::new(name, from, to, n);
-        axis.validate()?;
-        Ok(axis)
-    }
-
-    /// Check the point count and the range.
-    ///
-    /// # Errors
-    /// [`StabilityError::TooFewPoints`], [`StabilityError::TooManyPoints`],
-    /// [`StabilityError::NonFiniteRange`], [`StabilityError::ReversedRange`].
-    pub fn validate(&self) -> Result<(), StabilityError> {
-        let axis = self.name.clone();
-        if self.n < 2 {
-            return Err(StabilityError::TooFewPoints { axis, n: self.n });
-        }
-        if self.n > MAX_AXIS_POINTS {
-            return Err(StabilityError::TooManyPoints {
-                axis,
-                n: self.n,
-                max: MAX_AXIS_POINTS,
-            });
-        }
-        if !(self.from.is_finite() && self.to.is_finite()) {
-            return Err(StabilityError::NonFiniteRange {
-                axis,
-                from: self.from,
-                to: self.to,
-            });
-        }
-        if self.from >= self.to {
-            return Err(StabilityError::ReversedRange {
-                axis,
-                from: self.from,
-                to: self.to,
-            });
-        }
-        Ok(())
-    }
-
-    /// The values, `from + (to - from) i / (n - 1)`, with the last exactly `to`.
-    pub fn values(&self) -> Vec<f64> {
-        let d = self.to - self.from;
-        (0..self.n)
-            .map(|i| {
-                if i + 1 == self.n {
-                    self.to
-                } else {
-                    self.from + d * i as f64 / (self.n - 1) as f64
-                }
-            })
-            .collect()
-    }
-}
 
 /// Options of [`floquet_map`], with their defaults.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -513,9 +418,7 @@ enum Edge {
 /// × `eps`), with the tongue boundaries traced as polylines.
 ///
 /// # Errors
-/// Bad axes ([`StabilityError::TooFewPoints`], [`StabilityError::TooManyPoints`],
-/// [`StabilityError::ReversedRange`], [`StabilityError::NonFiniteRange`],
-/// [`StabilityError::SameParameter`]), unknown parameter names or invalid parameter
+/// Bad axes ([`StabilityError::Axis`], [`StabilityError::SameParameter`]), unknown parameter names or invalid parameter
 /// values ([`StabilityError::Model`], [`StabilityError::BadValue`]), invalid options, a
 /// tolerance no allowed cell count reaches, overflow.
 pub fn floquet_map(
@@ -553,8 +456,8 @@ fn plane_of<'a>(
     y: &'a Axis,
     opts: &'a MapOptions,
 ) -> Result<(Plane<'a>, Homogeneous), StabilityError> {
-    x.validate()?;
-    y.validate()?;
+    x.validate("x axis", MAX_AXIS_POINTS)?;
+    y.validate("y axis", MAX_AXIS_POINTS)?;
     opts.validate()?;
     if x.name == y.name {
         return Err(StabilityError::SameParameter {

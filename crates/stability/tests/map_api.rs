@@ -78,9 +78,10 @@ fn bad_grids_are_errors_not_panics() {
     .unwrap_err()
     .to_string();
     assert!(msg.contains("region 5"), "{msg}");
-    assert!(Axis::parse("omega", "0.1:3:400").is_ok());
+    assert!(Axis::parse_range("--omega", "omega", "0.1:3:400", 4000).is_ok());
     for bad in ["0.1:3", "a:3:4", "0.1:3:-4", "0.1:3:1", "3:0.1:40"] {
-        assert!(Axis::parse("omega", bad).is_err(), "{bad}");
+        let e = Axis::parse_range("--omega", "omega", bad, 4000).unwrap_err();
+        assert!(e.to_string().starts_with("--omega: "), "{bad}: {e}");
     }
 }
 

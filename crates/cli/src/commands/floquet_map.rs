@@ -6,8 +6,8 @@ use crate::output::{write_json, InputError, Schema};
 use crate::shard::{units, DocSchema, Shard};
 use geardyn_model::Params;
 use geardyn_stability::{
-    floquet_map_from_lines, floquet_map_lines, Axis, FloquetMap, MapLine, MapOptions,
-    StabilityError,
+    floquet_map_from_lines, floquet_map_lines, Axis, AxisError, FloquetMap, MapLine, MapOptions,
+    StabilityError, MAX_AXIS_POINTS,
 };
 use serde::{Deserialize, Serialize};
 
@@ -56,26 +56,22 @@ fn map_fields(map: &FloquetMap) -> anyhow::Result<serde_json::Map<String, serde_
     }
 }
 
-/// `NAME:FROM:TO:N`, or `FROM:TO:N` with the default name.
+/// `--x NAME:FROM:TO:N`, or `--omega FROM:TO:N` with the default name.
 fn axis(
     named: Option<&str>,
     short: Option<&str>,
-    name: &str,
+    (xy, name): (&str, &str),
     default: &str,
 ) -> Result<Axis, InputError> {
-    let bad = |e: geardyn_stability::StabilityError| InputError(e.to_string());
+    let bad = |e: AxisError| InputError(e.to_string());
+    let flag = format!("--{name}");
     match (named, short) {
         (Some(_), Some(_)) => Err(InputError(format!(
-            "give the {name} axis once (--{name} or --x/--y)"
+            "give the {name} axis once (--{name} or --{xy})"
         ))),
-        (Some(spec), None) => {
-            let (n, rest) = spec
-                .split_once(':')
-                .ok_or_else(|| InputError(format!("axis {spec:?}: expected NAME:FROM:TO:N")))?;
-            Axis::parse(n, rest).map_err(bad)
-        }
-        (None, Some(spec)) => Axis::parse(name, spec).map_err(bad),
-        (None, None) => Axis::parse(name, default).map_err(bad),
+        (Some(spec), None) => Axis::parse(&format!("--{xy}"), spec, MAX_AXIS_POINTS).map_err(bad),
+        (None, Some(spec)) => Axis::parse_range(&flag, name, spec, MAX_AXIS_POINTS).map_err(bad),
+        (None, None) => Axis::parse_range(&flag, name, default, MAX_AXIS_POINTS).map_err(bad),
     }
 }
 
@@ -150,10 +146,14 @@ pub(crate) fn run(a: &FloquetMapArgs) -> anyhow::Result<()> {
         )
         .into());
     }
-    let x = axis(a.x.as_deref(), a.omega.as_deref(), "omega", "0.1:3:200")?;
-    let y = axis(a.y.as_deref(), a.eps.as_deref(), "eps", "0:1:200")?;
+    let x = axis(
+        a.x.as_deref(),
+        a.omega.as_deref(),
+        ("x", "omega"),
+        "0.1:3:200",
+    )?;
+    let y = axis(a.y.as_deref(), a.eps.as_deref(), ("y", "eps"), "0:1:200")?;
     for ax in [&x, &y] {
-        ax.validate().map_err(|e| InputError(e.to_string()))?;
         case.params
             .get(&ax.name)
             .map_err(|e| InputError(e.to_string()))?;
