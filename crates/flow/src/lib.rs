@@ -15,6 +15,7 @@
 //! | kernels | for systems affine in one scalar ([`PwlSystem::affine_parts`]): sixth-order cells with one commutator on fixed-size matrices, one exponential for a time-invariant region |
 //! | [`steady`] | march to a steady state, detect period k |
 //! | [`root`] | the one bracketing root finder (Illinois, bisection mode) |
+//! | [`sweep`] | the carry-sweep: each point from the previous point's final state |
 //! | [`measures`] | exact extrema, averages and samples of recorded segments |
 //!
 //! A region whose matrix does not depend on time is integrated exactly (to rounding): the
@@ -30,6 +31,7 @@ pub mod measures;
 mod options;
 pub mod root;
 pub mod steady;
+pub mod sweep;
 mod system;
 
 pub use engine::{Advance, Crossing, Engine, FlowState, FlowStats, Propagators, Record, Segment};

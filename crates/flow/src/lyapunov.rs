@@ -337,26 +337,30 @@ pub fn bifurcation_diagram<S: PwlSystem, F: FnMut(f64) -> S>(
     x0: &[f64],
     opts: &DiagramOptions,
 ) -> Result<Vec<BifurcationPoint>, FlowError> {
-    let mut out = Vec::with_capacity(parameters.len());
-    let mut start = x0.to_vec();
-    for &lambda in parameters {
+    let point = |lambda: f64, start: &Vec<f64>| {
         let sys = make(lambda);
         let mut engine = Engine::new(&sys, opts.flow.clone())?;
-        let st = engine.state(&start, 0)?;
+        let st = engine.state(start, 0)?;
         let c = classify(&mut engine, st, &opts.steady, &opts.lyapunov)?;
         let mut s = c.state;
         let rec = section_record(&mut engine, &mut s, opts.samples)?;
-        if opts.carry {
-            start = s.z.as_slice()[..sys.n_phys()].to_vec();
-        }
-        out.push(BifurcationPoint {
+        let end = s.z.as_slice()[..sys.n_phys()].to_vec();
+        let p = BifurcationPoint {
             parameter: lambda,
             classification: c.classification,
             exponent: c.lyapunov.map(|l| [l.exponent, l.error]),
             samples: rec.coordinate(opts.coord),
-        });
-    }
-    Ok(out)
+        };
+        Ok((p, end))
+    };
+    crate::sweep::carry(
+        parameters.iter().copied(),
+        x0.to_vec(),
+        opts.carry,
+        point,
+        || {},
+    )
+    .map_err(|f| f.error)
 }
 
 #[cfg(test)]
