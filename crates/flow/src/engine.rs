@@ -2,6 +2,7 @@
 //! crossings detected with an interior-extremum guard and located with `roots`, region
 //! switches, saltation, and the monodromy matrix.
 
+use crate::count::{ceil_count, ceil_count_capped};
 use crate::expm::{expm, expmv, ExpmvWork};
 use crate::kernel::{affine_kernel, CellKernel};
 use crate::magnus::{omega, MagnusOrder, MagnusWork};
@@ -459,13 +460,24 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
         mut held: Option<Propagators>,
     ) -> Result<usize, FlowError> {
         let osc = self.period * self.sys.max_frequency() / (2.0 * std::f64::consts::PI);
-        let floor = ((osc * self.opts.cells_per_oscillation as f64).ceil() as usize).max(8);
+        let floor = osc * self.opts.cells_per_oscillation as f64;
         if self.sys.is_time_invariant() {
-            return Ok(floor.min(self.opts.max_cells));
+            let floor = ceil_count_capped(
+                floor,
+                "cells per period (oscillation floor)",
+                self.opts.max_cells,
+            )?;
+            return Ok(floor.max(8).min(self.opts.max_cells));
         }
+        let floor = ceil_count(
+            floor,
+            "cells per period (oscillation floor)",
+            self.opts.max_cells,
+        )?
+        .max(8);
         let region = crate::system::uniform_region(self.sys.clearances().len(), DRIVE);
         let p = self.opts.order.as_u32() as f64;
-        let even = |n: usize| n + n % 2;
+        let even = |n: usize| n.saturating_add(n % 2);
         let max = self.opts.max_cells - self.opts.max_cells % 2;
         let mut n = even(hint.unwrap_or(floor).max(floor)).min(max);
         // a verified count above the hint's prediction, with its cells, to fall back to
@@ -490,7 +502,8 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
             // global error ~ n^-p: aim 20% below the tolerance
             let predicted = n as f64 * (err / (0.8 * self.opts.tol)).powf(1.0 / p);
             if err <= self.opts.tol {
-                let lower = even((predicted.ceil() as usize).max(floor)).min(max);
+                let lower = ceil_count_capped(predicted, "cells per period", max)?;
+                let lower = even(lower.max(floor)).min(max);
                 if hint.is_some() && verified.is_none() && 10 * lower < 9 * n {
                     verified = Some((n, self.take_propagators()));
                     n = lower;
@@ -511,7 +524,8 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
                 });
             }
             // at least 10% more cells
-            n = even((predicted.ceil() as usize).max(n + n / 10 + 1)).min(max);
+            let predicted = ceil_count_capped(predicted, "cells per period", max)?;
+            n = even(predicted.max(n + n / 10 + 1)).min(max);
         }
         Ok(n)
     }

@@ -29,6 +29,14 @@ pub enum FlowError {
     /// A crossing with (numerically) zero normal velocity where a saltation matrix is needed.
     #[error("tangential crossing of clearance {clearance} at t = {t}: saltation matrix undefined")]
     TangentialSaltation { clearance: usize, t: f64 },
+    /// A count computed from the inputs (cells, samples, periods) is not finite, negative,
+    /// or above its limit.
+    #[error("{what}: {value:e} is not a count in 0..={max} (an input out of range?)")]
+    BadCount {
+        what: &'static str,
+        value: f64,
+        max: usize,
+    },
     /// An option is out of its valid range.
     #[error("invalid solver option `{name}`: {why}")]
     InvalidOption { name: &'static str, why: String },

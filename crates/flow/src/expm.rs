@@ -167,7 +167,7 @@ pub fn expmv(
             squarings: steps.log2() as u32,
         });
     }
-    let steps = steps as usize;
+    let steps = crate::count::ceil_count(steps, "exp(A) v substeps", 1_000_000)?;
     let scale = 1.0 / steps as f64;
     out.copy_from(v);
     for _ in 0..steps {

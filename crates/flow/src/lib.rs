@@ -21,6 +21,7 @@
 //! A region whose matrix does not depend on time is integrated exactly (to rounding): the
 //! Magnus series then reduces to `Omega = h A`.
 
+pub mod count;
 mod engine;
 mod error;
 pub mod expm;

@@ -25,6 +25,8 @@
 //! Each eigenvalue is found by Sturm-sequence bisection to the last bit, and the
 //! truncation is doubled until the value no longer changes.
 
+use geardyn_flow::count::ceil_count_capped;
+
 /// Which Mathieu characteristic value.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Family {
@@ -120,7 +122,10 @@ pub fn characteristic_value(family: Family, r: usize, q: f64) -> f64 {
         return f64::NAN;
     }
     // enough terms that the tail coefficients are negligible, then double until stable
-    let mut size = 16 + r + (2.0 * q.abs().sqrt()) as usize;
+    // a huge q asks for more than the limit: then the loop below does not run (NaN)
+    let tail = (2.0 * q.abs().sqrt()).floor();
+    let tail = ceil_count_capped(tail, "Hill matrix size", MAX_HILL_SIZE).unwrap_or(MAX_HILL_SIZE);
+    let mut size = (16 + tail).saturating_add(r);
     let mut prev = f64::NAN;
     while size <= MAX_HILL_SIZE {
         let (d, o, i) = hill_matrix(family, r, q, size);

@@ -10,6 +10,7 @@
 
 use crate::kernel::{Ltv, NodeTable};
 use crate::StabilityError;
+use geardyn_flow::count::ceil_count_capped;
 use geardyn_flow::{uniform_region, PwlSystem, Region, DRIVE};
 use geardyn_model::{GearSystem, Params};
 use nalgebra::{DMatrix, SMatrix};
@@ -183,7 +184,10 @@ pub(crate) fn choose_cells(
     let (kmin, kmax) = ex.kappa_bounds();
     let rho = sys.norm_bound(kmin, kmax);
     // start near h |A| = 1
-    let mut n = ((ex.period() * rho).ceil() as usize).clamp(min_cells, max_cells);
+    // a NaN or negative start (a bad input) begins at the least count; the loop then
+    // meets the non-finite monodromy or the cell limit
+    let start = ceil_count_capped(ex.period() * rho, "cells per period", max_cells);
+    let mut n = start.unwrap_or(min_cells).clamp(min_cells, max_cells);
     let mut m_n = sys.monodromy_with(&NodeTable::new(ex.omega, n, &ex.phases), &ex.e);
     let mut last = f64::NAN;
     loop {
@@ -202,7 +206,10 @@ pub(crate) fn choose_cells(
         last = change;
         // err(n) ~ change; need (n'/n)^6 >= change / tol
         let grow = (change / tol).powf(1.0 / 6.0) * 1.1;
-        let next = ((n as f64 * grow).ceil() as usize).max(n + 1);
+        // finite and positive: `change` is finite here and `tol > 0`
+        let next = ceil_count_capped(n as f64 * grow, "cells per period", max_cells)
+            .unwrap_or(max_cells)
+            .max(n + 1);
         if next >= n2 {
             n = n2;
             m_n = m_2n;
