@@ -37,6 +37,9 @@ pub enum FlowError {
         value: f64,
         max: usize,
     },
+    /// The multipliers of a monodromy could not be computed.
+    #[error("Floquet multipliers of a {dim} x {dim} monodromy: {why}")]
+    Eigenvalues { dim: usize, why: &'static str },
     /// An option is out of its valid range.
     #[error("invalid solver option `{name}`: {why}")]
     InvalidOption { name: &'static str, why: String },

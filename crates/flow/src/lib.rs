@@ -13,6 +13,7 @@
 //! | [`expm`] | Padé scaling-and-squaring `exp(A)`, Taylor `exp(A) v` |
 //! | [`Engine`] | cell propagators per region (each computed on first use, reused every period; [`Propagators`] hands them to a later engine of the same system), crossings, saltation, monodromy |
 //! | kernels | for systems affine in one scalar ([`PwlSystem::affine_parts`]): sixth-order cells with one commutator on fixed-size matrices, one exponential for a time-invariant region |
+//! | [`floquet`] | Floquet multipliers of a monodromy: one type, spectral radius, stability |
 //! | [`steady`] | march to a steady state, detect period k |
 //! | [`root`] | the one bracketing root finder (Illinois, bisection mode) |
 //! | [`sweep`] | the carry-sweep: each point from the previous point's final state |
@@ -25,6 +26,7 @@ pub mod count;
 mod engine;
 mod error;
 pub mod expm;
+pub mod floquet;
 mod kernel;
 pub mod lyapunov;
 pub mod magnus;
