@@ -791,6 +791,8 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
             x_tol: self.opts.time_tol,
             max_iter: 200,
         };
+        // the `roots` crate's regula falsi, not [`crate::root`]: the crossing times of
+        // every output were computed with it, and its iterates differ from Illinois'
         let found = roots::find_root_regula_falsi(
             a,
             b,

@@ -14,6 +14,7 @@
 //! | [`floquet_map_lines`], [`floquet_map_from_lines`] | the same map in parts: grid lines computed apart (shards), then assembled and traced |
 //! | [`FloquetMap`], [`Boundary`] | serde output: axes, `spectral_radius[y][x]`, `boundaries` |
 //! | [`BoundaryTest`], [`test_function`] | smooth test functions `det(M ∓ I)`, `det(M ⊙ M - I)`, Krein discriminant |
+//! | [`Multipliers`] | the multipliers of a monodromy (geardyn-flow's one type) |
 //! | [`monodromy`], [`Homogeneous`] | the monodromy at one point (order-6 Magnus cells, cell count from a tolerance) |
 //! | [`hill`] | independent reference: Mathieu characteristic values (Hill matrices), gear-pair tongue boundaries |
 //! | [`heat_map_svg`] | SVG heat map of `log10` spectral radius with the boundaries drawn and labelled |
@@ -56,10 +57,11 @@ mod tests_fn;
 
 pub use axis::{Axis, AxisError, AxisProblem};
 pub use error::{StabilityError, MAX_AXIS_POINTS};
+pub use geardyn_flow::floquet::Multipliers;
 pub use ltv::Homogeneous;
 pub use map::{
     floquet_map, floquet_map_from_lines, floquet_map_lines, monodromy, Boundary, FloquetMap,
     MapLine, MapOptions, MapStats, Monodromy, MAP_SCHEMA,
 };
 pub use svg::heat_map_svg;
-pub use tests_fn::{multipliers, slog, spectral_radius, test_function, BoundaryTest};
+pub use tests_fn::{slog, test_function, BoundaryTest};

@@ -23,6 +23,7 @@ use crate::tests_fn::{
     complex_on_circle, point_values, slot, test_value, BoundaryTest, PointValues,
 };
 use crate::{Axis, StabilityError, MAX_AXIS_POINTS};
+use geardyn_flow::floquet::Multipliers;
 use geardyn_flow::root::{self, Method, Settings};
 use geardyn_flow::Region;
 use geardyn_model::Params;
@@ -877,9 +878,9 @@ pub fn monodromy(
     let ex = Excitation::of(&p);
     let n = plane.cells(&sys, &ex, tol, (x, y))?;
     let matrix = sys.monodromy_with(&NodeTable::new(ex.omega, n, &ex.phases), &ex.e);
-    let l = crate::tests_fn::multipliers(&matrix).ok_or_else(|| plane.non_finite(x, y))?;
+    let l = Multipliers::from_monodromy(&matrix).map_err(|_| plane.non_finite(x, y))?;
     Ok(Monodromy {
-        spectral_radius: crate::tests_fn::spectral_radius(&l),
+        spectral_radius: l.spectral_radius(),
         matrix,
         cells: n,
     })

@@ -22,6 +22,7 @@
 //! Values are returned through `slog(g) = sign(g) ln(1 + |g|)`: same sign, same zeros,
 //! no overflow deep inside a tongue, and a tamer function for the root finder.
 
+use geardyn_flow::floquet::Multipliers;
 use nalgebra::{Complex, DMatrix};
 use serde::{Deserialize, Serialize};
 
@@ -70,32 +71,10 @@ fn slog_from_log(sign: f64, l: f64) -> f64 {
     sign * softplus
 }
 
-/// The multipliers (eigenvalues of `M`), or `None` if the Schur iteration fails.
-pub fn multipliers(m: &DMatrix<f64>) -> Option<Vec<Complex<f64>>> {
-    if m.iter().any(|x| !x.is_finite()) {
-        return None;
-    }
-    if m.nrows() == 2 {
-        let (tr, det) = (m[(0, 0)] + m[(1, 1)], m.determinant());
-        let disc = 0.25 * tr * tr - det;
-        return Some(if disc >= 0.0 {
-            let r = disc.sqrt();
-            // avoid cancellation in the smaller root
-            let big = 0.5 * tr + r.copysign(tr);
-            let small = if big != 0.0 { det / big } else { 0.0 };
-            vec![Complex::new(big, 0.0), Complex::new(small, 0.0)]
-        } else {
-            let im = (-disc).sqrt();
-            vec![Complex::new(0.5 * tr, im), Complex::new(0.5 * tr, -im)]
-        });
-    }
-    let schur = nalgebra::linalg::Schur::try_new(m.clone(), f64::EPSILON, 10_000)?;
-    Some(schur.complex_eigenvalues().iter().copied().collect())
-}
-
-/// Spectral radius from the multipliers.
-pub fn spectral_radius(l: &[Complex<f64>]) -> f64 {
-    l.iter().map(|z| z.norm()).fold(0.0, f64::max)
+/// The multipliers of `M` ([`Multipliers`]), or `None` when they cannot be computed
+/// (non-finite entries, a failed iteration).
+fn multipliers(m: &DMatrix<f64>) -> Option<Multipliers> {
+    Multipliers::from_monodromy(m).ok()
 }
 
 /// `det(M - s I)`, untransformed.
@@ -176,13 +155,13 @@ pub(crate) fn slot(t: BoundaryTest) -> usize {
 /// Every value at once (one eigen-decomposition).
 pub(crate) fn point_values(m: &DMatrix<f64>, undamped: bool) -> Option<PointValues> {
     let l = multipliers(m)?;
-    let radius = spectral_radius(&l);
+    let radius = l.spectral_radius();
     let mut g = [slog(det_shift(m, 1.0)), slog(det_shift(m, -1.0)), f64::NAN];
     if m.nrows() > 2 {
         g[2] = if undamped {
             krein_slog(m)
         } else {
-            bialternate_slog(&l)
+            bialternate_slog(l.values())
         };
     }
     Some(PointValues { radius, g })
@@ -193,7 +172,9 @@ pub(crate) fn test_value(m: &DMatrix<f64>, t: BoundaryTest) -> f64 {
     match t {
         BoundaryTest::PlusOne => slog(det_shift(m, 1.0)),
         BoundaryTest::MinusOne => slog(det_shift(m, -1.0)),
-        BoundaryTest::ComplexPair => multipliers(m).map_or(f64::NAN, |l| bialternate_slog(&l)),
+        BoundaryTest::ComplexPair => {
+            multipliers(m).map_or(f64::NAN, |l| bialternate_slog(l.values()))
+        }
         BoundaryTest::KreinCollision => krein_slog(m),
     }
 }
@@ -211,10 +192,7 @@ pub fn test_function(m: &DMatrix<f64>, t: BoundaryTest) -> f64 {
 /// complex-pair boundary? Filters zeros of `det(M ⊙ M - I)` that come from a real pair
 /// with `l_i l_j = 1` inside an unstable region.
 pub(crate) fn complex_on_circle(m: &DMatrix<f64>, tol: f64) -> bool {
-    multipliers(m).is_some_and(|l| {
-        l.iter()
-            .any(|z| (z.norm() - 1.0).abs() <= tol && z.im.abs() > tol)
-    })
+    multipliers(m).is_some_and(|l| l.has_unit_complex_pair(tol))
 }
 
 #[cfg(test)]
@@ -234,7 +212,8 @@ mod tests {
         m[(3, 3)] = c;
         m[(4, 4)] = 1.5;
         m[(5, 5)] = 1.0 / 1.5;
-        let l = multipliers(&m).unwrap();
+        let mu = multipliers(&m).unwrap();
+        let l = mu.values();
         let mut prod = 1.0;
         for i in 0..6 {
             for j in i + 1..6 {
