@@ -1,0 +1,3 @@
+//! Systems shared by the tests and the example.
+
+pub mod oscillator;

@@ -1,0 +1,79 @@
+//! The engine on a dead-zone oscillator against its closed-form motion: crossing
+//! times and velocities, the state after a period, and the monodromy's multipliers.
+
+mod common;
+
+use common::oscillator::DeadZone;
+use geardyn_flow::floquet::Multipliers;
+use geardyn_flow::{Clearance, Engine, FlowOptions, Record, BACK, DRIVE, FREE};
+use std::f64::consts::PI;
+
+fn record() -> Record {
+    Record {
+        segments: false,
+        monodromy: true,
+    }
+}
+
+#[test]
+fn free_flight_contact_and_release_match_the_closed_form() {
+    // x' = 0.5 from x = 0 in the gap |x| <= 1: contact at t = 2, a half oscillation of
+    // the unit spring (pi), release at x = 1 with x' = -0.5, then free flight
+    let sys = DeadZone {
+        k: 1.0,
+        zeta: 0.0,
+        f: 0.0,
+        period: 2.0 * PI,
+        clearances: vec![Clearance {
+            coord: 0,
+            half_gap: 1.0,
+        }],
+    };
+    let mut engine = Engine::new(&sys, FlowOptions::default()).unwrap();
+    let mut st = engine.state(&[0.0, 0.5], 0).unwrap();
+    let adv = engine.advance(&mut st, 1, record()).unwrap();
+    let c = &adv.crossings;
+    assert_eq!(c.len(), 2, "{c:?}");
+    assert!((c[0].t - 2.0).abs() < 1e-13, "{:?}", c[0]);
+    assert_eq!((c[0].from, c[0].to), (FREE, DRIVE));
+    assert!((c[0].velocity - 0.5).abs() < 1e-13);
+    assert!((c[1].t - (2.0 + PI)).abs() < 1e-12, "{:?}", c[1]);
+    assert_eq!((c[1].from, c[1].to), (DRIVE, FREE));
+    assert!((c[1].velocity + 0.5).abs() < 1e-12);
+    let x_end = 1.0 - 0.5 * (2.0 * PI - 2.0 - PI);
+    assert!((st.z[0] - x_end).abs() < 1e-12, "{}", st.z[0]);
+    assert!((st.z[1] + 0.5).abs() < 1e-12);
+    assert_eq!(st.period_index, 1);
+    // x' = -0.5 from x = 0.429: the back boundary at x = -1 after 2.858
+    let adv = engine.advance(&mut st, 1, record()).unwrap();
+    assert_eq!(adv.crossings[0].to, BACK);
+    let t_back = 2.0 * PI + (x_end + 1.0) / 0.5;
+    assert!((adv.crossings[0].t - t_back).abs() < 1e-12);
+}
+
+#[test]
+fn linear_damped_oscillator_multipliers_have_modulus_exp_minus_zeta_t() {
+    let (zeta, t) = (0.05, 2.0 * PI / 1.3);
+    let sys = DeadZone {
+        k: 1.0,
+        zeta,
+        f: 0.2,
+        period: t,
+        clearances: Vec::new(),
+    };
+    let mut engine = Engine::new(&sys, FlowOptions::default()).unwrap();
+    let mut st = engine.state(&[0.3, -0.1], 0).unwrap();
+    let adv = engine.advance(&mut st, 3, record()).unwrap();
+    assert!(adv.crossings.is_empty());
+    // the closed form: x = f + e^{-zeta s} (a cos wd s + b sin wd s)
+    let wd = (1.0 - zeta * zeta).sqrt();
+    let (a, b) = (0.3 - 0.2, (-0.1 + zeta * (0.3 - 0.2)) / wd);
+    let s = 3.0 * t;
+    let x = 0.2 + (-zeta * s).exp() * (a * (wd * s).cos() + b * (wd * s).sin());
+    assert!((st.z[0] - x).abs() < 1e-13, "{} vs {x}", st.z[0]);
+    // the physical block of the three-period monodromy
+    let m = adv.monodromy.unwrap().view((0, 0), (2, 2)).into_owned();
+    let mu = Multipliers::from_monodromy(&m).unwrap();
+    assert!((mu.spectral_radius() - (-zeta * s).exp()).abs() < 1e-13);
+    assert!(mu.is_stable());
+}
