@@ -22,6 +22,8 @@
 //! A region whose matrix does not depend on time is integrated exactly (to rounding): the
 //! Magnus series then reduces to `Omega = h A`.
 
+#![warn(missing_docs)]
+
 pub mod count;
 mod engine;
 mod error;

@@ -46,6 +46,8 @@
 //! stable region, which is why the boundaries are zeros of smooth test functions and
 //! never of `radius - 1`.
 
+#![warn(missing_docs)]
+
 pub mod axis;
 mod error;
 pub mod hill;
