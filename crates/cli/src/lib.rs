@@ -6,6 +6,7 @@
 
 pub mod args;
 mod commands;
+mod floquet_svg;
 mod output;
 mod plot;
 mod shard;

@@ -1,9 +1,9 @@
-//! Write the Floquet map of a case as JSON and SVG:
+//! Write the Floquet map of a case as JSON (the geardyn binary draws it):
 //! `cargo run --release -p geardyn-stability --example floquet_map -- CASE OMEGA EPS OUT_STEM`
 //! e.g. `... -- data/paper/fig03.json 0.1:3:400 0:1:400 /tmp/fig03_map`.
 
 use geardyn_model::Case;
-use geardyn_stability::{floquet_map, heat_map_svg, Axis, MapOptions, MAX_AXIS_POINTS};
+use geardyn_stability::{floquet_map, Axis, MapOptions, MAX_AXIS_POINTS};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -18,7 +18,6 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         &MapOptions::default(),
     )?;
     std::fs::write(format!("{out}.json"), serde_json::to_string(&map)?)?;
-    std::fs::write(format!("{out}.svg"), heat_map_svg(&map, 900, 700)?)?;
     for b in &map.boundaries {
         println!("{:>12} {:?}: {} points", b.tongue, b.test, b.points.len());
     }

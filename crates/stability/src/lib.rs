@@ -17,7 +17,6 @@
 //! | [`Multipliers`] | the multipliers of a monodromy (geardyn-flow's one type) |
 //! | [`monodromy`], [`Homogeneous`] | the monodromy at one point (order-6 Magnus cells, cell count from a tolerance) |
 //! | [`hill`] | independent reference: Mathieu characteristic values (Hill matrices), gear-pair tongue boundaries |
-//! | [`heat_map_svg`] | SVG heat map of `log10` spectral radius with the boundaries drawn and labelled |
 //! | [`StabilityError`] | every failure, naming the bad input |
 //!
 //! ```
@@ -54,7 +53,6 @@ pub mod hill;
 mod kernel;
 mod ltv;
 mod map;
-mod svg;
 mod tests_fn;
 
 pub use axis::{Axis, AxisError, AxisProblem};
@@ -65,5 +63,4 @@ pub use map::{
     floquet_map, floquet_map_from_lines, floquet_map_lines, monodromy, Boundary, FloquetMap,
     MapLine, MapOptions, MapStats, Monodromy, MAP_SCHEMA,
 };
-pub use svg::heat_map_svg;
 pub use tests_fn::{slog, test_function, BoundaryTest};

@@ -104,7 +104,7 @@ fn finish(
     )
     .map_err(classify)?;
     if let Some(path) = svg {
-        let svg = geardyn_stability::heat_map_svg(&map, 900, 600)?;
+        let svg = crate::floquet_svg::heat_map_svg(&map, 900, 600)?;
         std::fs::write(path, svg)
             .map_err(|e| anyhow::anyhow!("writing {}: {e}", path.display()))?;
     }
