@@ -70,10 +70,7 @@ impl AnalysisError {
                 | StabilityError::SameParameter { .. }
                 | StabilityError::InvalidOption { .. }
                 | StabilityError::InvalidRegion { .. }
-                | StabilityError::TooFewPoints { .. }
-                | StabilityError::TooManyPoints { .. }
-                | StabilityError::ReversedRange { .. }
-                | StabilityError::NonFiniteRange { .. } => true,
+                | StabilityError::Axis(_) => true,
                 _ => false,
             },
         }

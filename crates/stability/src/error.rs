@@ -1,5 +1,6 @@
 //! Errors of the stability maps. Every variant names what is wrong.
 
+use crate::AxisError;
 use geardyn_flow::FlowError;
 use geardyn_model::ModelError;
 
@@ -10,56 +11,77 @@ pub const MAX_AXIS_POINTS: usize = 4000;
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum StabilityError {
-    /// An axis has fewer than two points.
-    #[error("axis `{axis}` has {n} points: a map needs at least 2 per axis")]
-    TooFewPoints { axis: String, n: usize },
-    /// An axis has more points than [`MAX_AXIS_POINTS`].
-    #[error("axis `{axis}` has {n} points: at most {max} per axis are allowed")]
-    TooManyPoints { axis: String, n: usize, max: usize },
-    /// An axis range is reversed or empty.
-    #[error("axis `{axis}` range {from}:{to} must increase (from < to)")]
-    ReversedRange { axis: String, from: f64, to: f64 },
-    /// An axis bound is NaN or infinite.
-    #[error("axis `{axis}` range {from}:{to} must be finite")]
-    NonFiniteRange { axis: String, from: f64, to: f64 },
+    /// A bad axis.
+    #[error(transparent)]
+    Axis(#[from] AxisError),
     /// Both axes name the same parameter.
     #[error("both axes are `{name}`: choose two different parameters")]
-    SameParameter { name: String },
+    SameParameter {
+        /// The parameter.
+        name: String,
+    },
     /// A value of a parameter that the map cannot use (e.g. omega <= 0).
     #[error("parameter `{name}` = {value} at a grid point: {rule}")]
     BadValue {
+        /// The parameter.
         name: String,
+        /// Its value at the grid point.
         value: f64,
+        /// The rule it breaks.
         rule: String,
     },
     /// The chosen region does not exist for this system.
     #[error("region {region} does not exist: the system has {n_regions} regions")]
-    InvalidRegion { region: usize, n_regions: usize },
+    InvalidRegion {
+        /// The region asked for.
+        region: usize,
+        /// Regions of the system.
+        n_regions: usize,
+    },
     /// The model has a dimension the kernel does not support.
     #[error(
         "{dof} degrees of freedom: only the 1-DOF gear pair and the 3-DOF system are supported"
     )]
-    UnsupportedDimension { dof: usize },
+    UnsupportedDimension {
+        /// Degrees of freedom of the model.
+        dof: usize,
+    },
     /// An option is out of range.
     #[error("invalid option `{name}`: {why}")]
-    InvalidOption { name: &'static str, why: String },
+    InvalidOption {
+        /// The option.
+        name: &'static str,
+        /// Its valid range.
+        why: String,
+    },
     /// The cell count that meets the tolerance exceeds the allowed maximum.
     #[error("monodromy tolerance {tol:e} not reached with {cells} cells per period at {x_name} = {x}, {y_name} = {y} (last change {change:e})")]
     ToleranceNotReached {
+        /// The tolerance asked for.
         tol: f64,
+        /// The largest count tried.
         cells: usize,
+        /// The last relative change.
         change: f64,
+        /// Name of the x parameter.
         x_name: String,
+        /// The x value.
         x: f64,
+        /// Name of the y parameter.
         y_name: String,
+        /// The y value.
         y: f64,
     },
     /// The monodromy became non-finite (overflow deep inside a tongue).
     #[error("non-finite monodromy at {x_name} = {x}, {y_name} = {y}")]
     NonFinite {
+        /// Name of the x parameter.
         x_name: String,
+        /// The x value.
         x: f64,
+        /// Name of the y parameter.
         y_name: String,
+        /// The y value.
         y: f64,
     },
     /// A bad parameter or case (from the model layer).

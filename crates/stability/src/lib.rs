@@ -14,9 +14,9 @@
 //! | [`floquet_map_lines`], [`floquet_map_from_lines`] | the same map in parts: grid lines computed apart (shards), then assembled and traced |
 //! | [`FloquetMap`], [`Boundary`] | serde output: axes, `spectral_radius[y][x]`, `boundaries` |
 //! | [`BoundaryTest`], [`test_function`] | smooth test functions `det(M ∓ I)`, `det(M ⊙ M - I)`, Krein discriminant |
+//! | [`Multipliers`] | the multipliers of a monodromy (geardyn-flow's one type) |
 //! | [`monodromy`], [`Homogeneous`] | the monodromy at one point (order-6 Magnus cells, cell count from a tolerance) |
 //! | [`hill`] | independent reference: Mathieu characteristic values (Hill matrices), gear-pair tongue boundaries |
-//! | [`heat_map_svg`] | SVG heat map of `log10` spectral radius with the boundaries drawn and labelled |
 //! | [`StabilityError`] | every failure, naming the bad input |
 //!
 //! ```
@@ -29,8 +29,8 @@
 //! ).unwrap();
 //! let map = floquet_map(
 //!     &params,
-//!     &Axis::parse("omega", "1.5:2.5:41")?,
-//!     &Axis::parse("eps", "0:0.5:11")?,
+//!     &Axis::parse("--x", "omega:1.5:2.5:41", 100)?,
+//!     &Axis::parse("--y", "eps:0:0.5:11", 100)?,
 //!     &MapOptions::default(),
 //! )?;
 //! // the principal tongue W ~ 2 w1 / 1, bounded by a multiplier at -1
@@ -45,19 +45,22 @@
 //! stable region, which is why the boundaries are zeros of smooth test functions and
 //! never of `radius - 1`.
 
+#![warn(missing_docs)]
+
+pub mod axis;
 mod error;
 pub mod hill;
 mod kernel;
 mod ltv;
 mod map;
-mod svg;
 mod tests_fn;
 
+pub use axis::{Axis, AxisError, AxisProblem};
 pub use error::{StabilityError, MAX_AXIS_POINTS};
+pub use geardyn_flow::floquet::Multipliers;
 pub use ltv::Homogeneous;
 pub use map::{
-    floquet_map, floquet_map_from_lines, floquet_map_lines, monodromy, Axis, Boundary, FloquetMap,
+    floquet_map, floquet_map_from_lines, floquet_map_lines, monodromy, Boundary, FloquetMap,
     MapLine, MapOptions, MapStats, Monodromy, MAP_SCHEMA,
 };
-pub use svg::heat_map_svg;
-pub use tests_fn::{multipliers, slog, spectral_radius, test_function, BoundaryTest};
+pub use tests_fn::{slog, test_function, BoundaryTest};
