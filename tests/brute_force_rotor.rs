@@ -13,8 +13,8 @@
 
 use crate::brute_ref::{Model, Run};
 use crate::common::case_params;
-use geardyn_flow::{march_to_steady, Engine, FlowOptions, PwlSystem, Record, SteadyOptions};
 use geardyn_analysis::response::measure_orbit;
+use geardyn_flow::{march_to_steady, Engine, FlowOptions, PwlSystem, Record, SteadyOptions};
 use geardyn_model::{GearSystem, Params};
 use nalgebra::{DMatrix, DVector};
 

@@ -7,8 +7,8 @@
 //! The test runs a CI-sized number of cases; `cargo run --release --example fuzz -- N`
 //! runs N (the figure in docs/bad-input.md is from that example).
 
-use geardyn_flow::{FlowOptions, SteadyOptions};
 use geardyn_analysis::response::steady_response;
+use geardyn_flow::{FlowOptions, SteadyOptions};
 use geardyn_model::{Case, GearSystem};
 use proptest::prelude::*;
 use proptest::strategy::ValueTree;

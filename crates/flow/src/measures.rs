@@ -153,7 +153,7 @@ pub fn segment_root<S: PwlSystem + ?Sized>(
 ) -> Result<f64, FlowError> {
     let mut z = seg.z0.clone();
     let settings = Settings {
-        method: Method::Illinois,
+        method: Method::IllinoisSymmetric,
         max_iter: 200,
     };
     let tol = 1e-15 * (1.0 + seg.tau);

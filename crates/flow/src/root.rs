@@ -19,9 +19,16 @@
 /// How each new trial point is chosen.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Method {
-    /// Illinois (modified regula falsi); bisection when the secant step leaves the
-    /// bracket or is not finite.
+    /// Illinois (modified regula falsi, Dowell & Jarratt 1971): the secant is a step
+    /// from the latest trial (at first the end `b`), and the other end's value is halved
+    /// whenever a trial lands on the latest trial's side; bisection when the step leaves
+    /// the bracket or is not finite. For brackets whose end `b` is the newest point, as
+    /// along a continuation step.
     Illinois,
+    /// The same halving rule with no latest trial at the start (the first trial never
+    /// halves) and the secant written symmetrically in the two ends: for a bracket of
+    /// two equal ends, such as a segment of the flow between two samples.
+    IllinoisSymmetric,
     /// Plain bisection, for a discrete (piecewise-constant) function.
     Bisection,
 }
@@ -103,9 +110,10 @@ impl Bracket {
 /// [`Status::NotBracketed`]). Before each evaluation `stop` is asked whether the current
 /// bracket is good enough. A trial value of exactly zero ends the search at that point.
 ///
-/// The Illinois update: the trial replaces the end whose value has its sign; when the
-/// same end is replaced twice in a row, the value kept at the other end is halved (for
-/// the next secant only; the returned values are the function's).
+/// The Illinois update (Dowell & Jarratt 1971): the secant runs from the latest trial
+/// (at first `b`) to the other end; the trial replaces the end whose value has its sign,
+/// and when it lands on the same side as the latest trial, the value kept at the other
+/// end is halved (for the secant only; the returned values are the function's).
 ///
 /// # Errors
 /// The first error of `f`, unchanged.
@@ -135,8 +143,12 @@ pub fn find<E>(
     }
     // the values the secant uses (halved by the Illinois rule)
     let (mut ga, mut gb) = (fa, fb);
-    // which end the previous trial replaced: -1 = a, 1 = b
-    let mut side = 0i8;
+    // which end holds the latest trial: -1 = a, 1 = b, 0 = none yet
+    let mut side = if settings.method == Method::Illinois {
+        1i8
+    } else {
+        0
+    };
     loop {
         if stop(&br) {
             br.status = Status::Converged;
@@ -149,8 +161,17 @@ pub fn find<E>(
         let mid = 0.5 * (br.a + br.b);
         let c = match settings.method {
             Method::Bisection => mid,
-            Method::Illinois => {
-                let c = (br.a * gb - br.b * ga) / (gb - ga);
+            Method::Illinois | Method::IllinoisSymmetric => {
+                let c = match side {
+                    // the secant as a step from the latest trial
+                    1 if settings.method == Method::Illinois => {
+                        br.b - gb * (br.b - br.a) / (gb - ga)
+                    }
+                    -1 if settings.method == Method::Illinois => {
+                        br.a - ga * (br.a - br.b) / (ga - gb)
+                    }
+                    _ => (br.a * gb - br.b * ga) / (gb - ga),
+                };
                 if c > br.a.min(br.b) && c < br.a.max(br.b) {
                     c
                 } else {
@@ -165,13 +186,13 @@ pub fn find<E>(
         }
         if (fc > 0.0) == (br.fa > 0.0) {
             (br.a, br.fa, ga) = (c, fc, fc);
-            if side == -1 && settings.method == Method::Illinois {
+            if side == -1 && settings.method != Method::Bisection {
                 gb *= 0.5;
             }
             side = -1;
         } else {
             (br.b, br.fb, gb) = (c, fc, fc);
-            if side == 1 && settings.method == Method::Illinois {
+            if side == 1 && settings.method != Method::Bisection {
                 ga *= 0.5;
             }
             side = 1;
@@ -196,17 +217,27 @@ mod tests {
     #[test]
     fn dottie_number() {
         let g = |x: f64| x.cos() - x;
-        let br = find(ok(g), (0.0, g(0.0)), (1.0, g(1.0)), &ILLINOIS, |b| {
-            b.width() <= 1e-15
-        })
-        .unwrap();
-        assert!(
-            matches!(br.status, Status::Converged | Status::Exact),
-            "{br:?}"
-        );
-        assert!((br.best() - 0.739_085_133_215_160_6).abs() <= 2e-16);
-        // Illinois converges superlinearly: far fewer steps than bisection's ~50
-        assert!(br.iterations < 15, "{} iterations", br.iterations);
+        for method in [Method::Illinois, Method::IllinoisSymmetric] {
+            let settings = Settings {
+                method,
+                max_iter: 200,
+            };
+            let br = find(ok(g), (0.0, g(0.0)), (1.0, g(1.0)), &settings, |b| {
+                b.width() <= 1e-15
+            })
+            .unwrap();
+            assert!(
+                matches!(br.status, Status::Converged | Status::Exact),
+                "{method:?}: {br:?}"
+            );
+            assert!((br.best() - 0.739_085_133_215_160_6).abs() <= 2e-16);
+            // Illinois converges superlinearly: far fewer steps than bisection's ~50
+            assert!(
+                br.iterations < 15,
+                "{method:?}: {} iterations",
+                br.iterations
+            );
+        }
     }
 
     #[test]

@@ -271,7 +271,8 @@ fn map_shards(shards: &[ShardFile]) -> Result<Vec<MapShardDoc>, InputError> {
     let docs: Vec<MapShardDoc> = shards.iter().map(typed).collect::<Result<_, _>>()?;
     for (f, d) in shards.iter().zip(&docs) {
         for (field, axis) in [("x_axis", &d.x_axis), ("y_axis", &d.y_axis)] {
-            axis.validate(field, geardyn_stability::MAX_AXIS_POINTS).map_err(|e| bad_field(f, field, e))?;
+            axis.validate(field, geardyn_stability::MAX_AXIS_POINTS)
+                .map_err(|e| bad_field(f, field, e))?;
         }
         d.options
             .validate()

@@ -243,7 +243,7 @@ pub(super) fn illinois(
 ) -> Result<f64, StabilityError> {
     let (fa, fb) = (f(0.0)?, f(1.0)?);
     let settings = Settings {
-        method: Method::Illinois,
+        method: Method::IllinoisSymmetric,
         max_iter: 200,
     };
     let br = root::find(f, (0.0, fa), (1.0, fb), &settings, |b| b.width() <= 1e-14)?;
