@@ -11,33 +11,55 @@ pub enum ModelError {
     /// not UTF-8); the I/O error is the source.
     #[error("cannot read case file {path}: {source}")]
     Io {
+        /// The file.
         path: String,
         /// Shared so that the error stays `Clone`.
         source: Arc<std::io::Error>,
     },
     /// The case file is not valid JSON or does not match the case schema.
     #[error("case file {path}: {reason}")]
-    Parse { path: String, reason: String },
+    Parse {
+        /// The file.
+        path: String,
+        /// What the parser said, with the line and column.
+        reason: String,
+    },
     /// A parameter breaks its rule.
     #[error("invalid parameter `{field}` = {value}: {rule}")]
     InvalidField {
+        /// The parameter's name.
         field: String,
+        /// Its value, printed short.
         value: String,
+        /// The rule it breaks.
         rule: String,
     },
     /// A parameter name that cannot be right for any value (a harmonic index too large).
     #[error("invalid parameter name `{name}`: {rule}")]
-    InvalidName { name: String, rule: String },
+    InvalidName {
+        /// The name given.
+        name: String,
+        /// Why no value can make it right.
+        rule: String,
+    },
     /// `--set` named a parameter this model does not have.
     #[error("unknown parameter `{name}` for model {model} (known: {known})")]
     UnknownParameter {
+        /// The name given.
         name: String,
+        /// The model of the case.
         model: String,
+        /// The names this model knows.
         known: String,
     },
     /// The engine failed.
     #[error("solver failure at omega = {omega}: {source}")]
-    Flow { omega: f64, source: FlowError },
+    Flow {
+        /// Mesh frequency W of the system.
+        omega: f64,
+        /// The engine's error.
+        source: FlowError,
+    },
 }
 
 /// Equal variants with equal fields; two I/O errors are equal when their kind and text are

@@ -15,6 +15,8 @@
 //!
 //! Steady responses, sweeps and regime grids of these models live in `geardyn-analysis`.
 
+#![warn(missing_docs)]
+
 mod case;
 mod contact;
 mod error;

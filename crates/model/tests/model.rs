@@ -1,0 +1,105 @@
+//! The gear models against what the paper's equations say, written out here: the dead
+//! zone of eq. (3n)/(3o), the mesh stiffness of eq. (5), the static equilibrium of the
+//! gear pair, and the checked entry point for parameters.
+
+use geardyn_flow::PwlSystem;
+use geardyn_model::{dead_zone, Case, GearSystem, ModelError, Params};
+use nalgebra::DVector;
+use std::path::PathBuf;
+
+fn case(name: &str) -> Case {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../data/paper")
+        .join(name);
+    Case::load(path).expect("shipped case")
+}
+
+#[test]
+fn dead_zone_is_eq_3n() {
+    let b = 0.7;
+    for i in -40..=40 {
+        let q = f64::from(i) * 0.05;
+        let want = if q > b {
+            q - b
+        } else if q < -b {
+            q + b
+        } else {
+            0.0
+        };
+        assert_eq!(dead_zone(q, b), want, "q = {q}");
+    }
+    // no backlash: the identity
+    assert_eq!(dead_zone(-0.3, 0.0), -0.3);
+}
+
+#[test]
+fn mesh_stiffness_and_force_are_eq_5() {
+    let p = case("fig04.json").params.with("eps", 0.2).unwrap();
+    let sys = GearSystem::new(&p).unwrap();
+    let (w, eps, b) = (p.mesh.omega, p.mesh.eps, p.mesh.b);
+    for k in 0..16 {
+        let t = f64::from(k) * 0.37;
+        // the paper's convention: kappa(t) = 1 - eps cos(W t)
+        let kappa = 1.0 - eps * (w * t).cos();
+        assert!((sys.kappa(t) - kappa).abs() <= 1e-15, "t = {t}");
+        for p_mesh in [b + 0.3, 0.5 * b, -b - 0.4] {
+            let mut z = DVector::zeros(sys.dim());
+            z[sys.mesh_coord()] = p_mesh;
+            let f = kappa * dead_zone(p_mesh, b);
+            assert!((sys.mesh_force(t, &z) - f).abs() <= 1e-15, "p = {p_mesh}");
+        }
+    }
+}
+
+#[test]
+fn gear_pair_static_state_closes_the_drive_side() {
+    // at mean stiffness the static deflection carries F_m: f(p) = p - b = F_m
+    for name in ["fig04.json", "fig06.json", "fig09.json"] {
+        let p = case(name).params;
+        let x = GearSystem::new(&p).unwrap().static_state();
+        assert!(
+            (x[0] - (p.mesh.b + p.mesh.fm)).abs() <= 1e-14,
+            "{name}: {x:?}"
+        );
+        assert_eq!(x[1], 0.0, "{name}: at rest");
+    }
+}
+
+#[test]
+fn gear_pair_natural_frequency_is_one() {
+    // p'' + p = 0 at mean stiffness in contact: W_n = 1 by the choice of time scale
+    let p = case("fig04.json").params;
+    let w = GearSystem::new(&p).unwrap().natural_frequencies();
+    assert_eq!(w.len(), 1);
+    assert!((w[0] - 1.0).abs() <= 1e-14, "{w:?}");
+}
+
+#[test]
+fn with_applies_the_rules_and_leaves_the_original() {
+    let p: Params = case("fig04.json").params;
+    let zeta = p.mesh.zeta;
+    let e = p.with("zeta", -1.0).unwrap_err();
+    assert!(
+        matches!(&e, ModelError::InvalidField { field, .. } if field == "zeta"),
+        "{e}"
+    );
+    assert_eq!(p.mesh.zeta, zeta);
+    let q = p.with("eps", 0.3).unwrap();
+    assert_eq!(q.get("eps").unwrap(), 0.3);
+    assert_eq!(p.get("eps").unwrap(), p.mesh.eps);
+    assert!(p.with("b", f64::NAN).is_err());
+    assert!(matches!(
+        p.with("no_such_name", 1.0),
+        Err(ModelError::UnknownParameter { .. })
+    ));
+}
+
+#[test]
+fn case_files_are_read_with_care() {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    assert!(matches!(Case::load(&dir), Err(ModelError::Io { .. })));
+    let text = std::fs::read_to_string(dir.join("../../data/paper/fig04.json")).unwrap();
+    let extra = text.replacen('{', "{\"no_such_field\": 1,", 1);
+    let e = Case::from_json(&extra).unwrap_err();
+    assert!(e.to_string().contains("no_such_field"), "{e}");
+}
