@@ -45,11 +45,6 @@ pub enum AnalysisError {
     Stability(#[from] StabilityError),
 }
 
-/// Bad input in a model error: everything but an engine failure.
-fn model_bad_input(e: &ModelError) -> bool {
-    !matches!(e, ModelError::Flow { .. })
-}
-
 impl AnalysisError {
     /// `FlowAt` at `omega`: the wrapper of every engine call on one system.
     pub fn flow(omega: f64) -> impl Fn(FlowError) -> Self {
@@ -60,12 +55,12 @@ impl AnalysisError {
     /// 2 in the CLI), false for a failure of the computation (exit code 1).
     pub fn is_bad_input(&self) -> bool {
         match self {
-            AnalysisError::Model(e) => model_bad_input(e),
-            AnalysisError::Flow(_) | AnalysisError::FlowAt { .. } => false,
+            AnalysisError::Model(e) => e.is_bad_input(),
+            AnalysisError::Flow(e) | AnalysisError::FlowAt { source: e, .. } => e.is_bad_input(),
             AnalysisError::SweepPoint { source, .. } => source.is_bad_input(),
             AnalysisError::Cont(e) => e.is_bad_input(),
             AnalysisError::Stability(e) => match e {
-                StabilityError::Model(m) => model_bad_input(m),
+                StabilityError::Model(m) => m.is_bad_input(),
                 StabilityError::BadValue { .. }
                 | StabilityError::SameParameter { .. }
                 | StabilityError::InvalidOption { .. }

@@ -6,10 +6,11 @@
 
 pub mod args;
 mod commands;
+mod error;
 mod floquet_svg;
 mod output;
 mod render;
 mod shard;
 
 pub use commands::run;
-pub use output::{exit_code, message};
+pub use error::{CliError, CliResult};

@@ -7,8 +7,8 @@ fn main() -> ExitCode {
     match geardyn::run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(err) => {
-            eprintln!("error: {}", geardyn::message(&err));
-            ExitCode::from(geardyn::exit_code(&err))
+            eprintln!("error: {}", err.message());
+            ExitCode::from(err.exit_code())
         }
     }
 }

@@ -1,8 +1,6 @@
-//! The JSON envelope (schema, case, parameters, solver settings), where it goes, and
-//! exit codes.
+//! The JSON envelope (schema, case, parameters, solver settings) and where it goes.
 
-use anyhow::Context;
-use geardyn_model::ModelError;
+use crate::error::{CliError, CliResult};
 use serde::Serialize;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -16,58 +14,16 @@ pub struct Schema {
     pub version: u32,
 }
 
-/// An input error: exit code 2.
-#[derive(Debug, thiserror::Error)]
-#[error("{0}")]
-pub struct InputError(pub String);
-
-/// A solver failure after partial output was written: exit code 1.
-#[derive(Debug, thiserror::Error)]
-#[error("{0}")]
-pub struct SolverFailure(pub String);
-
-/// Exit code for an error: 2 for bad input, 1 for a solver failure.
-pub fn exit_code(err: &anyhow::Error) -> u8 {
-    if err.downcast_ref::<InputError>().is_some() {
-        return 2;
-    }
-    if let Some(geardyn_cont::ContError::InvalidOption { .. }) = err.downcast_ref() {
-        return 2;
-    }
-    if let Some(e) = err.downcast_ref::<geardyn_analysis::AnalysisError>() {
-        return if e.is_bad_input() { 2 } else { 1 };
-    }
-    match err.downcast_ref::<ModelError>() {
-        Some(ModelError::Flow { .. }) | None => 1,
-        Some(_) => 2,
-    }
-}
-
-/// The one-line message of an error: its text, then each cause in the chain that the
-/// text does not already contain (error types that print their source inline would
-/// otherwise show it twice).
-pub fn message(err: &anyhow::Error) -> String {
-    let mut msg = err.to_string();
-    for cause in err.chain().skip(1) {
-        let c = cause.to_string();
-        if !msg.contains(&c) {
-            msg.push_str(": ");
-            msg.push_str(&c);
-        }
-    }
-    msg
-}
-
 /// Check an output path before any work: its folder exists, it is not a folder itself,
 /// it can be created there, and it is none of `inputs` (the same file by canonical path
 /// or inode). Errors name `flag` and exit with code 2.
 ///
 /// # Errors
-/// [`InputError`].
-pub fn check_output(flag: &str, path: &Path, inputs: &[&Path]) -> Result<(), InputError> {
-    let bad = |why: String| InputError(format!("{flag} {}: {why}", path.display()));
+/// [`CliError::BadInput`].
+pub fn check_output(flag: &str, path: &Path, inputs: &[&Path]) -> CliResult<()> {
+    let bad = |why: String| CliError::BadInput(format!("{flag} {}: {why}", path.display()));
     if path.as_os_str().is_empty() {
-        return Err(InputError(format!("{flag}: the path is empty")));
+        return Err(CliError::BadInput(format!("{flag}: the path is empty")));
     }
     let dir = folder(path);
     match std::fs::metadata(&dir) {
@@ -143,7 +99,7 @@ fn temp_path(path: &Path) -> PathBuf {
 ///
 /// # Errors
 /// The I/O error, with the path.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> CliResult<()> {
     write_atomic_with(path, |f| f.write_all(bytes))
 }
 
@@ -151,7 +107,7 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
 fn write_atomic_with(
     path: &Path,
     fill: impl FnOnce(&mut std::fs::File) -> std::io::Result<()>,
-) -> anyhow::Result<()> {
+) -> CliResult<()> {
     let tmp = temp_path(path);
     let result = (|| -> std::io::Result<()> {
         let mut f = std::fs::OpenOptions::new()
@@ -167,7 +123,7 @@ fn write_atomic_with(
     if result.is_err() {
         let _ = std::fs::remove_file(&tmp);
     }
-    result.with_context(|| format!("writing {}", path.display()))
+    result.map_err(CliError::io(format!("writing {}", path.display())))
 }
 
 /// Write `doc` as pretty JSON to `out` (atomically) or stdout. A closed stdout (`| head`)
@@ -175,8 +131,8 @@ fn write_atomic_with(
 ///
 /// # Errors
 /// Serialization or I/O failure.
-pub fn write_json<T: Serialize>(doc: &T, out: Option<&Path>) -> anyhow::Result<()> {
-    let mut text = serde_json::to_string_pretty(doc).context("serializing the output")?;
+pub fn write_json<T: Serialize>(doc: &T, out: Option<&Path>) -> CliResult<()> {
+    let mut text = serde_json::to_string_pretty(doc)?;
     text.push('\n');
     match out {
         Some(p) => write_atomic(p, text.as_bytes()),
@@ -188,11 +144,11 @@ pub fn write_json<T: Serialize>(doc: &T, out: Option<&Path>) -> anyhow::Result<(
 ///
 /// # Errors
 /// Any other I/O failure.
-pub fn write_stdout(bytes: &[u8]) -> anyhow::Result<()> {
+pub fn write_stdout(bytes: &[u8]) -> CliResult<()> {
     let mut so = std::io::stdout().lock();
     match so.write_all(bytes).and_then(|()| so.flush()) {
         Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
-        r => r.context("writing to stdout"),
+        r => r.map_err(CliError::io("writing to stdout")),
     }
 }
 
@@ -201,8 +157,8 @@ pub fn write_stdout(bytes: &[u8]) -> anyhow::Result<()> {
 ///
 /// # Errors
 /// The I/O error, saying that the JSON was kept.
-pub fn write_picture(path: &Path, svg: &str) -> anyhow::Result<()> {
-    write_atomic(path, svg.as_bytes()).context("the picture was not written (the JSON was)")
+pub fn write_picture(path: &Path, svg: &str) -> CliResult<()> {
+    write_atomic(path, svg.as_bytes()).map_err(|e| CliError::Picture(Box::new(e)))
 }
 
 #[cfg(test)]
@@ -226,7 +182,7 @@ mod tests {
             Err(std::io::Error::other("disk full"))
         })
         .expect_err("the injected failure is reported");
-        assert!(format!("{err:#}").contains("disk full"), "{err:#}");
+        assert!(err.message().contains("disk full"), "{}", err.message());
         assert_eq!(
             std::fs::read_to_string(&target).expect("reads"),
             "old and good"
@@ -247,9 +203,9 @@ mod tests {
         assert!(target.join("inside").is_dir());
         let e = check_output("--out", &target, &[]).expect_err("refused");
         assert!(
-            e.0.starts_with("--out ") && e.0.contains("is a folder"),
+            e.to_string().starts_with("--out ") && e.to_string().contains("is a folder"),
             "{}",
-            e.0
+            e
         );
         std::fs::remove_dir_all(&dir).expect("cleanup");
     }
@@ -262,13 +218,13 @@ mod tests {
         let alias = dir.join(".").join("case.json");
         let e = check_output("--svg", &alias, &[&input]).expect_err("refused");
         assert!(
-            e.0.starts_with("--svg ") && e.0.contains("is the input"),
+            e.to_string().starts_with("--svg ") && e.to_string().contains("is the input"),
             "{}",
-            e.0
+            e
         );
         assert!(check_output("--svg", &dir.join("other.svg"), &[&input]).is_ok());
         let e = check_output("--out", &dir.join("no/such/x.json"), &[]).expect_err("refused");
-        assert!(e.0.contains("folder"), "{}", e.0);
+        assert!(e.to_string().contains("folder"), "{e}");
         assert_eq!(std::fs::read_to_string(&input).expect("reads"), "{}");
         std::fs::remove_dir_all(&dir).expect("cleanup");
     }

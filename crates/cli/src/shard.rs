@@ -2,7 +2,7 @@
 //! rows, Floquet-map lines, sweep directions) among N runs, and the owned JSON schema
 //! header that `geardyn merge` reads back.
 
-use crate::output::InputError;
+use crate::error::{CliError, CliResult};
 use serde::{Deserialize, Serialize};
 
 /// Shard K of N (1-based K).
@@ -19,8 +19,8 @@ const MAX_SHARDS: usize = 100_000;
 
 impl Shard {
     /// Parse `K/N`.
-    pub fn parse(spec: &str) -> Result<Self, InputError> {
-        let bad = |why: &str| InputError(format!("--shard {spec:?}: {why}"));
+    pub fn parse(spec: &str) -> CliResult<Self> {
+        let bad = |why: &str| CliError::BadInput(format!("--shard {spec:?}: {why}"));
         let (k, n) = spec
             .split_once('/')
             .ok_or_else(|| bad("expected K/N, e.g. 2/8"))?;
@@ -59,7 +59,7 @@ impl Shard {
     }
 
     /// Parse an optional `--shard`.
-    pub fn from_arg(spec: Option<&str>) -> Result<Option<Self>, InputError> {
+    pub fn from_arg(spec: Option<&str>) -> CliResult<Option<Self>> {
         spec.map(Self::parse).transpose()
     }
 

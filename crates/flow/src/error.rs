@@ -90,3 +90,11 @@ pub enum FlowError {
         why: String,
     },
 }
+
+impl FlowError {
+    /// True when the input is at fault (an option out of range), false for failures of
+    /// the computation.
+    pub fn is_bad_input(&self) -> bool {
+        matches!(self, FlowError::InvalidOption { .. })
+    }
+}

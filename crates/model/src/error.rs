@@ -93,6 +93,12 @@ impl PartialEq for ModelError {
 }
 
 impl ModelError {
+    /// True when the input is at fault (a case file, a parameter or its name), false for
+    /// an engine failure.
+    pub fn is_bad_input(&self) -> bool {
+        !matches!(self, ModelError::Flow { .. })
+    }
+
     pub(crate) fn field(field: &str, value: f64, rule: &str) -> Self {
         ModelError::InvalidField {
             field: field.to_string(),

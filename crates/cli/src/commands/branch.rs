@@ -2,7 +2,8 @@
 
 use super::{require_damping, setup, Solver};
 use crate::args::{BranchArgs, CommonArgs, ContArgs, JumpsArgs};
-use crate::output::{write_json, InputError, Schema, SolverFailure};
+use crate::error::{CliError, CliResult};
+use crate::output::{write_json, Schema};
 use geardyn_analysis::{branch, jumps, BranchOptions, Jump, JumpKind, Jumps};
 use geardyn_cont::Stop;
 use geardyn_model::{Case, Params};
@@ -15,24 +16,24 @@ fn cont_setup(
     solver: &Solver,
     c: &ContArgs,
     param: &str,
-) -> anyhow::Result<(f64, f64, BranchOptions)> {
+) -> CliResult<(f64, f64, BranchOptions)> {
     let range = case
         .figure
         .as_ref()
         .map(|f| f.omega_range)
         .filter(|_| param == "omega");
     let from = c.from.or(range.map(|r| r[0])).ok_or_else(|| {
-        InputError(format!(
+        CliError::BadInput(format!(
             "--from is required for --param {param} (no figure range applies)"
         ))
     })?;
     let to = c.to.or(range.map(|r| r[1])).ok_or_else(|| {
-        InputError(format!(
+        CliError::BadInput(format!(
             "--to is required for --param {param} (no figure range applies)"
         ))
     })?;
     if !(from.is_finite() && to.is_finite()) || from == to {
-        return Err(InputError(format!(
+        return Err(CliError::BadInput(format!(
             "--from {from} --to {to}: need two different finite values"
         ))
         .into());
@@ -41,10 +42,12 @@ fn cont_setup(
         let mut p = case.params.clone();
         p.set(param, v)
             .and_then(|()| p.validate())
-            .map_err(|e| InputError(format!("{flag} {v}: {e}")))?;
+            .map_err(|e| CliError::BadInput(format!("{flag} {v}: {e}")))?;
     }
     if c.period == 0 || c.period > 16 {
-        return Err(InputError(format!("--period {}: must be between 1 and 16", c.period)).into());
+        return Err(
+            CliError::BadInput(format!("--period {}: must be between 1 and 16", c.period)).into(),
+        );
     }
     let mut opts = BranchOptions {
         flow: solver.flow.clone(),
@@ -80,12 +83,12 @@ fn failed(stop: &Stop) -> Option<String> {
     }
 }
 
-pub(crate) fn run_branch(a: &BranchArgs) -> anyhow::Result<()> {
+pub(crate) fn run_branch(a: &BranchArgs) -> CliResult<()> {
     let (case, solver) = setup(&a.common)?;
     require_damping(&case)?;
     case.params
         .get(&a.param)
-        .map_err(|e| InputError(format!("--param: {e}")))?;
+        .map_err(|e| CliError::BadInput(format!("--param: {e}")))?;
     let (from, to, opts) = cont_setup(&case, &solver, &a.cont, &a.param)?;
     let br = branch(&case.params, &a.param, from, to, &opts)?;
     let fail = failed(&br.status);
@@ -103,7 +106,7 @@ pub(crate) fn run_branch(a: &BranchArgs) -> anyhow::Result<()> {
     };
     write_json(&doc, a.common.out.as_deref())?;
     match fail {
-        Some(reason) => Err(SolverFailure(format!("branch: {reason}")).into()),
+        Some(reason) => Err(CliError::SolverFailure(format!("branch: {reason}")).into()),
         None => Ok(()),
     }
 }
@@ -120,13 +123,15 @@ fn jumps_for(
     solver: &Solver,
     c: &ContArgs,
     all_eps: bool,
-) -> anyhow::Result<Vec<EpsJumps>> {
+) -> CliResult<Vec<EpsJumps>> {
     require_damping(case)?;
     let (from, to, opts) = cont_setup(case, solver, c, "omega")?;
     let eps_values = match (&case.figure, all_eps) {
         (Some(f), true) => f.eps_values.clone(),
         (None, true) => {
-            return Err(InputError("--all-eps: the case has no figure.eps_values".into()).into())
+            return Err(
+                CliError::BadInput("--all-eps: the case has no figure.eps_values".into()).into(),
+            )
         }
         _ => vec![case.params.mesh.eps],
     };
@@ -191,12 +196,13 @@ fn markdown(rows: &[(String, Vec<EpsJumps>)]) -> String {
     s
 }
 
-pub(crate) fn run_jumps(a: &JumpsArgs) -> anyhow::Result<()> {
+pub(crate) fn run_jumps(a: &JumpsArgs) -> CliResult<()> {
     let (case, solver) = setup(&a.common)?;
     if !a.more.is_empty() && !a.markdown {
-        return Err(
-            InputError("--and CASE needs --markdown (one table for several cases)".into()).into(),
-        );
+        return Err(CliError::BadInput(
+            "--and CASE needs --markdown (one table for several cases)".into(),
+        )
+        .into());
     }
     let mut rows = vec![(
         case.name.clone(),
@@ -262,7 +268,7 @@ pub(crate) fn run_jumps(a: &JumpsArgs) -> anyhow::Result<()> {
     };
     write_json(&doc, a.common.out.as_deref())?;
     match fail {
-        Some(reason) => Err(SolverFailure(format!("jumps: {reason}")).into()),
+        Some(reason) => Err(CliError::SolverFailure(format!("jumps: {reason}")).into()),
         None => Ok(()),
     }
 }

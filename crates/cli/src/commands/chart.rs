@@ -6,7 +6,8 @@
 
 use super::{progress, require_damping, setup, Solver};
 use crate::args::ChartArgs;
-use crate::output::{write_json, InputError, SolverFailure};
+use crate::error::{CliError, CliResult};
+use crate::output::write_json;
 use crate::shard::{units, DocSchema, Shard};
 use geardyn_analysis::regime::{
     regime_rows, CellPeriodicity, GridAxis, RegimeOptions, Row, MAX_GRID_POINTS,
@@ -71,8 +72,8 @@ pub(crate) struct ChartDoc {
 }
 
 /// `NAME:FROM:TO` of `--x` / `--y`.
-fn parse_axis(flag: &str, spec: &str, params: &Params) -> Result<(String, f64, f64), InputError> {
-    let bad = |why: String| InputError(format!("{flag} {spec:?}: {why}"));
+fn parse_axis(flag: &str, spec: &str, params: &Params) -> CliResult<(String, f64, f64)> {
+    let bad = |why: String| CliError::BadInput(format!("{flag} {spec:?}: {why}"));
     let parts: Vec<&str> = spec.split(':').collect();
     if parts.len() != 3 {
         return Err(bad("expected NAME:FROM:TO, e.g. omega:0.2:2".into()));
@@ -80,8 +81,8 @@ fn parse_axis(flag: &str, spec: &str, params: &Params) -> Result<(String, f64, f
     let name = parts[0].trim().to_string();
     params
         .get(&name)
-        .map_err(|e| InputError(format!("{flag}: {e}")))?;
-    let num = |s: &str| -> Result<f64, InputError> {
+        .map_err(|e| CliError::BadInput(format!("{flag}: {e}")))?;
+    let num = |s: &str| -> CliResult<f64> {
         s.trim()
             .parse::<f64>()
             .map_err(|_| bad(format!("{:?} is not a number", s.trim())))
@@ -97,12 +98,12 @@ fn parse_axis(flag: &str, spec: &str, params: &Params) -> Result<(String, f64, f
 }
 
 /// `NX:NY` of `--grid`.
-fn parse_grid(spec: &str) -> Result<(usize, usize), InputError> {
-    let bad = |why: &str| InputError(format!("--grid {spec:?}: {why}"));
+fn parse_grid(spec: &str) -> CliResult<(usize, usize)> {
+    let bad = |why: &str| CliError::BadInput(format!("--grid {spec:?}: {why}"));
     let (a, b) = spec
         .split_once(':')
         .ok_or_else(|| bad("expected NX:NY, e.g. 46:26"))?;
-    let n = |s: &str, which: &str| -> Result<usize, InputError> {
+    let n = |s: &str, which: &str| -> CliResult<usize> {
         let v: usize = s
             .trim()
             .parse()
@@ -118,7 +119,7 @@ fn parse_grid(spec: &str) -> Result<(usize, usize), InputError> {
 }
 
 /// Every grid point must be a valid parameter set.
-fn check_points(params: &Params, x: &GridAxis, y: &GridAxis) -> Result<(), InputError> {
+fn check_points(params: &Params, x: &GridAxis, y: &GridAxis) -> CliResult<()> {
     for (flag, ax, other) in [("--x", x, y), ("--y", y, x)] {
         for v in ax.values() {
             let mut p = params.clone();
@@ -126,7 +127,7 @@ fn check_points(params: &Params, x: &GridAxis, y: &GridAxis) -> Result<(), Input
                 .and_then(|()| p.set(&ax.name, v))
                 .and_then(|()| p.validate())
                 .map_err(|e| {
-                    InputError(format!(
+                    CliError::BadInput(format!(
                         "{flag} {}:{}:{}: at {} = {v}: {e}",
                         ax.name, ax.from, ax.to, ax.name
                     ))
@@ -140,7 +141,7 @@ fn check_points(params: &Params, x: &GridAxis, y: &GridAxis) -> Result<(), Input
                 .and_then(|()| p.set(&y.name, yv))
                 .and_then(|()| p.validate())
                 .map_err(|e| {
-                    InputError(format!(
+                    CliError::BadInput(format!(
                         "--x/--y: grid point {} = {xv}, {} = {yv}: {e}",
                         x.name, y.name
                     ))
@@ -150,7 +151,7 @@ fn check_points(params: &Params, x: &GridAxis, y: &GridAxis) -> Result<(), Input
     Ok(())
 }
 
-pub(crate) fn run(a: &ChartArgs) -> anyhow::Result<()> {
+pub(crate) fn run(a: &ChartArgs) -> CliResult<()> {
     let (case, solver) = setup(&a.common)?;
     if let Some(svg) = &a.svg {
         crate::output::check_output("--svg", svg, &[&a.common.case])?;
@@ -159,7 +160,7 @@ pub(crate) fn run(a: &ChartArgs) -> anyhow::Result<()> {
     let (xn, x0, x1) = parse_axis("--x", &a.x, &case.params)?;
     let (yn, y0, y1) = parse_axis("--y", &a.y, &case.params)?;
     if xn == yn {
-        return Err(InputError(format!(
+        return Err(CliError::BadInput(format!(
             "--x and --y are both `{xn}`: choose two different parameters"
         ))
         .into());
@@ -167,7 +168,7 @@ pub(crate) fn run(a: &ChartArgs) -> anyhow::Result<()> {
     let (nx, ny) = parse_grid(&a.grid)?;
     let shard = Shard::from_arg(a.shard.as_deref())?;
     if a.svg.is_some() && shard.is_some_and(|s| s.n > 1) {
-        return Err(InputError(
+        return Err(CliError::BadInput(
             "--svg with --shard: a shard holds part of the grid; draw the SVG with `geardyn merge --svg`"
                 .into(),
         )
@@ -271,7 +272,7 @@ pub(crate) fn run(a: &ChartArgs) -> anyhow::Result<()> {
         doc.status = "failed".into();
         let reason = f.reason.clone();
         write_json(&doc, a.common.out.as_deref())?;
-        return Err(SolverFailure(format!("chart: {reason}")).into());
+        return Err(CliError::SolverFailure(format!("chart: {reason}")).into());
     }
     if let Some(path) = &a.svg {
         write_svg(&doc, path)?;
@@ -280,7 +281,7 @@ pub(crate) fn run(a: &ChartArgs) -> anyhow::Result<()> {
 }
 
 /// Write the SVG of a chart document.
-pub(crate) fn write_svg(doc: &ChartDoc, path: &Path) -> anyhow::Result<()> {
+pub(crate) fn write_svg(doc: &ChartDoc, path: &Path) -> CliResult<()> {
     crate::output::write_picture(path, &chart_svg(doc)?)
 }
 
@@ -386,8 +387,8 @@ fn curve_colour(kind: &str) -> (RGBColor, bool) {
 ///
 /// # Errors
 /// A drawing failure of the backend.
-pub(crate) fn chart_svg(doc: &ChartDoc) -> anyhow::Result<String> {
-    let draw = |e: &dyn std::fmt::Display| anyhow::anyhow!("drawing the SVG failed: {e}");
+pub(crate) fn chart_svg(doc: &ChartDoc) -> CliResult<String> {
+    let draw = |e: &dyn std::fmt::Display| crate::error::CliError::Draw(e.to_string());
     let (width, height, legend_w) = (1000u32, 640u32, 250u32);
     let (x, y) = (&doc.x, &doc.y);
     let (dx, dy) = (
@@ -502,12 +503,12 @@ pub(crate) fn chart_svg(doc: &ChartDoc) -> anyhow::Result<String> {
         // the legend, drawn by hand in the side panel
         let font = ("sans-serif", 13).into_font();
         let mut yy = 60i32;
-        let mut entry = |e: &dyn Fn(i32) -> anyhow::Result<()>, text: String| {
+        let mut entry = |e: &dyn Fn(i32) -> CliResult<()>, text: String| {
             e(yy)?;
             side.draw(&Text::new(text, (40, yy - 6), font.clone()))
                 .map_err(|e| draw(&e))?;
             yy += 24;
-            Ok::<(), anyhow::Error>(())
+            Ok::<(), CliError>(())
         };
         classes.sort_by_key(|&(c, m)| (rank(c), m));
         for &(c, m) in &classes {

@@ -2,12 +2,13 @@
 
 use super::{setup, Solver};
 use crate::args::FloquetMapArgs;
-use crate::output::{write_json, InputError, Schema};
+use crate::error::{CliError, CliResult};
+use crate::output::{write_json, Schema};
 use crate::shard::{units, DocSchema, Shard};
 use geardyn_model::Params;
 use geardyn_stability::{
     floquet_map_from_lines, floquet_map_lines, Axis, AxisError, FloquetMap, MapLine, MapOptions,
-    StabilityError, MAX_AXIS_POINTS,
+    MAX_AXIS_POINTS,
 };
 use serde::{Deserialize, Serialize};
 
@@ -46,13 +47,15 @@ struct MapDoc<'a> {
     map: serde_json::Map<String, serde_json::Value>,
 }
 
-fn map_fields(map: &FloquetMap) -> anyhow::Result<serde_json::Map<String, serde_json::Value>> {
+fn map_fields(map: &FloquetMap) -> CliResult<serde_json::Map<String, serde_json::Value>> {
     match serde_json::to_value(map)? {
         serde_json::Value::Object(mut fields) => {
             fields.remove("schema");
             Ok(fields)
         }
-        _ => Err(anyhow::anyhow!("a Floquet map serializes to a JSON object")),
+        _ => Err(CliError::Serialize(serde::ser::Error::custom(
+            "a Floquet map serializes to a JSON object",
+        ))),
     }
 }
 
@@ -62,11 +65,11 @@ fn axis(
     short: Option<&str>,
     (xy, name): (&str, &str),
     default: &str,
-) -> Result<Axis, InputError> {
-    let bad = |e: AxisError| InputError(e.to_string());
+) -> CliResult<Axis> {
+    let bad = |e: AxisError| CliError::BadInput(e.to_string());
     let flag = format!("--{name}");
     match (named, short) {
-        (Some(_), Some(_)) => Err(InputError(format!(
+        (Some(_), Some(_)) => Err(CliError::BadInput(format!(
             "give the {name} axis once (--{name} or --{xy})"
         ))),
         (Some(spec), None) => Axis::parse(&format!("--{xy}"), spec, MAX_AXIS_POINTS).map_err(bad),
@@ -75,34 +78,19 @@ fn axis(
     }
 }
 
-/// Bad input in a stability error is an input error (exit 2).
-fn classify(e: StabilityError) -> anyhow::Error {
-    match e {
-        StabilityError::Model(m) => anyhow::Error::new(m),
-        other => match other {
-            StabilityError::BadValue { .. }
-            | StabilityError::SameParameter { .. }
-            | StabilityError::InvalidOption { .. }
-            | StabilityError::InvalidRegion { .. } => InputError(other.to_string()).into(),
-            e => anyhow::Error::new(e),
-        },
-    }
-}
-
 /// The whole map's document, and its SVG if asked for.
 fn finish(
     shard: MapShardDoc,
     svg: Option<&std::path::Path>,
     out: Option<&std::path::Path>,
-) -> anyhow::Result<()> {
+) -> CliResult<()> {
     let map = floquet_map_from_lines(
         &shard.params,
         &shard.x_axis,
         &shard.y_axis,
         &shard.options,
         shard.lines,
-    )
-    .map_err(classify)?;
+    )?;
     let doc = MapDoc {
         schema: Schema {
             name: MAP_DOC_SCHEMA,
@@ -129,7 +117,7 @@ pub(crate) fn merge(
     mut shards: Vec<MapShardDoc>,
     svg: Option<&std::path::Path>,
     out: Option<&std::path::Path>,
-) -> anyhow::Result<()> {
+) -> CliResult<()> {
     let mut whole = shards.remove(0);
     for s in shards {
         whole.lines.extend(s.lines);
@@ -137,14 +125,14 @@ pub(crate) fn merge(
     finish(whole, svg, out)
 }
 
-pub(crate) fn run(a: &FloquetMapArgs) -> anyhow::Result<()> {
+pub(crate) fn run(a: &FloquetMapArgs) -> CliResult<()> {
     let (case, solver) = setup(&a.common)?;
     if let Some(svg) = &a.svg {
         crate::output::check_output("--svg", svg, &[&a.common.case])?;
     }
     let shard = Shard::from_arg(a.shard.as_deref())?;
     if a.svg.is_some() && shard.is_some_and(|s| s.n > 1) {
-        return Err(InputError(
+        return Err(CliError::BadInput(
             "--svg with --shard: a shard holds part of the grid; draw the SVG with `geardyn merge --svg`"
                 .into(),
         )
@@ -160,14 +148,13 @@ pub(crate) fn run(a: &FloquetMapArgs) -> anyhow::Result<()> {
     for ax in [&x, &y] {
         case.params
             .get(&ax.name)
-            .map_err(|e| InputError(e.to_string()))?;
+            .map_err(|e| CliError::BadInput(e.to_string()))?;
     }
     let opts = MapOptions {
         boundaries: !a.no_boundaries,
         ..MapOptions::default()
     };
-    let lines =
-        floquet_map_lines(&case.params, &x, &y, &opts, &units(shard, x.n)).map_err(classify)?;
+    let lines = floquet_map_lines(&case.params, &x, &y, &opts, &units(shard, x.n))?;
     let doc = MapShardDoc {
         schema: DocSchema::new(MAP_DOC_SCHEMA, 1),
         case: case.name.clone(),

@@ -12,7 +12,8 @@ use super::floquet_map::{self, MapShardDoc, MAP_DOC_SCHEMA};
 use super::sweep::{SweepDoc, SWEEP_SCHEMA};
 use super::Solver;
 use crate::args::MergeArgs;
-use crate::output::{check_output, write_json, InputError};
+use crate::error::{CliError, CliResult};
+use crate::output::{check_output, write_json};
 use crate::shard::Shard;
 use geardyn_analysis::regime::MAX_GRID_POINTS;
 use geardyn_model::Params;
@@ -29,11 +30,11 @@ struct ShardFile {
     shard: Shard,
 }
 
-fn read(path: &Path) -> Result<Value, InputError> {
+fn read(path: &Path) -> CliResult<Value> {
     let text = geardyn_model::read_limited(path, SHARD_MAX_BYTES)
-        .map_err(|e| InputError(format!("merge: cannot read {}: {e}", path.display())))?;
+        .map_err(|e| CliError::BadInput(format!("merge: cannot read {}: {e}", path.display())))?;
     serde_json::from_str(&text)
-        .map_err(|e| InputError(format!("merge: {}: not JSON: {e}", path.display())))
+        .map_err(|e| CliError::BadInput(format!("merge: {}: not JSON: {e}", path.display())))
 }
 
 fn schema_of(v: &Value) -> String {
@@ -47,24 +48,20 @@ fn schema_of(v: &Value) -> String {
 /// Check that the files are the shards 1..=N of one run, each valid on its own first (see
 /// [`recheck`]; `axes` are its axis fields); `parts` are the fields a shard computes
 /// (excluded from the comparison).
-fn check(
-    files: Vec<(PathBuf, Value)>,
-    parts: &[&str],
-    axes: &[&str],
-) -> Result<Vec<ShardFile>, InputError> {
+fn check(files: Vec<(PathBuf, Value)>, parts: &[&str], axes: &[&str]) -> CliResult<Vec<ShardFile>> {
     let mut out: Vec<ShardFile> = Vec::new();
     for (path, doc) in files {
         let shard: Shard = serde_json::from_value(doc["shard"].clone()).map_err(|_| {
-            InputError(format!(
+            CliError::BadInput(format!(
                 "merge: {}: not a shard (no \"shard\": {{\"k\", \"n\"}}: written without --shard)",
                 path.display()
             ))
         })?;
         shard.check().map_err(|why| {
-            InputError(format!("merge: {}: field `shard`: {why}", path.display()))
+            CliError::BadInput(format!("merge: {}: field `shard`: {why}", path.display()))
         })?;
         if doc["status"] != "ok" {
-            return Err(InputError(format!(
+            return Err(CliError::BadInput(format!(
                 "merge: {}: shard {}/{} has status {} (failure: {}); rerun it",
                 path.display(),
                 shard.k,
@@ -91,7 +88,7 @@ fn check(
     let e0 = envelope(&first.doc);
     for f in &out[1..] {
         if f.shard.n != first.shard.n {
-            return Err(InputError(format!(
+            return Err(CliError::BadInput(format!(
                 "merge: {} is shard {}/{} but {} is shard {}/{}: not one run",
                 f.path.display(),
                 f.shard.k,
@@ -115,7 +112,7 @@ fn check(
                         .and_then(|o| o.keys().find(|k| e0.get(k.as_str()).is_none()).cloned())
                 })
                 .unwrap_or_default();
-            return Err(InputError(format!(
+            return Err(CliError::BadInput(format!(
                 "merge: {} and {} differ in `{key}`: not shards of one run",
                 first.path.display(),
                 f.path.display()
@@ -126,10 +123,14 @@ fn check(
     for k in 1..=n {
         let with: Vec<&ShardFile> = out.iter().filter(|f| f.shard.k == k).collect();
         match with.len() {
-            0 => return Err(InputError(format!("merge: shard {k}/{n} is missing"))),
+            0 => {
+                return Err(CliError::BadInput(format!(
+                    "merge: shard {k}/{n} is missing"
+                )))
+            }
             1 => {}
             _ => {
-                return Err(InputError(format!(
+                return Err(CliError::BadInput(format!(
                     "merge: shard {k}/{n} is given twice ({}, {})",
                     with[0].path.display(),
                     with[1].path.display()
@@ -142,8 +143,8 @@ fn check(
 }
 
 /// An error naming the file and the field of a shard.
-fn bad_field(f: &ShardFile, field: &str, why: impl std::fmt::Display) -> InputError {
-    InputError(format!(
+fn bad_field(f: &ShardFile, field: &str, why: impl std::fmt::Display) -> CliError {
+    CliError::BadInput(format!(
         "merge: {}: field `{field}`: {why}",
         f.path.display()
     ))
@@ -151,7 +152,7 @@ fn bad_field(f: &ShardFile, field: &str, why: impl std::fmt::Display) -> InputEr
 
 /// Re-check what the command line checked when the run started: the parameters, the
 /// solver options, and the axes or grid of the schema. `axes` are the axis fields.
-fn recheck(f: &ShardFile, axes: &[&str]) -> Result<(), InputError> {
+fn recheck(f: &ShardFile, axes: &[&str]) -> CliResult<()> {
     let params: Params =
         serde_json::from_value(f.doc["params"].clone()).map_err(|e| bad_field(f, "params", e))?;
     params.validate().map_err(|e| bad_field(f, "params", e))?;
@@ -193,7 +194,7 @@ fn recheck(f: &ShardFile, axes: &[&str]) -> Result<(), InputError> {
 }
 
 /// The number of points of a sweep shard's grid, checked as `sweep` checks it.
-fn sweep_points(f: &ShardFile) -> Result<usize, InputError> {
+fn sweep_points(f: &ShardFile) -> CliResult<usize> {
     let g = &f.doc["grid"];
     let [from, to, step] = ["from", "to", "step"].map(|k| g[k].as_f64().unwrap_or(f64::NAN));
     // the count in floating point first: a tiny step must not wrap it
@@ -212,9 +213,9 @@ fn sweep_points(f: &ShardFile) -> Result<usize, InputError> {
         .len())
 }
 
-fn typed<T: serde::de::DeserializeOwned>(f: &ShardFile) -> Result<T, InputError> {
+fn typed<T: serde::de::DeserializeOwned>(f: &ShardFile) -> CliResult<T> {
     serde_json::from_value(f.doc.clone()).map_err(|e| {
-        InputError(format!(
+        CliError::BadInput(format!(
             "merge: {}: not a {} document: {e}",
             f.path.display(),
             schema_of(&f.doc)
@@ -222,7 +223,7 @@ fn typed<T: serde::de::DeserializeOwned>(f: &ShardFile) -> Result<T, InputError>
     })
 }
 
-fn merge_chart(shards: &[ShardFile]) -> Result<ChartDoc, InputError> {
+fn merge_chart(shards: &[ShardFile]) -> CliResult<ChartDoc> {
     let mut docs: Vec<ChartDoc> = shards.iter().map(typed).collect::<Result<_, _>>()?;
     for (f, d) in shards.iter().zip(&docs) {
         for (axis, n) in [("x", d.x.n), ("y", d.y.n)] {
@@ -244,7 +245,7 @@ fn merge_chart(shards: &[ShardFile]) -> Result<ChartDoc, InputError> {
         let want = f.shard.units(d.y.n);
         let got: Vec<usize> = d.rows.iter().map(|r| r.j).collect();
         if got != want {
-            return Err(InputError(format!(
+            return Err(CliError::BadInput(format!(
                 "merge: {}: shard {}/{} holds rows {got:?}, expected {want:?}",
                 f.path.display(),
                 f.shard.k,
@@ -252,7 +253,7 @@ fn merge_chart(shards: &[ShardFile]) -> Result<ChartDoc, InputError> {
             )));
         }
         if f.shard.k > 1 && d.curves.is_some() {
-            return Err(InputError(format!(
+            return Err(CliError::BadInput(format!(
                 "merge: {}: only shard 1 traces the curves",
                 f.path.display()
             )));
@@ -267,7 +268,7 @@ fn merge_chart(shards: &[ShardFile]) -> Result<ChartDoc, InputError> {
     Ok(merged)
 }
 
-fn map_shards(shards: &[ShardFile]) -> Result<Vec<MapShardDoc>, InputError> {
+fn map_shards(shards: &[ShardFile]) -> CliResult<Vec<MapShardDoc>> {
     let docs: Vec<MapShardDoc> = shards.iter().map(typed).collect::<Result<_, _>>()?;
     for (f, d) in shards.iter().zip(&docs) {
         for (field, axis) in [("x_axis", &d.x_axis), ("y_axis", &d.y_axis)] {
@@ -296,7 +297,7 @@ fn map_shards(shards: &[ShardFile]) -> Result<Vec<MapShardDoc>, InputError> {
         let want = f.shard.units(d.x_axis.n);
         let got: Vec<usize> = d.lines.iter().map(|l| l.i).collect();
         if got != want {
-            return Err(InputError(format!(
+            return Err(CliError::BadInput(format!(
                 "merge: {}: shard {}/{} holds x lines {got:?}, expected {want:?}",
                 f.path.display(),
                 f.shard.k,
@@ -307,7 +308,7 @@ fn map_shards(shards: &[ShardFile]) -> Result<Vec<MapShardDoc>, InputError> {
     Ok(docs)
 }
 
-fn merge_sweep(shards: &[ShardFile]) -> Result<SweepDoc, InputError> {
+fn merge_sweep(shards: &[ShardFile]) -> CliResult<SweepDoc> {
     let mut docs: Vec<SweepDoc> = shards.iter().map(typed).collect::<Result<_, _>>()?;
     let (mut up, mut down) = (None, None);
     for (f, d) in shards.iter().zip(&docs) {
@@ -326,7 +327,7 @@ fn merge_sweep(shards: &[ShardFile]) -> Result<SweepDoc, InputError> {
                 continue;
             }
             if let Some(k) = slot.replace(f.shard.k) {
-                return Err(InputError(format!(
+                return Err(CliError::BadInput(format!(
                     "merge: the {name} sweep is in shard {k} and in shard {} ({}): not one run",
                     f.shard.k,
                     f.path.display()
@@ -343,7 +344,7 @@ fn merge_sweep(shards: &[ShardFile]) -> Result<SweepDoc, InputError> {
     Ok(merged)
 }
 
-pub(crate) fn run(a: &MergeArgs) -> anyhow::Result<()> {
+pub(crate) fn run(a: &MergeArgs) -> CliResult<()> {
     let inputs: Vec<&Path> = a.files.iter().map(PathBuf::as_path).collect();
     if let Some(out) = &a.out {
         check_output("--out", out, &inputs)?;
@@ -351,17 +352,17 @@ pub(crate) fn run(a: &MergeArgs) -> anyhow::Result<()> {
     if let Some(svg) = &a.svg {
         check_output("--svg", svg, &inputs)?;
         if a.out.as_deref().is_some_and(|o| o == svg.as_path()) {
-            return Err(InputError("--svg: the same file as --out".into()).into());
+            return Err(CliError::BadInput("--svg: the same file as --out".into()).into());
         }
     }
     let files: Vec<(PathBuf, Value)> = a
         .files
         .iter()
         .map(|p| Ok((p.clone(), read(p)?)))
-        .collect::<Result<_, InputError>>()?;
+        .collect::<CliResult<_>>()?;
     let schema = schema_of(&files[0].1);
     if let Some((p, v)) = files.iter().find(|(_, v)| schema_of(v) != schema) {
-        return Err(InputError(format!(
+        return Err(CliError::BadInput(format!(
             "merge: {} is {} but {} is {schema}: not shards of one run",
             p.display(),
             schema_of(v),
@@ -370,7 +371,7 @@ pub(crate) fn run(a: &MergeArgs) -> anyhow::Result<()> {
         .into());
     }
     if a.svg.is_some() && schema == format!("{SWEEP_SCHEMA}/1") {
-        return Err(InputError(format!(
+        return Err(CliError::BadInput(format!(
             "merge --svg: a sweep has no SVG (charts and Floquet maps do), not {schema}"
         ))
         .into());
@@ -392,7 +393,7 @@ pub(crate) fn run(a: &MergeArgs) -> anyhow::Result<()> {
             let doc = merge_sweep(&check(files, &["up", "down"], &[])?)?;
             write_json(&doc, a.out.as_deref())
         }
-        other => Err(InputError(format!(
+        other => Err(CliError::BadInput(format!(
             "merge: {}: not a chart, floquet-map or sweep output (schema {other}); merge joins shards of geardyn.chart/1, geardyn.floquet_map/1, geardyn.sweep/1",
             a.files[0].display()
         ))

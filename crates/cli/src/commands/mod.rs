@@ -10,7 +10,7 @@ mod simulate;
 mod sweep;
 
 use crate::args::{Cli, Command, CommonArgs, MagnusArg};
-use crate::output::InputError;
+use crate::error::{CliError, CliResult};
 use geardyn_analysis::sweep::grid;
 use geardyn_flow::{FlowOptions, MagnusOrder, SteadyOptions};
 use geardyn_model::Case;
@@ -22,7 +22,7 @@ pub(crate) use geardyn_analysis::Solver;
 ///
 /// # Errors
 /// Input errors (exit 2) and solver failures (exit 1).
-pub fn run(cli: Cli) -> anyhow::Result<()> {
+pub fn run(cli: Cli) -> CliResult<()> {
     match cli.command {
         Command::Simulate(a) => simulate::run(&a),
         Command::Sweep(a) => sweep::run(&a),
@@ -36,17 +36,17 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
 }
 
 /// Parse `NAME=VALUE` pairs.
-fn parse_sets(sets: &[String]) -> Result<Vec<(String, f64)>, InputError> {
+fn parse_sets(sets: &[String]) -> CliResult<Vec<(String, f64)>> {
     sets.iter()
         .map(|s| {
             let (k, v) = s
                 .split_once('=')
                 .filter(|(k, _)| !k.trim().is_empty())
-                .ok_or_else(|| InputError(format!("--set {s:?}: expected NAME=VALUE")))?;
+                .ok_or_else(|| CliError::BadInput(format!("--set {s:?}: expected NAME=VALUE")))?;
             let v: f64 = v
                 .trim()
                 .parse()
-                .map_err(|_| InputError(format!("--set {k}: {v:?} is not a number")))?;
+                .map_err(|_| CliError::BadInput(format!("--set {k}: {v:?} is not a number")))?;
             Ok((k.trim().to_string(), v))
         })
         .collect()
@@ -62,7 +62,7 @@ pub(crate) struct RunConfig {
 
 impl RunConfig {
     /// Load the case, apply `--set`, build the validated solver settings.
-    pub fn load(c: &CommonArgs) -> anyhow::Result<Self> {
+    pub fn load(c: &CommonArgs) -> CliResult<Self> {
         if let Some(out) = &c.out {
             crate::output::check_output("--out", out, &[&c.case])?;
         }
@@ -75,7 +75,7 @@ impl RunConfig {
     }
 
     /// [`RunConfig::load`] for a run that marches to steady states (needs damping).
-    pub fn steady(c: &CommonArgs) -> anyhow::Result<Self> {
+    pub fn steady(c: &CommonArgs) -> CliResult<Self> {
         let cfg = Self::load(c)?;
         require_damping(&cfg.case)?;
         Ok(cfg)
@@ -87,13 +87,13 @@ impl RunConfig {
         from: Option<f64>,
         to: Option<f64>,
         step: f64,
-    ) -> anyhow::Result<OmegaAxis> {
+    ) -> CliResult<OmegaAxis> {
         let range = self.case.figure.as_ref().map(|f| f.omega_range);
         let from = from.or(range.map(|r| r[0])).ok_or_else(|| {
-            InputError("--from is required: the case has no figure.omega_range".into())
+            CliError::BadInput("--from is required: the case has no figure.omega_range".into())
         })?;
         let to = to.or(range.map(|r| r[1])).ok_or_else(|| {
-            InputError("--to is required: the case has no figure.omega_range".into())
+            CliError::BadInput("--to is required: the case has no figure.omega_range".into())
         })?;
         Ok(OmegaAxis {
             from,
@@ -117,13 +117,13 @@ pub(crate) struct OmegaAxis {
 }
 
 /// Load the case, apply `--set`, build the validated solver settings.
-pub(crate) fn setup(c: &CommonArgs) -> anyhow::Result<(Case, Solver)> {
+pub(crate) fn setup(c: &CommonArgs) -> CliResult<(Case, Solver)> {
     let cfg = RunConfig::load(c)?;
     Ok((cfg.case, cfg.solver))
 }
 
 /// The validated solver settings of `c` (no case file needed).
-pub(crate) fn solver_of(c: &CommonArgs) -> anyhow::Result<Solver> {
+pub(crate) fn solver_of(c: &CommonArgs) -> CliResult<Solver> {
     let flow = FlowOptions {
         order: match c.order {
             MagnusArg::Four => MagnusOrder::Four,
@@ -133,20 +133,23 @@ pub(crate) fn solver_of(c: &CommonArgs) -> anyhow::Result<Solver> {
         cells: c.cells,
         ..FlowOptions::default()
     };
-    flow.validate().map_err(|e| InputError(e.to_string()))?;
+    flow.validate()
+        .map_err(|e| CliError::BadInput(e.to_string()))?;
     let steady = SteadyOptions {
         tol: c.steady_tol,
         max_periods: c.max_periods,
         ..SteadyOptions::default()
     };
-    steady.validate().map_err(|e| InputError(e.to_string()))?;
+    steady
+        .validate()
+        .map_err(|e| CliError::BadInput(e.to_string()))?;
     Ok(Solver { flow, steady })
 }
 
 /// Damping must be positive for a steady state to be reached.
-pub(crate) fn require_damping(case: &Case) -> Result<(), InputError> {
+pub(crate) fn require_damping(case: &Case) -> CliResult<()> {
     if case.params.mesh.zeta <= 0.0 {
-        return Err(InputError(format!(
+        return Err(CliError::BadInput(format!(
             "invalid parameter `zeta` = {}: must be > 0 for a steady state (an undamped system never settles)",
             case.params.mesh.zeta
         )));

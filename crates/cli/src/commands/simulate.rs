@@ -3,7 +3,8 @@
 
 use super::{RunConfig, Solver};
 use crate::args::SimulateArgs;
-use crate::output::{write_json, InputError, Schema};
+use crate::error::{CliError, CliResult};
+use crate::output::{write_json, Schema};
 use geardyn_analysis::simulation::{simulate, HistorySpec};
 use geardyn_analysis::Response;
 use geardyn_flow::{Crossing, PwlSystem};
@@ -34,30 +35,32 @@ struct SimulateDoc<'a> {
     crossings: Vec<Crossing>,
 }
 
-fn parse_x0(s: &str, n: usize) -> Result<Vec<f64>, InputError> {
+fn parse_x0(s: &str, n: usize) -> CliResult<Vec<f64>> {
     let x: Result<Vec<f64>, _> = s.split(',').map(|v| v.trim().parse::<f64>()).collect();
-    let x =
-        x.map_err(|_| InputError(format!("--x0 {s:?}: expected {n} comma-separated numbers")))?;
+    let x = x.map_err(|_| {
+        CliError::BadInput(format!("--x0 {s:?}: expected {n} comma-separated numbers"))
+    })?;
     if x.len() != n {
-        return Err(InputError(format!(
+        return Err(CliError::BadInput(format!(
             "--x0: expected {n} finite numbers [q; q'], got {}",
             x.len()
         )));
     }
     if let Some(v) = x.iter().find(|v| !v.is_finite()) {
-        return Err(InputError(format!(
+        return Err(CliError::BadInput(format!(
             "--x0: {v} is not finite: expected {n} finite numbers [q; q']"
         )));
     }
     Ok(x)
 }
 
-pub(crate) fn run(a: &SimulateArgs) -> anyhow::Result<()> {
+pub(crate) fn run(a: &SimulateArgs) -> CliResult<()> {
     let RunConfig { case, solver } = RunConfig::steady(&a.common)?;
     if a.periods == 0 || a.periods > 100_000 || a.samples == 0 || a.samples > 100_000 {
-        return Err(
-            InputError("--periods and --samples must be between 1 and 100000".into()).into(),
-        );
+        return Err(CliError::BadInput(
+            "--periods and --samples must be between 1 and 100000".into(),
+        )
+        .into());
     }
     let sys = GearSystem::new(&case.params)?;
     let x0 = match &a.x0 {

@@ -2,7 +2,8 @@
 
 use super::{progress, RunConfig, Solver};
 use crate::args::{DirectionArg, SweepArgs};
-use crate::output::{write_json, SolverFailure};
+use crate::error::{CliError, CliResult};
+use crate::output::write_json;
 use crate::shard::{units, DocSchema, Shard};
 use geardyn_analysis::sweep::{sweep, SweepFailure, SweepSpec};
 use geardyn_analysis::Response;
@@ -45,7 +46,7 @@ pub(crate) struct GridDoc {
     step: f64,
 }
 
-pub(crate) fn run(a: &SweepArgs) -> anyhow::Result<()> {
+pub(crate) fn run(a: &SweepArgs) -> CliResult<()> {
     let cfg = RunConfig::steady(&a.common)?;
     let shard = Shard::from_arg(a.shard.as_deref())?;
     let axis = cfg.omega_axis(a.from, a.to, a.step)?;
@@ -113,7 +114,7 @@ pub(crate) fn run(a: &SweepArgs) -> anyhow::Result<()> {
                 reason: reason.clone(),
             });
             write_json(&doc, a.common.out.as_deref())?;
-            return Err(SolverFailure(format!("{name} sweep: {reason}")).into());
+            return Err(CliError::SolverFailure(format!("{name} sweep: {reason}")).into());
         }
     }
     if let Some(b) = bar {

@@ -2,6 +2,7 @@
 //! histories, of the physical figures and of the bifurcation diagrams, as SVG.
 
 use super::plot::{figure_svg, Panel, Series, Style};
+use crate::error::CliResult;
 use geardyn_analysis::paper::bifurcation::{Bifurcation, BIF_STARTS};
 use geardyn_analysis::paper::physical::{PhysPoint, PhysicalFigure};
 use geardyn_analysis::paper::{Curve, FigureData, HistoryCurve};
@@ -181,7 +182,7 @@ pub(crate) fn figure(
     plots: &[String],
     with_branch: bool,
     omega: f64,
-) -> anyhow::Result<String> {
+) -> CliResult<String> {
     let (key, panels) = if data.curves.is_empty() {
         (
             format!("steady p(t) over one response period at Omega_h = {omega}"),
@@ -203,7 +204,7 @@ pub(crate) fn figure(
 ///
 /// # Errors
 /// Drawing failures.
-pub(crate) fn physical(fig: &PhysicalFigure) -> anyhow::Result<String> {
+pub(crate) fn physical(fig: &PhysicalFigure) -> CliResult<String> {
     let rpm = fig.rpm;
     let mut series = Vec::new();
     for (i, c) in fig.curves.iter().enumerate() {
@@ -252,7 +253,7 @@ pub(crate) fn bifurcation(
     title: &str,
     b: &Bifurcation,
     (from, to): (f64, f64),
-) -> anyhow::Result<String> {
+) -> CliResult<String> {
     let axis = "Omega_h (dimensionless mesh frequency)";
     let mut panels = Vec::new();
     let mut exponents = Vec::new();

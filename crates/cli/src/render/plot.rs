@@ -1,6 +1,7 @@
 //! SVG line charts of the paper's figures (plotters): stacked panels sharing a
 //! horizontal axis, one colour per curve family (eps value), with a legend.
 
+use crate::error::CliResult;
 use plotters::prelude::*;
 
 /// How a series is drawn.
@@ -109,8 +110,8 @@ pub(crate) fn figure_svg(
     panels: &[Panel],
     width: u32,
     panel_height: u32,
-) -> anyhow::Result<String> {
-    let draw = |e: &dyn std::fmt::Display| anyhow::anyhow!("drawing the SVG failed: {e}");
+) -> CliResult<String> {
+    let draw = |e: &dyn std::fmt::Display| crate::error::CliError::Draw(e.to_string());
     let head = 56;
     let height = head + panel_height * panels.len().max(1) as u32;
     let mut out = String::new();

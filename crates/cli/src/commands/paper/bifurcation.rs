@@ -2,7 +2,8 @@
 
 use super::write_figure;
 use crate::commands::Solver;
-use crate::output::{InputError, Schema};
+use crate::error::{CliError, CliResult};
+use crate::output::Schema;
 use crate::render;
 use geardyn_analysis::paper::bifurcation::{bifurcation, Diagram, BIF_SAMPLES};
 use geardyn_flow::lyapunov::LyapunovOptions;
@@ -25,9 +26,9 @@ struct BifurcationDoc<'a> {
 }
 
 /// Parse `FROM:TO:STEP`.
-fn parse_range(spec: &str) -> Result<(f64, f64, f64), InputError> {
+fn parse_range(spec: &str) -> CliResult<(f64, f64, f64)> {
     let bad = || {
-        InputError(format!(
+        CliError::BadInput(format!(
             "--bifurcation {spec:?}: expected FROM:TO:STEP, e.g. 1.2:1.8:0.02"
         ))
     };
@@ -44,16 +45,11 @@ fn parse_range(spec: &str) -> Result<(f64, f64, f64), InputError> {
 }
 
 /// The bifurcation diagrams of the figure of `case`: `figNN-bifurcation.{json,svg}`.
-pub(super) fn diagrams(
-    case: &Case,
-    solver: &Solver,
-    spec: &str,
-    out: &Path,
-) -> anyhow::Result<usize> {
+pub(super) fn diagrams(case: &Case, solver: &Solver, spec: &str, out: &Path) -> CliResult<usize> {
     let fig = case
         .figure
         .as_ref()
-        .ok_or_else(|| InputError(format!("case {}: no `figure` block", case.name)))?;
+        .ok_or_else(|| CliError::BadInput(format!("case {}: no `figure` block", case.name)))?;
     let range = parse_range(spec)?;
     let b = bifurcation(case, fig, solver, range)?;
     let title = format!(

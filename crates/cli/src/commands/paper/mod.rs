@@ -7,7 +7,8 @@ mod physical;
 
 use super::{solver_of, RunConfig, Solver};
 use crate::args::{CommonArgs, MagnusArg, PaperArgs};
-use crate::output::{write_json, InputError, Schema};
+use crate::error::{CliError, CliResult};
+use crate::output::{write_json, Schema};
 use crate::render;
 use geardyn_analysis::paper::physical::PHYSICAL_FIGURES;
 use geardyn_analysis::paper::{Curve, FigureJob, HistoryCurve, FIGURES, PLOTS};
@@ -47,7 +48,7 @@ fn status(failures: usize) -> &'static str {
 }
 
 /// Write `stem.json` and `stem.svg` into `out`.
-fn write_figure<T: Serialize>(out: &Path, stem: &str, doc: &T, svg: &str) -> anyhow::Result<()> {
+fn write_figure<T: Serialize>(out: &Path, stem: &str, doc: &T, svg: &str) -> CliResult<()> {
     write_json(doc, Some(&out.join(format!("{stem}.json"))))?;
     let svg_path = out.join(format!("{stem}.svg"));
     crate::output::write_picture(&svg_path, svg)
@@ -60,13 +61,13 @@ fn figure(
     step: f64,
     max_steps: usize,
     out: &Path,
-) -> anyhow::Result<usize> {
+) -> CliResult<usize> {
     let fig = case
         .figure
         .as_ref()
-        .ok_or_else(|| InputError(format!("case {}: no `figure` block", case.name)))?;
+        .ok_or_else(|| CliError::BadInput(format!("case {}: no `figure` block", case.name)))?;
     if let Some(q) = fig.plots.iter().find(|q| !PLOTS.contains(&q.as_str())) {
-        return Err(InputError(format!("case {}: unknown plot {q:?}", case.name)).into());
+        return Err(CliError::BadInput(format!("case {}: unknown plot {q:?}", case.name)).into());
     }
     let job = FigureJob::new(case, fig, solver, step, max_steps)?;
     let data = job.run();
@@ -101,16 +102,15 @@ fn figure(
 }
 
 /// The figure numbers of `FIG` (a number or `all`).
-fn numbers(fig: &str) -> Result<Vec<u32>, InputError> {
+fn numbers(fig: &str) -> CliResult<Vec<u32>> {
     if fig.eq_ignore_ascii_case("all") {
         return Ok(FIGURES.to_vec());
     }
-    let n: u32 = fig
-        .trim()
-        .parse()
-        .map_err(|_| InputError(format!("FIG {fig:?}: expected a figure number or `all`")))?;
+    let n: u32 = fig.trim().parse().map_err(|_| {
+        CliError::BadInput(format!("FIG {fig:?}: expected a figure number or `all`"))
+    })?;
     if !FIGURES.contains(&n) {
-        return Err(InputError(format!(
+        return Err(CliError::BadInput(format!(
             "FIG {n}: geardyn reproduces figures {FIGURES:?} (or `all`)"
         )));
     }
@@ -131,16 +131,16 @@ fn common(a: &PaperArgs, case: PathBuf) -> CommonArgs {
     }
 }
 
-pub(crate) fn run(a: &PaperArgs) -> anyhow::Result<()> {
+pub(crate) fn run(a: &PaperArgs) -> CliResult<()> {
     let numbers = numbers(&a.fig)?;
     if !(a.step.is_finite() && a.step > 0.0) {
-        return Err(InputError(format!("--step {}: must be > 0", a.step)).into());
+        return Err(CliError::BadInput(format!("--step {}: must be > 0", a.step)).into());
     }
     if a.max_steps == 0 {
-        return Err(InputError("--max-steps: must be >= 1".into()).into());
+        return Err(CliError::BadInput("--max-steps: must be >= 1".into()).into());
     }
     std::fs::create_dir_all(&a.out)
-        .map_err(|e| InputError(format!("--out {}: {e}", a.out.display())))?;
+        .map_err(|e| CliError::BadInput(format!("--out {}: {e}", a.out.display())))?;
     for n in numbers {
         let t = Instant::now();
         if let Some((_, stem)) = PHYSICAL_FIGURES.iter().find(|(f, _)| *f == n) {

@@ -2,6 +2,7 @@
 
 use super::{status, write_figure};
 use crate::commands::Solver;
+use crate::error::CliResult;
 use crate::output::Schema;
 use crate::render;
 use geardyn_analysis::paper::physical::{physical_figure, PhysCurve, PHYSICAL_RANGE};
@@ -45,7 +46,7 @@ pub(super) fn physical(
     solver: &Solver,
     step: f64,
     out: &Path,
-) -> anyhow::Result<usize> {
+) -> CliResult<usize> {
     let fig = physical_figure(number, pc, solver, step)?;
     let failures = fig.failures();
     let doc = PhysDoc {
