@@ -13,10 +13,13 @@ use geardyn_model::{GearSystem, ModelError, Params, OMEGA_MAX};
 fn field(field: &str, value: f64, rule: &str) -> ModelError {
     ModelError::InvalidField {
         field: field.to_string(),
-        value: value.to_string(),
+        value: geardyn_model::show(value),
         rule: rule.to_string(),
     }
 }
+
+/// Most points of one grid.
+pub const MAX_POINTS: usize = 1_000_000;
 
 /// The W grid `from, from + step, ..., to` (inclusive to rounding).
 ///
@@ -49,10 +52,10 @@ pub fn grid(from: f64, to: f64, step: f64) -> Result<Vec<f64>, ModelError> {
     if step <= 0.0 {
         return Err(field("step", step, "must be > 0"));
     }
-    let n = ((to - from) / step + 1e-9).floor() as usize + 1;
-    if n > 1_000_000 {
-        return Err(field("step", step, "gives more than 10^6 points"));
-    }
+    // counted in floating point first: a tiny step overflows any integer
+    let points = ((to - from) / step + 1e-9).floor() + 1.0;
+    let n = geardyn_flow::count::ceil_count(points, "sweep points", MAX_POINTS)
+        .map_err(|_| field("step", step, "gives more than 10^6 points"))?;
     Ok((0..n).map(|i| from + i as f64 * step).collect())
 }
 

@@ -35,9 +35,12 @@ pub fn check_output(flag: &str, path: &Path, inputs: &[&Path]) -> CliResult<()> 
         if m.is_dir() {
             return Err(bad("is a folder".into()));
         }
+        if is_stream(path, &m) {
+            return Ok(());
+        }
         if !m.is_file() {
             return Err(bad(
-                "is not a regular file (a device, FIFO or socket)".into()
+                "is not a regular file, a FIFO, a terminal or /dev/null".into(),
             ));
         }
     }
@@ -55,6 +58,38 @@ pub fn check_output(flag: &str, path: &Path, inputs: &[&Path]) -> CliResult<()> 
         .open(&probe)
         .map_err(|e| bad(format!("cannot create a file in {}: {e}", dir.display())))?;
     let _ = std::fs::remove_file(&probe);
+    Ok(())
+}
+
+/// An output written in place, never renamed over (a rename would replace the node
+/// itself): a FIFO, the null device or a terminal. Other devices (`/dev/full`, a disk)
+/// are refused before any work.
+fn is_stream(path: &Path, m: &std::fs::Metadata) -> bool {
+    use std::io::IsTerminal;
+    use std::os::unix::fs::{FileTypeExt, MetadataExt};
+    let t = m.file_type();
+    if t.is_fifo() {
+        return true;
+    }
+    if !t.is_char_device() {
+        return false;
+    }
+    let null = std::fs::metadata("/dev/null").is_ok_and(|n| n.rdev() == m.rdev());
+    null || std::fs::OpenOptions::new()
+        .write(true)
+        .open(path)
+        .is_ok_and(|f| f.is_terminal())
+}
+
+/// [`check_output`] for `--svg`, which must also not be the JSON's `--out`.
+///
+/// # Errors
+/// [`CliError::BadInput`].
+pub fn check_svg(svg: &Path, out: Option<&Path>, inputs: &[&Path]) -> CliResult<()> {
+    check_output("--svg", svg, inputs)?;
+    if out.is_some_and(|o| o == svg || same_file(o, svg)) {
+        return Err(CliError::BadInput("--svg: the same file as --out".into()));
+    }
     Ok(())
 }
 
@@ -95,7 +130,8 @@ fn temp_path(path: &Path) -> PathBuf {
 
 /// Write `bytes` to `path` atomically and durably: a temporary file in the same folder,
 /// flushed to disk, renamed over `path`, the folder flushed. A failure at any point leaves
-/// the old `path` as it was.
+/// the old `path` as it was. An existing character device or FIFO (`/dev/null`) is
+/// written directly.
 ///
 /// # Errors
 /// The I/O error, with the path.
@@ -108,6 +144,13 @@ fn write_atomic_with(
     path: &Path,
     fill: impl FnOnce(&mut std::fs::File) -> std::io::Result<()>,
 ) -> CliResult<()> {
+    if std::fs::metadata(path).is_ok_and(|m| is_stream(path, &m)) {
+        let result = std::fs::OpenOptions::new()
+            .write(true)
+            .open(path)
+            .and_then(|mut f| fill(&mut f).and_then(|()| f.flush()));
+        return result.map_err(CliError::io(format!("writing {}", path.display())));
+    }
     let tmp = temp_path(path);
     let result = (|| -> std::io::Result<()> {
         let mut f = std::fs::OpenOptions::new()
@@ -208,6 +251,20 @@ mod tests {
             e
         );
         std::fs::remove_dir_all(&dir).expect("cleanup");
+    }
+
+    #[test]
+    fn a_device_is_written_in_place() {
+        use std::os::unix::fs::FileTypeExt;
+        let null = Path::new("/dev/null");
+        check_output("--out", null, &[]).expect("/dev/null is a valid output");
+        write_atomic(null, b"discarded").expect("written");
+        assert!(
+            std::fs::metadata(null).is_ok_and(|m| m.file_type().is_char_device()),
+            "still the device"
+        );
+        let e = check_output("--out", Path::new("/dev/full"), &[]).expect_err("refused");
+        assert!(e.to_string().contains("not a regular file"), "{e}");
     }
 
     #[test]

@@ -4,6 +4,12 @@ use crate::magnus::MagnusOrder;
 use crate::FlowError;
 use serde::{Deserialize, Serialize};
 
+/// Smallest `tol`: the one-period products carry rounding of about 4 eps sqrt(cells)
+/// (>= 3e-15 relative), which the Richardson estimate subtracts, so a smaller tolerance
+/// is met only where that subtraction happens to leave nothing (fig04 meets 2e-18 but
+/// not 5e-18): no cell count reaches it by resolving the truncation error.
+pub const TOL_MIN: f64 = 1e-15;
+
 /// Options of [`crate::Engine`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -55,6 +61,12 @@ impl FlowOptions {
         };
         if !(self.tol.is_finite() && self.tol > 0.0) {
             return bad("tol", "must be a finite number > 0");
+        }
+        if self.tol < TOL_MIN {
+            return bad(
+                "tol",
+                "must be >= 1e-15: below it the propagator's rounding hides the error estimate, so no cell count reaches it",
+            );
         }
         if let Some(c) = self.cells {
             if c == 0 || c > self.max_cells {

@@ -154,7 +154,7 @@ fn check_points(params: &Params, x: &GridAxis, y: &GridAxis) -> CliResult<()> {
 pub(crate) fn run(a: &ChartArgs) -> CliResult<()> {
     let (case, solver) = setup(&a.common)?;
     if let Some(svg) = &a.svg {
-        crate::output::check_output("--svg", svg, &[&a.common.case])?;
+        crate::output::check_svg(svg, a.common.out.as_deref(), &[&a.common.case])?;
     }
     require_damping(&case)?;
     let (xn, x0, x1) = parse_axis("--x", &a.x, &case.params)?;

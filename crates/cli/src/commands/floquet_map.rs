@@ -128,7 +128,7 @@ pub(crate) fn merge(
 pub(crate) fn run(a: &FloquetMapArgs) -> CliResult<()> {
     let (case, solver) = setup(&a.common)?;
     if let Some(svg) = &a.svg {
-        crate::output::check_output("--svg", svg, &[&a.common.case])?;
+        crate::output::check_svg(svg, a.common.out.as_deref(), &[&a.common.case])?;
     }
     let shard = Shard::from_arg(a.shard.as_deref())?;
     if a.svg.is_some() && shard.is_some_and(|s| s.n > 1) {

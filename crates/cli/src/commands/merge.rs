@@ -350,10 +350,7 @@ pub(crate) fn run(a: &MergeArgs) -> CliResult<()> {
         check_output("--out", out, &inputs)?;
     }
     if let Some(svg) = &a.svg {
-        check_output("--svg", svg, &inputs)?;
-        if a.out.as_deref().is_some_and(|o| o == svg.as_path()) {
-            return Err(CliError::BadInput("--svg: the same file as --out".into()).into());
-        }
+        crate::output::check_svg(svg, a.out.as_deref(), &inputs)?;
     }
     let files: Vec<(PathBuf, Value)> = a
         .files

@@ -13,7 +13,7 @@ use crate::args::{Cli, Command, CommonArgs, MagnusArg};
 use crate::error::{CliError, CliResult};
 use geardyn_analysis::sweep::grid;
 use geardyn_flow::{FlowOptions, MagnusOrder, SteadyOptions};
-use geardyn_model::Case;
+use geardyn_model::{show, Case};
 
 /// The solver settings of a run, validated and echoed into every output.
 pub(crate) use geardyn_analysis::Solver;
@@ -95,11 +95,19 @@ impl RunConfig {
         let to = to.or(range.map(|r| r[1])).ok_or_else(|| {
             CliError::BadInput("--to is required: the case has no figure.omega_range".into())
         })?;
+        let values = grid(from, to, step)?;
+        // every value lies between the two ends: the ends obey the omega rule, so all do
+        for (flag, v) in [("--from", from), ("--to", to)] {
+            self.case
+                .params
+                .with("omega", v)
+                .map_err(|e| CliError::BadInput(format!("{flag} {}: {e}", show(v))))?;
+        }
         Ok(OmegaAxis {
             from,
             to,
             step,
-            values: grid(from, to, step)?,
+            values,
         })
     }
 }

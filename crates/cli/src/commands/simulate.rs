@@ -35,6 +35,12 @@ struct SimulateDoc<'a> {
     crossings: Vec<Crossing>,
 }
 
+/// Largest |entry| of `--x0` (the bound of every parameter).
+const X0_MAX: f64 = 1e6;
+
+/// Most samples of one time history (`--periods` x `--samples`, held in memory).
+const MAX_HISTORY: usize = 1_000_000;
+
 fn parse_x0(s: &str, n: usize) -> CliResult<Vec<f64>> {
     let x: Result<Vec<f64>, _> = s.split(',').map(|v| v.trim().parse::<f64>()).collect();
     let x = x.map_err(|_| {
@@ -51,6 +57,13 @@ fn parse_x0(s: &str, n: usize) -> CliResult<Vec<f64>> {
             "--x0: {v} is not finite: expected {n} finite numbers [q; q']"
         )));
     }
+    // the parameters' bound: a larger state overflows the crossing search's polynomials
+    if let Some(v) = x.iter().find(|v| v.abs() > X0_MAX) {
+        return Err(CliError::BadInput(format!(
+            "--x0: {} must be at most 1e6 in magnitude (as the parameters)",
+            geardyn_model::show(*v)
+        )));
+    }
     Ok(x)
 }
 
@@ -61,6 +74,15 @@ pub(crate) fn run(a: &SimulateArgs) -> CliResult<()> {
             "--periods and --samples must be between 1 and 100000".into(),
         )
         .into());
+    }
+    // each at most 1e5: the product fits a usize
+    if a.periods * a.samples > MAX_HISTORY {
+        return Err(CliError::BadInput(format!(
+            "--periods {} x --samples {} = {} samples: at most 10^6 in one history",
+            a.periods,
+            a.samples,
+            a.periods * a.samples
+        )));
     }
     let sys = GearSystem::new(&case.params)?;
     let x0 = match &a.x0 {

@@ -51,6 +51,9 @@ pub(super) fn diagrams(case: &Case, solver: &Solver, spec: &str, out: &Path) -> 
         .as_ref()
         .ok_or_else(|| CliError::BadInput(format!("case {}: no `figure` block", case.name)))?;
     let range = parse_range(spec)?;
+    // the grid's rules (the point count above all) before any work, naming the flag
+    geardyn_analysis::sweep::grid(range.0, range.1, range.2)
+        .map_err(|e| CliError::BadInput(format!("--bifurcation {spec:?}: {e}")))?;
     let b = bifurcation(case, fig, solver, range)?;
     let title = format!(
         "Fig. {}: Poincare samples of p and largest Lyapunov exponent",
