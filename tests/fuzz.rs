@@ -19,6 +19,18 @@ use std::collections::BTreeMap;
 /// Cases of the test (the example takes any number).
 pub const CI_CASES: u32 = 2000;
 
+/// A cap on the engine work of an accepted case, so that a run of 10^6 cases fits in
+/// minutes: the same parser, rules and checks of the outcome, with fewer cells allowed
+/// (a larger count or tolerance is then refused or fails, and says so) and fewer periods
+/// marched.
+#[derive(Debug, Clone, Copy)]
+pub struct Budget {
+    /// `FlowOptions::max_cells`.
+    pub max_cells: usize,
+    /// At most this many periods to a steady state (a budget of 0 stays 0, refused).
+    pub max_periods: usize,
+}
+
 /// How one fuzz case ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum Outcome {
@@ -187,7 +199,7 @@ fn one_line(e: &dyn std::fmt::Display) -> Result<(), TestCaseError> {
 ///
 /// # Errors
 /// A broken contract (a panic is caught by the runner).
-pub fn run_one(inp: &Input) -> Result<Outcome, TestCaseError> {
+pub fn run_one(inp: &Input, budget: Option<Budget>) -> Result<Outcome, TestCaseError> {
     let mut v = base(inp.rotor);
     let mut cut = None;
     for e in &inp.edits {
@@ -242,16 +254,20 @@ pub fn run_one(inp: &Input) -> Result<Outcome, TestCaseError> {
         one_line(&e)?;
         return Ok(Outcome::Rule);
     }
-    let flow = FlowOptions {
+    let mut flow = FlowOptions {
         tol: inp.tol,
         cells: inp.cells,
         ..FlowOptions::default()
     };
-    let steady = SteadyOptions {
+    let mut steady = SteadyOptions {
         tol: inp.steady_tol,
         max_periods: inp.max_periods,
         ..SteadyOptions::default()
     };
+    if let Some(b) = budget {
+        flow.max_cells = b.max_cells;
+        steady.max_periods = steady.max_periods.min(b.max_periods);
+    }
     if let Err(e) = flow.validate().and_then(|()| steady.validate()) {
         one_line(&e)?;
         return Ok(Outcome::Rule);
@@ -306,12 +322,21 @@ pub struct Report {
     pub counts: BTreeMap<Outcome, u64>,
     /// Broken cases by class: count and the first input with its message.
     pub broken: BTreeMap<String, (u64, String)>,
+    /// Cases run (fewer than asked when a time limit ended the run).
+    pub ran: u64,
 }
 
 /// Run `cases` random inputs (a fixed seed), every one of them: a broken case is counted
 /// in its class and the run goes on, so one run shows every class it meets.
-/// `quiet` silences the panic messages (the example; a test keeps them).
-pub fn fuzz(cases: u32, quiet: bool) -> Report {
+/// `quiet` silences the panic messages (the example; a test keeps them); `budget` caps
+/// the engine work of each accepted case; the run stops early at `until` (the example's
+/// wall-clock limit; [`Report::ran`] says how many ran).
+pub fn fuzz(
+    cases: u32,
+    quiet: bool,
+    budget: Option<Budget>,
+    until: Option<std::time::Instant>,
+) -> Report {
     let mut runner = TestRunner::deterministic();
     let strategy = input();
     let mut report = Report::default();
@@ -321,11 +346,15 @@ pub fn fuzz(cases: u32, quiet: bool) -> Report {
         old
     });
     for _ in 0..cases {
+        if until.is_some_and(|t| std::time::Instant::now() >= t) {
+            break;
+        }
+        report.ran += 1;
         let Ok(tree) = strategy.new_tree(&mut runner) else {
             continue;
         };
         let inp = tree.current();
-        let why = match std::panic::catch_unwind(|| run_one(&inp)) {
+        let why = match std::panic::catch_unwind(|| run_one(&inp, budget)) {
             Ok(Ok(o)) => {
                 *report.counts.entry(o).or_insert(0) += 1;
                 continue;
@@ -358,7 +387,8 @@ pub fn fuzz(cases: u32, quiet: bool) -> Report {
 
 #[test]
 fn fuzz_cases_reach_the_engine_and_end_cleanly() {
-    let report = fuzz(CI_CASES, false);
+    let report = fuzz(CI_CASES, false, None, None);
+    assert_eq!(report.ran, u64::from(CI_CASES));
     let broken: Vec<String> = report
         .broken
         .values()
