@@ -35,8 +35,7 @@ fn cont_setup(
     if !(from.is_finite() && to.is_finite()) || from == to {
         return Err(CliError::BadInput(format!(
             "--from {from} --to {to}: need two different finite values"
-        ))
-        .into());
+        )));
     }
     for (flag, v) in [("--from", from), ("--to", to)] {
         let mut p = case.params.clone();
@@ -45,9 +44,10 @@ fn cont_setup(
             .map_err(|e| CliError::BadInput(format!("{flag} {v}: {e}")))?;
     }
     if c.period == 0 || c.period > 16 {
-        return Err(
-            CliError::BadInput(format!("--period {}: must be between 1 and 16", c.period)).into(),
-        );
+        return Err(CliError::BadInput(format!(
+            "--period {}: must be between 1 and 16",
+            c.period
+        )));
     }
     let mut opts = BranchOptions {
         flow: solver.flow.clone(),
@@ -106,7 +106,7 @@ pub(crate) fn run_branch(a: &BranchArgs) -> CliResult<()> {
     };
     write_json(&doc, a.common.out.as_deref())?;
     match fail {
-        Some(reason) => Err(CliError::SolverFailure(format!("branch: {reason}")).into()),
+        Some(reason) => Err(CliError::SolverFailure(format!("branch: {reason}"))),
         None => Ok(()),
     }
 }
@@ -129,9 +129,9 @@ fn jumps_for(
     let eps_values = match (&case.figure, all_eps) {
         (Some(f), true) => f.eps_values.clone(),
         (None, true) => {
-            return Err(
-                CliError::BadInput("--all-eps: the case has no figure.eps_values".into()).into(),
-            )
+            return Err(CliError::BadInput(
+                "--all-eps: the case has no figure.eps_values".into(),
+            ))
         }
         _ => vec![case.params.mesh.eps],
     };
@@ -201,8 +201,7 @@ pub(crate) fn run_jumps(a: &JumpsArgs) -> CliResult<()> {
     if !a.more.is_empty() && !a.markdown {
         return Err(CliError::BadInput(
             "--and CASE needs --markdown (one table for several cases)".into(),
-        )
-        .into());
+        ));
     }
     let mut rows = vec![(
         case.name.clone(),
@@ -268,7 +267,7 @@ pub(crate) fn run_jumps(a: &JumpsArgs) -> CliResult<()> {
     };
     write_json(&doc, a.common.out.as_deref())?;
     match fail {
-        Some(reason) => Err(CliError::SolverFailure(format!("jumps: {reason}")).into()),
+        Some(reason) => Err(CliError::SolverFailure(format!("jumps: {reason}"))),
         None => Ok(()),
     }
 }

@@ -162,8 +162,7 @@ pub(crate) fn run(a: &ChartArgs) -> CliResult<()> {
     if xn == yn {
         return Err(CliError::BadInput(format!(
             "--x and --y are both `{xn}`: choose two different parameters"
-        ))
-        .into());
+        )));
     }
     let (nx, ny) = parse_grid(&a.grid)?;
     let shard = Shard::from_arg(a.shard.as_deref())?;
@@ -171,8 +170,7 @@ pub(crate) fn run(a: &ChartArgs) -> CliResult<()> {
         return Err(CliError::BadInput(
             "--svg with --shard: a shard holds part of the grid; draw the SVG with `geardyn merge --svg`"
                 .into(),
-        )
-        .into());
+        ));
     }
     let x = GridAxis {
         name: xn,
@@ -272,7 +270,7 @@ pub(crate) fn run(a: &ChartArgs) -> CliResult<()> {
         doc.status = "failed".into();
         let reason = f.reason.clone();
         write_json(&doc, a.common.out.as_deref())?;
-        return Err(CliError::SolverFailure(format!("chart: {reason}")).into());
+        return Err(CliError::SolverFailure(format!("chart: {reason}")));
     }
     if let Some(path) = &a.svg {
         write_svg(&doc, path)?;

@@ -135,8 +135,7 @@ pub(crate) fn run(a: &FloquetMapArgs) -> CliResult<()> {
         return Err(CliError::BadInput(
             "--svg with --shard: a shard holds part of the grid; draw the SVG with `geardyn merge --svg`"
                 .into(),
-        )
-        .into());
+        ));
     }
     let x = axis(
         a.x.as_deref(),

@@ -364,14 +364,12 @@ pub(crate) fn run(a: &MergeArgs) -> CliResult<()> {
             p.display(),
             schema_of(v),
             files[0].0.display()
-        ))
-        .into());
+        )));
     }
     if a.svg.is_some() && schema == format!("{SWEEP_SCHEMA}/1") {
         return Err(CliError::BadInput(format!(
             "merge --svg: a sweep has no SVG (charts and Floquet maps do), not {schema}"
-        ))
-        .into());
+        )));
     }
     match schema.as_str() {
         s if s == format!("{CHART_SCHEMA}/1") => {
@@ -393,7 +391,6 @@ pub(crate) fn run(a: &MergeArgs) -> CliResult<()> {
         other => Err(CliError::BadInput(format!(
             "merge: {}: not a chart, floquet-map or sweep output (schema {other}); merge joins shards of geardyn.chart/1, geardyn.floquet_map/1, geardyn.sweep/1",
             a.files[0].display()
-        ))
-        .into()),
+        ))),
     }
 }

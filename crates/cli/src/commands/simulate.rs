@@ -72,8 +72,7 @@ pub(crate) fn run(a: &SimulateArgs) -> CliResult<()> {
     if a.periods == 0 || a.periods > 100_000 || a.samples == 0 || a.samples > 100_000 {
         return Err(CliError::BadInput(
             "--periods and --samples must be between 1 and 100000".into(),
-        )
-        .into());
+        ));
     }
     // each at most 1e5: the product fits a usize
     if a.periods * a.samples > MAX_HISTORY {

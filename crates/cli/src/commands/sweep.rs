@@ -114,7 +114,7 @@ pub(crate) fn run(a: &SweepArgs) -> CliResult<()> {
                 reason: reason.clone(),
             });
             write_json(&doc, a.common.out.as_deref())?;
-            return Err(CliError::SolverFailure(format!("{name} sweep: {reason}")).into());
+            return Err(CliError::SolverFailure(format!("{name} sweep: {reason}")));
         }
     }
     if let Some(b) = bar {

@@ -67,7 +67,10 @@ fn figure(
         .as_ref()
         .ok_or_else(|| CliError::BadInput(format!("case {}: no `figure` block", case.name)))?;
     if let Some(q) = fig.plots.iter().find(|q| !PLOTS.contains(&q.as_str())) {
-        return Err(CliError::BadInput(format!("case {}: unknown plot {q:?}", case.name)).into());
+        return Err(CliError::BadInput(format!(
+            "case {}: unknown plot {q:?}",
+            case.name
+        )));
     }
     let job = FigureJob::new(case, fig, solver, step, max_steps)?;
     let data = job.run();
@@ -134,10 +137,13 @@ fn common(a: &PaperArgs, case: PathBuf) -> CommonArgs {
 pub(crate) fn run(a: &PaperArgs) -> CliResult<()> {
     let numbers = numbers(&a.fig)?;
     if !(a.step.is_finite() && a.step > 0.0) {
-        return Err(CliError::BadInput(format!("--step {}: must be > 0", a.step)).into());
+        return Err(CliError::BadInput(format!(
+            "--step {}: must be > 0",
+            a.step
+        )));
     }
     if a.max_steps == 0 {
-        return Err(CliError::BadInput("--max-steps: must be >= 1".into()).into());
+        return Err(CliError::BadInput("--max-steps: must be >= 1".into()));
     }
     std::fs::create_dir_all(&a.out)
         .map_err(|e| CliError::BadInput(format!("--out {}: {e}", a.out.display())))?;
