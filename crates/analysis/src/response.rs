@@ -150,7 +150,40 @@ pub fn steady_on(
         &orbit,
         k,
     );
+    if !r.is_finite() {
+        // finite states whose squares or ratios overflowed (a motion near 1e300, a
+        // subnormal mean load): an explicit failure, never an `inf` or `null` measure
+        return Err(FlowError::NonFinite { t: f64::NAN });
+    }
     Ok((r, end.state))
+}
+
+impl Response {
+    /// Whether every measure, the dynamic factor and the state are finite.
+    pub fn is_finite(&self) -> bool {
+        let m = |x: &Option<Measures>| {
+            x.as_ref().is_none_or(|m| {
+                [m.a, m.m, m.max, m.min, m.rms]
+                    .iter()
+                    .all(|v| v.is_finite())
+            })
+        };
+        [
+            self.residual,
+            self.p_a,
+            self.p_m,
+            self.p_max,
+            self.p_min,
+            self.p_rms,
+            self.crossings_per_period,
+        ]
+        .iter()
+        .all(|v| v.is_finite())
+            && m(&self.y1)
+            && m(&self.y2)
+            && self.dynamic_factor.is_none_or(f64::is_finite)
+            && self.state.iter().all(|v| v.is_finite())
+    }
 }
 
 /// Mesh periods of one response period: the period found, else the longest looked for.
