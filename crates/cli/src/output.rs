@@ -1,8 +1,6 @@
-//! The JSON envelope (schema, case, parameters, solver settings), where it goes, and
-//! exit codes.
+//! The JSON envelope (schema, case, parameters, solver settings) and where it goes.
 
-use anyhow::Context;
-use geardyn_model::ModelError;
+use crate::error::{CliError, CliResult};
 use serde::Serialize;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -16,58 +14,16 @@ pub struct Schema {
     pub version: u32,
 }
 
-/// An input error: exit code 2.
-#[derive(Debug, thiserror::Error)]
-#[error("{0}")]
-pub struct InputError(pub String);
-
-/// A solver failure after partial output was written: exit code 1.
-#[derive(Debug, thiserror::Error)]
-#[error("{0}")]
-pub struct SolverFailure(pub String);
-
-/// Exit code for an error: 2 for bad input, 1 for a solver failure.
-pub fn exit_code(err: &anyhow::Error) -> u8 {
-    if err.downcast_ref::<InputError>().is_some() {
-        return 2;
-    }
-    if let Some(geardyn_cont::ContError::InvalidOption { .. }) = err.downcast_ref() {
-        return 2;
-    }
-    if let Some(e) = err.downcast_ref::<geardyn_analysis::AnalysisError>() {
-        return if e.is_bad_input() { 2 } else { 1 };
-    }
-    match err.downcast_ref::<ModelError>() {
-        Some(ModelError::Flow { .. }) | None => 1,
-        Some(_) => 2,
-    }
-}
-
-/// The one-line message of an error: its text, then each cause in the chain that the
-/// text does not already contain (error types that print their source inline would
-/// otherwise show it twice).
-pub fn message(err: &anyhow::Error) -> String {
-    let mut msg = err.to_string();
-    for cause in err.chain().skip(1) {
-        let c = cause.to_string();
-        if !msg.contains(&c) {
-            msg.push_str(": ");
-            msg.push_str(&c);
-        }
-    }
-    msg
-}
-
 /// Check an output path before any work: its folder exists, it is not a folder itself,
 /// it can be created there, and it is none of `inputs` (the same file by canonical path
 /// or inode). Errors name `flag` and exit with code 2.
 ///
 /// # Errors
-/// [`InputError`].
-pub fn check_output(flag: &str, path: &Path, inputs: &[&Path]) -> Result<(), InputError> {
-    let bad = |why: String| InputError(format!("{flag} {}: {why}", path.display()));
+/// [`CliError::BadInput`].
+pub fn check_output(flag: &str, path: &Path, inputs: &[&Path]) -> CliResult<()> {
+    let bad = |why: String| CliError::BadInput(format!("{flag} {}: {why}", path.display()));
     if path.as_os_str().is_empty() {
-        return Err(InputError(format!("{flag}: the path is empty")));
+        return Err(CliError::BadInput(format!("{flag}: the path is empty")));
     }
     let dir = folder(path);
     match std::fs::metadata(&dir) {
@@ -79,9 +35,12 @@ pub fn check_output(flag: &str, path: &Path, inputs: &[&Path]) -> Result<(), Inp
         if m.is_dir() {
             return Err(bad("is a folder".into()));
         }
+        if is_stream(path, &m) {
+            return Ok(());
+        }
         if !m.is_file() {
             return Err(bad(
-                "is not a regular file (a device, FIFO or socket)".into()
+                "is not a regular file, a FIFO, a terminal or /dev/null".into(),
             ));
         }
     }
@@ -99,6 +58,38 @@ pub fn check_output(flag: &str, path: &Path, inputs: &[&Path]) -> Result<(), Inp
         .open(&probe)
         .map_err(|e| bad(format!("cannot create a file in {}: {e}", dir.display())))?;
     let _ = std::fs::remove_file(&probe);
+    Ok(())
+}
+
+/// An output written in place, never renamed over (a rename would replace the node
+/// itself): a FIFO, the null device or a terminal. Other devices (`/dev/full`, a disk)
+/// are refused before any work.
+fn is_stream(path: &Path, m: &std::fs::Metadata) -> bool {
+    use std::io::IsTerminal;
+    use std::os::unix::fs::{FileTypeExt, MetadataExt};
+    let t = m.file_type();
+    if t.is_fifo() {
+        return true;
+    }
+    if !t.is_char_device() {
+        return false;
+    }
+    let null = std::fs::metadata("/dev/null").is_ok_and(|n| n.rdev() == m.rdev());
+    null || std::fs::OpenOptions::new()
+        .write(true)
+        .open(path)
+        .is_ok_and(|f| f.is_terminal())
+}
+
+/// [`check_output`] for `--svg`, which must also not be the JSON's `--out`.
+///
+/// # Errors
+/// [`CliError::BadInput`].
+pub fn check_svg(svg: &Path, out: Option<&Path>, inputs: &[&Path]) -> CliResult<()> {
+    check_output("--svg", svg, inputs)?;
+    if out.is_some_and(|o| o == svg || same_file(o, svg)) {
+        return Err(CliError::BadInput("--svg: the same file as --out".into()));
+    }
     Ok(())
 }
 
@@ -139,11 +130,12 @@ fn temp_path(path: &Path) -> PathBuf {
 
 /// Write `bytes` to `path` atomically and durably: a temporary file in the same folder,
 /// flushed to disk, renamed over `path`, the folder flushed. A failure at any point leaves
-/// the old `path` as it was.
+/// the old `path` as it was. An existing character device or FIFO (`/dev/null`) is
+/// written directly.
 ///
 /// # Errors
 /// The I/O error, with the path.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> CliResult<()> {
     write_atomic_with(path, |f| f.write_all(bytes))
 }
 
@@ -151,7 +143,14 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
 fn write_atomic_with(
     path: &Path,
     fill: impl FnOnce(&mut std::fs::File) -> std::io::Result<()>,
-) -> anyhow::Result<()> {
+) -> CliResult<()> {
+    if std::fs::metadata(path).is_ok_and(|m| is_stream(path, &m)) {
+        let result = std::fs::OpenOptions::new()
+            .write(true)
+            .open(path)
+            .and_then(|mut f| fill(&mut f).and_then(|()| f.flush()));
+        return result.map_err(CliError::io(format!("writing {}", path.display())));
+    }
     let tmp = temp_path(path);
     let result = (|| -> std::io::Result<()> {
         let mut f = std::fs::OpenOptions::new()
@@ -167,7 +166,7 @@ fn write_atomic_with(
     if result.is_err() {
         let _ = std::fs::remove_file(&tmp);
     }
-    result.with_context(|| format!("writing {}", path.display()))
+    result.map_err(CliError::io(format!("writing {}", path.display())))
 }
 
 /// Write `doc` as pretty JSON to `out` (atomically) or stdout. A closed stdout (`| head`)
@@ -175,8 +174,8 @@ fn write_atomic_with(
 ///
 /// # Errors
 /// Serialization or I/O failure.
-pub fn write_json<T: Serialize>(doc: &T, out: Option<&Path>) -> anyhow::Result<()> {
-    let mut text = serde_json::to_string_pretty(doc).context("serializing the output")?;
+pub fn write_json<T: Serialize>(doc: &T, out: Option<&Path>) -> CliResult<()> {
+    let mut text = serde_json::to_string_pretty(doc)?;
     text.push('\n');
     match out {
         Some(p) => write_atomic(p, text.as_bytes()),
@@ -188,11 +187,11 @@ pub fn write_json<T: Serialize>(doc: &T, out: Option<&Path>) -> anyhow::Result<(
 ///
 /// # Errors
 /// Any other I/O failure.
-pub fn write_stdout(bytes: &[u8]) -> anyhow::Result<()> {
+pub fn write_stdout(bytes: &[u8]) -> CliResult<()> {
     let mut so = std::io::stdout().lock();
     match so.write_all(bytes).and_then(|()| so.flush()) {
         Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
-        r => r.context("writing to stdout"),
+        r => r.map_err(CliError::io("writing to stdout")),
     }
 }
 
@@ -201,8 +200,8 @@ pub fn write_stdout(bytes: &[u8]) -> anyhow::Result<()> {
 ///
 /// # Errors
 /// The I/O error, saying that the JSON was kept.
-pub fn write_picture(path: &Path, svg: &str) -> anyhow::Result<()> {
-    write_atomic(path, svg.as_bytes()).context("the picture was not written (the JSON was)")
+pub fn write_picture(path: &Path, svg: &str) -> CliResult<()> {
+    write_atomic(path, svg.as_bytes()).map_err(|e| CliError::Picture(Box::new(e)))
 }
 
 #[cfg(test)]
@@ -226,7 +225,7 @@ mod tests {
             Err(std::io::Error::other("disk full"))
         })
         .expect_err("the injected failure is reported");
-        assert!(format!("{err:#}").contains("disk full"), "{err:#}");
+        assert!(err.message().contains("disk full"), "{}", err.message());
         assert_eq!(
             std::fs::read_to_string(&target).expect("reads"),
             "old and good"
@@ -247,11 +246,25 @@ mod tests {
         assert!(target.join("inside").is_dir());
         let e = check_output("--out", &target, &[]).expect_err("refused");
         assert!(
-            e.0.starts_with("--out ") && e.0.contains("is a folder"),
+            e.to_string().starts_with("--out ") && e.to_string().contains("is a folder"),
             "{}",
-            e.0
+            e
         );
         std::fs::remove_dir_all(&dir).expect("cleanup");
+    }
+
+    #[test]
+    fn a_device_is_written_in_place() {
+        use std::os::unix::fs::FileTypeExt;
+        let null = Path::new("/dev/null");
+        check_output("--out", null, &[]).expect("/dev/null is a valid output");
+        write_atomic(null, b"discarded").expect("written");
+        assert!(
+            std::fs::metadata(null).is_ok_and(|m| m.file_type().is_char_device()),
+            "still the device"
+        );
+        let e = check_output("--out", Path::new("/dev/full"), &[]).expect_err("refused");
+        assert!(e.to_string().contains("not a regular file"), "{e}");
     }
 
     #[test]
@@ -262,13 +275,13 @@ mod tests {
         let alias = dir.join(".").join("case.json");
         let e = check_output("--svg", &alias, &[&input]).expect_err("refused");
         assert!(
-            e.0.starts_with("--svg ") && e.0.contains("is the input"),
+            e.to_string().starts_with("--svg ") && e.to_string().contains("is the input"),
             "{}",
-            e.0
+            e
         );
         assert!(check_output("--svg", &dir.join("other.svg"), &[&input]).is_ok());
         let e = check_output("--out", &dir.join("no/such/x.json"), &[]).expect_err("refused");
-        assert!(e.0.contains("folder"), "{}", e.0);
+        assert!(e.to_string().contains("folder"), "{e}");
         assert_eq!(std::fs::read_to_string(&input).expect("reads"), "{}");
         std::fs::remove_dir_all(&dir).expect("cleanup");
     }
