@@ -229,6 +229,8 @@ pub struct RowFailure {
 ///
 /// # Errors
 /// [`RowFailure`] for the first point that fails.
+// the failure carries the row's sweeps so far; one per row, so its size costs nothing
+#[allow(clippy::result_large_err)]
 pub fn regime_row(
     params: &Params,
     x: &GridAxis,
@@ -289,10 +291,14 @@ pub fn regime_rows(
     progress: &(dyn Fn() + Sync),
 ) -> Vec<Result<Row, RowFailure>> {
     rows.par_iter()
-        .map(|&j| {
-            let r = regime_row(params, x, y, j, opts);
-            progress();
-            r
-        })
+        // see regime_row: one failure per row
+        .map(
+            #[allow(clippy::result_large_err)]
+            |&j| {
+                let r = regime_row(params, x, y, j, opts);
+                progress();
+                r
+            },
+        )
         .collect()
 }

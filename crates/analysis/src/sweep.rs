@@ -93,6 +93,8 @@ fn point(s: &SweepSpec<'_>, value: f64, x: Option<&[f64]>) -> Result<Response, A
 /// # Errors
 /// [`SweepFailure`] with the points done so far; an unknown name or an invalid value
 /// fails at the first point.
+// the failure carries the points done so far; one per sweep, so its size costs nothing
+#[allow(clippy::result_large_err)]
 pub fn sweep(
     s: &SweepSpec<'_>,
     values: &[f64],
