@@ -134,9 +134,9 @@ def test_bad_input_message_is_the_cli_message(cli, sets):
 def test_solver_error_is_a_runtime_error_with_the_partial_result():
     assert issubclass(geardyn.SolverError, RuntimeError)
     assert not issubclass(geardyn.SolverError, ValueError)
-    # a step budget of one period cannot reach a steady state: a solver failure
+    # a propagator tolerance no cell count reaches: a solver failure (exit 1 in the CLI)
     with pytest.raises(geardyn.SolverError) as e:
-        geardyn.sweep("fig04", from_=0.5, to=0.6, step=0.05, direction="up", max_periods=1)
+        geardyn.sweep("fig04", from_=0.5, to=0.6, step=0.05, direction="up", tol=1e-300)
     assert "sweep" in str(e.value)
     assert e.value.partial["status"] == "failed"
 
