@@ -151,7 +151,7 @@ def branch(case, from_=None, to=None, param="omega", period=1, **sets):
     """The branch of periodic orbits of ``period`` forcing periods in ``param`` over
     ``[from_, to]`` (the figure's W range by default), by pseudo-arclength continuation.
 
-    Returns a dict: ``points`` (numpy arrays ``value``, ``p_a``, ``p_m``, ``p_max``,
+    Returns a dict: ``points`` (numpy arrays ``value`` (of ``param``), ``p_a``, ``p_m``, ``p_max``,
     ``p_min``, ``stable`` (bool), ``multipliers`` (complex, one row per point, largest
     modulus first)), ``special_points`` (list of dicts: kind, value, p_a, multipliers as
     complex ...), ``status`` and ``stats``. A failed continuation raises
@@ -162,13 +162,19 @@ def branch(case, from_=None, to=None, param="omega", period=1, **sets):
         _native.branch(_case_arg(case), _sets(sets), opts, from_, to, str(param), int(period))
     )
     pts = doc.pop("points")
-    cols = _columns(pts, ("value", "p_a", "p_m", "p_max", "p_min", "residual"))
+    name = doc["param"]
+    cols = _columns(pts, ("p_a", "p_m", "p_max", "p_min", "residual"))
+    cols["value"] = np.asarray([p[name] for p in pts], dtype=float)
     cols["stable"] = np.asarray([p["stable"] for p in pts], dtype=bool)
     cols["multipliers"] = np.asarray(_multipliers(pts), dtype=complex).reshape(len(pts), -1)
     doc["points"] = cols
     doc["point_records"] = pts
+    specials = []
     for sp in doc["special_points"]:
-        sp["multipliers"] = np.asarray([complex(re, im) for re, im in sp["multipliers"]], dtype=complex)
+        flat = dict(sp.get("data", {}), kind=sp["kind"], value=sp[name])
+        flat["multipliers"] = np.asarray([complex(re, im) for re, im in flat.get("multipliers", [])], dtype=complex)
+        specials.append(flat)
+    doc["special_points"] = specials
     reason = _stop_reason(doc)
     if reason is not None:
         _fail(doc, f"branch: {reason}")
