@@ -195,7 +195,10 @@ def jumps(case, from_=None, to=None, **sets):
     reason = _stop_reason(doc)
     if reason is not None:
         _fail(doc, f"jumps: {reason}")
-    return doc["jumps"]
+    order = ("kind", "omega", "p_a_before", "p_a_after", "omega_after", "period_after",
+             "contact_before", "contact_after")
+    return [dict(sorted(j.items(), key=lambda kv: order.index(kv[0]) if kv[0] in order else len(order)))
+            for j in doc["jumps"]]
 
 
 def table(rows):
