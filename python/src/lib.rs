@@ -52,7 +52,9 @@ fn simulate(
     samples: usize,
     transient: bool,
 ) -> PyResult<String> {
-    detached(py, || runs::simulate(&case, &sets, opts, periods, samples, transient))
+    detached(py, || {
+        runs::simulate(&case, &sets, opts, periods, samples, transient)
+    })
 }
 
 /// Carry-sweeps in W: `direction` is `up`, `down` or `both`.
@@ -68,7 +70,9 @@ fn sweep(
     step: f64,
     direction: String,
 ) -> PyResult<String> {
-    detached(py, || runs::sweep(&case, &sets, opts, from, to, step, &direction))
+    detached(py, || {
+        runs::sweep(&case, &sets, opts, from, to, step, &direction)
+    })
 }
 
 /// The branch of periodic orbits in `param` over `[from, to]`.
@@ -84,7 +88,9 @@ fn branch(
     param: String,
     period: usize,
 ) -> PyResult<String> {
-    detached(py, || runs::branch(&case, &sets, opts, from, to, &param, period))
+    detached(py, || {
+        runs::branch(&case, &sets, opts, from, to, &param, period)
+    })
 }
 
 /// The jumps of the W range (the figure's range by default).

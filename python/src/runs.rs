@@ -5,10 +5,10 @@
 use crate::cases::resolve;
 use crate::errors::Failure;
 use crate::{to_json, Opts, Sets};
-use geardyn_flow::{FlowOptions, SteadyOptions};
 use geardyn_analysis::simulation::{simulate as run_simulation, HistorySpec};
 use geardyn_analysis::sweep::{grid, sweep as run_sweep, SweepFailure, SweepSpec};
 use geardyn_analysis::{branch as run_branch, jumps as run_jumps, BranchOptions, Solver};
+use geardyn_flow::{FlowOptions, SteadyOptions};
 use geardyn_model::{Case, GearSystem};
 use serde_json::{json, Value};
 
@@ -47,7 +47,11 @@ fn solver(opts: Opts) -> Result<Solver, Failure> {
 }
 
 /// The fields every document starts with.
-fn head(schema: &str, case: &Case, solver: &Solver) -> Result<serde_json::Map<String, Value>, Failure> {
+fn head(
+    schema: &str,
+    case: &Case,
+    solver: &Solver,
+) -> Result<serde_json::Map<String, Value>, Failure> {
     let v = json!({
         "schema": {"name": schema, "version": 1},
         "case": case.name,
@@ -75,14 +79,17 @@ fn merge<T: serde::Serialize>(
 
 pub fn simulate(
     case: &str,
-    sets: &Sets, opts: Opts,
+    sets: &Sets,
+    opts: Opts,
     periods: usize,
     samples: usize,
     transient: bool,
 ) -> Result<String, Failure> {
     let case = steady_case(case, sets)?;
     if periods == 0 || periods > 100_000 || samples == 0 || samples > 100_000 {
-        return Err(input("periods and samples must be between 1 and 100000".into()));
+        return Err(input(
+            "periods and samples must be between 1 and 100000".into(),
+        ));
     }
     let solver = solver(opts)?;
     let sys = GearSystem::new(&case.params)?;
@@ -92,11 +99,23 @@ pub fn simulate(
         transient,
     };
     let sim = run_simulation(&sys, &sys.static_state(), &solver, spec)?;
-    let names: &[&str] = if sys.dof() == 3 { &["y1", "y2", "p"] } else { &["p"] };
+    let names: &[&str] = if sys.dof() == 3 {
+        &["y1", "y2", "p"]
+    } else {
+        &["p"]
+    };
     let n = sys.dof();
     let mut series = serde_json::Map::new();
     for (i, name) in names.iter().enumerate() {
-        let col = |k: usize| Value::from(sim.history.states.iter().map(|z| z[k]).collect::<Vec<f64>>());
+        let col = |k: usize| {
+            Value::from(
+                sim.history
+                    .states
+                    .iter()
+                    .map(|z| z[k])
+                    .collect::<Vec<f64>>(),
+            )
+        };
         series.insert((*name).to_string(), col(i));
         series.insert(format!("{name}_dot"), col(n + i));
     }
@@ -114,12 +133,17 @@ pub fn simulate(
 /// A bound given, or the figure's W range.
 fn bound(case: &Case, v: Option<f64>, i: usize, name: &str) -> Result<f64, Failure> {
     v.or(case.figure.as_ref().map(|f| f.omega_range[i]))
-        .ok_or_else(|| input(format!("{name} is required: the case has no figure.omega_range")))
+        .ok_or_else(|| {
+            input(format!(
+                "{name} is required: the case has no figure.omega_range"
+            ))
+        })
 }
 
 pub fn sweep(
     case: &str,
-    sets: &Sets, opts: Opts,
+    sets: &Sets,
+    opts: Opts,
     from: Option<f64>,
     to: Option<f64>,
     step: f64,
@@ -186,10 +210,14 @@ fn cont_setup(
         .map(|f| f.omega_range)
         .filter(|_| param == "omega");
     let from = from.or(range.map(|r| r[0])).ok_or_else(|| {
-        input(format!("from_ is required for param {param} (no figure range applies)"))
+        input(format!(
+            "from_ is required for param {param} (no figure range applies)"
+        ))
     })?;
     let to = to.or(range.map(|r| r[1])).ok_or_else(|| {
-        input(format!("to is required for param {param} (no figure range applies)"))
+        input(format!(
+            "to is required for param {param} (no figure range applies)"
+        ))
     })?;
     if !(from.is_finite() && to.is_finite()) || from == to {
         return Err(input(format!(
@@ -216,7 +244,8 @@ fn cont_setup(
 
 pub fn branch(
     case: &str,
-    sets: &Sets, opts: Opts,
+    sets: &Sets,
+    opts: Opts,
     from: Option<f64>,
     to: Option<f64>,
     param: &str,
@@ -234,7 +263,13 @@ pub fn branch(
     merge(doc, &br)
 }
 
-pub fn jumps(case: &str, sets: &Sets, opts: Opts, from: Option<f64>, to: Option<f64>) -> Result<String, Failure> {
+pub fn jumps(
+    case: &str,
+    sets: &Sets,
+    opts: Opts,
+    from: Option<f64>,
+    to: Option<f64>,
+) -> Result<String, Failure> {
     let case = steady_case(case, sets)?;
     let solver = solver(opts)?;
     let (from, to, opts) = cont_setup(&case, &solver, from, to, "omega", 1)?;
