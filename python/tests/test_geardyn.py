@@ -158,4 +158,5 @@ def test_computation_releases_the_gil():
     during = len(ticks) - before
     done.set()
     t.join()
-    assert during > 10
+    # with the GIL held the thread could not run at all during the call
+    assert during > 0
