@@ -1,11 +1,13 @@
 //! Fixed-size cell kernels for systems whose region matrices are affine in one scalar,
-//! `A_s(t) = A0_s + c(t) A1_s` ([`crate::PwlSystem::affine_parts`]).
+//! `A_s(t) = A0_s + c(t) A1_s` ([`crate::PwlSystem::affine_parts`]): the one affine
+//! Magnus-6 step ([`AffineMagnus`]) and the one fixed-size Padé exponential
+//! ([`expm_fixed`]) of the workspace; the engine's cells and the stability maps use them.
 //!
 //! The sixth-order Magnus step of [`crate::magnus::omega`] then needs one commutator
 //! per step instead of three: with `A_i = A0 + c_i A1` at the Gauss nodes, `alpha2` and
 //! `alpha3` are multiples of `A1`, so `[alpha1, alpha2] = h d2 P` with `P = [A0, A1]`, and
 //! `[alpha1, 2 alpha3 + C1]` only needs the precomputed `P`, `[A0, P]`, `[A1, P]` (the
-//! same algebra as the stability crate's kernel). The exponential is Padé scaling and
+//! only algebra of it in the workspace). The exponential is Padé scaling and
 //! squaring (Higham 2005, the algorithm of [`crate::expm::expm`]) on stack matrices.
 //!
 //! An augmented state `z = [x; 1]` makes the last row of every region matrix zero, and
@@ -55,8 +57,11 @@ fn mul_mat_fixed<const D: usize>(p: &[f64], q: &[f64], out: &mut [f64]) {
     out.copy_from_slice((p * q).as_slice());
 }
 
-/// The matrices of one region and their commutators.
-struct Affine<const D: usize> {
+/// The sixth-order Magnus step of `x' = (A0 + c(t) A1) x` on `D x D` stack matrices:
+/// the matrices and their precomputed commutators `P = [A0, A1]`, `Q0 = [A0, P]`,
+/// `Q1 = [A1, P]`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AffineMagnus<const D: usize> {
     a0: SMatrix<f64, D, D>,
     a1: SMatrix<f64, D, D>,
     p: SMatrix<f64, D, D>,
@@ -65,14 +70,28 @@ struct Affine<const D: usize> {
     constant: bool,
 }
 
+/// The Gauss–Legendre nodes of the sixth-order step, as fractions of a step.
+pub const GAUSS_NODES: [f64; 3] = [
+    0.5 - 0.387_298_334_620_741_7,
+    0.5,
+    0.5 + 0.387_298_334_620_741_7,
+];
+
 fn comm<const D: usize>(x: &SMatrix<f64, D, D>, y: &SMatrix<f64, D, D>) -> SMatrix<f64, D, D> {
     x * y - y * x
 }
 
-impl<const D: usize> Affine<D> {
-    fn new(a0: &DMatrix<f64>, a1: &DMatrix<f64>) -> Self {
-        let a0 = SMatrix::<f64, D, D>::from_iterator(a0.iter().copied());
-        let a1 = SMatrix::<f64, D, D>::from_iterator(a1.iter().copied());
+impl<const D: usize> AffineMagnus<D> {
+    /// From `D x D` dynamic matrices (column-major copies).
+    fn from_dyn(a0: &DMatrix<f64>, a1: &DMatrix<f64>) -> Self {
+        Self::new(
+            SMatrix::<f64, D, D>::from_iterator(a0.iter().copied()),
+            SMatrix::<f64, D, D>::from_iterator(a1.iter().copied()),
+        )
+    }
+
+    /// The step of `A(t) = A0 + c(t) A1`.
+    pub fn new(a0: SMatrix<f64, D, D>, a1: SMatrix<f64, D, D>) -> Self {
         let p = comm(&a0, &a1);
         Self {
             q0: comm(&a0, &p),
@@ -84,8 +103,31 @@ impl<const D: usize> Affine<D> {
         }
     }
 
+    /// `A0`.
+    pub fn a0(&self) -> &SMatrix<f64, D, D> {
+        &self.a0
+    }
+
+    /// `A1`.
+    pub fn a1(&self) -> &SMatrix<f64, D, D> {
+        &self.a1
+    }
+
+    /// The commutators `(P, Q0, Q1)` = `([A0, A1], [A0, P], [A1, P])`.
+    pub fn commutators(
+        &self,
+    ) -> (
+        &SMatrix<f64, D, D>,
+        &SMatrix<f64, D, D>,
+        &SMatrix<f64, D, D>,
+    ) {
+        (&self.p, &self.q0, &self.q1)
+    }
+
+    /// `Omega` of one step of length `h` with the coefficient `c` at the three
+    /// Gauss–Legendre nodes `(1/2 -+ sqrt(15)/10) h`, `h / 2` ([`GAUSS_NODES`]).
     #[inline]
-    fn omega_fixed(&self, h: f64, c: [f64; 3]) -> SMatrix<f64, D, D> {
+    pub fn omega(&self, h: f64, c: [f64; 3]) -> SMatrix<f64, D, D> {
         let alpha1 = (self.a0 + self.a1 * c[1]) * h;
         if self.constant {
             return alpha1;
@@ -104,14 +146,14 @@ impl<const D: usize> Affine<D> {
     }
 }
 
-impl<const D: usize> CellKernel for Affine<D> {
+impl<const D: usize> CellKernel for AffineMagnus<D> {
     fn propagator(&self, h: f64, c: [f64; 3], out: &mut [f64]) -> Result<(), FlowError> {
-        let e = expm_fixed(&self.omega_fixed(h, c))?;
+        let e = expm_fixed(&AffineMagnus::omega(self, h, c))?;
         out.copy_from_slice(e.as_slice());
         Ok(())
     }
     fn apply(&self, h: f64, c: [f64; 3], z0: &[f64], out: &mut [f64]) -> Result<(), FlowError> {
-        let e = expm_fixed(&self.omega_fixed(h, c))?;
+        let e = expm_fixed(&AffineMagnus::omega(self, h, c))?;
         let z = SVectorView::<f64, D>::from_slice(z0);
         out.copy_from_slice((e * z).as_slice());
         Ok(())
@@ -119,7 +161,7 @@ impl<const D: usize> CellKernel for Affine<D> {
     #[cfg(test)]
     fn omega(&self, h: f64, c: [f64; 3], out: &mut DMatrix<f64>) {
         out.as_mut_slice()
-            .copy_from_slice(self.omega_fixed(h, c).as_slice());
+            .copy_from_slice(AffineMagnus::omega(self, h, c).as_slice());
     }
     fn is_constant(&self) -> bool {
         self.constant
@@ -320,7 +362,7 @@ impl<const K: usize, const D: usize> Augmented<K, D> {
         })
     }
 
-    /// [`Affine::omega_fixed`] in block form.
+    /// [`AffineMagnus::omega`] in block form.
     #[inline]
     fn omega_block(&self, h: f64, c: [f64; 3]) -> Block<K> {
         let alpha1 = self.a0.axpy(c[1], &self.a1).scale(h);
@@ -417,17 +459,17 @@ pub(crate) fn affine_kernel(a0: &DMatrix<f64>, a1: &DMatrix<f64>) -> Option<Box<
     aug.or_else(|| full_kernel(a0, a1))
 }
 
-/// The [`Affine`] kernel on full matrices.
+/// The [`AffineMagnus`] kernel on full matrices.
 fn full_kernel(a0: &DMatrix<f64>, a1: &DMatrix<f64>) -> Option<Box<dyn CellKernel>> {
     let k: Box<dyn CellKernel> = match a0.nrows() {
-        3 => Box::new(Affine::<3>::new(a0, a1)),
-        4 => Box::new(Affine::<4>::new(a0, a1)),
-        5 => Box::new(Affine::<5>::new(a0, a1)),
-        6 => Box::new(Affine::<6>::new(a0, a1)),
-        7 => Box::new(Affine::<7>::new(a0, a1)),
-        9 => Box::new(Affine::<9>::new(a0, a1)),
-        11 => Box::new(Affine::<11>::new(a0, a1)),
-        13 => Box::new(Affine::<13>::new(a0, a1)),
+        3 => Box::new(AffineMagnus::<3>::from_dyn(a0, a1)),
+        4 => Box::new(AffineMagnus::<4>::from_dyn(a0, a1)),
+        5 => Box::new(AffineMagnus::<5>::from_dyn(a0, a1)),
+        6 => Box::new(AffineMagnus::<6>::from_dyn(a0, a1)),
+        7 => Box::new(AffineMagnus::<7>::from_dyn(a0, a1)),
+        9 => Box::new(AffineMagnus::<9>::from_dyn(a0, a1)),
+        11 => Box::new(AffineMagnus::<11>::from_dyn(a0, a1)),
+        13 => Box::new(AffineMagnus::<13>::from_dyn(a0, a1)),
         _ => return None,
     };
     Some(k)
@@ -439,10 +481,12 @@ fn norm1<const D: usize>(a: &SMatrix<f64, D, D>) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// [`crate::expm::expm`] on a stack matrix, with the same errors.
-pub(crate) fn expm_fixed<const D: usize>(
-    a: &SMatrix<f64, D, D>,
-) -> Result<SMatrix<f64, D, D>, FlowError> {
+/// [`crate::expm::expm`] on a stack matrix: the same Padé degrees, scaling and errors
+/// (non-finite input, too many squarings, overflow).
+///
+/// # Errors
+/// [`FlowError::NonFinite`], [`FlowError::ExpOverflow`].
+pub fn expm_fixed<const D: usize>(a: &SMatrix<f64, D, D>) -> Result<SMatrix<f64, D, D>, FlowError> {
     let norm = norm1(a);
     if !norm.is_finite() || a.iter().any(|x| !x.is_finite()) {
         return Err(FlowError::NonFinite { t: f64::NAN });
@@ -478,6 +522,13 @@ mod tests {
         DMatrix::from_fn(n, n, |i, j| {
             (((i * 7 + j * 3 + seed * 5) % 11) as f64 / 7.0 - 0.6) * 0.8
         })
+    }
+
+    /// The published nodes are the ones of the formula, to the bit.
+    #[test]
+    fn gauss_nodes_are_exact() {
+        let s = 15f64.sqrt() / 10.0;
+        assert_eq!(GAUSS_NODES, [0.5 - s, 0.5, 0.5 + s]);
     }
 
     /// The fixed-size exponential equals the dynamic one at every Padé degree.

@@ -29,7 +29,7 @@ mod engine;
 mod error;
 pub mod expm;
 pub mod floquet;
-mod kernel;
+pub mod kernel;
 pub mod lyapunov;
 pub mod magnus;
 pub mod measures;

@@ -7,36 +7,20 @@
 //! over one period, on fixed-size matrices (`D = 2 n`, no allocation per step).
 //!
 //! Each cell is one step of the sixth-order Magnus integrator on three Gauss–Legendre
-//! nodes (Blanes, Casas & Ros, BIT 40, 2000) — the formula of
-//! [`geardyn_flow::magnus::omega`] with `MagnusOrder::Six`, specialised to the affine
-//! form `A(t) = A0 + kappa(t) A1`: with `A_i = A0 + kappa_i A1`,
-//! `alpha2` and `alpha3` are multiples of `A1`, so `[alpha1, alpha2] = h d2 [A0, A1]` and
-//! `[alpha1, 2 alpha3 + C1]` only needs the precomputed `[A0, A1]`, `[A0, [A0, A1]]`,
-//! `[A1, [A0, A1]]`. The exponential is the closed form for `D = 2` and Padé scaling and
-//! squaring (Higham 2005) otherwise. Tests compare both with the flow crate.
+//! nodes (Blanes, Casas & Ros, BIT 40, 2000): geardyn-flow's one affine step
+//! [`AffineMagnus`]. The exponential is the closed form for `D = 2` (deliberately
+//! specialised: no Padé solve for the gear pair's 2 x 2 cells) and flow's fixed-size Padé
+//! scaling and squaring [`expm_fixed`] otherwise. [`Ltv::monodromy_lanes`] is a
+//! deliberately specialised 2 x 2 kernel: the same step and closed form written out for
+//! several points at once.
 
-use geardyn_flow::expm::{pade_fixed, THETA};
+use geardyn_flow::kernel::{expm_fixed, AffineMagnus, GAUSS_NODES};
 use nalgebra::SMatrix;
 
-/// `[x, y] = x y - y x`.
-fn comm<const D: usize>(x: &SMatrix<f64, D, D>, y: &SMatrix<f64, D, D>) -> SMatrix<f64, D, D> {
-    x * y - y * x
-}
-
-/// The matrices of one homogeneous LTV system and their commutators.
+/// The Magnus step of one homogeneous LTV system `x' = (A0 + kappa(t) A1) x`.
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct Ltv<const D: usize> {
-    pub a0: SMatrix<f64, D, D>,
-    pub a1: SMatrix<f64, D, D>,
-    p: SMatrix<f64, D, D>,
-    q0: SMatrix<f64, D, D>,
-    q1: SMatrix<f64, D, D>,
-}
-
-/// Gauss–Legendre nodes of the sixth-order scheme, as fractions of a cell.
-pub(crate) fn nodes() -> [f64; 3] {
-    let s = 15f64.sqrt() / 10.0;
-    [0.5 - s, 0.5, 0.5 + s]
+    step: AffineMagnus<D>,
 }
 
 /// `kappa` at the three nodes of every cell, for `n` cells over the period of `omega`.
@@ -52,7 +36,7 @@ pub(crate) struct NodeTable {
 impl NodeTable {
     pub fn new(omega: f64, n: usize, phases: &[f64]) -> Self {
         let h = 2.0 * std::f64::consts::PI / omega / n as f64;
-        let c = nodes();
+        let c = GAUSS_NODES;
         let cos = phases
             .iter()
             .enumerate()
@@ -78,28 +62,19 @@ impl NodeTable {
 
 impl<const D: usize> Ltv<D> {
     pub fn new(a0: SMatrix<f64, D, D>, a1: SMatrix<f64, D, D>) -> Self {
-        let p = comm(&a0, &a1);
-        let q0 = comm(&a0, &p);
-        let q1 = comm(&a1, &p);
-        Self { a0, a1, p, q0, q1 }
+        Self {
+            step: AffineMagnus::new(a0, a1),
+        }
     }
 
-    /// Sixth-order Magnus `Omega` of one step of length `h` with `kappa` at the nodes.
-    #[inline]
-    pub fn omega(&self, h: f64, k: [f64; 3]) -> SMatrix<f64, D, D> {
-        let d2 = 15f64.sqrt() * h / 3.0 * (k[2] - k[0]);
-        let d3 = 10.0 * h / 3.0 * (k[2] - 2.0 * k[1] + k[0]);
-        // alpha1 = h A(mid), alpha2 = d2 A1, alpha3 = d3 A1
-        let alpha1 = (self.a0 + self.a1 * k[1]) * h;
-        // C1 = [alpha1, alpha2] = h d2 P
-        let c1 = self.p * (h * d2);
-        // C2 = -1/60 [alpha1, 2 alpha3 + C1] = -1/60 (2 h d3 P + h^2 d2 (Q0 + kappa2 Q1))
-        let c2 =
-            (self.p * (2.0 * h * d3) + (self.q0 + self.q1 * k[1]) * (h * h * d2)) * (-1.0 / 60.0);
-        // Omega = alpha1 + alpha3 / 12 + 1/240 [-20 alpha1 - alpha3 + C1, alpha2 + C2]
-        let x = alpha1 * -20.0 - self.a1 * d3 + c1;
-        let y = self.a1 * d2 + c2;
-        alpha1 + self.a1 * (d3 / 12.0) + comm(&x, &y) * (1.0 / 240.0)
+    /// `A0`.
+    pub fn a0(&self) -> &SMatrix<f64, D, D> {
+        self.step.a0()
+    }
+
+    /// `A1`.
+    pub fn a1(&self) -> &SMatrix<f64, D, D> {
+        self.step.a1()
     }
 
     /// The monodromy over one period with the cells of `table` and stiffness harmonic
@@ -116,7 +91,7 @@ impl<const D: usize> Ltv<D> {
                     _ => 1.0 + e.iter().zip(&table.cos).map(|(e, c)| e * c[j]).sum::<f64>(),
                 };
             }
-            m = expm(&self.omega(h, k)) * m;
+            m = expm(&self.step.omega(h, k)) * m;
         }
         m
     }
@@ -125,13 +100,13 @@ impl<const D: usize> Ltv<D> {
     pub fn norm_bound(&self, kmin: f64, kmax: f64) -> f64 {
         [kmin, kmax]
             .iter()
-            .map(|k| norm1(&(self.a0 + self.a1 * *k)))
+            .map(|k| norm1(&(self.a0() + self.a1() * *k)))
             .fold(0.0, f64::max)
     }
 
     /// True when every trace is zero: no damping, the flow preserves volume exactly.
     pub fn traceless(&self) -> bool {
-        self.a0.trace() == 0.0 && self.a1.trace() == 0.0
+        self.a0().trace() == 0.0 && self.a1().trace() == 0.0
     }
 }
 
@@ -141,13 +116,14 @@ fn norm1<const D: usize>(a: &SMatrix<f64, D, D>) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// `exp(A)`: closed form for `D = 2`, Padé scaling and squaring otherwise.
+/// `exp(A)`: closed form for `D = 2`, flow's Padé scaling and squaring otherwise (NaN
+/// out where that refuses: non-finite input or overflow; the map reports it).
 #[inline]
 pub(crate) fn expm<const D: usize>(a: &SMatrix<f64, D, D>) -> SMatrix<f64, D, D> {
     if D == 2 {
         expm2(a)
     } else {
-        expm_pade(a)
+        expm_fixed(a).unwrap_or_else(|_| SMatrix::from_element(f64::NAN))
     }
 }
 
@@ -196,30 +172,6 @@ fn expm2<const D: usize>(a: &SMatrix<f64, D, D>) -> SMatrix<f64, D, D> {
     out
 }
 
-/// Padé `[m/m]` with scaling and squaring (Higham 2005), the algorithm of
-/// [`geardyn_flow::expm::expm`] on fixed-size matrices. Non-finite input gives NaN out.
-pub(crate) fn expm_pade<const D: usize>(a: &SMatrix<f64, D, D>) -> SMatrix<f64, D, D> {
-    let norm = norm1(a);
-    let id = SMatrix::<f64, D, D>::identity();
-    if norm == 0.0 {
-        return id;
-    }
-    if !norm.is_finite() {
-        return SMatrix::from_element(f64::NAN);
-    }
-    for &(m, theta) in &THETA[..4] {
-        if norm <= theta {
-            return pade_fixed(a, m);
-        }
-    }
-    let s = (norm / THETA[4].1).log2().ceil().max(0.0) as i32;
-    let mut r = pade_fixed(&(a / 2f64.powi(s)), 13);
-    for _ in 0..s {
-        r = r * r;
-    }
-    r
-}
-
 /// Points integrated together by [`Ltv::monodromy_lanes`].
 pub(crate) const LANES: usize = 4;
 
@@ -236,13 +188,8 @@ impl Ltv<2> {
         const L: usize = LANES;
         let h = 2.0 * std::f64::consts::PI / table.omega / table.n as f64;
         let g = |m: &SMatrix<f64, 2, 2>| [m[(0, 0)], m[(0, 1)], m[(1, 0)], m[(1, 1)]];
-        let (a0, a1, p, q0, q1) = (
-            g(&self.a0),
-            g(&self.a1),
-            g(&self.p),
-            g(&self.q0),
-            g(&self.q1),
-        );
+        let (p, q0, q1) = self.step.commutators();
+        let (a0, a1, p, q0, q1) = (g(self.a0()), g(self.a1()), g(p), g(q0), g(q1));
         let c15 = 15f64.sqrt() * h / 3.0;
         let c10 = 10.0 * h / 3.0;
         let mut m = [[1.0, 0.0, 0.0, 1.0]; L];
@@ -362,14 +309,14 @@ mod tests {
         ] {
             let reference = geardyn_flow::expm::expm(&to_dyn(&a)).unwrap();
             let scale = reference.amax().max(1.0);
-            for got in [expm2(&a), expm_pade(&a)] {
+            for got in [expm2(&a), expm_fixed(&a).unwrap()] {
                 let err = (to_dyn(&got) - &reference).amax() / scale;
                 assert!(err < 1e-14, "{a} err {err:e}");
             }
         }
         let a6 = SMatrix::<f64, 6, 6>::from_fn(|i, j| ((3 * i + 7 * j) % 11) as f64 / 9.0 - 0.5);
         let reference = geardyn_flow::expm::expm(&to_dyn(&a6)).unwrap();
-        let err = (to_dyn(&expm_pade(&a6)) - &reference).amax() / reference.amax();
+        let err = (to_dyn(&expm(&a6)) - &reference).amax() / reference.amax();
         assert!(err < 1e-14, "6x6 err {err:e}");
     }
 

@@ -99,8 +99,8 @@ impl Homogeneous {
             DMatrix::from_fn(D, D, |i, j| a[(i, j)])
         }
         match &self.kernel {
-            Kernel::Pair(k) => (dyn_(&k.a0), dyn_(&k.a1)),
-            Kernel::Rotor(k) => (dyn_(&k.a0), dyn_(&k.a1)),
+            Kernel::Pair(k) => (dyn_(k.a0()), dyn_(k.a1())),
+            Kernel::Rotor(k) => (dyn_(k.a0()), dyn_(k.a1())),
         }
     }
 
