@@ -40,6 +40,19 @@ pub enum AnalysisError {
     /// Shooting or continuation failed, or an option is out of range.
     #[error(transparent)]
     Cont(#[from] ContError),
+    /// A value of an axis breaks a parameter rule ([`geardyn_model::Params::with`]).
+    #[error("{flag}: at {name} = {value}: {source}")]
+    AxisValue {
+        /// The flag (or field) the axis came from.
+        flag: String,
+        /// The axis parameter.
+        name: String,
+        /// The value that breaks the rule.
+        value: f64,
+        /// The rule.
+        #[source]
+        source: ModelError,
+    },
     /// A stability map failed, or its axes or options are bad.
     #[error(transparent)]
     Stability(#[from] StabilityError),
@@ -64,8 +77,11 @@ impl AnalysisError {
             AnalysisError::Flow(_) | AnalysisError::FlowAt { .. } => false,
             AnalysisError::SweepPoint { source, .. } => source.is_bad_input(),
             AnalysisError::Cont(e) => e.is_bad_input(),
+            AnalysisError::AxisValue { .. } => true,
             AnalysisError::Stability(e) => match e {
-                StabilityError::Model(m) => model_bad_input(m),
+                StabilityError::System(source) => source
+                    .downcast_ref::<ModelError>()
+                    .is_some_and(model_bad_input),
                 StabilityError::BadValue { .. }
                 | StabilityError::SameParameter { .. }
                 | StabilityError::InvalidOption { .. }

@@ -15,6 +15,7 @@
 //! | [`GearProblem`] | a gear case as a [`geardyn_cont::PeriodicProblem`] in any named parameter |
 //! | [`branch()`], [`core_branch`], [`period_doubling_branch`] | branches of periodic orbits with their special points, serialisable as [`Branch`] |
 //! | [`jumps()`], [`jumps_of`] | the jumps of a frequency range and where they land |
+//! | [`floquet_map`] | Floquet maps of gear cases: a region of a gear system as a [`geardyn_stability::LtvFamily`], every axis value checked |
 //! | [`Plane`] | a gear case as a [`geardyn_cont::PlaneProblem`] in two named parameters |
 //! | [`trace_curves`] | the curves of special points of a chart and the regimes beside them |
 //! | [`paper`] | the paper's figure jobs: sweeps, branches, time histories, physical figures, bifurcation diagrams |
@@ -26,6 +27,7 @@
 pub mod branch;
 pub mod curves;
 mod error;
+pub mod floquet_map;
 pub mod jumps;
 mod landing;
 mod orbit;

@@ -174,8 +174,9 @@ pub(crate) fn heat_map_svg(
 #[cfg(test)]
 mod tests {
     use super::heat_map_svg;
+    use geardyn_analysis::floquet_map::floquet_map;
     use geardyn_model::Case;
-    use geardyn_stability::{floquet_map, Axis, MapOptions};
+    use geardyn_stability::{Axis, MapOptions};
 
     #[test]
     fn svg_draws_every_boundary() {

@@ -1,17 +1,13 @@
-//! A 400 x 400 Floquet map of the gear pair (fig03, W 0.1..3, eps 0..1): the grid alone,
-//! and the grid with the traced, labelled tongue boundaries.
+//! A 400 x 400 Floquet map of the undamped Mathieu equation (the gear pair of fig03,
+//! W 0.1..3, eps 0..1): the grid alone, and the grid with the traced, labelled tongue
+//! boundaries.
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use geardyn_model::Case;
-use geardyn_stability::{floquet_map, Axis, MapOptions};
+use geardyn_stability::{floquet_map, Axis, MapOptions, Mathieu};
 use std::hint::black_box;
 
 fn gear_pair_map(c: &mut Criterion) {
-    let case = Case::load(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../data/paper/fig03.json"
-    ))
-    .expect("fig03 case");
+    let pair = Mathieu { zeta: 0.0 };
     let x = Axis::new("omega", 0.1, 3.0, 400);
     let y = Axis::new("eps", 0.0, 1.0, 400);
     let mut g = c.benchmark_group("floquet_map_400x400");
@@ -21,12 +17,10 @@ fn gear_pair_map(c: &mut Criterion) {
         ..MapOptions::default()
     };
     g.bench_function("grid", |b| {
-        b.iter(|| floquet_map(black_box(&case.params), &x, &y, &grid_only).expect("map"))
+        b.iter(|| floquet_map(black_box(&pair), &x, &y, &grid_only).expect("map"))
     });
     g.bench_function("grid_and_boundaries", |b| {
-        b.iter(|| {
-            floquet_map(black_box(&case.params), &x, &y, &MapOptions::default()).expect("map")
-        })
+        b.iter(|| floquet_map(black_box(&pair), &x, &y, &MapOptions::default()).expect("map"))
     });
     g.finish();
 }

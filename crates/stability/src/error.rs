@@ -2,13 +2,13 @@
 
 use crate::AxisError;
 use geardyn_flow::FlowError;
-use geardyn_model::ModelError;
+use std::sync::Arc;
 
 /// Largest number of points allowed on one axis of a map.
 pub const MAX_AXIS_POINTS: usize = 4000;
 
 /// A failure of a stability computation.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[derive(Debug, Clone, thiserror::Error)]
 #[non_exhaustive]
 pub enum StabilityError {
     /// A bad axis.
@@ -40,7 +40,7 @@ pub enum StabilityError {
     },
     /// The model has a dimension the kernel does not support.
     #[error(
-        "{dof} degrees of freedom: only the 1-DOF gear pair and the 3-DOF system are supported"
+        "{dof} degrees of freedom: only 2 x 2 (1-DOF) and 6 x 6 (3-DOF) systems are supported"
     )]
     UnsupportedDimension {
         /// Degrees of freedom of the model.
@@ -84,9 +84,10 @@ pub enum StabilityError {
         /// The y value.
         y: f64,
     },
-    /// A bad parameter or case (from the model layer).
-    #[error(transparent)]
-    Model(#[from] ModelError),
+    /// The caller's family could not give the system at a point (its own error, kept as
+    /// the source: e.g. a bad parameter of the model it is built from).
+    #[error("{0}")]
+    System(#[source] Arc<dyn std::error::Error + Send + Sync>),
     /// The flow engine failed.
     #[error(transparent)]
     Flow(#[from] FlowError),

@@ -1,21 +1,65 @@
-//! The homogeneous linear time-varying system of one region of a [`GearSystem`], and its
-//! monodromy matrix with a cell count chosen from a tolerance.
+//! The homogeneous linear time-varying systems a map is made of, given by their affine
+//! parts, and the monodromy of one with a cell count chosen from a tolerance.
 //!
-//! Inside a region the physical block of the engine's matrix is affine in the mesh
-//! stiffness: `A_s(t) = A0 + kappa(t) A1` (stiffness `K0 + kappa K1`, and for eq. (12)
-//! damping `C0 + kappa [contact] C1`). The forcing, the mean load and the clearance
-//! offsets live in the auxiliary columns and do not affect stability. `A0`, `A1` are read
-//! from [`GearSystem`]'s own matrix at two stiffness values (a test checks the
-//! reconstruction against the engine at arbitrary times).
+//! A system is `x' = (A0 + kappa(t) A1) x` with `kappa(t) = 1 + sum_r e_r cos(r W t +
+//! phi_r)` ([`LtvMatrices`] and [`Excitation`]); a map's plane is a [`LtvFamily`]: the
+//! system at each point `(x, y)` of two named parameters. The caller builds the parts
+//! (e.g. from [`geardyn_flow::PwlSystem::affine_parts`] of one region); this crate only
+//! integrates them.
 
 use crate::kernel::{Ltv, NodeTable};
 use crate::StabilityError;
 use geardyn_flow::count::ceil_count_capped;
-use geardyn_flow::{uniform_region, PwlSystem, Region, DRIVE};
-use geardyn_model::{GearSystem, Params};
 use nalgebra::{DMatrix, SMatrix};
 
-/// The kernel for the two model sizes.
+/// The matrices of `A(t) = A0 + kappa(t) A1` (`2 n x 2 n`, state `[positions;
+/// velocities]` or any other order) and the LTI natural frequencies at `kappa = 1`
+/// (ascending; they name the tongues `2 w_i / k`, `(w_i + w_j) / k`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct LtvMatrices {
+    /// `A0`.
+    pub a0: DMatrix<f64>,
+    /// `A1`.
+    pub a1: DMatrix<f64>,
+    /// Natural frequencies `w_1 <= w_2 <= ...`, one per degree of freedom.
+    pub natural_frequencies: Vec<f64>,
+}
+
+/// The frequency `W` and the harmonics of `kappa(t) = 1 + sum_r e_r cos(r W t + phi_r)`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Excitation {
+    /// `W` (period `T = 2 pi / W`).
+    pub omega: f64,
+    /// Amplitudes `e_r`, r = 1, 2, ...
+    pub e: Vec<f64>,
+    /// Phases `phi_r`, one per amplitude.
+    pub phases: Vec<f64>,
+}
+
+/// The plane of a map: the homogeneous system at every point `(x, y)` of two
+/// parameters (the axes' names are the caller's).
+pub trait LtvFamily: Sync {
+    /// `A0`, `A1` and the natural frequencies at `(x, y)`.
+    ///
+    /// # Errors
+    /// The caller's: a point where the system cannot be built.
+    fn matrices(&self, x: f64, y: f64) -> Result<LtvMatrices, StabilityError>;
+    /// `W` and the harmonics of `kappa` at `(x, y)`.
+    ///
+    /// # Errors
+    /// The caller's: a point where the system cannot be built.
+    fn excitation(&self, x: f64, y: f64) -> Result<Excitation, StabilityError>;
+    /// The matrices at the base parameters (the labels' resonances, the undamped flag).
+    ///
+    /// # Errors
+    /// The caller's.
+    fn base(&self) -> Result<LtvMatrices, StabilityError>;
+    /// True when `A0`, `A1` are the same at every point (only `W` and `kappa` vary):
+    /// the map then builds the kernel once and integrates points together.
+    fn fixed_matrices(&self) -> bool;
+}
+
+/// The kernel for the two supported sizes.
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) enum Kernel {
     Pair(Ltv<2>),
@@ -28,18 +72,8 @@ pub struct Homogeneous {
     pub(crate) kernel: Kernel,
     /// Degrees of freedom `n` (the state has `2 n` entries).
     pub dof: usize,
-    /// LTI natural frequencies at mean stiffness, all clearances closed, ascending.
+    /// LTI natural frequencies, ascending.
     pub natural_frequencies: Vec<f64>,
-}
-
-/// The parameters that only change the period or `kappa(t)` (or the forcing): the
-/// matrices `A0`, `A1` do not depend on them.
-pub(crate) fn keeps_matrices(name: &str) -> bool {
-    let base = name.trim_end_matches(|c: char| c.is_ascii_digit());
-    matches!(
-        base,
-        "omega" | "w" | "eps" | "fm" | "fah" | "fat" | "omega_t"
-    )
 }
 
 fn physical<const D: usize>(a: &DMatrix<f64>) -> SMatrix<f64, D, D> {
@@ -47,49 +81,24 @@ fn physical<const D: usize>(a: &DMatrix<f64>) -> SMatrix<f64, D, D> {
 }
 
 impl Homogeneous {
-    /// The homogeneous system of `region` (default: every clearance in drive contact,
-    /// i.e. the linear time-varying system of the paper's b = 0 cases).
+    /// The system of `parts`.
     ///
     /// # Errors
-    /// Invalid parameters (other than the stiffness harmonics, which may make `kappa`
-    /// change sign: the Ince–Strutt chart extends there), a region out of range.
-    pub fn new(params: &Params, region: Option<Region>) -> Result<Self, StabilityError> {
-        // probe: kappa(t) = 1 + 0.5 cos t, so kappa(0) = 1.5 and kappa(pi) = 0.5 exactly
-        let mut probe = params.clone();
-        probe.mesh.omega = 1.0;
-        probe.mesh.eps = 0.5;
-        probe.mesh.eps_ratios = vec![1.0];
-        probe.mesh.eps_phases = vec![0.0];
-        let sys = GearSystem::new(&probe)?;
-        let region = match region {
-            Some(r) if r >= sys.n_regions() => {
-                return Err(StabilityError::InvalidRegion {
-                    region: r,
-                    n_regions: sys.n_regions(),
-                })
-            }
-            Some(r) => r,
-            None => uniform_region(sys.clearances().len(), DRIVE),
-        };
-        let m = sys.dim();
-        let mut hi = DMatrix::zeros(m, m);
-        let mut lo = DMatrix::zeros(m, m);
-        sys.matrix(region, 0.0, &mut hi);
-        sys.matrix(region, std::f64::consts::PI, &mut lo);
-        debug_assert_eq!(sys.kappa(0.0), 1.5);
-        debug_assert_eq!(sys.kappa(std::f64::consts::PI), 0.5);
-        // A(k) = A0 + k A1: A1 = A(1.5) - A(0.5), A0 = 1.5 A(0.5) - 0.5 A(1.5)
-        let a1 = &hi - &lo;
-        let a0 = &lo * 1.5 - &hi * 0.5;
-        let kernel = match sys.dof() {
-            1 => Kernel::Pair(Ltv::new(physical(&a0), physical(&a1))),
-            3 => Kernel::Rotor(Box::new(Ltv::new(physical(&a0), physical(&a1)))),
-            dof => return Err(StabilityError::UnsupportedDimension { dof }),
+    /// [`StabilityError::UnsupportedDimension`] unless the matrices are square and
+    /// `2 x 2` (one degree of freedom) or `6 x 6` (three), the sizes with a kernel.
+    pub fn new(parts: &LtvMatrices) -> Result<Self, StabilityError> {
+        let (a0, a1) = (&parts.a0, &parts.a1);
+        let m = a0.nrows();
+        let square = a0.ncols() == m && a1.shape() == (m, m);
+        let kernel = match (square, m) {
+            (true, 2) => Kernel::Pair(Ltv::new(physical(a0), physical(a1))),
+            (true, 6) => Kernel::Rotor(Box::new(Ltv::new(physical(a0), physical(a1)))),
+            _ => return Err(StabilityError::UnsupportedDimension { dof: m / 2 }),
         };
         Ok(Self {
             kernel,
-            dof: sys.dof(),
-            natural_frequencies: sys.natural_frequencies(),
+            dof: m / 2,
+            natural_frequencies: parts.natural_frequencies.clone(),
         })
     }
 
@@ -120,11 +129,8 @@ impl Homogeneous {
         }
     }
 
-    /// The monodromy at the mesh frequency and stiffness harmonics of `params` (its other
-    /// fields are not read: they are fixed in `A0`, `A1`) with exactly `cells` Magnus
-    /// cells per period.
-    pub fn monodromy_cells(&self, params: &Params, cells: usize) -> DMatrix<f64> {
-        let ex = Excitation::of(params);
+    /// The monodromy under `ex` with exactly `cells` Magnus cells per period.
+    pub fn monodromy_cells(&self, ex: &Excitation, cells: usize) -> DMatrix<f64> {
         self.monodromy_with(&NodeTable::new(ex.omega, cells.max(1), &ex.phases), &ex.e)
     }
 
@@ -142,24 +148,8 @@ impl Homogeneous {
     }
 }
 
-/// The stiffness harmonics `(e_r, phi_r)` and the mesh frequency of `params`.
-#[derive(Debug, Clone, PartialEq)]
-pub(crate) struct Excitation {
-    pub omega: f64,
-    pub e: Vec<f64>,
-    pub phases: Vec<f64>,
-}
-
 impl Excitation {
-    pub fn of(params: &Params) -> Self {
-        let (e, phases) = params.stiffness_harmonics().unzip();
-        Self {
-            omega: params.mesh.omega,
-            e,
-            phases,
-        }
-    }
-
+    /// `T = 2 pi / W`.
     pub fn period(&self) -> f64 {
         2.0 * std::f64::consts::PI / self.omega
     }

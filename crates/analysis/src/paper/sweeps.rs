@@ -46,7 +46,7 @@ pub(super) fn figure_sweep(p: &Params, ws: &[f64], up: bool, solver: &Solver) ->
             let mut q = p.clone();
             q.mesh.omega = w;
             // a failed monodromy leaves the point to the sweep, which reports its own error
-            if let Ok(m) = geardyn_stability::monodromy(&q, None, solver.flow.tol) {
+            if let Ok(m) = crate::floquet_map::monodromy(&q, None, solver.flow.tol) {
                 if m.spectral_radius > 1.0 {
                     unbounded.push(Unbounded {
                         omega: w,

@@ -4,11 +4,9 @@ use super::{setup, Solver};
 use crate::args::FloquetMapArgs;
 use crate::output::{write_json, InputError, Schema};
 use crate::shard::{units, DocSchema, Shard};
+use geardyn_analysis::floquet_map::{check_axes, floquet_map_from_lines, floquet_map_lines};
 use geardyn_model::Params;
-use geardyn_stability::{
-    floquet_map_from_lines, floquet_map_lines, Axis, AxisError, FloquetMap, MapLine, MapOptions,
-    StabilityError, MAX_AXIS_POINTS,
-};
+use geardyn_stability::{Axis, AxisError, FloquetMap, MapLine, MapOptions, MAX_AXIS_POINTS};
 use serde::{Deserialize, Serialize};
 
 /// Schema name of the Floquet map output.
@@ -75,20 +73,6 @@ fn axis(
     }
 }
 
-/// Bad input in a stability error is an input error (exit 2).
-fn classify(e: StabilityError) -> anyhow::Error {
-    match e {
-        StabilityError::Model(m) => anyhow::Error::new(m),
-        other => match other {
-            StabilityError::BadValue { .. }
-            | StabilityError::SameParameter { .. }
-            | StabilityError::InvalidOption { .. }
-            | StabilityError::InvalidRegion { .. } => InputError(other.to_string()).into(),
-            e => anyhow::Error::new(e),
-        },
-    }
-}
-
 /// The whole map's document, and its SVG if asked for.
 fn finish(
     shard: MapShardDoc,
@@ -101,8 +85,7 @@ fn finish(
         &shard.y_axis,
         &shard.options,
         shard.lines,
-    )
-    .map_err(classify)?;
+    )?;
     let doc = MapDoc {
         schema: Schema {
             name: MAP_DOC_SCHEMA,
@@ -162,12 +145,25 @@ pub(crate) fn run(a: &FloquetMapArgs) -> anyhow::Result<()> {
             .get(&ax.name)
             .map_err(|e| InputError(e.to_string()))?;
     }
+    let flag = |named: &Option<String>, xy: &str, short: &str| {
+        if named.is_some() {
+            format!("--{xy}")
+        } else {
+            format!("--{short}")
+        }
+    };
+    check_axes(
+        &case.params,
+        [
+            (&flag(&a.x, "x", "omega"), &x),
+            (&flag(&a.y, "y", "eps"), &y),
+        ],
+    )?;
     let opts = MapOptions {
         boundaries: !a.no_boundaries,
         ..MapOptions::default()
     };
-    let lines =
-        floquet_map_lines(&case.params, &x, &y, &opts, &units(shard, x.n)).map_err(classify)?;
+    let lines = floquet_map_lines(&case.params, &x, &y, &opts, &units(shard, x.n))?;
     let doc = MapShardDoc {
         schema: DocSchema::new(MAP_DOC_SCHEMA, 1),
         case: case.name.clone(),

@@ -24,7 +24,7 @@ use plane::{illinois, Plane};
 use trace::{label, trace};
 
 use crate::kernel::{NodeTable, LANES};
-use crate::ltv::{choose_cells, keeps_matrices, Excitation, Homogeneous, Kernel};
+use crate::ltv::{choose_cells, Excitation, Homogeneous, Kernel, LtvFamily, LtvMatrices};
 use crate::tests_fn::{
     complex_on_circle, point_values, slot, test_value, BoundaryTest, PointValues,
 };
@@ -32,7 +32,6 @@ use crate::{Axis, StabilityError, MAX_AXIS_POINTS};
 use geardyn_flow::floquet::Multipliers;
 use geardyn_flow::root::{self, Method, Settings};
 use geardyn_flow::Region;
-use geardyn_model::Params;
 use nalgebra::DMatrix;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -45,8 +44,10 @@ pub const MAP_SCHEMA: &str = "geardyn.floquet_map/1";
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct MapOptions {
-    /// The region (contact state) whose linear time-varying system is mapped (default:
-    /// every clearance in drive contact; for b = 0 the only region).
+    /// The region (contact state) of a piecewise-linear system whose linear time-varying
+    /// system is mapped, for the caller's [`LtvFamily`] (default: its choice; the gear
+    /// models take every clearance in drive contact, for b = 0 the only region). The
+    /// map itself does not read it; it is recorded with the settings.
     pub region: Option<Region>,
     /// Tolerance on the grid monodromies: largest entry change, relative to
     /// `max(|M|, 1)`, when the cells are doubled (default 1e-10).
@@ -180,22 +181,23 @@ enum Edge {
     V(usize, usize),
 }
 
-/// The Floquet stability map of `params` over the plane `x` × `y` (default use: `omega`
-/// × `eps`), with the tongue boundaries traced as polylines.
+/// The Floquet stability map of `family` over the plane `x` × `y` (the axes' names are
+/// the family's parameters, e.g. `omega` × `eps`), with the tongue boundaries traced as
+/// polylines.
 ///
 /// # Errors
-/// Bad axes ([`StabilityError::Axis`], [`StabilityError::SameParameter`]), unknown parameter names or invalid parameter
-/// values ([`StabilityError::Model`], [`StabilityError::BadValue`]), invalid options, a
-/// tolerance no allowed cell count reaches, overflow.
+/// Bad axes ([`StabilityError::Axis`], [`StabilityError::SameParameter`]), a point where
+/// the family fails or gives a bad excitation ([`StabilityError::BadValue`]), invalid
+/// options, a tolerance no allowed cell count reaches, overflow.
 pub fn floquet_map(
-    params: &Params,
+    family: &dyn LtvFamily,
     x: &Axis,
     y: &Axis,
     opts: &MapOptions,
 ) -> Result<FloquetMap, StabilityError> {
     let all: Vec<usize> = (0..x.n).collect();
-    let lines = floquet_map_lines(params, x, y, opts, &all)?;
-    floquet_map_from_lines(params, x, y, opts, lines)
+    let lines = floquet_map_lines(family, x, y, opts, &all)?;
+    floquet_map_from_lines(family, x, y, opts, lines)
 }
 
 /// One computed grid line `x = x_i` of a map (all `y_j`): the part of [`floquet_map`]
@@ -217,7 +219,7 @@ pub struct MapLine {
 
 /// The validated plane of a map, and the system at the base parameters.
 fn plane_of<'a>(
-    params: &'a Params,
+    family: &'a dyn LtvFamily,
     x: &'a Axis,
     y: &'a Axis,
     opts: &'a MapOptions,
@@ -230,12 +232,10 @@ fn plane_of<'a>(
             name: x.name.clone(),
         });
     }
-    params.get(&x.name)?;
-    params.get(&y.name)?;
-    let base_sys = Homogeneous::new(params, opts.region)?;
-    let fixed = (keeps_matrices(&x.name) && keeps_matrices(&y.name)).then(|| base_sys.clone());
+    let base_sys = Homogeneous::new(&family.base()?)?;
+    let fixed = family.fixed_matrices().then(|| base_sys.clone());
     let plane = Plane {
-        base: params,
+        family,
         names: [&x.name, &y.name],
         opts,
         fixed,
@@ -249,13 +249,13 @@ fn plane_of<'a>(
 /// # Errors
 /// As [`floquet_map`]; an index beyond the x axis is [`StabilityError::InvalidOption`].
 pub fn floquet_map_lines(
-    params: &Params,
+    family: &dyn LtvFamily,
     x: &Axis,
     y: &Axis,
     opts: &MapOptions,
     lines: &[usize],
 ) -> Result<Vec<MapLine>, StabilityError> {
-    let (plane, _) = plane_of(params, x, y, opts)?;
+    let (plane, _) = plane_of(family, x, y, opts)?;
     if let Some(&i) = lines.iter().find(|&&i| i >= x.n) {
         return Err(StabilityError::InvalidOption {
             name: "lines",
@@ -292,13 +292,13 @@ pub fn floquet_map_lines(
 /// As [`floquet_map`]; lines that are not every x index once, or of the wrong length,
 /// are [`StabilityError::InvalidOption`].
 pub fn floquet_map_from_lines(
-    params: &Params,
+    family: &dyn LtvFamily,
     x: &Axis,
     y: &Axis,
     opts: &MapOptions,
     mut lines: Vec<MapLine>,
 ) -> Result<FloquetMap, StabilityError> {
-    let (plane, base_sys) = plane_of(params, x, y, opts)?;
+    let (plane, base_sys) = plane_of(family, x, y, opts)?;
     let xs = x.values();
     let ys = y.values();
     lines.sort_by_key(|l| l.i);
@@ -381,8 +381,8 @@ pub fn floquet_map_from_lines(
     })
 }
 
-/// The physical monodromy of the homogeneous system at `params`, with its cell count
-/// chosen to `tol` as on the map grid.
+/// The monodromy of one homogeneous system, with its cell count chosen to `tol` as on
+/// the map grid.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Monodromy {
     /// `M`, `2 n x 2 n`.
@@ -393,32 +393,31 @@ pub struct Monodromy {
     pub spectral_radius: f64,
 }
 
-/// The monodromy over one mesh period of the homogeneous LTV system of `region` (default
-/// all contacts closed) at `params`.
+/// The monodromy over one period `2 pi / W` of `x' = (A0 + kappa(t) A1) x` (`parts`)
+/// under `ex`, cells chosen to `tol`.
 ///
 /// # Errors
-/// Invalid parameters, region, tolerance not reached, non-finite result.
+/// A bad tolerance, size or excitation, tolerance not reached, non-finite result.
 pub fn monodromy(
-    params: &Params,
-    region: Option<Region>,
+    parts: &LtvMatrices,
+    ex: &Excitation,
     tol: f64,
 ) -> Result<Monodromy, StabilityError> {
     let opts = MapOptions {
-        region,
         tol,
         ..MapOptions::default()
     };
     opts.validate()?;
-    let sys = Homogeneous::new(params, region)?;
+    let sys = Homogeneous::new(parts)?;
+    let one = One(parts, ex);
     let plane = Plane {
-        base: params,
+        family: &one,
         names: ["omega", "eps"],
         opts: &opts,
         fixed: None,
     };
-    let (x, y) = (params.mesh.omega, params.mesh.eps);
-    let p = plane.params_at(x, y)?;
-    let ex = Excitation::of(&p);
+    let (x, y) = (ex.omega, ex.e.first().copied().unwrap_or(0.0));
+    let ex = plane.excitation_at(x, y)?;
     let n = plane.cells(&sys, &ex, tol, (x, y))?;
     let matrix = sys.monodromy_with(&NodeTable::new(ex.omega, n, &ex.phases), &ex.e);
     let l = Multipliers::from_monodromy(&matrix).map_err(|_| plane.non_finite(x, y))?;
@@ -427,4 +426,22 @@ pub fn monodromy(
         matrix,
         cells: n,
     })
+}
+
+/// One system as a family (every point the same).
+struct One<'a>(&'a LtvMatrices, &'a Excitation);
+
+impl LtvFamily for One<'_> {
+    fn matrices(&self, _: f64, _: f64) -> Result<LtvMatrices, StabilityError> {
+        Ok(self.0.clone())
+    }
+    fn excitation(&self, _: f64, _: f64) -> Result<Excitation, StabilityError> {
+        Ok(self.1.clone())
+    }
+    fn base(&self) -> Result<LtvMatrices, StabilityError> {
+        Ok(self.0.clone())
+    }
+    fn fixed_matrices(&self) -> bool {
+        true
+    }
 }

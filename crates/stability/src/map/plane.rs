@@ -5,7 +5,7 @@ use super::*;
 
 /// Evaluates the monodromy at any point of the plane.
 pub(super) struct Plane<'a> {
-    pub(super) base: &'a Params,
+    pub(super) family: &'a dyn LtvFamily,
     pub(super) names: [&'a str; 2],
     pub(super) opts: &'a MapOptions,
     /// `Some` when neither parameter changes `A0`, `A1`.
@@ -13,11 +13,9 @@ pub(super) struct Plane<'a> {
 }
 
 impl<'a> Plane<'a> {
-    pub(super) fn params_at(&self, x: f64, y: f64) -> Result<Params, StabilityError> {
-        let mut p = self.base.clone();
-        p.set(self.names[0], x)?;
-        p.set(self.names[1], y)?;
-        let ex = Excitation::of(&p);
+    /// The excitation at `(x, y)`, checked: `W` finite and positive, finite harmonics.
+    pub(super) fn excitation_at(&self, x: f64, y: f64) -> Result<Excitation, StabilityError> {
+        let ex = self.family.excitation(x, y)?;
         if !(ex.omega.is_finite() && ex.omega > 0.0) {
             return Err(StabilityError::BadValue {
                 name: "omega".into(),
@@ -32,13 +30,20 @@ impl<'a> Plane<'a> {
                 rule: "must be finite".into(),
             });
         }
-        Ok(p)
+        if ex.phases.len() != ex.e.len() {
+            return Err(StabilityError::BadValue {
+                name: "phases".into(),
+                value: ex.phases.len() as f64,
+                rule: format!("one phase per harmonic ({})", ex.e.len()),
+            });
+        }
+        Ok(ex)
     }
 
-    pub(super) fn system(&self, p: &Params) -> Result<Homogeneous, StabilityError> {
+    pub(super) fn system(&self, x: f64, y: f64) -> Result<Homogeneous, StabilityError> {
         match &self.fixed {
             Some(h) => Ok(h.clone()),
-            None => Homogeneous::new(p, self.opts.region),
+            None => Homogeneous::new(&self.family.matrices(x, y)?),
         }
     }
 
@@ -77,19 +82,18 @@ impl<'a> Plane<'a> {
         x: f64,
         ys: &[f64],
     ) -> Result<(Vec<PointValues>, usize, u64), StabilityError> {
-        let params: Vec<Params> = ys
+        let exs: Vec<Excitation> = ys
             .iter()
-            .map(|&y| self.params_at(x, y))
+            .map(|&y| self.excitation_at(x, y))
             .collect::<Result<_, _>>()?;
         let systems: Vec<Homogeneous> = match &self.fixed {
             Some(_) => Vec::new(),
-            None => params
+            None => ys
                 .iter()
-                .map(|p| self.system(p))
+                .map(|&y| self.system(x, y))
                 .collect::<Result<_, _>>()?,
         };
         let sys_at = |j: usize| self.fixed.as_ref().unwrap_or_else(|| &systems[j]);
-        let exs: Vec<Excitation> = params.iter().map(Excitation::of).collect();
         // the point with the largest T |A| sets the cells of the line
         let cost = |j: usize| {
             let (lo, hi) = exs[j].kappa_bounds();
@@ -147,13 +151,15 @@ impl<'a> Plane<'a> {
         test: BoundaryTest,
     ) -> Result<SegmentFn<'_>, StabilityError> {
         let mid = (0.5 * (p0.0 + p1.0), 0.5 * (p0.1 + p1.1));
-        let pm = self.params_at(mid.0, mid.1)?;
-        let sys = self.system(&pm)?;
+        self.excitation_at(mid.0, mid.1)?;
+        let sys = self.system(mid.0, mid.1)?;
         // cells for the worse end of the segment
-        let ends = [self.params_at(p0.0, p0.1)?, self.params_at(p1.0, p1.1)?];
+        let ends = [
+            self.excitation_at(p0.0, p0.1)?,
+            self.excitation_at(p1.0, p1.1)?,
+        ];
         let ex = ends
-            .iter()
-            .map(Excitation::of)
+            .into_iter()
             .max_by(|a, b| {
                 let ca = a.period() * sys.norm_bound(a.kappa_bounds().0, a.kappa_bounds().1);
                 let cb = b.period() * sys.norm_bound(b.kappa_bounds().0, b.kappa_bounds().1);
@@ -203,13 +209,12 @@ impl SegmentFn<'_> {
 
     pub(super) fn monodromy(&mut self, s: f64) -> Result<DMatrix<f64>, StabilityError> {
         let (x, y) = self.point(s);
-        let p = self.plane.params_at(x, y)?;
-        let ex = Excitation::of(&p);
+        let ex = self.plane.excitation_at(x, y)?;
         let owned;
         let sys = match &self.sys {
             Some(s) => s,
             None => {
-                owned = Homogeneous::new(&p, self.plane.opts.region)?;
+                owned = self.plane.system(x, y)?;
                 &owned
             }
         };

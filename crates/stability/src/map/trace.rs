@@ -155,12 +155,12 @@ pub(super) fn label(
     // (omega, natural frequencies) at each vertex
     let mut at = Vec::with_capacity(points.len());
     for p in &points {
-        let params = plane.params_at(p[0], p[1])?;
+        let ex = plane.excitation_at(p[0], p[1])?;
         let w = match &plane.fixed {
             Some(h) => h.natural_frequencies.clone(),
-            None => Homogeneous::new(&params, plane.opts.region)?.natural_frequencies,
+            None => plane.system(p[0], p[1])?.natural_frequencies,
         };
-        at.push((params.mesh.omega, w));
+        at.push((ex.omega, w));
     }
     let n = base.natural_frequencies.len();
     let mut candidates: Vec<(Vec<usize>, usize)> = Vec::new();

@@ -1,7 +1,9 @@
 //! The map's contract: grid validation, JSON shape, thread-count independence.
 
+use geardyn_analysis::floquet_map::floquet_map;
+use geardyn_analysis::AnalysisError;
 use geardyn_model::{Case, Params};
-use geardyn_stability::{floquet_map, Axis, FloquetMap, MapOptions, StabilityError};
+use geardyn_stability::{Axis, FloquetMap, MapOptions};
 
 fn pair() -> Params {
     Case::load(concat!(
@@ -12,7 +14,7 @@ fn pair() -> Params {
     .params
 }
 
-fn small(p: &Params) -> Result<FloquetMap, StabilityError> {
+fn small(p: &Params) -> Result<FloquetMap, AnalysisError> {
     floquet_map(
         p,
         &Axis::new("omega", 0.3, 2.6, 60),

@@ -1,9 +1,10 @@
 //! The stability kernel against the flow engine: same monodromy, order 6, Liouville,
 //! and the affine reconstruction A(t) = A0 + kappa(t) A1 of the engine's matrix.
 
+use geardyn_analysis::floquet_map::{excitation, ltv_parts, monodromy};
 use geardyn_flow::{Engine, FlowOptions, PwlSystem};
 use geardyn_model::{Case, GearSystem, MeshDamping, Params};
-use geardyn_stability::{monodromy, Homogeneous};
+use geardyn_stability::Homogeneous;
 use nalgebra::DMatrix;
 
 fn load(name: &str) -> Params {
@@ -66,7 +67,7 @@ fn same_monodromy_as_the_engine() {
 #[test]
 fn affine_reconstruction_is_exact() {
     for p in cases() {
-        let h = Homogeneous::new(&p, None).unwrap();
+        let h = Homogeneous::new(&ltv_parts(&p, None).unwrap()).unwrap();
         let (a0, a1) = h.matrices();
         let sys = GearSystem::new(&p).unwrap();
         let n = sys.n_phys();
@@ -84,9 +85,9 @@ fn affine_reconstruction_is_exact() {
 #[test]
 fn magnus_kernel_has_order_six() {
     for p in cases().into_iter().take(3) {
-        let h = Homogeneous::new(&p, None).unwrap();
-        let reference = h.monodromy_cells(&p, 4096);
-        let err = |n| (h.monodromy_cells(&p, n) - &reference).amax();
+        let h = Homogeneous::new(&ltv_parts(&p, None).unwrap()).unwrap();
+        let reference = h.monodromy_cells(&excitation(&p), 4096);
+        let err = |n| (h.monodromy_cells(&excitation(&p), n) - &reference).amax();
         let n0 = if h.dof == 1 { 16 } else { 32 };
         let (e1, e2, e3) = (err(n0), err(2 * n0), err(4 * n0));
         let (o1, o2) = ((e1 / e2).log2(), (e2 / e3).log2());
@@ -102,7 +103,7 @@ fn magnus_kernel_has_order_six() {
 #[test]
 fn liouville_determinant() {
     for p in cases() {
-        let h = Homogeneous::new(&p, None).unwrap();
+        let h = Homogeneous::new(&ltv_parts(&p, None).unwrap()).unwrap();
         let m = monodromy(&p, None, 1e-13).unwrap().matrix;
         let (a0, a1) = h.matrices();
         let period = 2.0 * std::f64::consts::PI / p.mesh.omega;

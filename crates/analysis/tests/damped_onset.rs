@@ -14,8 +14,9 @@
 //! (its successive changes shrink), and (iv) the traced map's principal-tongue boundary
 //! never dips below eps_min and reaches down to it within the grid resolution.
 
+use geardyn_analysis::floquet_map::{floquet_map, monodromy};
 use geardyn_model::{Case, Params};
-use geardyn_stability::{floquet_map, monodromy, test_function, Axis, BoundaryTest, MapOptions};
+use geardyn_stability::{test_function, Axis, BoundaryTest, MapOptions};
 
 fn pair(zeta: f64) -> Params {
     let mut case = Case::load(concat!(

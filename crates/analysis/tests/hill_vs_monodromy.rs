@@ -1,9 +1,10 @@
 //! Hill's method (Mathieu characteristic values) against the traced monodromy boundaries
 //! of the undamped gear pair p'' + (1 - eps cos W t) p = 0, first three tongues.
 
+use geardyn_analysis::floquet_map::floquet_map;
 use geardyn_model::Case;
 use geardyn_stability::hill::{gear_pair_tongue, mathieu_a, mathieu_b};
-use geardyn_stability::{floquet_map, Axis, BoundaryTest, MapOptions};
+use geardyn_stability::{Axis, BoundaryTest, MapOptions};
 
 /// Agreement required by the issue.
 const AGREE: f64 = 1e-9;

@@ -1,8 +1,9 @@
 //! The 3-DOF geared rotor-bearing system (Fig. 10's parameters, b_h = b_b = 0): tongues
 //! at 2 w_I, 2 w_II and the combination w_I + w_II, with w from the matrices.
 
+use geardyn_analysis::floquet_map::floquet_map;
 use geardyn_model::{Case, GearSystem, Params};
-use geardyn_stability::{floquet_map, Axis, BoundaryTest, FloquetMap, MapOptions};
+use geardyn_stability::{Axis, BoundaryTest, FloquetMap, MapOptions};
 
 fn fig10() -> Params {
     Case::load(concat!(

@@ -1,0 +1,239 @@
+//! Floquet maps of gear cases: one region of a [`GearSystem`] as a
+//! [`geardyn_stability::LtvFamily`] in two named parameters of [`Params::set`].
+//!
+//! The affine parts `A0`, `A1` are the physical block of the system's own split
+//! ([`PwlSystem::affine_parts`]); the excitation is the mesh frequency and the stiffness
+//! harmonics. The matrices are built at a probe excitation (`eps = 0.5`, one harmonic)
+//! since they do not depend on it, so a map may reach `sum |eps_r| = 1`, the edge of the
+//! Ince–Strutt chart the default axis ends at. Every grid value goes through
+//! [`Params::with`] first ([`check_axes`]).
+
+use crate::AnalysisError;
+use geardyn_flow::{uniform_region, PwlSystem, Region, DRIVE};
+use geardyn_model::{GearSystem, ModelError, Params};
+use geardyn_stability::{
+    Axis, Excitation, FloquetMap, LtvFamily, LtvMatrices, MapLine, MapOptions, Monodromy,
+    StabilityError,
+};
+use nalgebra::DMatrix;
+use std::sync::Arc;
+
+/// The parameters that only change the period or `kappa(t)` (or the forcing): `A0`, `A1`
+/// do not depend on them.
+fn keeps_matrices(name: &str) -> bool {
+    let base = name.trim_end_matches(|c: char| c.is_ascii_digit());
+    matches!(
+        base,
+        "omega" | "w" | "eps" | "fm" | "fah" | "fat" | "omega_t"
+    )
+}
+
+fn system_error(e: ModelError) -> StabilityError {
+    StabilityError::System(Arc::new(e))
+}
+
+/// The homogeneous system of `region` (default: every clearance in drive contact, the
+/// linear time-varying system of the paper's b = 0 cases) at `params`.
+///
+/// # Errors
+/// Invalid parameters (other than the stiffness harmonics), a region out of range.
+pub fn ltv_parts(params: &Params, region: Option<Region>) -> Result<LtvMatrices, StabilityError> {
+    let mut probe = params.clone();
+    probe.mesh.omega = 1.0;
+    probe.mesh.eps = 0.5;
+    probe.mesh.eps_ratios = vec![1.0];
+    probe.mesh.eps_phases = vec![0.0];
+    let sys = GearSystem::new(&probe).map_err(system_error)?;
+    let region = match region {
+        Some(r) if r >= sys.n_regions() => {
+            return Err(StabilityError::InvalidRegion {
+                region: r,
+                n_regions: sys.n_regions(),
+            })
+        }
+        Some(r) => r,
+        None => uniform_region(sys.clearances().len(), DRIVE),
+    };
+    let (m, n) = (sys.dim(), sys.n_phys());
+    let (mut a0, mut a1) = (DMatrix::zeros(m, m), DMatrix::zeros(m, m));
+    if !sys.affine_parts(region, &mut a0, &mut a1) {
+        return Err(StabilityError::UnsupportedDimension { dof: sys.dof() });
+    }
+    Ok(LtvMatrices {
+        a0: a0.view((0, 0), (n, n)).into_owned(),
+        a1: a1.view((0, 0), (n, n)).into_owned(),
+        natural_frequencies: sys.natural_frequencies(),
+    })
+}
+
+/// The mesh frequency and stiffness harmonics of `params`.
+pub fn excitation(params: &Params) -> Excitation {
+    let (e, phases) = params.stiffness_harmonics().unzip();
+    Excitation {
+        omega: params.mesh.omega,
+        e,
+        phases,
+    }
+}
+
+/// A gear case's region over the plane of two named parameters.
+#[derive(Debug, Clone)]
+pub struct GearFamily<'a> {
+    base: &'a Params,
+    names: [String; 2],
+    region: Option<Region>,
+    base_parts: LtvMatrices,
+}
+
+impl<'a> GearFamily<'a> {
+    /// The family of `region` of `params` over `x_name` × `y_name`.
+    ///
+    /// # Errors
+    /// Unknown parameter names, invalid parameters, a region out of range.
+    pub fn new(
+        params: &'a Params,
+        x_name: &str,
+        y_name: &str,
+        region: Option<Region>,
+    ) -> Result<Self, AnalysisError> {
+        params.get(x_name)?;
+        params.get(y_name)?;
+        Ok(Self {
+            base: params,
+            names: [x_name.to_string(), y_name.to_string()],
+            region,
+            base_parts: ltv_parts(params, region)?,
+        })
+    }
+
+    fn params_at(&self, x: f64, y: f64) -> Result<Params, StabilityError> {
+        // grid values are checked by `check_axes`; boundary refinement evaluates between
+        // them, where the same rules hold
+        let mut p = self.base.clone();
+        p.set(&self.names[0], x).map_err(system_error)?;
+        p.set(&self.names[1], y).map_err(system_error)?;
+        Ok(p)
+    }
+}
+
+impl LtvFamily for GearFamily<'_> {
+    fn matrices(&self, x: f64, y: f64) -> Result<LtvMatrices, StabilityError> {
+        ltv_parts(&self.params_at(x, y)?, self.region)
+    }
+    fn excitation(&self, x: f64, y: f64) -> Result<Excitation, StabilityError> {
+        Ok(excitation(&self.params_at(x, y)?))
+    }
+    fn base(&self) -> Result<LtvMatrices, StabilityError> {
+        Ok(self.base_parts.clone())
+    }
+    fn fixed_matrices(&self) -> bool {
+        keeps_matrices(&self.names[0]) && keeps_matrices(&self.names[1])
+    }
+}
+
+/// `params` with `name = value` by [`Params::with`], except that the stiffness may reach
+/// zero (`sum |eps_r| = 1`, the Ince–Strutt chart's edge) when every other rule holds.
+fn map_point(params: &Params, name: &str, value: f64) -> Result<Params, ModelError> {
+    let e = match params.with(name, value) {
+        Ok(p) => return Ok(p),
+        Err(e) => e,
+    };
+    let mut p = params.clone();
+    p.set(name, value)?;
+    let swing: f64 = p.stiffness_harmonics().map(|(e, _)| e.abs()).sum();
+    if swing == 1.0 && p.with("eps", 0.0).is_ok() {
+        return Ok(p);
+    }
+    Err(e)
+}
+
+/// Every value of both axes through [`Params::with`], with the other axis at each of its
+/// end points: an [`AnalysisError::AxisValue`] naming the flag of the first bad one.
+///
+/// # Errors
+/// As said.
+pub fn check_axes(params: &Params, axes: [(&str, &Axis); 2]) -> Result<(), AnalysisError> {
+    for k in 0..2 {
+        let ((flag, ax), (_, other)) = (axes[k], axes[1 - k]);
+        for end in [other.from, other.to] {
+            let q =
+                map_point(params, &other.name, end).map_err(|source| AnalysisError::AxisValue {
+                    flag: axes[1 - k].0.to_string(),
+                    name: other.name.clone(),
+                    value: end,
+                    source,
+                })?;
+            for v in ax.values() {
+                map_point(&q, &ax.name, v).map_err(|source| AnalysisError::AxisValue {
+                    flag: flag.to_string(),
+                    name: ax.name.clone(),
+                    value: v,
+                    source,
+                })?;
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The Floquet map of a gear case ([`geardyn_stability::floquet_map`] on its
+/// [`GearFamily`] of `opts.region`).
+///
+/// # Errors
+/// As [`GearFamily::new`] and [`geardyn_stability::floquet_map`].
+pub fn floquet_map(
+    params: &Params,
+    x: &Axis,
+    y: &Axis,
+    opts: &MapOptions,
+) -> Result<FloquetMap, AnalysisError> {
+    let family = GearFamily::new(params, &x.name, &y.name, opts.region)?;
+    Ok(geardyn_stability::floquet_map(&family, x, y, opts)?)
+}
+
+/// The grid lines `lines` of [`floquet_map`] ([`geardyn_stability::floquet_map_lines`]).
+///
+/// # Errors
+/// As [`floquet_map`].
+pub fn floquet_map_lines(
+    params: &Params,
+    x: &Axis,
+    y: &Axis,
+    opts: &MapOptions,
+    lines: &[usize],
+) -> Result<Vec<MapLine>, AnalysisError> {
+    let family = GearFamily::new(params, &x.name, &y.name, opts.region)?;
+    Ok(geardyn_stability::floquet_map_lines(
+        &family, x, y, opts, lines,
+    )?)
+}
+
+/// The map from its lines ([`geardyn_stability::floquet_map_from_lines`]).
+///
+/// # Errors
+/// As [`floquet_map`].
+pub fn floquet_map_from_lines(
+    params: &Params,
+    x: &Axis,
+    y: &Axis,
+    opts: &MapOptions,
+    lines: Vec<MapLine>,
+) -> Result<FloquetMap, AnalysisError> {
+    let family = GearFamily::new(params, &x.name, &y.name, opts.region)?;
+    Ok(geardyn_stability::floquet_map_from_lines(
+        &family, x, y, opts, lines,
+    )?)
+}
+
+/// The monodromy over one mesh period of the homogeneous system of `region` at `params`,
+/// cells chosen to `tol` ([`geardyn_stability::monodromy`]).
+///
+/// # Errors
+/// Invalid parameters or region, tolerance not reached, non-finite result.
+pub fn monodromy(
+    params: &Params,
+    region: Option<Region>,
+    tol: f64,
+) -> Result<Monodromy, StabilityError> {
+    geardyn_stability::monodromy(&ltv_parts(params, region)?, &excitation(params), tol)
+}
