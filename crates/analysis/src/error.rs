@@ -41,21 +41,41 @@ pub enum AnalysisError {
     #[error(transparent)]
     Cont(#[from] ContError),
     /// A value of an axis breaks a parameter rule ([`geardyn_model::Params::with`]).
-    #[error("{flag}: at {name} = {value}: {source}")]
-    AxisValue {
-        /// The flag (or field) the axis came from.
-        flag: String,
-        /// The axis parameter.
-        name: String,
-        /// The value that breaks the rule.
-        value: f64,
-        /// The rule.
-        #[source]
-        source: ModelError,
-    },
+    #[error(transparent)]
+    AxisValue(Box<AxisValueError>),
     /// A stability map failed, or its axes or options are bad.
     #[error(transparent)]
     Stability(#[from] StabilityError),
+}
+
+/// A value of an axis that breaks a parameter rule, with the flag the axis came from.
+#[derive(Debug, thiserror::Error)]
+#[error("{flag}: at {name} = {value}: {source}")]
+pub struct AxisValueError {
+    /// The flag (or field) the axis came from.
+    pub flag: String,
+    /// The axis parameter.
+    pub name: String,
+    /// The value that breaks the rule.
+    pub value: f64,
+    /// The rule.
+    #[source]
+    pub source: ModelError,
+}
+
+impl AxisValueError {
+    /// The error of `name = value` on the axis of `flag`.
+    pub fn at(flag: &str, name: &str, value: f64) -> impl FnOnce(ModelError) -> AnalysisError {
+        let (flag, name) = (flag.to_string(), name.to_string());
+        move |source| {
+            AnalysisError::AxisValue(Box::new(AxisValueError {
+                flag,
+                name,
+                value,
+                source,
+            }))
+        }
+    }
 }
 
 /// Bad input in a model error: everything but an engine failure.
@@ -77,7 +97,7 @@ impl AnalysisError {
             AnalysisError::Flow(_) | AnalysisError::FlowAt { .. } => false,
             AnalysisError::SweepPoint { source, .. } => source.is_bad_input(),
             AnalysisError::Cont(e) => e.is_bad_input(),
-            AnalysisError::AxisValue { .. } => true,
+            AnalysisError::AxisValue(_) => true,
             AnalysisError::Stability(e) => match e {
                 StabilityError::System(source) => source
                     .downcast_ref::<ModelError>()

@@ -8,7 +8,7 @@
 //! Ince–Strutt chart the default axis ends at. Every grid value goes through
 //! [`Params::with`] first ([`check_axes`]).
 
-use crate::AnalysisError;
+use crate::{AnalysisError, AxisValueError};
 use geardyn_flow::{uniform_region, PwlSystem, Region, DRIVE};
 use geardyn_model::{GearSystem, ModelError, Params};
 use geardyn_stability::{
@@ -148,28 +148,21 @@ fn map_point(params: &Params, name: &str, value: f64) -> Result<Params, ModelErr
 }
 
 /// Every value of both axes through [`Params::with`], with the other axis at each of its
-/// end points: an [`AnalysisError::AxisValue`] naming the flag of the first bad one.
+/// end points: an [`AxisValueError`] naming the flag of the first bad one.
 ///
 /// # Errors
 /// As said.
 pub fn check_axes(params: &Params, axes: [(&str, &Axis); 2]) -> Result<(), AnalysisError> {
     for k in 0..2 {
-        let ((flag, ax), (_, other)) = (axes[k], axes[1 - k]);
+        let ((flag, ax), (other_flag, other)) = (axes[k], axes[1 - k]);
         for end in [other.from, other.to] {
-            let q =
-                map_point(params, &other.name, end).map_err(|source| AnalysisError::AxisValue {
-                    flag: axes[1 - k].0.to_string(),
-                    name: other.name.clone(),
-                    value: end,
-                    source,
-                })?;
+            let q = map_point(params, &other.name, end).map_err(AxisValueError::at(
+                other_flag,
+                &other.name,
+                end,
+            ))?;
             for v in ax.values() {
-                map_point(&q, &ax.name, v).map_err(|source| AnalysisError::AxisValue {
-                    flag: flag.to_string(),
-                    name: ax.name.clone(),
-                    value: v,
-                    source,
-                })?;
+                map_point(&q, &ax.name, v).map_err(AxisValueError::at(flag, &ax.name, v))?;
             }
         }
     }
