@@ -28,35 +28,10 @@ use serde::{Deserialize, Serialize};
 /// Most points per grid axis.
 pub const MAX_GRID_POINTS: usize = 2000;
 
-/// One grid axis: `n` equally spaced values of parameter `name` from `from` to `to`
-/// (both included).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct GridAxis {
-    /// A parameter name of [`Params::set`].
-    pub name: String,
-    /// First value.
-    pub from: f64,
-    /// Last value.
-    pub to: f64,
-    /// Number of values, 2 ..= [`MAX_GRID_POINTS`].
-    pub n: usize,
-}
-
-impl GridAxis {
-    /// The values `from + (to - from) i / (n - 1)`, the last exactly `to`.
-    pub fn values(&self) -> Vec<f64> {
-        let d = self.to - self.from;
-        (0..self.n)
-            .map(|i| {
-                if i + 1 == self.n {
-                    self.to
-                } else {
-                    self.from + d * i as f64 / (self.n - 1) as f64
-                }
-            })
-            .collect()
-    }
-}
+/// One grid axis: the workspace's one axis type ([`geardyn_stability::Axis`]: `n`
+/// equally spaced values of parameter `name` from `from` to `to`, both included), here
+/// with `name` a parameter of [`Params::set`] and `n` in 2 ..= [`MAX_GRID_POINTS`].
+pub type GridAxis = geardyn_stability::Axis;
 
 /// Settings of a regime grid.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -117,34 +117,40 @@ fn parse_grid(spec: &str) -> Result<(usize, usize), InputError> {
     Ok((n(a, "NX")?, n(b, "NY")?))
 }
 
-/// Every grid point must be a valid parameter set.
+/// Every grid value through [`Params::with`], and positive damping (a chart needs steady
+/// states): each axis's values with the other axis at its first value, then every point.
 fn check_points(params: &Params, x: &GridAxis, y: &GridAxis) -> Result<(), InputError> {
+    let point = |sets: [(&str, f64); 2]| -> Result<(), String> {
+        let p = params
+            .with(sets[0].0, sets[0].1)
+            .and_then(|p| p.with(sets[1].0, sets[1].1))
+            .map_err(|e| e.to_string())?;
+        if p.mesh.zeta <= 0.0 {
+            return Err(format!(
+                "invalid parameter `zeta` = {}: must be > 0 for a steady state (an undamped system never settles)",
+                p.mesh.zeta
+            ));
+        }
+        Ok(())
+    };
     for (flag, ax, other) in [("--x", x, y), ("--y", y, x)] {
         for v in ax.values() {
-            let mut p = params.clone();
-            p.set(&other.name, other.from)
-                .and_then(|()| p.set(&ax.name, v))
-                .and_then(|()| p.validate())
-                .map_err(|e| {
-                    InputError(format!(
-                        "{flag} {}:{}:{}: at {} = {v}: {e}",
-                        ax.name, ax.from, ax.to, ax.name
-                    ))
-                })?;
+            point([(&other.name, other.from), (&ax.name, v)]).map_err(|e| {
+                InputError(format!(
+                    "{flag} {}:{}:{}: at {} = {v}: {e}",
+                    ax.name, ax.from, ax.to, ax.name
+                ))
+            })?;
         }
     }
     for xv in x.values() {
         for yv in y.values() {
-            let mut p = params.clone();
-            p.set(&x.name, xv)
-                .and_then(|()| p.set(&y.name, yv))
-                .and_then(|()| p.validate())
-                .map_err(|e| {
-                    InputError(format!(
-                        "--x/--y: grid point {} = {xv}, {} = {yv}: {e}",
-                        x.name, y.name
-                    ))
-                })?;
+            point([(&x.name, xv), (&y.name, yv)]).map_err(|e| {
+                InputError(format!(
+                    "--x/--y: grid point {} = {xv}, {} = {yv}: {e}",
+                    x.name, y.name
+                ))
+            })?;
         }
     }
     Ok(())
@@ -173,18 +179,8 @@ pub(crate) fn run(a: &ChartArgs) -> anyhow::Result<()> {
         )
         .into());
     }
-    let x = GridAxis {
-        name: xn,
-        from: x0,
-        to: x1,
-        n: nx,
-    };
-    let y = GridAxis {
-        name: yn,
-        from: y0,
-        to: y1,
-        n: ny,
-    };
+    let x = GridAxis::new(&xn, x0, x1, nx);
+    let y = GridAxis::new(&yn, y0, y1, ny);
     check_points(&case.params, &x, &y)?;
     let opts = RegimeOptions {
         flow: solver.flow.clone(),
