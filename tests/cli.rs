@@ -297,7 +297,7 @@ bad_args! {
     map_empty_axis: "floquet-map" ["--omega", "0.5:2.5:0"] => ["axis `omega` has 0 points", "at least 2 per axis"];
     map_absurd_axis: "floquet-map" ["--omega", "0.5:2.5:100000000"] => ["axis `omega` has 100000000 points", "at most 4000 per axis"];
     map_unknown_param: "floquet-map" ["--x", "nosuch:0:1:10"] => ["unknown parameter `nosuch` for model gear_pair"];
-    map_invalid_point: "floquet-map" ["--x", "omega:0:1:10"] => ["parameter `omega` = 0 at a grid point", "must be finite and > 0"];
+    map_invalid_point: "floquet-map" ["--x", "omega:0:1:10"] => ["--x: at omega = 0", "`omega` = 0: the mesh frequency must be > 0"];
     map_axis_syntax: "floquet-map" ["--omega", "0.5:2.5"] => ["`omega` range `0.5:2.5` must be FROM:TO:N"];
     map_nan_axis: "floquet-map" ["--omega", "nan:2:10"] => ["axis `omega` range NaN:2 must be finite"];
     map_same_axes: "floquet-map" ["--x", "eps:0:0.5:10", "--y", "eps:0:0.5:10"] => ["both axes are `eps`"];
