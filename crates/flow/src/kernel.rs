@@ -12,7 +12,7 @@
 //!
 //! An augmented state `z = [x; 1]` makes the last row of every region matrix zero, and
 //! with it the last row of every Magnus term: matrices `[[X, x], [0, 0]]`, whose products
-//! and commutators stay in that form (`[[X1 X2, X1 x2], [0, 0]]`). [`Augmented`] does the
+//! and commutators stay in that form (`[[X1 X2, X1 x2], [0, 0]]`). The block kernel does the
 //! whole step on the `K x K` block and the `K`-vector (`K = dim - 1`); its Padé
 //! approximant `[[V_B - U_B, .], [0, c0]]^-1 [[V_B + U_B, .], [0, c0]]` is
 //! `[[E, 2 (V_B - U_B)^-1 u], [0, 1]]` with `u = Q(B^2) w` the vector part of `U`, and a
