@@ -1027,7 +1027,8 @@ fn build_flag_rows() -> Vec<Row> {
         ));
     }
     for (spec, want) in [
-        ("zeta:0:0.1:3", input(&["zeta"])),
+        // an undamped map is the classic Ince-Strutt chart: valid (only steady states need zeta > 0)
+        ("zeta:0:0.1:3", Want::Runs),
         ("zeta:-1:0.1:3", input(&["zeta"])),
         ("b:-1:1:3", input(&["`b`"])),
         ("fm:1e300:1e301:3", input(&["fm"])),

@@ -5,11 +5,9 @@ use crate::args::FloquetMapArgs;
 use crate::error::{CliError, CliResult};
 use crate::output::{write_json, Schema};
 use crate::shard::{units, DocSchema, Shard};
+use geardyn_analysis::floquet_map::{check_axes, floquet_map_from_lines, floquet_map_lines};
 use geardyn_model::Params;
-use geardyn_stability::{
-    floquet_map_from_lines, floquet_map_lines, Axis, AxisError, FloquetMap, MapLine, MapOptions,
-    MAX_AXIS_POINTS,
-};
+use geardyn_stability::{Axis, AxisError, FloquetMap, MapLine, MapOptions, MAX_AXIS_POINTS};
 use serde::{Deserialize, Serialize};
 
 /// Schema name of the Floquet map output.
@@ -149,6 +147,20 @@ pub(crate) fn run(a: &FloquetMapArgs) -> CliResult<()> {
             .get(&ax.name)
             .map_err(|e| CliError::BadInput(e.to_string()))?;
     }
+    let flag = |named: &Option<String>, xy: &str, short: &str| {
+        if named.is_some() {
+            format!("--{xy}")
+        } else {
+            format!("--{short}")
+        }
+    };
+    check_axes(
+        &case.params,
+        [
+            (&flag(&a.x, "x", "omega"), &x),
+            (&flag(&a.y, "y", "eps"), &y),
+        ],
+    )?;
     let opts = MapOptions {
         boundaries: !a.no_boundaries,
         ..MapOptions::default()
