@@ -7,7 +7,6 @@
 pub mod args;
 mod commands;
 mod error;
-mod floquet_svg;
 mod output;
 mod render;
 mod shard;

@@ -103,9 +103,10 @@ fn finish(
     };
     write_json(&doc, out)?;
     match svg {
-        Some(path) => {
-            crate::output::write_picture(path, &crate::floquet_svg::heat_map_svg(&map, 900, 600)?)
-        }
+        Some(path) => crate::output::write_picture(
+            path,
+            &crate::render::floquet_map::heat_map_svg(&map, 900, 600)?,
+        ),
         None => Ok(()),
     }
 }

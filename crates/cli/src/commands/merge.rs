@@ -7,7 +7,7 @@
 //! (grid sizes, shard numbers, parameter rules, solver options) before any of its sizes
 //! is used, and the cells it holds must be exactly its share.
 
-use super::chart::{self, ChartDoc, CHART_SCHEMA};
+use super::chart::{ChartDoc, CHART_SCHEMA};
 use super::floquet_map::{self, MapShardDoc, MAP_DOC_SCHEMA};
 use super::sweep::{SweepDoc, SWEEP_SCHEMA};
 use super::Solver;
@@ -376,7 +376,7 @@ pub(crate) fn run(a: &MergeArgs) -> CliResult<()> {
             let doc = merge_chart(&check(files, &["rows", "curves"], &["x", "y"])?)?;
             write_json(&doc, a.out.as_deref())?;
             match &a.svg {
-                Some(path) => chart::write_svg(&doc, path),
+                Some(path) => crate::render::chart::write_svg(&doc, path),
                 None => Ok(()),
             }
         }

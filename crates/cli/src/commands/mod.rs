@@ -2,7 +2,7 @@
 //! [`RunConfig`] (case with overrides, solver settings, axes) before any work.
 
 mod branch;
-mod chart;
+pub(crate) mod chart;
 mod floquet_map;
 mod merge;
 mod paper;

@@ -1,0 +1,308 @@
+//! The SVG of a regime chart, drawn from its JSON document (so `geardyn merge --svg`
+//! draws the same picture from shards).
+
+use crate::commands::chart::ChartDoc;
+use crate::error::{CliError, CliResult};
+use geardyn_analysis::regime::CellPeriodicity;
+use geardyn_model::Contact;
+use plotters::prelude::*;
+use std::path::Path;
+
+/// Write the SVG of a chart document.
+pub(crate) fn write_svg(doc: &ChartDoc, path: &Path) -> CliResult<()> {
+    crate::output::write_picture(path, &chart_svg(doc)?)
+}
+
+/// Axis label of a parameter name.
+fn label(name: &str) -> String {
+    match name {
+        "omega" | "w" => "Omega_h (dimensionless mesh frequency)".into(),
+        "eps" => "eps_1 (mesh stiffness variation)".into(),
+        "fm" => "F_m (mean load)".into(),
+        "fah" => "F_ah1 (alternating load)".into(),
+        "zeta" => "zeta (mesh damping ratio)".into(),
+        "b" => "b (half backlash)".into(),
+        other => other.to_string(),
+    }
+}
+
+/// Fill colour of a cell: by contact, darker where multi-valued.
+fn fill(contact: Contact, multi: bool) -> RGBColor {
+    let base = match contact {
+        Contact::NoImpact => RGBColor(198, 219, 239),
+        Contact::SingleSided => RGBColor(253, 208, 162),
+        Contact::NoContact => RGBColor(218, 218, 235),
+        Contact::DoubleSided => RGBColor(252, 146, 114),
+    };
+    if multi {
+        let d = |c: u8| (f64::from(c) * 0.62) as u8;
+        RGBColor(d(base.0), d(base.1), d(base.2))
+    } else {
+        base
+    }
+}
+
+/// Legend order of the contact patterns.
+fn rank(c: Contact) -> u8 {
+    match c {
+        Contact::NoImpact => 0,
+        Contact::SingleSided => 1,
+        Contact::NoContact => 2,
+        Contact::DoubleSided => 3,
+    }
+}
+
+fn contact_name(c: Contact) -> &'static str {
+    match c {
+        Contact::NoImpact => "no impact",
+        Contact::SingleSided => "single-sided impact",
+        Contact::NoContact => "no contact",
+        Contact::DoubleSided => "double-sided impact",
+    }
+}
+
+/// The curves of the document: (kind, polyline) and (kind, x, y) of the codim-2 points.
+type Polylines = Vec<(String, Vec<(f64, f64)>)>;
+type Marks = Vec<(String, f64, f64)>;
+
+fn curves_of(doc: &ChartDoc) -> (Polylines, Marks) {
+    let Some(c) = &doc.curves else {
+        return (Vec::new(), Vec::new());
+    };
+    let s = |v: &serde_json::Value| v.as_str().unwrap_or("?").to_string();
+    let lines = c["curves"]
+        .as_array()
+        .map(|cs| {
+            cs.iter()
+                .map(|cv| {
+                    let pts = cv["points"]
+                        .as_array()
+                        .map(|ps| {
+                            ps.iter()
+                                .filter_map(|p| Some((p[0].as_f64()?, p[1].as_f64()?)))
+                                .collect()
+                        })
+                        .unwrap_or_default();
+                    (s(&cv["kind"]), pts)
+                })
+                .collect()
+        })
+        .unwrap_or_default();
+    let marks = c["codim2"]
+        .as_array()
+        .map(|ps| {
+            ps.iter()
+                .filter_map(|p| Some((s(&p["kind"]), p["x"].as_f64()?, p["y"].as_f64()?)))
+                .collect()
+        })
+        .unwrap_or_default();
+    (lines, marks)
+}
+
+fn curve_colour(kind: &str) -> (RGBColor, bool) {
+    match kind {
+        "fold" => (RGBColor(0, 0, 0), false),
+        "period_doubling" => (RGBColor(31, 119, 180), false),
+        "neimark_sacker" => (RGBColor(44, 160, 44), false),
+        "grazing" => (RGBColor(148, 103, 189), true),
+        _ => (RGBColor(120, 120, 120), true),
+    }
+}
+
+/// Render the chart: shaded cells, curves, codim-2 points, a legend on the right.
+///
+/// # Errors
+/// A drawing failure of the backend.
+pub(crate) fn chart_svg(doc: &ChartDoc) -> CliResult<String> {
+    let draw = |e: &dyn std::fmt::Display| crate::error::CliError::Draw(e.to_string());
+    let (width, height, legend_w) = (1000u32, 640u32, 250u32);
+    let (x, y) = (&doc.x, &doc.y);
+    let (dx, dy) = (
+        (x.to - x.from) / (x.n - 1) as f64,
+        (y.to - y.from) / (y.n - 1) as f64,
+    );
+    let (lines, marks) = curves_of(doc);
+    let mut out = String::new();
+    {
+        let root = SVGBackend::with_string(&mut out, (width, height)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| draw(&e))?;
+        let (plot, side) = root.split_horizontally(width - legend_w);
+        let mut chart = ChartBuilder::on(&plot)
+            .caption(
+                format!("{}: regime chart ({} x {} grid)", doc.case, x.n, y.n),
+                ("sans-serif", 18),
+            )
+            .margin(12)
+            .x_label_area_size(44)
+            .y_label_area_size(64)
+            .build_cartesian_2d(x.from..x.to, y.from..y.to)
+            .map_err(|e| draw(&e))?;
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .x_desc(label(&x.name))
+            .y_desc(label(&y.name))
+            .label_style(("sans-serif", 14))
+            .axis_desc_style(("sans-serif", 16))
+            .draw()
+            .map_err(|e| draw(&e))?;
+        let roomy = x.n <= 60 && y.n <= 40;
+        let mut classes: Vec<(Contact, bool)> = Vec::new();
+        let (mut period_k, mut chaotic) = (false, false);
+        for row in &doc.rows {
+            for c in &row.cells {
+                let multi = c.multi_valued == Some(true);
+                if !classes.contains(&(c.contact, multi)) {
+                    classes.push((c.contact, multi));
+                }
+                // each cell is centred on its grid point, cut at the rectangle's edges
+                let rect = Rectangle::new(
+                    [
+                        ((c.x - 0.5 * dx).max(x.from), (row.y - 0.5 * dy).max(y.from)),
+                        ((c.x + 0.5 * dx).min(x.to), (row.y + 0.5 * dy).min(y.to)),
+                    ],
+                    fill(c.contact, multi).filled(),
+                );
+                chart.draw_series([rect]).map_err(|e| draw(&e))?;
+                match c.periodicity {
+                    // the period as a number where a cell has room for it, else a ring
+                    CellPeriodicity::PeriodK { k } if roomy => {
+                        period_k = true;
+                        chart
+                            .draw_series([Text::new(
+                                k.to_string(),
+                                (c.x - 0.2 * dx, row.y + 0.3 * dy),
+                                ("sans-serif", 11).into_font(),
+                            )])
+                            .map_err(|e| draw(&e))?;
+                    }
+                    CellPeriodicity::PeriodK { .. } => {
+                        period_k = true;
+                        chart
+                            .draw_series([Circle::new((c.x, row.y), 2, BLACK.stroke_width(1))])
+                            .map_err(|e| draw(&e))?;
+                    }
+                    CellPeriodicity::NotPeriodic => {
+                        chaotic = true;
+                        chart
+                            .draw_series([Circle::new((c.x, row.y), 2, BLACK.filled())])
+                            .map_err(|e| draw(&e))?;
+                    }
+                    CellPeriodicity::Period1Stable => {}
+                }
+            }
+        }
+        let mut kinds: Vec<String> = Vec::new();
+        for (kind, pts) in &lines {
+            let (c, dashed) = curve_colour(kind);
+            if !kinds.contains(kind) {
+                kinds.push(kind.clone());
+            }
+            let pts: Vec<(f64, f64)> = pts
+                .iter()
+                .copied()
+                .filter(|(a, b)| a.is_finite() && b.is_finite())
+                .collect();
+            if dashed {
+                chart
+                    .draw_series(DashedLineSeries::new(pts, 6, 4, c.stroke_width(2)))
+                    .map_err(|e| draw(&e))?;
+            } else {
+                chart
+                    .draw_series(LineSeries::new(pts, c.stroke_width(2)))
+                    .map_err(|e| draw(&e))?;
+            }
+        }
+        let red = RGBColor(200, 0, 0);
+        for (kind, mx, my) in &marks {
+            chart
+                .draw_series([Cross::new((*mx, *my), 6, red.stroke_width(2))])
+                .map_err(|e| draw(&e))?;
+            chart
+                .draw_series([Text::new(
+                    kind.clone(),
+                    (*mx, *my),
+                    ("sans-serif", 12).into_font().color(&red),
+                )])
+                .map_err(|e| draw(&e))?;
+        }
+        // the legend, drawn by hand in the side panel
+        let font = ("sans-serif", 13).into_font();
+        let mut yy = 60i32;
+        let mut entry = |e: &dyn Fn(i32) -> CliResult<()>, text: String| {
+            e(yy)?;
+            side.draw(&Text::new(text, (40, yy - 6), font.clone()))
+                .map_err(|e| draw(&e))?;
+            yy += 24;
+            Ok::<(), CliError>(())
+        };
+        classes.sort_by_key(|&(c, m)| (rank(c), m));
+        for &(c, m) in &classes {
+            let text = format!(
+                "{}{}",
+                contact_name(c),
+                if m { ", multi-valued" } else { "" }
+            );
+            entry(
+                &|yy| {
+                    side.draw(&Rectangle::new(
+                        [(10, yy - 8), (30, yy + 6)],
+                        fill(c, m).filled(),
+                    ))
+                    .map_err(|e| draw(&e))
+                },
+                text,
+            )?;
+        }
+        if period_k && roomy {
+            entry(
+                &|yy| {
+                    side.draw(&Text::new("k", (16, yy - 7), font.clone()))
+                        .map_err(|e| draw(&e))
+                },
+                "period k (k > 1)".into(),
+            )?;
+        } else if period_k {
+            entry(
+                &|yy| {
+                    side.draw(&Circle::new((20, yy), 3, BLACK.stroke_width(1)))
+                        .map_err(|e| draw(&e))
+                },
+                "period k > 1".into(),
+            )?;
+        }
+        if chaotic {
+            entry(
+                &|yy| {
+                    side.draw(&Circle::new((20, yy), 3, BLACK.filled()))
+                        .map_err(|e| draw(&e))
+                },
+                "not periodic".into(),
+            )?;
+        }
+        for kind in &kinds {
+            let (c, _) = curve_colour(kind);
+            entry(
+                &|yy| {
+                    side.draw(&PathElement::new(
+                        vec![(8, yy), (32, yy)],
+                        c.stroke_width(2),
+                    ))
+                    .map_err(|e| draw(&e))
+                },
+                format!("{} curve", kind.replace('_', " ")),
+            )?;
+        }
+        if !marks.is_empty() {
+            entry(
+                &|yy| {
+                    side.draw(&Cross::new((20, yy), 6, red.stroke_width(2)))
+                        .map_err(|e| draw(&e))
+                },
+                "codimension-two point".into(),
+            )?;
+        }
+        root.present().map_err(|e| draw(&e))?;
+    }
+    Ok(out)
+}
