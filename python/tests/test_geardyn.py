@@ -134,10 +134,11 @@ def test_bad_input_message_is_the_cli_message(cli, sets):
 def test_solver_error_is_a_runtime_error_with_the_partial_result():
     assert issubclass(geardyn.SolverError, RuntimeError)
     assert not issubclass(geardyn.SolverError, ValueError)
-    # a valid but subnormal mean load: the dynamic factor (max force / F_m) overflows,
-    # which the solver reports as a failure (exit 1 in the CLI), never as inf in a result
+    # a valid but subnormal mean load with the teeth always in mesh (b = 0): the dynamic
+    # factor (max force / F_m) overflows, which the solver reports as a failure (exit 1
+    # in the CLI), never as inf in a result
     with pytest.raises(geardyn.SolverError) as e:
-        geardyn.sweep("fig04", from_=0.5, to=0.6, step=0.05, direction="up", fm=5e-324)
+        geardyn.sweep("fig04", from_=0.5, to=0.6, step=0.05, direction="up", fm=5e-324, b=0)
     assert "sweep" in str(e.value)
     assert e.value.partial["status"] == "failed"
 
