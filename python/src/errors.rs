@@ -26,17 +26,7 @@ pub enum Failure {
 /// The error's text, then each cause in the chain that the text does not already
 /// contain (as the CLI prints it).
 fn message(err: &dyn std::error::Error) -> String {
-    let mut msg = err.to_string();
-    let mut cause = err.source();
-    while let Some(c) = cause {
-        let s = c.to_string();
-        if !msg.contains(&s) {
-            msg.push_str(": ");
-            msg.push_str(&s);
-        }
-        cause = c.source();
-    }
-    msg
+    geardyn_analysis::chain_message(err)
 }
 
 impl From<ModelError> for Failure {

@@ -78,6 +78,23 @@ impl AxisValueError {
     }
 }
 
+/// The one-line message of an error as the front ends print it: its text, then each
+/// cause in the source chain that the text does not already contain (error types that
+/// print their source inline would otherwise show it twice).
+pub fn chain_message(err: &dyn std::error::Error) -> String {
+    let mut msg = err.to_string();
+    let mut cause = err.source();
+    while let Some(c) = cause {
+        let text = c.to_string();
+        if !msg.contains(&text) {
+            msg.push_str(": ");
+            msg.push_str(&text);
+        }
+        cause = c.source();
+    }
+    msg
+}
+
 impl AnalysisError {
     /// `FlowAt` at `omega`: the wrapper of every engine call on one system.
     pub fn flow(omega: f64) -> impl Fn(FlowError) -> Self {

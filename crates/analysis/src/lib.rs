@@ -45,7 +45,7 @@ pub use branch::{
     BranchOptions, BranchPoint, SpecialPoint,
 };
 pub use curves::{test_function, trace_curves, CurveOptions, CurveSet, CurveStats, Regime};
-pub use error::{AnalysisError, AxisValueError};
+pub use error::{chain_message, AnalysisError, AxisValueError};
 pub use jumps::{jumps, jumps_of, Jump, JumpKind, Jumps};
 pub use plane::Plane;
 pub use problem::{GearProblem, GearSummary, RECHOOSE};

@@ -99,17 +99,7 @@ impl CliError {
     /// text does not already contain (error types that print their source inline would
     /// otherwise show it twice).
     pub fn message(&self) -> String {
-        let mut msg = self.to_string();
-        let mut cause = std::error::Error::source(self);
-        while let Some(c) = cause {
-            let text = c.to_string();
-            if !msg.contains(&text) {
-                msg.push_str(": ");
-                msg.push_str(&text);
-            }
-            cause = c.source();
-        }
-        msg
+        geardyn_analysis::chain_message(self)
     }
 }
 
