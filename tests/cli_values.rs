@@ -193,3 +193,204 @@ fn floquet_map_tongue_against_brute_force() {
         assert!((w - closed).abs() < 1e-3, "edge {w} vs {closed}");
     }
 }
+
+/// Every periodic point of a sweep curve in `paper` output against the reference: the
+/// printed section state lies within the march's own error of the reference's fixed
+/// point of the `period`-period map, the orbit is stable by the reference's multipliers
+/// (a sweep lands only on attractors), and its amplitudes equal the reference's. The
+/// march stops when successive samples repeat to `residual`, so its distance to the
+/// fixed point is about `residual (1 + |x|) rho / (1 - rho)`, `rho` the reference's
+/// largest `|mu|`: the tolerance is ten times that plus the reference's own `1e-9`.
+fn check_sweep_points(case: &str, eps: f64, points: &[Value], coords: &[(&str, usize)]) -> usize {
+    let mut checked = 0;
+    for pt in points {
+        if pt["status"] != "periodic" {
+            continue;
+        }
+        let w = pt["omega"].as_f64().unwrap();
+        let period = pt["period"].as_u64().unwrap() as usize;
+        let x: Vec<f64> = pt["state"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|s| s.as_f64().unwrap())
+            .collect();
+        let m = Model::of(&case_params(case, &[("eps", eps), ("omega", w)]));
+        let (xr, mono) = m.fixed_point(&x, period, STEPS);
+        let rho = crate::brute_ref::eigenvalues(&mono)[0].norm();
+        assert!(
+            rho < 1.0,
+            "{case} eps {eps} W {w}: the reference finds |mu| = {rho}: not an attractor"
+        );
+        let size = 1.0 + x.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        let residual = pt["residual"].as_f64().unwrap();
+        let tol = 1e-9 + 10.0 * residual * size * rho / (1.0 - rho);
+        let dx = x
+            .iter()
+            .zip(&xr)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        assert!(
+            dx <= tol,
+            "{case} eps {eps} W {w}: state off the reference's fixed point by {dx:e} (tol {tol:e})"
+        );
+        let run = m.run(&xr, period, STEPS);
+        for &(key, i) in coords {
+            let printed = if key == "p_a" {
+                pt["p_a"].as_f64().unwrap()
+            } else {
+                pt[key]["a"].as_f64().unwrap()
+            };
+            let tol_a = 1e-8 + 10.0 * tol;
+            assert!(
+                (printed - run.amp(i)).abs() <= tol_a,
+                "{case} eps {eps} W {w}: {key} {printed} vs reference {} (tol {tol_a:e})",
+                run.amp(i)
+            );
+        }
+        checked += 1;
+    }
+    checked
+}
+
+fn paper_doc(fig: &str, step: &str) -> Value {
+    let dir = std::env::temp_dir().join(format!("geardyn-values-{fig}-{}", std::process::id()));
+    let data = crate::common::data("paper");
+    let out = Command::new(env!("CARGO_BIN_EXE_geardyn"))
+        .args(["paper", fig, "--step", step, "--out"])
+        .arg(&dir)
+        .arg("--data")
+        .arg(&data)
+        .output()
+        .expect("geardyn runs");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = std::fs::read_to_string(dir.join(format!("fig{fig:0>2}.json"))).expect("JSON");
+    let _ = std::fs::remove_dir_all(&dir);
+    serde_json::from_str(&text).expect("parses")
+}
+
+/// `geardyn paper 4`: the sweep points of the eps = 0.2 curve (up and down, both
+/// branches of the multi-valued range, impacts on the drive side) against the
+/// reference; the printed jumps against the reference's fixed points on both sides.
+#[test]
+fn paper_fig04_sweeps_against_brute_force() {
+    let doc = paper_doc("4", "0.1");
+    let curve = doc["curves"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|c| c["eps"].as_f64() == Some(0.2))
+        .expect("the eps = 0.2 curve");
+    let mut checked = 0;
+    for dir in ["up", "down"] {
+        checked += check_sweep_points(
+            "paper/fig04.json",
+            0.2,
+            curve[dir].as_array().unwrap(),
+            &[("p_a", 0)],
+        );
+    }
+    assert!(checked >= 30, "{checked} points checked");
+}
+
+/// `geardyn paper 13` (3-DOF, bearing clearances b_b = 1, no backlash): every periodic
+/// sweep point of both curves, period 1 and 2, against the reference with the bearing
+/// clearances, on the mesh coordinate and the first bearing.
+#[test]
+fn paper_fig13_sweeps_against_brute_force() {
+    let doc = paper_doc("13", "0.2");
+    let mut checked = 0;
+    let mut periods = std::collections::BTreeSet::new();
+    for curve in doc["curves"].as_array().unwrap() {
+        let eps = curve["eps"].as_f64().unwrap();
+        for dir in ["up", "down"] {
+            let points = curve[dir].as_array().unwrap();
+            periods.extend(points.iter().filter_map(|p| p["period"].as_u64()));
+            checked +=
+                check_sweep_points("paper/fig13.json", eps, points, &[("p_a", 2), ("y1", 0)]);
+        }
+    }
+    assert!(checked >= 20, "{checked} points checked");
+    assert!(
+        periods.contains(&2),
+        "a period-2 window is among the checked points: {periods:?}"
+    );
+}
+
+/// `geardyn chart` (Fig. 4): where the two fold curves cross eps = 0.18 (a row the
+/// `jumps` test does not use), a brute-force sweep of the reference jumps: carried up
+/// it is low `0.003` below the upper fold and high `0.003` above it; carried down it
+/// is high `0.003` above the lower fold and low `0.003` below it.
+#[test]
+fn chart_fold_curves_against_brute_force_sweep() {
+    let v = run_json(&[
+        "chart",
+        &shipped("fig04.json"),
+        "--x",
+        "omega:0.6:0.9",
+        "--y",
+        "eps:0.16:0.2",
+        "--grid",
+        "4:2",
+    ]);
+    let mut xs: Vec<f64> = v["curves"]["curves"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|c| c["kind"] == "fold")
+        .filter_map(|c| {
+            let p: Vec<(f64, f64)> = c["points"]
+                .as_array()?
+                .iter()
+                .filter_map(|q| Some((q[0].as_f64()?, q[1].as_f64()?)))
+                .collect();
+            p.windows(2).find_map(|s| {
+                let ((x0, y0), (x1, y1)) = (s[0], s[1]);
+                ((y0 - 0.18) * (y1 - 0.18) <= 0.0 && y0 != y1)
+                    .then(|| x0 + (x1 - x0) * (0.18 - y0) / (y1 - y0))
+            })
+        })
+        .collect();
+    xs.sort_by(f64::total_cmp);
+    assert_eq!(xs.len(), 2, "two folds cross eps = 0.18: {xs:?}");
+    let (down, up) = (xs[0], xs[1]);
+    let settle = |w: f64, x: &[f64]| {
+        let m = Model::of(&case_params(
+            "paper/fig04.json",
+            &[("eps", 0.18), ("omega", w)],
+        ));
+        let end = m.run(x, SWEEP_PERIODS, SWEEP_STEPS).end;
+        let amp = m.run(&end, 1, SWEEP_STEPS).amp(0);
+        (end, amp)
+    };
+    let d = 0.003;
+    // low below the upper fold, carried from below the multi-valued range
+    let (mut x, low_start) = settle(down - 0.05, &[1.0, 0.0]);
+    let mut w = down - 0.05;
+    while w + 0.02 < up - d {
+        w += 0.02;
+        x = settle(w, &x).0;
+    }
+    let (x, below_up) = settle(up - d, &x);
+    let (mut x, above_up) = settle(up + d, &x);
+    assert!(
+        above_up > 1.5 * below_up,
+        "no jump up across the chart's fold at {up}: {below_up} -> {above_up}"
+    );
+    let mut w = up + d;
+    while w - 0.02 > down + d {
+        w -= 0.02;
+        x = settle(w, &x).0;
+    }
+    let (x, above_down) = settle(down + d, &x);
+    let (_, below_down) = settle(down - d, &x);
+    assert!(
+        above_down > 1.5 * below_down,
+        "no jump down across the chart's fold at {down}: {above_down} -> {below_down}"
+    );
+    assert!(below_down < 2.0 * low_start, "{below_down} vs {low_start}");
+}
