@@ -168,6 +168,35 @@ fn rotor_backlash_and_bearing_clearances_against_brute_force() {
     assert!(run.crossings[0] > 0, "{:?}", run.crossings);
 }
 
+/// Fig. 11 driven harder (eps = 0.4, fah = 0.3): period-3 orbits whose mesh reaches
+/// back-side contact, with backlash only (W = 1.4) and with bearing clearances added
+/// (W = 1.3, b_b = 0.05: both bearings cross their clearance too). Found by a sweep of
+/// the CLI (`contact: double_sided`); the reference confirms the sides visited.
+#[test]
+fn rotor_double_sided_impacts_against_brute_force() {
+    let sets = [("eps", 0.4), ("fah", 0.3), ("omega", 1.4)];
+    let (run, _) = compare("paper/fig11.json", &sets, 0.0, 3);
+    assert_eq!(run.visited, [[true, true, true]], "mesh: back, free, drive");
+    let sets = [
+        ("eps", 0.4),
+        ("fah", 0.3),
+        ("bb1", 0.05),
+        ("bb2", 0.05),
+        ("omega", 1.3),
+    ];
+    let (run, _) = compare("paper/fig11.json", &sets, 0.0, 3);
+    assert_eq!(
+        run.visited[2],
+        [true, true, true],
+        "mesh: back, free, drive"
+    );
+    assert!(
+        run.crossings[0] > 0 && run.crossings[1] > 0,
+        "both bearings cross their clearance: {:?}",
+        run.crossings
+    );
+}
+
 /// Eq. (12), time-varying mesh damping (the field jumps at every crossing, so the
 /// saltation matrix is not the identity): single-sided at W = 0.9, and the period-2
 /// orbit impacting on both sides at W = 1.6.
