@@ -65,6 +65,25 @@ fn head(
     }
 }
 
+/// The head of a `branch` or `jumps` document (the CLI's version 2): the continuation
+/// `options` without `flow` and `steady`, which are the head's `solver`.
+fn cont_head(
+    schema: &str,
+    case: &Case,
+    solver: &Solver,
+    opts: &BranchOptions,
+) -> Result<serde_json::Map<String, Value>, Failure> {
+    let mut doc = head(schema, case, solver)?;
+    doc.insert("schema".into(), json!({"name": schema, "version": 2}));
+    let mut options = json!(opts);
+    if let Some(o) = options.as_object_mut() {
+        o.remove("flow");
+        o.remove("steady");
+    }
+    doc.insert("options".into(), options);
+    Ok(doc)
+}
+
 fn merge<T: serde::Serialize>(
     mut doc: serde_json::Map<String, Value>,
     rest: &T,
@@ -258,8 +277,7 @@ pub fn branch(
     let solver = solver(opts)?;
     let (from, to, opts) = cont_setup(&case, &solver, from, to, param, period)?;
     let br = run_branch(&case.params, param, from, to, &opts)?;
-    let mut doc = head("geardyn.branch", &case, &solver)?;
-    doc.insert("options".into(), json!(opts));
+    let doc = cont_head("geardyn.branch", &case, &solver, &opts)?;
     merge(doc, &br)
 }
 
@@ -274,7 +292,6 @@ pub fn jumps(
     let solver = solver(opts)?;
     let (from, to, opts) = cont_setup(&case, &solver, from, to, "omega", 1)?;
     let js = run_jumps(&case.params, from, to, &opts)?;
-    let mut doc = head("geardyn.jumps", &case, &solver)?;
-    doc.insert("options".into(), json!(opts));
+    let doc = cont_head("geardyn.jumps", &case, &solver, &opts)?;
     merge(doc, &js)
 }

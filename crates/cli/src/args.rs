@@ -66,6 +66,14 @@ pub struct CommonArgs {
     /// Period budget for reaching a steady state.
     #[arg(long, default_value_t = 3000)]
     pub max_periods: usize,
+    /// Output format: json (the whole document), csv (tidy rows: one per point, cell or
+    /// sample) or table (a short summary in columns). Default: table for simulate,
+    /// branch and jumps on a terminal without --out, json otherwise.
+    #[arg(long, value_enum, value_name = "FORMAT")]
+    pub format: Option<crate::output::Format>,
+    /// JSON on one line instead of pretty-printed (smaller files).
+    #[arg(long)]
+    pub compact: bool,
 }
 
 /// Magnus order on the command line.
@@ -250,6 +258,12 @@ pub struct MergeArgs {
     /// Also write the SVG of the merged chart or Floquet map.
     #[arg(long, value_name = "FILE")]
     pub svg: Option<PathBuf>,
+    /// Format of the merged document: json, csv or table (default json).
+    #[arg(long, value_enum, value_name = "FORMAT")]
+    pub format: Option<crate::output::Format>,
+    /// JSON on one line instead of pretty-printed (smaller files).
+    #[arg(long)]
+    pub compact: bool,
 }
 
 /// `geardyn paper`.

@@ -7,6 +7,7 @@
 pub mod args;
 mod commands;
 mod error;
+mod format;
 mod output;
 mod render;
 mod shard;

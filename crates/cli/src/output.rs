@@ -1,5 +1,8 @@
-//! The JSON envelope (schema, case, parameters, solver settings) and where it goes.
+//! The JSON envelope (schema, case, parameters, solver settings) and where it goes:
+//! the format of a document (`--format json|csv|table`, `--compact`) and its atomic
+//! write to `--out` or stdout.
 
+use crate::args::CommonArgs;
 use crate::error::{CliError, CliResult};
 use serde::Serialize;
 use std::io::Write;
@@ -175,12 +178,136 @@ fn write_atomic_with(
 /// # Errors
 /// Serialization or I/O failure.
 pub fn write_json<T: Serialize>(doc: &T, out: Option<&Path>) -> CliResult<()> {
-    let mut text = serde_json::to_string_pretty(doc)?;
-    text.push('\n');
+    let text = json_text(doc, false)?;
     match out {
         Some(p) => write_atomic(p, text.as_bytes()),
         None => write_stdout(text.as_bytes()),
     }
+}
+
+/// The format of a document (`--format`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Format {
+    /// The whole document as JSON (pretty unless `--compact`).
+    Json,
+    /// Tidy CSV: a header row, one row per observation (docs/output.md).
+    Csv,
+    /// A short human summary in aligned columns.
+    Table,
+}
+
+/// A command's format when `--format` is not given: the small commands (simulate,
+/// branch, jumps) print a table on a terminal, the grid commands always write JSON.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DefaultFormat {
+    /// `table` on a terminal without `--out`, `json` otherwise.
+    TableOnTerminal,
+    /// Always `json`.
+    Json,
+}
+
+/// Where a document goes and in which format, checked before any work.
+#[derive(Debug, Clone)]
+pub struct Emit {
+    /// `--out`, or stdout.
+    pub out: Option<PathBuf>,
+    /// The chosen format.
+    pub format: Format,
+    /// `--compact`: JSON on one line.
+    pub compact: bool,
+}
+
+impl Emit {
+    /// The format of `--format`, or the default: `table` for a
+    /// [`DefaultFormat::TableOnTerminal`] command writing to a terminal, `json` otherwise.
+    ///
+    /// # Errors
+    /// [`CliError::BadInput`] for `--compact` with a format other than JSON.
+    pub fn new(
+        out: Option<&Path>,
+        format: Option<Format>,
+        compact: bool,
+        default: DefaultFormat,
+    ) -> CliResult<Self> {
+        use std::io::IsTerminal;
+        let format = format.unwrap_or_else(|| {
+            let terminal = out.is_none() && std::io::stdout().is_terminal();
+            if default == DefaultFormat::TableOnTerminal && terminal {
+                Format::Table
+            } else {
+                Format::Json
+            }
+        });
+        if compact && format != Format::Json {
+            return Err(CliError::BadInput(format!(
+                "--compact: only JSON has a compact form, not --format {}",
+                format_name(format)
+            )));
+        }
+        Ok(Self {
+            out: out.map(Path::to_path_buf),
+            format,
+            compact,
+        })
+    }
+
+    /// [`Emit::new`] from a subcommand's common options.
+    ///
+    /// # Errors
+    /// As [`Emit::new`].
+    pub fn of(c: &CommonArgs, default: DefaultFormat) -> CliResult<Self> {
+        Self::new(c.out.as_deref(), c.format, c.compact, default)
+    }
+
+    /// Refuse a format other than JSON for a shard (`geardyn merge` reads shards back).
+    ///
+    /// # Errors
+    /// [`CliError::BadInput`].
+    pub fn json_only_for_shards(&self, sharded: bool) -> CliResult<()> {
+        if sharded && self.format != Format::Json {
+            return Err(CliError::BadInput(format!(
+                "--format {} with --shard: a shard is JSON (`geardyn merge` reads it back); give --format to merge",
+                format_name(self.format)
+            )));
+        }
+        Ok(())
+    }
+
+    /// Write `doc` in the chosen format (atomically to `--out`, or to stdout).
+    ///
+    /// # Errors
+    /// Serialization, rendering or I/O failure.
+    pub fn write<T: Serialize>(&self, doc: &T) -> CliResult<()> {
+        let text = match self.format {
+            Format::Json => json_text(doc, self.compact)?,
+            Format::Csv => crate::format::csv(&serde_json::to_value(doc)?)?,
+            Format::Table => crate::format::table(&serde_json::to_value(doc)?)?,
+        };
+        match &self.out {
+            Some(p) => write_atomic(p, text.as_bytes()),
+            None => write_stdout(text.as_bytes()),
+        }
+    }
+}
+
+/// The `--format` name of `f`.
+fn format_name(f: Format) -> &'static str {
+    match f {
+        Format::Json => "json",
+        Format::Csv => "csv",
+        Format::Table => "table",
+    }
+}
+
+/// `doc` as JSON text with a final newline: pretty, or on one line.
+fn json_text<T: Serialize>(doc: &T, compact: bool) -> CliResult<String> {
+    let mut text = if compact {
+        serde_json::to_string(doc)?
+    } else {
+        serde_json::to_string_pretty(doc)?
+    };
+    text.push('\n');
+    Ok(text)
 }
 
 /// Write text to stdout; a closed pipe ends the output quietly.

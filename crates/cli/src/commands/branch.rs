@@ -3,7 +3,7 @@
 use super::{require_damping, setup, Solver};
 use crate::args::{BranchArgs, CommonArgs, ContArgs, JumpsArgs};
 use crate::error::{CliError, CliResult};
-use crate::output::{write_json, Schema};
+use crate::output::{DefaultFormat, Emit, Schema};
 use geardyn_analysis::{branch, jumps, BranchOptions, Jump, JumpKind, Jumps};
 use geardyn_cont::Stop;
 use geardyn_model::{Case, Params};
@@ -64,6 +64,21 @@ fn cont_setup(
     Ok((from, to, opts))
 }
 
+/// Version of the branch and jumps outputs (2: `options` without `flow` and `steady`,
+/// which are `solver`).
+const CONT_DOC_VERSION: u32 = 2;
+
+/// The continuation options as the documents hold them: [`BranchOptions`] without
+/// `flow` and `steady` (the same as the document's `solver`).
+fn options_doc(opts: &BranchOptions) -> CliResult<serde_json::Value> {
+    let mut v = serde_json::to_value(opts)?;
+    if let Some(o) = v.as_object_mut() {
+        o.remove("flow");
+        o.remove("steady");
+    }
+    Ok(v)
+}
+
 #[derive(Serialize)]
 struct BranchDoc<'a, T: Serialize> {
     schema: Schema,
@@ -71,7 +86,7 @@ struct BranchDoc<'a, T: Serialize> {
     model: geardyn_model::ModelKind,
     params: &'a Params,
     solver: &'a Solver,
-    options: &'a BranchOptions,
+    options: serde_json::Value,
     #[serde(flatten)]
     result: T,
 }
@@ -84,6 +99,7 @@ fn failed(stop: &Stop) -> Option<String> {
 }
 
 pub(crate) fn run_branch(a: &BranchArgs) -> CliResult<()> {
+    let emit = Emit::of(&a.common, DefaultFormat::TableOnTerminal)?;
     let (case, solver) = setup(&a.common)?;
     require_damping(&case)?;
     case.params
@@ -95,16 +111,16 @@ pub(crate) fn run_branch(a: &BranchArgs) -> CliResult<()> {
     let doc = BranchDoc {
         schema: Schema {
             name: "geardyn.branch",
-            version: 1,
+            version: CONT_DOC_VERSION,
         },
         case: &case.name,
         model: case.model,
         params: &case.params,
         solver: &solver,
-        options: &opts,
+        options: options_doc(&opts)?,
         result: br,
     };
-    write_json(&doc, a.common.out.as_deref())?;
+    emit.write(&doc)?;
     match fail {
         Some(reason) => Err(CliError::SolverFailure(format!("branch: {reason}"))),
         None => Ok(()),
@@ -197,6 +213,12 @@ fn markdown(rows: &[(String, Vec<EpsJumps>)]) -> String {
 }
 
 pub(crate) fn run_jumps(a: &JumpsArgs) -> CliResult<()> {
+    if a.markdown && (a.common.format.is_some() || a.common.compact) {
+        return Err(CliError::BadInput(
+            "--markdown with --format or --compact: choose one output format".into(),
+        ));
+    }
+    let emit = Emit::of(&a.common, DefaultFormat::TableOnTerminal)?;
     let (case, solver) = setup(&a.common)?;
     if !a.more.is_empty() && !a.markdown {
         return Err(CliError::BadInput(
@@ -256,16 +278,16 @@ pub(crate) fn run_jumps(a: &JumpsArgs) -> CliResult<()> {
     let doc = BranchDoc {
         schema: Schema {
             name: "geardyn.jumps",
-            version: 1,
+            version: CONT_DOC_VERSION,
         },
         case: &case.name,
         model: case.model,
         params: &case.params,
         solver: &solver,
-        options: &cont_setup(&case, &solver, &a.cont, "omega")?.2,
+        options: options_doc(&cont_setup(&case, &solver, &a.cont, "omega")?.2)?,
         result,
     };
-    write_json(&doc, a.common.out.as_deref())?;
+    emit.write(&doc)?;
     match fail {
         Some(reason) => Err(CliError::SolverFailure(format!("jumps: {reason}"))),
         None => Ok(()),
@@ -282,5 +304,7 @@ fn clone_common(c: &CommonArgs) -> CommonArgs {
         cells: c.cells,
         steady_tol: c.steady_tol,
         max_periods: c.max_periods,
+        format: c.format,
+        compact: c.compact,
     }
 }

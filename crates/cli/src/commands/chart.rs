@@ -7,7 +7,7 @@
 use super::{progress, require_damping, setup, Solver};
 use crate::args::ChartArgs;
 use crate::error::{CliError, CliResult};
-use crate::output::write_json;
+use crate::output::{DefaultFormat, Emit};
 use crate::shard::{units, DocSchema, Shard};
 use geardyn_analysis::regime::{regime_rows, GridAxis, RegimeOptions, Row, MAX_GRID_POINTS};
 use geardyn_analysis::{trace_curves, CurveOptions};
@@ -17,6 +17,10 @@ use serde::{Deserialize, Serialize};
 /// Schema name of the chart output.
 pub(crate) const CHART_SCHEMA: &str = "geardyn.chart";
 
+/// Version of the chart output and its shards (2: `options.curve_options.branch`
+/// without `flow` and `steady`, which are `solver`).
+pub(crate) const CHART_VERSION: u32 = 2;
+
 /// Settings of the chart beyond the solver's.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub(crate) struct ChartOptions {
@@ -24,9 +28,10 @@ pub(crate) struct ChartOptions {
     pub same_tol: f64,
     /// Whether the curves are traced (by the whole run, or by shard 1).
     pub curves: bool,
-    /// The options of the curve tracing (with the run's solver settings).
+    /// The options of the curve tracing ([`CurveOptions`] without
+    /// `branch.flow` and `branch.steady`: those are the run's `solver`).
     #[serde(skip_serializing_if = "Option::is_none", default)]
-    pub curve_options: Option<CurveOptions>,
+    pub curve_options: Option<serde_json::Value>,
 }
 
 /// Where a chart run failed.
@@ -66,6 +71,20 @@ pub(crate) struct ChartDoc {
     /// The curves and codimension-two points (`null` with `--no-curves`, or on a shard
     /// other than 1).
     pub curves: Option<serde_json::Value>,
+}
+
+/// The curve options as the document holds them: without `branch.flow` and
+/// `branch.steady` (the same as the document's `solver`).
+fn curve_options_doc(c: &CurveOptions) -> CliResult<serde_json::Value> {
+    let mut v = serde_json::to_value(c)?;
+    if let Some(b) = v
+        .get_mut("branch")
+        .and_then(serde_json::Value::as_object_mut)
+    {
+        b.remove("flow");
+        b.remove("steady");
+    }
+    Ok(v)
 }
 
 /// `NAME:FROM:TO` of `--x` / `--y`.
@@ -155,6 +174,7 @@ fn check_points(params: &Params, x: &GridAxis, y: &GridAxis) -> CliResult<()> {
 }
 
 pub(crate) fn run(a: &ChartArgs) -> CliResult<()> {
+    let emit = Emit::of(&a.common, DefaultFormat::Json)?;
     let (case, solver) = setup(&a.common)?;
     if let Some(svg) = &a.svg {
         crate::output::check_svg(svg, a.common.out.as_deref(), &[&a.common.case])?;
@@ -169,6 +189,7 @@ pub(crate) fn run(a: &ChartArgs) -> CliResult<()> {
     }
     let (nx, ny) = parse_grid(&a.grid)?;
     let shard = Shard::from_arg(a.shard.as_deref())?;
+    emit.json_only_for_shards(shard.is_some())?;
     if a.svg.is_some() && shard.is_some_and(|s| s.n > 1) {
         return Err(CliError::BadInput(
             "--svg with --shard: a shard holds part of the grid; draw the SVG with `geardyn merge --svg`"
@@ -204,7 +225,7 @@ pub(crate) fn run(a: &ChartArgs) -> CliResult<()> {
         b.finish_and_clear();
     }
     let mut doc = ChartDoc {
-        schema: DocSchema::new(CHART_SCHEMA, 1),
+        schema: DocSchema::new(CHART_SCHEMA, CHART_VERSION),
         case: case.name.clone(),
         model: case.model,
         params: case.params.clone(),
@@ -212,7 +233,7 @@ pub(crate) fn run(a: &ChartArgs) -> CliResult<()> {
         options: ChartOptions {
             same_tol: opts.same_tol,
             curves: curve_opts.is_some(),
-            curve_options: curve_opts.clone(),
+            curve_options: curve_opts.as_ref().map(curve_options_doc).transpose()?,
         },
         x,
         y,
@@ -262,11 +283,11 @@ pub(crate) fn run(a: &ChartArgs) -> CliResult<()> {
     if let Some(f) = &doc.failure {
         doc.status = "failed".into();
         let reason = f.reason.clone();
-        write_json(&doc, a.common.out.as_deref())?;
+        emit.write(&doc)?;
         return Err(CliError::SolverFailure(format!("chart: {reason}")));
     }
     if let Some(path) = &a.svg {
         crate::render::chart::write_svg(&doc, path)?;
     }
-    write_json(&doc, a.common.out.as_deref())
+    emit.write(&doc)
 }

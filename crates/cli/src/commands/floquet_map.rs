@@ -3,7 +3,7 @@
 use super::{setup, Solver};
 use crate::args::FloquetMapArgs;
 use crate::error::{CliError, CliResult};
-use crate::output::{write_json, Schema};
+use crate::output::{DefaultFormat, Emit, Schema};
 use crate::shard::{units, DocSchema, Shard};
 use geardyn_analysis::floquet_map::{check_axes, floquet_map_from_lines, floquet_map_lines};
 use geardyn_model::Params;
@@ -12,6 +12,10 @@ use serde::{Deserialize, Serialize};
 
 /// Schema name of the Floquet map output.
 pub(crate) const MAP_DOC_SCHEMA: &str = "geardyn.floquet_map";
+
+/// Version of the Floquet map output and its shards (2: the map's `settings`, a copy of
+/// `options`, left out).
+pub(crate) const MAP_DOC_VERSION: u32 = 2;
 
 /// A shard of a split map: the envelope of the whole map, the axes, and the x lines
 /// (`x_i`, every `y_j`) this shard computed. `geardyn merge` assembles the lines and
@@ -39,8 +43,9 @@ struct MapDoc<'a> {
     params: &'a Params,
     solver: &'a Solver,
     options: &'a MapOptions,
-    /// The map's fields without its own `schema`: the envelope's `schema` names the
-    /// document (a flattened second `schema` key would duplicate it).
+    /// The map's fields without its own `schema` and `settings`: the envelope's
+    /// `schema` names the document and `options` holds the settings (flattened, they
+    /// would say both twice).
     #[serde(flatten)]
     map: serde_json::Map<String, serde_json::Value>,
 }
@@ -49,6 +54,7 @@ fn map_fields(map: &FloquetMap) -> CliResult<serde_json::Map<String, serde_json:
     match serde_json::to_value(map)? {
         serde_json::Value::Object(mut fields) => {
             fields.remove("schema");
+            fields.remove("settings");
             Ok(fields)
         }
         _ => Err(CliError::Serialize(serde::ser::Error::custom(
@@ -77,11 +83,7 @@ fn axis(
 }
 
 /// The whole map's document, and its SVG if asked for.
-fn finish(
-    shard: MapShardDoc,
-    svg: Option<&std::path::Path>,
-    out: Option<&std::path::Path>,
-) -> CliResult<()> {
+fn finish(shard: MapShardDoc, svg: Option<&std::path::Path>, emit: &Emit) -> CliResult<()> {
     let map = floquet_map_from_lines(
         &shard.params,
         &shard.x_axis,
@@ -92,7 +94,7 @@ fn finish(
     let doc = MapDoc {
         schema: Schema {
             name: MAP_DOC_SCHEMA,
-            version: 1,
+            version: MAP_DOC_VERSION,
         },
         case: &shard.case,
         model: shard.model,
@@ -101,7 +103,7 @@ fn finish(
         options: &shard.options,
         map: map_fields(&map)?,
     };
-    write_json(&doc, out)?;
+    emit.write(&doc)?;
     match svg {
         Some(path) => crate::output::write_picture(
             path,
@@ -115,21 +117,23 @@ fn finish(
 pub(crate) fn merge(
     mut shards: Vec<MapShardDoc>,
     svg: Option<&std::path::Path>,
-    out: Option<&std::path::Path>,
+    emit: &Emit,
 ) -> CliResult<()> {
     let mut whole = shards.remove(0);
     for s in shards {
         whole.lines.extend(s.lines);
     }
-    finish(whole, svg, out)
+    finish(whole, svg, emit)
 }
 
 pub(crate) fn run(a: &FloquetMapArgs) -> CliResult<()> {
+    let emit = Emit::of(&a.common, DefaultFormat::Json)?;
     let (case, solver) = setup(&a.common)?;
     if let Some(svg) = &a.svg {
         crate::output::check_svg(svg, a.common.out.as_deref(), &[&a.common.case])?;
     }
     let shard = Shard::from_arg(a.shard.as_deref())?;
+    emit.json_only_for_shards(shard.is_some())?;
     if a.svg.is_some() && shard.is_some_and(|s| s.n > 1) {
         return Err(CliError::BadInput(
             "--svg with --shard: a shard holds part of the grid; draw the SVG with `geardyn merge --svg`"
@@ -168,7 +172,7 @@ pub(crate) fn run(a: &FloquetMapArgs) -> CliResult<()> {
     };
     let lines = floquet_map_lines(&case.params, &x, &y, &opts, &units(shard, x.n))?;
     let doc = MapShardDoc {
-        schema: DocSchema::new(MAP_DOC_SCHEMA, 1),
+        schema: DocSchema::new(MAP_DOC_SCHEMA, MAP_DOC_VERSION),
         case: case.name.clone(),
         model: case.model,
         params: case.params.clone(),
@@ -181,7 +185,7 @@ pub(crate) fn run(a: &FloquetMapArgs) -> CliResult<()> {
         lines,
     };
     match shard {
-        Some(_) => write_json(&doc, a.common.out.as_deref()),
-        None => finish(doc, a.svg.as_deref(), a.common.out.as_deref()),
+        Some(_) => emit.write(&doc),
+        None => finish(doc, a.svg.as_deref(), &emit),
     }
 }

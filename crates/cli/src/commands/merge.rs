@@ -7,13 +7,13 @@
 //! (grid sizes, shard numbers, parameter rules, solver options) before any of its sizes
 //! is used, and the cells it holds must be exactly its share.
 
-use super::chart::{ChartDoc, CHART_SCHEMA};
-use super::floquet_map::{self, MapShardDoc, MAP_DOC_SCHEMA};
+use super::chart::{ChartDoc, CHART_SCHEMA, CHART_VERSION};
+use super::floquet_map::{self, MapShardDoc, MAP_DOC_SCHEMA, MAP_DOC_VERSION};
 use super::sweep::{SweepDoc, SWEEP_SCHEMA};
 use super::Solver;
 use crate::args::MergeArgs;
 use crate::error::{CliError, CliResult};
-use crate::output::{check_output, write_json};
+use crate::output::{check_output, DefaultFormat, Emit};
 use crate::shard::Shard;
 use geardyn_analysis::regime::MAX_GRID_POINTS;
 use geardyn_model::Params;
@@ -345,6 +345,7 @@ fn merge_sweep(shards: &[ShardFile]) -> CliResult<SweepDoc> {
 }
 
 pub(crate) fn run(a: &MergeArgs) -> CliResult<()> {
+    let emit = Emit::new(a.out.as_deref(), a.format, a.compact, DefaultFormat::Json)?;
     let inputs: Vec<&Path> = a.files.iter().map(PathBuf::as_path).collect();
     if let Some(out) = &a.out {
         check_output("--out", out, &inputs)?;
@@ -372,24 +373,24 @@ pub(crate) fn run(a: &MergeArgs) -> CliResult<()> {
         )));
     }
     match schema.as_str() {
-        s if s == format!("{CHART_SCHEMA}/1") => {
+        s if s == format!("{CHART_SCHEMA}/{CHART_VERSION}") => {
             let doc = merge_chart(&check(files, &["rows", "curves"], &["x", "y"])?)?;
-            write_json(&doc, a.out.as_deref())?;
+            emit.write(&doc)?;
             match &a.svg {
                 Some(path) => crate::render::chart::write_svg(&doc, path),
                 None => Ok(()),
             }
         }
-        s if s == format!("{MAP_DOC_SCHEMA}/1") => {
+        s if s == format!("{MAP_DOC_SCHEMA}/{MAP_DOC_VERSION}") => {
             let docs = map_shards(&check(files, &["lines"], &["x_axis", "y_axis"])?)?;
-            floquet_map::merge(docs, a.svg.as_deref(), a.out.as_deref())
+            floquet_map::merge(docs, a.svg.as_deref(), &emit)
         }
         s if s == format!("{SWEEP_SCHEMA}/1") => {
             let doc = merge_sweep(&check(files, &["up", "down"], &[])?)?;
-            write_json(&doc, a.out.as_deref())
+            emit.write(&doc)
         }
         other => Err(CliError::BadInput(format!(
-            "merge: {}: not a chart, floquet-map or sweep output (schema {other}); merge joins shards of geardyn.chart/1, geardyn.floquet_map/1, geardyn.sweep/1",
+            "merge: {}: not a chart, floquet-map or sweep output (schema {other}); merge joins shards of {CHART_SCHEMA}/{CHART_VERSION}, {MAP_DOC_SCHEMA}/{MAP_DOC_VERSION}, {SWEEP_SCHEMA}/1",
             a.files[0].display()
         ))),
     }

@@ -4,7 +4,7 @@
 use super::{RunConfig, Solver};
 use crate::args::SimulateArgs;
 use crate::error::{CliError, CliResult};
-use crate::output::{write_json, Schema};
+use crate::output::{DefaultFormat, Emit, Schema};
 use geardyn_analysis::simulation::{simulate, HistorySpec};
 use geardyn_analysis::Response;
 use geardyn_flow::{Crossing, PwlSystem};
@@ -68,6 +68,7 @@ fn parse_x0(s: &str, n: usize) -> CliResult<Vec<f64>> {
 }
 
 pub(crate) fn run(a: &SimulateArgs) -> CliResult<()> {
+    let emit = Emit::of(&a.common, DefaultFormat::TableOnTerminal)?;
     let RunConfig { case, solver } = RunConfig::steady(&a.common)?;
     if a.periods == 0 || a.periods > 100_000 || a.samples == 0 || a.samples > 100_000 {
         return Err(CliError::BadInput(
@@ -128,5 +129,5 @@ pub(crate) fn run(a: &SimulateArgs) -> CliResult<()> {
         },
         crossings: sim.history.crossings,
     };
-    write_json(&doc, a.common.out.as_deref())
+    emit.write(&doc)
 }

@@ -3,7 +3,7 @@
 use super::{progress, RunConfig, Solver};
 use crate::args::{DirectionArg, SweepArgs};
 use crate::error::{CliError, CliResult};
-use crate::output::write_json;
+use crate::output::{DefaultFormat, Emit};
 use crate::shard::{units, DocSchema, Shard};
 use geardyn_analysis::sweep::{sweep, SweepFailure, SweepSpec};
 use geardyn_analysis::Response;
@@ -47,8 +47,10 @@ pub(crate) struct GridDoc {
 }
 
 pub(crate) fn run(a: &SweepArgs) -> CliResult<()> {
+    let emit = Emit::of(&a.common, DefaultFormat::Json)?;
     let cfg = RunConfig::steady(&a.common)?;
     let shard = Shard::from_arg(a.shard.as_deref())?;
+    emit.json_only_for_shards(shard.is_some())?;
     let axis = cfg.omega_axis(a.from, a.to, a.step)?;
     let ws = &axis.values;
     let RunConfig { case, solver } = cfg;
@@ -113,12 +115,12 @@ pub(crate) fn run(a: &SweepArgs) -> CliResult<()> {
                 direction: name.into(),
                 reason: reason.clone(),
             });
-            write_json(&doc, a.common.out.as_deref())?;
+            emit.write(&doc)?;
             return Err(CliError::SolverFailure(format!("{name} sweep: {reason}")));
         }
     }
     if let Some(b) = bar {
         b.finish_and_clear();
     }
-    write_json(&doc, a.common.out.as_deref())
+    emit.write(&doc)
 }

@@ -131,6 +131,8 @@ fn common(a: &PaperArgs, case: PathBuf) -> CommonArgs {
         cells: None,
         steady_tol: a.steady_tol,
         max_periods: a.max_periods,
+        format: None,
+        compact: false,
     }
 }
 
