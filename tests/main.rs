@@ -12,6 +12,7 @@ mod engine_closed_form;
 mod engine_crossings;
 mod engine_monodromy;
 mod engine_order;
+mod formats;
 mod fuzz;
 mod hostile;
 mod lyapunov;
