@@ -35,11 +35,19 @@ impl Table {
             }
         }
         let numeric = |s: &str| s.parse::<f64>().is_ok();
-        let line = |cells: &[String], s: &mut String| {
+        // a column of numbers has its heading on the right too
+        let numbers: Vec<bool> = (0..n)
+            .map(|k| {
+                let mut cells = self.rows.iter().filter_map(|r| r.get(k));
+                cells.clone().next().is_some() && cells.all(|c| numeric(c))
+            })
+            .collect();
+        let line = |cells: &[String], head: bool, s: &mut String| {
             let mut parts = Vec::new();
             for (k, w) in width.iter().enumerate() {
                 let c = cells.get(k).map(String::as_str).unwrap_or("");
-                parts.push(if numeric(c) {
+                let right = if head { numbers[k] } else { numeric(c) };
+                parts.push(if right {
                     format!("{c:>w$}")
                 } else {
                     format!("{c:<w$}")
@@ -48,11 +56,11 @@ impl Table {
             let _ = writeln!(s, "{}", parts.join("  ").trim_end());
         };
         let mut s = String::new();
-        line(&self.head, &mut s);
+        line(&self.head, true, &mut s);
         let rule: Vec<String> = width.iter().map(|w| "-".repeat(*w)).collect();
         let _ = writeln!(s, "{}", rule.join("  "));
         for r in &self.rows {
-            line(r, &mut s);
+            line(r, false, &mut s);
         }
         s
     }
