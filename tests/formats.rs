@@ -190,8 +190,11 @@ fn errors(schema: &Value, doc: &Value) -> Vec<String> {
     errs
 }
 
+/// A named edit of a document that must make it invalid.
+type Edit<'a> = (&'a str, &'a dyn Fn(&mut Value));
+
 /// `doc` is valid, and each edit makes it invalid.
-fn assert_schema(name: &str, doc: &Value, edits: &[(&str, &dyn Fn(&mut Value))]) {
+fn assert_schema(name: &str, doc: &Value, edits: &[Edit]) {
     let s = schema(name);
     let errs = errors(&s, doc);
     assert!(
