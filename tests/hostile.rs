@@ -786,8 +786,11 @@ fn build_flag_rows() -> Vec<Row> {
             for v in ["nan", "inf", "-inf", "-1", "0", "1e300"] {
                 let args = with(flag, v);
                 let args: Vec<&str> = args.iter().map(String::as_str).collect();
-                // a huge tolerance is valid: the coarsest propagator, the first repeat
-                let want = if v == "1e300" {
+                // a huge tolerance is valid: the coarsest propagator, the first repeat;
+                // floquet-map marches to no steady state and has no --steady-tol
+                let want = if sub == "floquet-map" && flag == "--steady-tol" {
+                    usage(&["--steady-tol"])
+                } else if v == "1e300" {
                     Want::Runs
                 } else {
                     input(&[&format!("`{field}`")])
@@ -824,6 +827,12 @@ fn build_flag_rows() -> Vec<Row> {
             ("--out", "/tmp", input(&["--out", "is a folder"])),
             ("--out", c, input(&["--out", "is the input"])),
         ] {
+            // floquet-map marches to no steady state and has no --max-periods
+            let want = if sub == "floquet-map" && flag == "--max-periods" {
+                usage(&["--max-periods"])
+            } else {
+                want
+            };
             let args = with(flag, v);
             let args: Vec<&str> = args.iter().map(String::as_str).collect();
             rows.push(r(&format!("{sub}_{flag}={v}"), &args, want));

@@ -5,6 +5,7 @@ mod brute_ref;
 mod chaos_ref;
 mod chart;
 mod cli;
+mod cli_ux;
 mod cli_values;
 mod common;
 mod engine_brute_force;

@@ -146,8 +146,6 @@ pub struct CurveOptions {
     pub sides: bool,
     /// Offset of the side probes from the seed in x, relative to the x range (default 0.02).
     pub side_offset: f64,
-    /// Threads for the finite differences (default 2).
-    pub threads: usize,
 }
 
 impl Default for CurveOptions {
@@ -175,7 +173,6 @@ impl Default for CurveOptions {
             creep_steps: 25,
             sides: true,
             side_offset: 0.02,
-            threads: 2,
         }
     }
 }
@@ -195,7 +192,6 @@ impl CurveOptions {
             target_angle: self.target_angle,
             creep_ds: self.creep_ds,
             creep_steps: self.creep_steps,
-            threads: self.threads,
         }
     }
 

@@ -6,8 +6,12 @@ use std::path::PathBuf;
 /// geardyn: non-linear dynamics of geared systems with time-varying mesh stiffness and
 /// clearances (Kahraman & Singh 1991), by an event-driven piecewise-linear engine.
 #[derive(Debug, Parser)]
-#[command(name = "geardyn", version, about)]
+#[command(name = "geardyn", version, about, after_help = crate::help::MAIN)]
 pub struct Cli {
+    /// Worker threads of the parallel parts (grids, sweeps of a figure, finite
+    /// differences of the curves) [default: RAYON_NUM_THREADS, else every core].
+    #[arg(long, global = true, value_name = "N")]
+    pub threads: Option<usize>,
     /// What to compute.
     #[command(subcommand)]
     pub command: Command,
@@ -17,36 +21,49 @@ pub struct Cli {
 #[derive(Debug, Subcommand)]
 pub enum Command {
     /// Steady state at one W: measures, a time history and every boundary crossing.
+    #[command(after_help = crate::help::SIMULATE)]
     Simulate(SimulateArgs),
     /// Frequency sweep in W, up and/or down, each point from the previous final state.
+    #[command(after_help = crate::help::SWEEP)]
     Sweep(SweepArgs),
     /// Branch of periodic orbits by shooting and pseudo-arclength continuation, with
     /// Floquet multipliers, stability and special points.
+    #[command(after_help = crate::help::BRANCH)]
     Branch(BranchArgs),
     /// Exact jump-up / jump-down frequencies (the folds that end a stable branch).
+    #[command(after_help = crate::help::JUMPS)]
     Jumps(JumpsArgs),
     /// Floquet stability map of the linear time-varying system over two parameters,
     /// with the tongue boundaries traced as curves.
+    #[command(after_help = crate::help::FLOQUET_MAP)]
     FloquetMap(FloquetMapArgs),
     /// A figure of the paper (or `all`): sweeps up and down for every eps, the
     /// continuation branch and jumps for the 1-DOF backlash figures; JSON and SVG.
+    #[command(after_help = crate::help::PAPER)]
     Paper(PaperArgs),
     /// Regime chart over two parameters: the response regime of every cell of a coarse
     /// grid (by sweeps up and down), the curves of special points and codimension-two
     /// points; JSON and SVG.
+    #[command(after_help = crate::help::CHART)]
     Chart(ChartArgs),
     /// Merge the shard outputs of one `chart`, `floquet-map` or `sweep` run (`--shard K/N`)
     /// into the JSON a single run writes.
+    #[command(after_help = crate::help::MERGE)]
     Merge(MergeArgs),
+    /// List the cases built into the binary (usable by name from any folder).
+    #[command(after_help = crate::help::CASES)]
+    Cases,
 }
 
 /// Options every subcommand takes.
 #[derive(Debug, Args)]
 pub struct CommonArgs {
-    /// The case file (JSON), e.g. data/paper/fig04.json.
+    /// The case: a case file (JSON), or the name of a built-in case (`geardyn cases`),
+    /// e.g. fig04, paper/fig04, experiments/kubo. Physical-unit cases (with `source`)
+    /// are converted to dimensionless parameters at W = 1 (set omega for another W).
     pub case: PathBuf,
     /// Override a scalar parameter: NAME=VALUE (repeatable), e.g. --set eps=0.2.
-    #[arg(long = "set", value_name = "NAME=VALUE")]
+    #[arg(long = "set", value_name = "NAME=VALUE", long_help = crate::help::set_help())]
     pub sets: Vec<String>,
     /// Write the JSON here instead of stdout.
     #[arg(long, value_name = "FILE")]
@@ -55,15 +72,20 @@ pub struct CommonArgs {
     #[arg(long, default_value = "6")]
     pub order: MagnusArg,
     /// Tolerance on the one-period propagator (chooses the cell count).
-    #[arg(long, default_value_t = 1e-12)]
+    #[arg(long, default_value = "1e-12")]
     pub tol: f64,
     /// Fixed number of cells per period (overrides --tol).
     #[arg(long)]
     pub cells: Option<usize>,
+}
+
+/// Steady-state options of the commands that march to a steady state.
+#[derive(Debug, Args)]
+pub struct SteadyArgs {
     /// Relative tolerance for the Poincaré samples to repeat.
-    #[arg(long, default_value_t = 1e-10)]
+    #[arg(long, default_value = "1e-10")]
     pub steady_tol: f64,
-    /// Period budget for reaching a steady state.
+    /// Period budget (mesh periods) for reaching a steady state.
     #[arg(long, default_value_t = 3000)]
     pub max_periods: usize,
 }
@@ -84,6 +106,8 @@ pub enum MagnusArg {
 pub struct SimulateArgs {
     #[command(flatten)]
     pub common: CommonArgs,
+    #[command(flatten)]
+    pub steady: SteadyArgs,
     /// Mesh periods of time history to write.
     #[arg(long, default_value_t = 2)]
     pub periods: usize,
@@ -115,7 +139,10 @@ pub enum DirectionArg {
 pub struct SweepArgs {
     #[command(flatten)]
     pub common: CommonArgs,
-    /// First W (default: the figure's range).
+    #[command(flatten)]
+    pub steady: SteadyArgs,
+    /// First W, the dimensionless mesh frequency omega_h / omega_n (default: the
+    /// figure's range).
     #[arg(long, allow_hyphen_values = true)]
     pub from: Option<f64>,
     /// Last W (default: the figure's range).
@@ -136,7 +163,8 @@ pub struct SweepArgs {
 /// Continuation settings shared by `branch` and `jumps`.
 #[derive(Debug, Args)]
 pub struct ContArgs {
-    /// Start of the parameter interval (default: the figure's W range).
+    /// Start of the parameter interval (default: the figure's range of W, the
+    /// dimensionless mesh frequency omega_h / omega_n).
     #[arg(long, allow_hyphen_values = true)]
     pub from: Option<f64>,
     /// End of the parameter interval (default: the figure's W range).
@@ -145,7 +173,7 @@ pub struct ContArgs {
     /// Period of the orbits in mesh periods.
     #[arg(long, default_value_t = 1)]
     pub period: usize,
-    /// Largest continuation step (arclength).
+    /// Largest continuation step (arclength in scaled units).
     #[arg(long)]
     pub ds_max: Option<f64>,
     /// Continuation step budget.
@@ -159,6 +187,8 @@ pub struct BranchArgs {
     #[command(flatten)]
     pub common: CommonArgs,
     #[command(flatten)]
+    pub steady: SteadyArgs,
+    #[command(flatten)]
     pub cont: ContArgs,
     /// The continued parameter: omega, eps, fm, fah, zeta, b, ...
     #[arg(long, default_value = "omega")]
@@ -170,6 +200,8 @@ pub struct BranchArgs {
 pub struct JumpsArgs {
     #[command(flatten)]
     pub common: CommonArgs,
+    #[command(flatten)]
+    pub steady: SteadyArgs,
     #[command(flatten)]
     pub cont: ContArgs,
     /// Compute the jumps for every eps value of the case's figure.
@@ -188,7 +220,8 @@ pub struct JumpsArgs {
 pub struct FloquetMapArgs {
     #[command(flatten)]
     pub common: CommonArgs,
-    /// The W axis FROM:TO:N (shorthand for --x omega:FROM:TO:N).
+    /// The W axis FROM:TO:N (shorthand for --x omega:FROM:TO:N; W is the
+    /// dimensionless mesh frequency omega_h / omega_n).
     #[arg(long, value_name = "FROM:TO:N")]
     pub omega: Option<String>,
     /// The eps axis FROM:TO:N (shorthand for --y eps:FROM:TO:N).
@@ -217,15 +250,19 @@ pub struct FloquetMapArgs {
 pub struct ChartArgs {
     #[command(flatten)]
     pub common: CommonArgs,
-    /// Horizontal axis NAME:FROM:TO (a parameter name of --set), e.g. omega:0.2:2.
-    #[arg(long, value_name = "NAME:FROM:TO")]
+    #[command(flatten)]
+    pub steady: SteadyArgs,
+    /// Horizontal axis NAME:FROM:TO:N (a parameter name of --set; N grid points,
+    /// default 46), e.g. omega:0.2:2:46; NAME:FROM:TO also works.
+    #[arg(long, value_name = "NAME:FROM:TO:N")]
     pub x: String,
-    /// Vertical axis NAME:FROM:TO, e.g. eps:0:0.5.
-    #[arg(long, value_name = "NAME:FROM:TO")]
+    /// Vertical axis NAME:FROM:TO:N (N grid rows, default 26), e.g. eps:0:0.5:26.
+    #[arg(long, value_name = "NAME:FROM:TO:N")]
     pub y: String,
-    /// Grid points NX:NY of the regime grid (each row is swept up and down in x).
-    #[arg(long, value_name = "NX:NY", default_value = "46:26")]
-    pub grid: String,
+    /// Grid points NX:NY of the regime grid, the counts of --x and --y given apart
+    /// [default: 46:26] (each row is swept up and down in x).
+    #[arg(long, value_name = "NX:NY")]
+    pub grid: Option<String>,
     /// Also write an SVG: regions shaded, curves and codimension-two points drawn.
     #[arg(long, value_name = "FILE")]
     pub svg: Option<PathBuf>,
@@ -260,24 +297,22 @@ pub struct PaperArgs {
     /// Output folder for figNN.json and figNN.svg (created if missing).
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
-    /// Step in W of the sweeps.
+    /// Step in W (dimensionless mesh frequency) of the sweeps.
     #[arg(long, default_value_t = 0.01)]
     pub step: f64,
-    /// Folder of the figure case files figNN.json.
-    #[arg(long, value_name = "DIR", default_value = "data/paper")]
-    pub data: PathBuf,
-    /// Folder of the physical case files of Figs 15-19 (kubo.json, munro-NN.json).
-    #[arg(long, value_name = "DIR", default_value = "data/experiments")]
-    pub experiments: PathBuf,
+    /// Read the figure case files figNN.json from this folder instead of the built-in
+    /// ones (`geardyn cases`).
+    #[arg(long, value_name = "DIR")]
+    pub data: Option<PathBuf>,
+    /// Read the physical case files of Figs 15-19 (kubo.json, munro-NN.json) from this
+    /// folder instead of the built-in ones.
+    #[arg(long, value_name = "DIR")]
+    pub experiments: Option<PathBuf>,
     /// Tolerance on the one-period propagator (chooses the cell count).
-    #[arg(long, default_value_t = 1e-12)]
+    #[arg(long, default_value = "1e-12")]
     pub tol: f64,
-    /// Relative tolerance for the Poincaré samples to repeat.
-    #[arg(long, default_value_t = 1e-10)]
-    pub steady_tol: f64,
-    /// Period budget for reaching a steady state.
-    #[arg(long, default_value_t = 3000)]
-    pub max_periods: usize,
+    #[command(flatten)]
+    pub steady: SteadyArgs,
     /// Continuation step budget of each branch (a branch that runs out of it is kept
     /// and recorded as incomplete).
     #[arg(long, default_value_t = 1000)]

@@ -5,8 +5,10 @@
 //! writing whatever was computed with `"status": "failed"`.
 
 pub mod args;
+mod cases;
 mod commands;
 mod error;
+mod help;
 mod output;
 mod render;
 mod shard;

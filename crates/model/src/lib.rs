@@ -27,5 +27,5 @@ mod system;
 pub use case::{read_limited, Case, Figure, ModelKind, CASE_FILE_MAX_BYTES, CASE_SCHEMA};
 pub use contact::{contact_of, Contact};
 pub use error::{show, ModelError};
-pub use params::{Bearings, Mesh, MeshDamping, Params, OMEGA_MAX};
+pub use params::{Bearings, Mesh, MeshDamping, Params, BEARING_NAMES, MESH_NAMES, OMEGA_MAX};
 pub use system::{dead_zone, GearSystem};

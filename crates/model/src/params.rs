@@ -135,9 +135,12 @@ pub(crate) const OMEGA_MIN: f64 = 1e-3;
 /// phases): the exponentials and cell counts of the engine stay representable.
 pub(crate) const VALUE_MAX: f64 = 1e6;
 
-const MESH_NAMES: &str =
+/// The `--set` names of every model (the names [`Params::set`] takes; aliases `w`,
+/// `zeta33`, `bh` aside), as listed in messages and help texts.
+pub const MESH_NAMES: &str =
     "omega, eps, epsN (ratio of harmonic N), fm, fah, fahN, zeta, b, load_ratio (fm / fah1)";
-const BEARING_NAMES: &str =
+/// The further `--set` names of the rotor-bearing model.
+pub const BEARING_NAMES: &str =
     "zeta11, zeta22, zeta13, zeta23, kappa11, kappa22, kappa13, kappa23, fb1, fb2, bb1, bb2, fat, fatN, omega_t";
 
 fn set_list(list: &mut Vec<f64>, index: usize, value: f64) {

@@ -215,20 +215,17 @@ impl<'a> FigureJob<'a> {
         WITH_BRANCH.contains(&self.figure.number)
     }
 
-    /// Compute the figure.
-    pub fn run(&self) -> FigureData {
-        let solver = self.solver;
+    /// The number of computations of [`FigureJob::run`]: a sweep (up or down), a
+    /// branch or a time history each (the count of `progress` calls of
+    /// [`FigureJob::run_with`]).
+    pub fn jobs(&self) -> usize {
         if self.ws.is_empty() {
-            let histories = self
-                .variants
-                .par_iter()
-                .map(|v| history::history(v.label.clone(), &v.params, solver))
-                .collect();
-            return FigureData {
-                curves: Vec::new(),
-                histories,
-            };
+            return self.variants.len();
         }
+        self.jobs_list().len()
+    }
+
+    fn jobs_list(&self) -> Vec<Job> {
         let with_branch = self.with_branch();
         let mut jobs = Vec::new();
         for (i, v) in self.variants.iter().enumerate() {
@@ -247,21 +244,53 @@ impl<'a> FigureJob<'a> {
                 });
             }
         }
+        jobs
+    }
+
+    /// Compute the figure.
+    pub fn run(&self) -> FigureData {
+        self.run_with(&|| {})
+    }
+
+    /// Compute the figure, calling `progress` after each of its [`FigureJob::jobs`]
+    /// computations (from any thread).
+    pub fn run_with(&self, progress: &(dyn Fn() + Sync)) -> FigureData {
+        let solver = self.solver;
+        if self.ws.is_empty() {
+            let histories = self
+                .variants
+                .par_iter()
+                .map(|v| {
+                    let h = history::history(v.label.clone(), &v.params, solver);
+                    progress();
+                    h
+                })
+                .collect();
+            return FigureData {
+                curves: Vec::new(),
+                histories,
+            };
+        }
+        let jobs = self.jobs_list();
         let results: Vec<JobOut> = jobs
             .par_iter()
-            .map(|j| match *j {
-                Job::Sweep { variant, up } => JobOut::Sweep(sweeps::figure_sweep(
-                    &self.variants[variant].params,
-                    &self.ws,
-                    up,
-                    solver,
-                )),
-                Job::Branch { variant } => JobOut::Branch(branch::figure_branch(
-                    &self.variants[variant].params,
-                    self.figure.omega_range,
-                    self.max_steps,
-                    solver,
-                )),
+            .map(|j| {
+                let out = match *j {
+                    Job::Sweep { variant, up } => JobOut::Sweep(sweeps::figure_sweep(
+                        &self.variants[variant].params,
+                        &self.ws,
+                        up,
+                        solver,
+                    )),
+                    Job::Branch { variant } => JobOut::Branch(branch::figure_branch(
+                        &self.variants[variant].params,
+                        self.figure.omega_range,
+                        self.max_steps,
+                        solver,
+                    )),
+                };
+                progress();
+                out
             })
             .collect();
         let mut curves: Vec<Curve> = self

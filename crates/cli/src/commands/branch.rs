@@ -1,6 +1,6 @@
 //! `geardyn branch` and `geardyn jumps`: continuation of periodic orbits.
 
-use super::{require_damping, setup, Solver};
+use super::{done, require_damping, setup, spinner, Solver};
 use crate::args::{BranchArgs, CommonArgs, ContArgs, JumpsArgs};
 use crate::error::{CliError, CliResult};
 use crate::output::{write_json, Schema};
@@ -74,6 +74,9 @@ struct BranchDoc<'a, T: Serialize> {
     options: &'a BranchOptions,
     #[serde(flatten)]
     result: T,
+    /// How a physical-unit case was made dimensionless.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    physical: Option<&'a crate::cases::Physical>,
 }
 
 fn failed(stop: &Stop) -> Option<String> {
@@ -84,13 +87,19 @@ fn failed(stop: &Stop) -> Option<String> {
 }
 
 pub(crate) fn run_branch(a: &BranchArgs) -> CliResult<()> {
-    let (case, solver) = setup(&a.common)?;
+    let (case, solver, physical) = setup(&a.common, Some(&a.steady))?;
     require_damping(&case)?;
     case.params
         .get(&a.param)
         .map_err(|e| CliError::BadInput(format!("--param: {e}")))?;
     let (from, to, opts) = cont_setup(&case, &solver, &a.cont, &a.param)?;
-    let br = branch(&case.params, &a.param, from, to, &opts)?;
+    let bar = spinner(&format!(
+        "branch: continuation in {} from {from} to {to}",
+        a.param
+    ));
+    let br = branch(&case.params, &a.param, from, to, &opts);
+    done(bar);
+    let br = br?;
     let fail = failed(&br.status);
     let doc = BranchDoc {
         schema: Schema {
@@ -103,6 +112,7 @@ pub(crate) fn run_branch(a: &BranchArgs) -> CliResult<()> {
         solver: &solver,
         options: &opts,
         result: br,
+        physical: physical.as_ref(),
     };
     write_json(&doc, a.common.out.as_deref())?;
     match fail {
@@ -197,7 +207,7 @@ fn markdown(rows: &[(String, Vec<EpsJumps>)]) -> String {
 }
 
 pub(crate) fn run_jumps(a: &JumpsArgs) -> CliResult<()> {
-    let (case, solver) = setup(&a.common)?;
+    let (case, solver, physical) = setup(&a.common, Some(&a.steady))?;
     if !a.more.is_empty() && !a.markdown {
         return Err(CliError::BadInput(
             "--and CASE needs --markdown (one table for several cases)".into(),
@@ -212,7 +222,7 @@ pub(crate) fn run_jumps(a: &JumpsArgs) -> CliResult<()> {
             case: path.clone(),
             ..clone_common(&a.common)
         };
-        let (case, solver) = setup(&c)?;
+        let (case, solver, _) = setup(&c, Some(&a.steady))?;
         rows.push((
             case.name.clone(),
             jumps_for(&case, &solver, &a.cont, a.all_eps)?,
@@ -264,6 +274,7 @@ pub(crate) fn run_jumps(a: &JumpsArgs) -> CliResult<()> {
         solver: &solver,
         options: &cont_setup(&case, &solver, &a.cont, "omega")?.2,
         result,
+        physical: physical.as_ref(),
     };
     write_json(&doc, a.common.out.as_deref())?;
     match fail {
@@ -280,7 +291,5 @@ fn clone_common(c: &CommonArgs) -> CommonArgs {
         order: c.order,
         tol: c.tol,
         cells: c.cells,
-        steady_tol: c.steady_tol,
-        max_periods: c.max_periods,
     }
 }

@@ -4,7 +4,7 @@
 //! `geardyn_analysis::trace_curves`. JSON, and an SVG drawn from the JSON document
 //! (so `geardyn merge --svg` draws the same picture from shards).
 
-use super::{progress, require_damping, setup, Solver};
+use super::{done, progress, require_damping, setup, spinner, tick, Solver};
 use crate::args::ChartArgs;
 use crate::error::{CliError, CliResult};
 use crate::output::write_json;
@@ -66,14 +66,22 @@ pub(crate) struct ChartDoc {
     /// The curves and codimension-two points (`null` with `--no-curves`, or on a shard
     /// other than 1).
     pub curves: Option<serde_json::Value>,
+    /// How a physical-unit case was made dimensionless.
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub physical: Option<crate::cases::Physical>,
 }
 
-/// `NAME:FROM:TO` of `--x` / `--y`.
-fn parse_axis(flag: &str, spec: &str, params: &Params) -> CliResult<(String, f64, f64)> {
+/// An axis of `--x` / `--y`: name, range and the point count if given.
+type AxisSpec = (String, f64, f64, Option<usize>);
+
+/// `NAME:FROM:TO:N` (or `NAME:FROM:TO`, the count then from `--grid`) of `--x` / `--y`.
+fn parse_axis(flag: &str, spec: &str, params: &Params) -> CliResult<AxisSpec> {
     let bad = |why: String| CliError::BadInput(format!("{flag} {spec:?}: {why}"));
     let parts: Vec<&str> = spec.split(':').collect();
-    if parts.len() != 3 {
-        return Err(bad("expected NAME:FROM:TO, e.g. omega:0.2:2".into()));
+    if !(3..=4).contains(&parts.len()) {
+        return Err(bad(
+            "expected NAME:FROM:TO:N or NAME:FROM:TO, e.g. omega:0.2:2:46".into(),
+        ));
     }
     let name = parts[0].trim().to_string();
     params
@@ -91,7 +99,25 @@ fn parse_axis(flag: &str, spec: &str, params: &Params) -> CliResult<(String, f64
     if from >= to {
         return Err(bad(format!("FROM = {from} must be < TO = {to}")));
     }
-    Ok((name, from, to))
+    let n = parts
+        .get(3)
+        .map(|s| count(s, "N").map_err(|why| bad(why)))
+        .transpose()?;
+    Ok((name, from, to, n))
+}
+
+/// A grid point count (`which` names it in the message).
+fn count(s: &str, which: &str) -> Result<usize, String> {
+    let v: usize = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("{which} must be a whole number"))?;
+    if !(2..=MAX_GRID_POINTS).contains(&v) {
+        return Err(format!(
+            "{which} = {v} must be between 2 and {MAX_GRID_POINTS}"
+        ));
+    }
+    Ok(v)
 }
 
 /// `NX:NY` of `--grid`.
@@ -100,19 +126,24 @@ fn parse_grid(spec: &str) -> CliResult<(usize, usize)> {
     let (a, b) = spec
         .split_once(':')
         .ok_or_else(|| bad("expected NX:NY, e.g. 46:26"))?;
-    let n = |s: &str, which: &str| -> CliResult<usize> {
-        let v: usize = s
-            .trim()
-            .parse()
-            .map_err(|_| bad(&format!("{which} must be a whole number")))?;
-        if !(2..=MAX_GRID_POINTS).contains(&v) {
-            return Err(bad(&format!(
-                "{which} = {v} must be between 2 and {MAX_GRID_POINTS}"
-            )));
-        }
-        Ok(v)
-    };
+    let n = |s: &str, which: &str| count(s, which).map_err(|why| bad(&why));
     Ok((n(a, "NX")?, n(b, "NY")?))
+}
+
+/// The grid counts: from the axes (`NAME:FROM:TO:N`) or `--grid` (not both), else
+/// 46 x 26.
+fn grid_counts(
+    xn: Option<usize>,
+    yn: Option<usize>,
+    grid: Option<&str>,
+) -> CliResult<(usize, usize)> {
+    match (xn, yn, grid) {
+        (None, None, Some(g)) => parse_grid(g),
+        (_, _, Some(_)) => Err(CliError::BadInput(
+            "--grid with a point count in --x or --y: give the counts once (NAME:FROM:TO:N, or --grid NX:NY)".into(),
+        )),
+        (x, y, None) => Ok((x.unwrap_or(46), y.unwrap_or(26))),
+    }
 }
 
 /// Every grid value through [`Params::with`], and positive damping (a chart needs steady
@@ -155,19 +186,19 @@ fn check_points(params: &Params, x: &GridAxis, y: &GridAxis) -> CliResult<()> {
 }
 
 pub(crate) fn run(a: &ChartArgs) -> CliResult<()> {
-    let (case, solver) = setup(&a.common)?;
+    let (case, solver, physical) = setup(&a.common, Some(&a.steady))?;
     if let Some(svg) = &a.svg {
         crate::output::check_svg(svg, a.common.out.as_deref(), &[&a.common.case])?;
     }
     require_damping(&case)?;
-    let (xn, x0, x1) = parse_axis("--x", &a.x, &case.params)?;
-    let (yn, y0, y1) = parse_axis("--y", &a.y, &case.params)?;
+    let (xn, x0, x1, nx) = parse_axis("--x", &a.x, &case.params)?;
+    let (yn, y0, y1, ny) = parse_axis("--y", &a.y, &case.params)?;
     if xn == yn {
         return Err(CliError::BadInput(format!(
             "--x and --y are both `{xn}`: choose two different parameters"
         )));
     }
-    let (nx, ny) = parse_grid(&a.grid)?;
+    let (nx, ny) = grid_counts(nx, ny, a.grid.as_deref())?;
     let shard = Shard::from_arg(a.shard.as_deref())?;
     if a.svg.is_some() && shard.is_some_and(|s| s.n > 1) {
         return Err(CliError::BadInput(
@@ -193,16 +224,9 @@ pub(crate) fn run(a: &ChartArgs) -> CliResult<()> {
         c.validate()?;
     }
     let rows = units(shard, ny);
-    let bar = progress(rows.len() as u64);
-    let tick = || {
-        if let Some(b) = &bar {
-            b.inc(1);
-        }
-    };
-    let results = regime_rows(&case.params, &x, &y, &rows, &opts, &tick);
-    if let Some(b) = bar {
-        b.finish_and_clear();
-    }
+    let bar = progress("chart grid", rows.len() as u64, "grid rows");
+    let results = regime_rows(&case.params, &x, &y, &rows, &opts, &|| tick(&bar));
+    done(bar);
     let mut doc = ChartDoc {
         schema: DocSchema::new(CHART_SCHEMA, 1),
         case: case.name.clone(),
@@ -221,6 +245,7 @@ pub(crate) fn run(a: &ChartArgs) -> CliResult<()> {
         failure: None,
         rows: Vec::new(),
         curves: None,
+        physical,
     };
     for r in results {
         match r {
@@ -242,12 +267,15 @@ pub(crate) fn run(a: &ChartArgs) -> CliResult<()> {
     let tracer = shard.is_none_or(|s| s.k == 1);
     if let (Some(c), true, None) = (&curve_opts, tracer, &doc.failure) {
         let (x, y) = (&doc.x, &doc.y);
-        match trace_curves(
+        let bar = spinner("chart curves: tracing the curves of special points");
+        let traced = trace_curves(
             &doc.params,
             (&x.name, x.from, x.to),
             (&y.name, y.from, y.to),
             c,
-        ) {
+        );
+        done(bar);
+        match traced {
             Ok(set) => doc.curves = Some(serde_json::to_value(&set)?),
             Err(e) if e.is_bad_input() => return Err(e.into()),
             Err(e) => {

@@ -1,6 +1,6 @@
 //! `geardyn floquet-map`: stability map of the linear time-varying system.
 
-use super::{setup, Solver};
+use super::{done, progress, setup, spinner, Solver};
 use crate::args::FloquetMapArgs;
 use crate::error::{CliError, CliResult};
 use crate::output::{write_json, Schema};
@@ -29,6 +29,9 @@ pub(crate) struct MapShardDoc {
     pub shard: Shard,
     pub status: String,
     pub lines: Vec<MapLine>,
+    /// How a physical-unit case was made dimensionless.
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub physical: Option<crate::cases::Physical>,
 }
 
 #[derive(Serialize)]
@@ -43,6 +46,9 @@ struct MapDoc<'a> {
     /// document (a flattened second `schema` key would duplicate it).
     #[serde(flatten)]
     map: serde_json::Map<String, serde_json::Value>,
+    /// How a physical-unit case was made dimensionless.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    physical: Option<&'a crate::cases::Physical>,
 }
 
 fn map_fields(map: &FloquetMap) -> CliResult<serde_json::Map<String, serde_json::Value>> {
@@ -82,13 +88,20 @@ fn finish(
     svg: Option<&std::path::Path>,
     out: Option<&std::path::Path>,
 ) -> CliResult<()> {
+    let bar = shard
+        .options
+        .boundaries
+        .then(|| spinner("floquet-map: tracing the tongue boundaries"))
+        .flatten();
     let map = floquet_map_from_lines(
         &shard.params,
         &shard.x_axis,
         &shard.y_axis,
         &shard.options,
         shard.lines,
-    )?;
+    );
+    done(bar);
+    let map = map?;
     let doc = MapDoc {
         schema: Schema {
             name: MAP_DOC_SCHEMA,
@@ -100,6 +113,7 @@ fn finish(
         solver: &shard.solver,
         options: &shard.options,
         map: map_fields(&map)?,
+        physical: shard.physical.as_ref(),
     };
     write_json(&doc, out)?;
     match svg {
@@ -125,7 +139,7 @@ pub(crate) fn merge(
 }
 
 pub(crate) fn run(a: &FloquetMapArgs) -> CliResult<()> {
-    let (case, solver) = setup(&a.common)?;
+    let (case, solver, physical) = setup(&a.common, None)?;
     if let Some(svg) = &a.svg {
         crate::output::check_svg(svg, a.common.out.as_deref(), &[&a.common.case])?;
     }
@@ -166,7 +180,23 @@ pub(crate) fn run(a: &FloquetMapArgs) -> CliResult<()> {
         boundaries: !a.no_boundaries,
         ..MapOptions::default()
     };
-    let lines = floquet_map_lines(&case.params, &x, &y, &opts, &units(shard, x.n))?;
+    let todo = units(shard, x.n);
+    let bar = progress("floquet-map", todo.len() as u64, "grid lines (x values)");
+    let lines = match &bar {
+        None => floquet_map_lines(&case.params, &x, &y, &opts, &todo)?,
+        Some(b) => {
+            // in chunks, to advance the bar: every line is computed on its own, so the
+            // lines are the same
+            let chunk = (2 * rayon::current_num_threads()).max(todo.len() / 50);
+            let mut lines = Vec::with_capacity(todo.len());
+            for part in todo.chunks(chunk) {
+                lines.extend(floquet_map_lines(&case.params, &x, &y, &opts, part)?);
+                b.inc(part.len() as u64);
+            }
+            lines
+        }
+    };
+    done(bar);
     let doc = MapShardDoc {
         schema: DocSchema::new(MAP_DOC_SCHEMA, 1),
         case: case.name.clone(),
@@ -179,6 +209,7 @@ pub(crate) fn run(a: &FloquetMapArgs) -> CliResult<()> {
         shard: shard.unwrap_or(Shard { k: 1, n: 1 }),
         status: "ok".into(),
         lines,
+        physical,
     };
     match shard {
         Some(_) => write_json(&doc, a.common.out.as_deref()),

@@ -9,7 +9,8 @@ mod paper;
 mod simulate;
 mod sweep;
 
-use crate::args::{Cli, Command, CommonArgs, MagnusArg};
+use crate::args::{Cli, Command, CommonArgs, MagnusArg, SteadyArgs};
+use crate::cases::Physical;
 use crate::error::{CliError, CliResult};
 use geardyn_analysis::sweep::grid;
 use geardyn_flow::{FlowOptions, MagnusOrder, SteadyOptions};
@@ -23,6 +24,7 @@ pub(crate) use geardyn_analysis::Solver;
 /// # Errors
 /// Input errors (exit 2) and solver failures (exit 1).
 pub fn run(cli: Cli) -> CliResult<()> {
+    threads(cli.threads)?;
     match cli.command {
         Command::Simulate(a) => simulate::run(&a),
         Command::Sweep(a) => sweep::run(&a),
@@ -32,7 +34,23 @@ pub fn run(cli: Cli) -> CliResult<()> {
         Command::Paper(a) => paper::run(&a),
         Command::Chart(a) => chart::run(&a),
         Command::Merge(a) => merge::run(&a),
+        Command::Cases => crate::cases::list(),
     }
+}
+
+/// Build rayon's global pool with `--threads N` (without it rayon takes
+/// `RAYON_NUM_THREADS`, else every core): every parallel part of every crate runs on it.
+fn threads(n: Option<usize>) -> CliResult<()> {
+    let Some(n) = n else { return Ok(()) };
+    if !(1..=1024).contains(&n) {
+        return Err(CliError::BadInput(format!(
+            "--threads {n}: must be between 1 and 1024"
+        )));
+    }
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(n)
+        .build_global()
+        .map_err(|e| CliError::BadInput(format!("--threads {n}: {e}")))
 }
 
 /// Parse `NAME=VALUE` pairs.
@@ -58,25 +76,33 @@ pub(crate) struct RunConfig {
     pub case: Case,
     /// Engine and steady-state settings.
     pub solver: Solver,
+    /// How a physical-unit case was made dimensionless (`None` for a dimensionless one).
+    pub physical: Option<Physical>,
 }
 
 impl RunConfig {
-    /// Load the case, apply `--set`, build the validated solver settings.
-    pub fn load(c: &CommonArgs) -> CliResult<Self> {
+    /// Load the case (a file or a built-in name; a physical case converted), apply
+    /// `--set`, build the validated solver settings (`steady`: the marching options of
+    /// the commands that march; the defaults elsewhere).
+    pub fn load(c: &CommonArgs, steady: Option<&SteadyArgs>) -> CliResult<Self> {
         if let Some(out) = &c.out {
             crate::output::check_output("--out", out, &[&c.case])?;
         }
-        let mut case = Case::load(&c.case)?;
+        let (mut case, physical) = crate::cases::load(&c.case)?;
         case.apply_sets(&parse_sets(&c.sets)?)?;
+        if let Some(p) = &physical {
+            eprintln!("note: {}", p.note);
+        }
         Ok(Self {
             case,
-            solver: solver_of(c)?,
+            solver: solver_of(c, steady)?,
+            physical,
         })
     }
 
     /// [`RunConfig::load`] for a run that marches to steady states (needs damping).
-    pub fn steady(c: &CommonArgs) -> CliResult<Self> {
-        let cfg = Self::load(c)?;
+    pub fn steady(c: &CommonArgs, steady: &SteadyArgs) -> CliResult<Self> {
+        let cfg = Self::load(c, Some(steady))?;
         require_damping(&cfg.case)?;
         Ok(cfg)
     }
@@ -124,14 +150,19 @@ pub(crate) struct OmegaAxis {
     pub values: Vec<f64>,
 }
 
-/// Load the case, apply `--set`, build the validated solver settings.
-pub(crate) fn setup(c: &CommonArgs) -> CliResult<(Case, Solver)> {
-    let cfg = RunConfig::load(c)?;
-    Ok((cfg.case, cfg.solver))
+/// Load the case, apply `--set`, build the validated solver settings
+/// ([`RunConfig::load`]).
+pub(crate) fn setup(
+    c: &CommonArgs,
+    steady: Option<&SteadyArgs>,
+) -> CliResult<(Case, Solver, Option<Physical>)> {
+    let cfg = RunConfig::load(c, steady)?;
+    Ok((cfg.case, cfg.solver, cfg.physical))
 }
 
-/// The validated solver settings of `c` (no case file needed).
-pub(crate) fn solver_of(c: &CommonArgs) -> CliResult<Solver> {
+/// The validated solver settings of `c` and `steady` (no case file needed); without
+/// `steady` the default steady-state options (a command that does not march).
+pub(crate) fn solver_of(c: &CommonArgs, steady: Option<&SteadyArgs>) -> CliResult<Solver> {
     let flow = FlowOptions {
         order: match c.order {
             MagnusArg::Four => MagnusOrder::Four,
@@ -143,10 +174,13 @@ pub(crate) fn solver_of(c: &CommonArgs) -> CliResult<Solver> {
     };
     flow.validate()
         .map_err(|e| CliError::BadInput(e.to_string()))?;
-    let steady = SteadyOptions {
-        tol: c.steady_tol,
-        max_periods: c.max_periods,
-        ..SteadyOptions::default()
+    let steady = match steady {
+        Some(s) => SteadyOptions {
+            tol: s.steady_tol,
+            max_periods: s.max_periods,
+            ..SteadyOptions::default()
+        },
+        None => SteadyOptions::default(),
     };
     steady
         .validate()
@@ -165,17 +199,48 @@ pub(crate) fn require_damping(case: &Case) -> CliResult<()> {
     Ok(())
 }
 
-/// A progress bar on stderr, only when stderr is a terminal.
-pub(crate) fn progress(len: u64) -> Option<indicatif::ProgressBar> {
+/// A progress bar on stderr, only when stderr is a terminal: `len` units named `unit`
+/// (`W points`, `grid rows`, ...) of the phase `phase`.
+pub(crate) fn progress(phase: &str, len: u64, unit: &str) -> Option<indicatif::ProgressBar> {
     use std::io::IsTerminal;
     std::io::stderr().is_terminal().then(|| {
         let bar = indicatif::ProgressBar::new(len);
+        let template =
+            format!("{phase}: {{bar:40}} {{pos}}/{{len}} {unit}, {{elapsed}} ({{eta}} left)");
         bar.set_style(
-            indicatif::ProgressStyle::with_template(
-                "{bar:40} {pos}/{len} points, {elapsed} ({eta} left)",
-            )
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+            indicatif::ProgressStyle::with_template(&template)
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
         );
         bar
     })
+}
+
+/// A spinner on stderr (only when it is a terminal) for a phase whose work has no count
+/// known beforehand (a continuation, the traced curves): the phase and the time spent.
+pub(crate) fn spinner(phase: &str) -> Option<indicatif::ProgressBar> {
+    use std::io::IsTerminal;
+    std::io::stderr().is_terminal().then(|| {
+        let bar = indicatif::ProgressBar::new_spinner();
+        let template = format!("{{spinner}} {phase}, {{elapsed}}");
+        bar.set_style(
+            indicatif::ProgressStyle::with_template(&template)
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_spinner()),
+        );
+        bar.enable_steady_tick(std::time::Duration::from_millis(200));
+        bar
+    })
+}
+
+/// Advance a bar that may be absent.
+pub(crate) fn tick(bar: &Option<indicatif::ProgressBar>) {
+    if let Some(b) = bar {
+        b.inc(1);
+    }
+}
+
+/// Clear a bar that may be absent.
+pub(crate) fn done(bar: Option<indicatif::ProgressBar>) {
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
 }

@@ -33,6 +33,9 @@ struct SimulateDoc<'a> {
     natural_frequencies: Vec<f64>,
     history: History,
     crossings: Vec<Crossing>,
+    /// How a physical-unit case was made dimensionless.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    physical: Option<crate::cases::Physical>,
 }
 
 /// Largest |entry| of `--x0` (the bound of every parameter).
@@ -68,7 +71,11 @@ fn parse_x0(s: &str, n: usize) -> CliResult<Vec<f64>> {
 }
 
 pub(crate) fn run(a: &SimulateArgs) -> CliResult<()> {
-    let RunConfig { case, solver } = RunConfig::steady(&a.common)?;
+    let RunConfig {
+        case,
+        solver,
+        physical,
+    } = RunConfig::steady(&a.common, &a.steady)?;
     if a.periods == 0 || a.periods > 100_000 || a.samples == 0 || a.samples > 100_000 {
         return Err(CliError::BadInput(
             "--periods and --samples must be between 1 and 100000".into(),
@@ -127,6 +134,7 @@ pub(crate) fn run(a: &SimulateArgs) -> CliResult<()> {
             series,
         },
         crossings: sim.history.crossings,
+        physical,
     };
     write_json(&doc, a.common.out.as_deref())
 }

@@ -1,6 +1,6 @@
 //! `geardyn sweep`: frequency sweeps up and down in W.
 
-use super::{progress, RunConfig, Solver};
+use super::{done, progress, tick, RunConfig, Solver};
 use crate::args::{DirectionArg, SweepArgs};
 use crate::error::{CliError, CliResult};
 use crate::output::write_json;
@@ -37,6 +37,9 @@ pub(crate) struct SweepDoc {
     pub shard: Option<Shard>,
     pub up: Vec<Response>,
     pub down: Vec<Response>,
+    /// How a physical-unit case was made dimensionless.
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub physical: Option<crate::cases::Physical>,
 }
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -47,11 +50,15 @@ pub(crate) struct GridDoc {
 }
 
 pub(crate) fn run(a: &SweepArgs) -> CliResult<()> {
-    let cfg = RunConfig::steady(&a.common)?;
+    let cfg = RunConfig::steady(&a.common, &a.steady)?;
     let shard = Shard::from_arg(a.shard.as_deref())?;
     let axis = cfg.omega_axis(a.from, a.to, a.step)?;
     let ws = &axis.values;
-    let RunConfig { case, solver } = cfg;
+    let RunConfig {
+        case,
+        solver,
+        physical,
+    } = cfg;
     let dirs: &[(&'static str, bool)] = match a.direction {
         DirectionArg::Up => &[("up", true)],
         DirectionArg::Down => &[("down", false)],
@@ -62,7 +69,7 @@ pub(crate) fn run(a: &SweepArgs) -> CliResult<()> {
         .into_iter()
         .map(|u| dirs[u])
         .collect();
-    let bar = progress((ws.len() * dirs.len()) as u64);
+    let bar = progress("sweep", (ws.len() * dirs.len()) as u64, "W points");
     let mut doc = SweepDoc {
         schema: DocSchema::new(SWEEP_SCHEMA, 1),
         case: case.name.clone(),
@@ -79,6 +86,7 @@ pub(crate) fn run(a: &SweepArgs) -> CliResult<()> {
         shard,
         up: Vec::new(),
         down: Vec::new(),
+        physical,
     };
     for &(name, up) in &dirs {
         let order: Vec<f64> = if up {
@@ -86,11 +94,7 @@ pub(crate) fn run(a: &SweepArgs) -> CliResult<()> {
         } else {
             ws.iter().rev().copied().collect()
         };
-        let mut tick = || {
-            if let Some(b) = &bar {
-                b.inc(1);
-            }
-        };
+        let mut tick = || tick(&bar);
         let spec = SweepSpec {
             params: &case.params,
             param: "omega",
@@ -117,8 +121,6 @@ pub(crate) fn run(a: &SweepArgs) -> CliResult<()> {
             return Err(CliError::SolverFailure(format!("{name} sweep: {reason}")));
         }
     }
-    if let Some(b) = bar {
-        b.finish_and_clear();
-    }
+    done(bar);
     write_json(&doc, a.common.out.as_deref())
 }

@@ -213,8 +213,6 @@ pub struct TraceOptions {
     pub creep_ds: f64,
     /// See `creep_ds` (default 25).
     pub creep_steps: usize,
-    /// Threads for the finite differences (default 2).
-    pub threads: usize,
 }
 
 impl Default for TraceOptions {
@@ -231,7 +229,6 @@ impl Default for TraceOptions {
             target_angle: 0.1,
             creep_ds: 1e-4,
             creep_steps: 25,
-            threads: 2,
         }
     }
 }
@@ -274,9 +271,6 @@ impl TraceOptions {
                 "creep_ds/creep_steps",
                 "need creep_ds >= 0 and creep_steps >= 1",
             );
-        }
-        if !(1..=64).contains(&self.threads) {
-            return bad("threads", "must be between 1 and 64");
         }
         self.newton.validate()
     }

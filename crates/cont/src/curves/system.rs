@@ -6,6 +6,7 @@ use super::{CurveKind, TraceOptions};
 use crate::linalg::{amax, second_compound, solve};
 use crate::ContError;
 use nalgebra::{DMatrix, DVector};
+use rayon::prelude::*;
 
 /// A periodically forced system in a plane of two parameters `(a, b)`, seen through its
 /// period map `x -> phi_T(x; a, b)` (one forcing period) and the continuous margins of
@@ -37,31 +38,6 @@ pub trait PlaneProblem: Sync {
     /// # Errors
     /// Parameter values the problem rejects; propagation failures.
     fn margins(&self, u: &DVector<f64>) -> Result<Vec<f64>, ContError>;
-}
-
-/// Run `f(0..count)` on up to `threads` threads, keeping the order.
-pub(crate) fn par_map<T: Send, F: Fn(usize) -> T + Sync>(
-    count: usize,
-    threads: usize,
-    f: F,
-) -> Vec<T> {
-    let threads = threads.clamp(1, count.max(1));
-    if threads == 1 {
-        return (0..count).map(&f).collect();
-    }
-    let chunk = count.div_ceil(threads);
-    std::thread::scope(|sc| {
-        let f = &f;
-        let handles: Vec<_> = (1..threads)
-            .map(|k| sc.spawn(move || (k * chunk..((k + 1) * chunk).min(count)).map(f).collect()))
-            .collect();
-        let mut out: Vec<T> = (0..chunk.min(count)).map(f).collect();
-        for h in handles {
-            let part: Vec<T> = h.join().unwrap_or_else(|e| std::panic::resume_unwind(e));
-            out.extend(part);
-        }
-        out
-    })
 }
 
 /// Margin `k` of a list of margins.
@@ -170,7 +146,7 @@ impl<P: PlaneProblem> System<'_, P> {
 
     pub(crate) fn eval(&mut self, u: &DVector<f64>) -> Result<Eval, ContError> {
         let n = self.n();
-        let (kind, fd, threads) = (self.kind, self.opts.fd_step, self.opts.threads);
+        let (kind, fd) = (self.kind, self.opts.fd_step);
         let h: Vec<f64> = (0..n + 2).map(|j| fd * (1.0 + u[j].abs())).collect();
         let x = u.rows(0, n).into_owned();
         let (a, b) = (u[n], u[n + 1]);
@@ -203,18 +179,9 @@ impl<P: PlaneProblem> System<'_, P> {
                 .map(|r| r.map(|mut v| v.remove(0)))
                 .collect()
         };
-        let (xres, pres) = if threads >= 2 {
-            std::thread::scope(|sc| {
-                let hd = sc.spawn(at_shifts);
-                let xr = plane.propagate_states([a, b], &states, true);
-                (
-                    xr,
-                    hd.join().unwrap_or_else(|e| std::panic::resume_unwind(e)),
-                )
-            })
-        } else {
-            (plane.propagate_states([a, b], &states, true), at_shifts())
-        };
+        // on rayon's pool (`--threads`, RAYON_NUM_THREADS): each side computes the same
+        // numbers on any number of threads
+        let (xres, pres) = rayon::join(|| plane.propagate_states([a, b], &states, true), at_shifts);
         self.propagations += states.len() + shifts.len();
         let (mut xres, mut pres) = (xres?, pres?);
         let (phi, mono) = std::mem::take(&mut xres[0]);
@@ -238,14 +205,17 @@ impl<P: PlaneProblem> System<'_, P> {
         pm.extend(pres.iter_mut().map(|r| r.1.take()));
         if grazing {
             let k = self.margin.unwrap_or(0);
-            let margins = par_map(2 * (n + 2) + 1, threads, |i| {
-                let mut up = u.clone();
-                if i > 0 {
-                    let j = (i - 1) / 2;
-                    up[j] += if i % 2 == 1 { h[j] } else { -h[j] };
-                }
-                margin_of(&plane.margins(&up)?, k)
-            });
+            let margins: Vec<Result<f64, ContError>> = (0..2 * (n + 2) + 1)
+                .into_par_iter()
+                .map(|i| {
+                    let mut up = u.clone();
+                    if i > 0 {
+                        let j = (i - 1) / 2;
+                        up[j] += if i % 2 == 1 { h[j] } else { -h[j] };
+                    }
+                    margin_of(&plane.margins(&up)?, k)
+                })
+                .collect();
             let m = margins.into_iter().collect::<Result<Vec<_>, _>>()?;
             f[n] = m[0];
             for j in 0..n + 2 {

@@ -5,14 +5,13 @@
 mod bifurcation;
 mod physical;
 
-use super::{solver_of, RunConfig, Solver};
+use super::{done, progress, solver_of, spinner, RunConfig, Solver};
 use crate::args::{CommonArgs, MagnusArg, PaperArgs};
 use crate::error::{CliError, CliResult};
 use crate::output::{write_json, Schema};
 use crate::render;
 use geardyn_analysis::paper::physical::PHYSICAL_FIGURES;
 use geardyn_analysis::paper::{Curve, FigureJob, HistoryCurve, FIGURES, PLOTS};
-use geardyn_model::physical::PhysicalCase;
 use geardyn_model::{Case, Params};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -54,13 +53,15 @@ fn write_figure<T: Serialize>(out: &Path, stem: &str, doc: &T, svg: &str) -> Cli
     crate::output::write_picture(&svg_path, svg)
 }
 
-/// Compute figure `number` from `case` and write `figNN.json` and `figNN.svg` into `out`.
+/// Compute figure `number` from `case` with sweeps in W steps of `step` and branches of
+/// at most `max_steps`, and write `figNN.json` and `figNN.svg` into `out` (`of` follows
+/// the figure's name on its progress bar).
 fn figure(
     case: &Case,
     solver: &Solver,
-    step: f64,
-    max_steps: usize,
+    (step, max_steps): (f64, usize),
     out: &Path,
+    of: &str,
 ) -> CliResult<usize> {
     let fig = case
         .figure
@@ -73,7 +74,17 @@ fn figure(
         )));
     }
     let job = FigureJob::new(case, fig, solver, step, max_steps)?;
-    let data = job.run();
+    let bar = progress(
+        &format!("fig{:02}{of}", fig.number),
+        job.jobs() as u64,
+        "curves (sweeps up/down, branches)",
+    );
+    let data = job.run_with(&|| {
+        if let Some(b) = &bar {
+            b.inc(1);
+        }
+    });
+    done(bar);
     let failures = data.failures();
     let doc = PaperDoc {
         schema: Schema {
@@ -120,7 +131,7 @@ fn numbers(fig: &str) -> CliResult<Vec<u32>> {
     Ok(vec![n])
 }
 
-/// The solver arguments of `paper` for the case file `case`.
+/// The solver arguments of `paper` for the case `case` (a file or a built-in name).
 fn common(a: &PaperArgs, case: PathBuf) -> CommonArgs {
     CommonArgs {
         case,
@@ -129,8 +140,14 @@ fn common(a: &PaperArgs, case: PathBuf) -> CommonArgs {
         order: MagnusArg::Six,
         tol: a.tol,
         cells: None,
-        steady_tol: a.steady_tol,
-        max_periods: a.max_periods,
+    }
+}
+
+/// The case `file` of folder `dir` if given, else the built-in `builtin/file`.
+fn case_path(dir: Option<&Path>, builtin: &str, file: &str) -> PathBuf {
+    match dir {
+        Some(d) => d.join(file),
+        None => PathBuf::from(format!("{builtin}/{file}")),
     }
 }
 
@@ -147,25 +164,38 @@ pub(crate) fn run(a: &PaperArgs) -> CliResult<()> {
     }
     std::fs::create_dir_all(&a.out)
         .map_err(|e| CliError::BadInput(format!("--out {}: {e}", a.out.display())))?;
-    for n in numbers {
+    let total = numbers.len();
+    for (i, n) in numbers.into_iter().enumerate() {
         let t = Instant::now();
+        // with `all`, which figure of how many (each figure has its own bar)
+        let of = if total > 1 {
+            format!(" (figure {} of {total})", i + 1)
+        } else {
+            String::new()
+        };
         if let Some((_, stem)) = PHYSICAL_FIGURES.iter().find(|(f, _)| *f == n) {
-            let c = common(a, a.experiments.join(format!("{stem}.json")));
-            let solver = solver_of(&c)?;
-            let pc = PhysicalCase::load(&c.case)?;
-            let failures = physical::physical(n, &pc, &solver, a.step, &a.out)?;
-            report(&format!("fig{n:02}"), t, failures, &a.out);
+            let file = format!("{stem}.json");
+            let c = common(a, case_path(a.experiments.as_deref(), "experiments", &file));
+            let solver = solver_of(&c, Some(&a.steady))?;
+            let pc = crate::cases::load_physical(&c.case)?;
+            let bar = spinner(&format!("fig{n:02}{of}: sweeps of {stem}"));
+            let failures = physical::physical(n, &pc, &solver, a.step, &a.out);
+            done(bar);
+            report(&format!("fig{n:02}"), t, failures?, &a.out);
             continue;
         }
-        let c = common(a, a.data.join(format!("fig{n:02}.json")));
+        let file = format!("fig{n:02}.json");
+        let c = common(a, case_path(a.data.as_deref(), "paper", &file));
         if let Some(spec) = &a.bifurcation {
-            let RunConfig { case, solver } = RunConfig::load(&c)?;
-            let failures = bifurcation::diagrams(&case, &solver, spec, &a.out)?;
-            report(&format!("fig{n:02}-bifurcation"), t, failures, &a.out);
+            let RunConfig { case, solver, .. } = RunConfig::load(&c, Some(&a.steady))?;
+            let bar = spinner(&format!("fig{n:02}{of}: bifurcation diagrams"));
+            let failures = bifurcation::diagrams(&case, &solver, spec, &a.out);
+            done(bar);
+            report(&format!("fig{n:02}-bifurcation"), t, failures?, &a.out);
             continue;
         }
-        let RunConfig { case, solver } = RunConfig::steady(&c)?;
-        let failures = figure(&case, &solver, a.step, a.max_steps, &a.out)?;
+        let RunConfig { case, solver, .. } = RunConfig::steady(&c, &a.steady)?;
+        let failures = figure(&case, &solver, (a.step, a.max_steps), &a.out, &of)?;
         report(&format!("fig{n:02}"), t, failures, &a.out);
     }
     Ok(())
