@@ -101,7 +101,7 @@ fn parse_axis(flag: &str, spec: &str, params: &Params) -> CliResult<AxisSpec> {
     }
     let n = parts
         .get(3)
-        .map(|s| count(s, "N").map_err(|why| bad(why)))
+        .map(|s| count(s, "N").map_err(bad))
         .transpose()?;
     Ok((name, from, to, n))
 }

@@ -74,11 +74,14 @@ fn figure(
         )));
     }
     let job = FigureJob::new(case, fig, solver, step, max_steps)?;
-    let bar = progress(
-        &format!("fig{:02}{of}", fig.number),
-        job.jobs() as u64,
-        "curves (sweeps up/down, branches)",
-    );
+    let unit = if fig.plots.iter().any(|q| q == "p(t)") {
+        "time histories"
+    } else if job.with_branch() {
+        "curves (sweeps up, down, branches)"
+    } else {
+        "sweeps (up, down)"
+    };
+    let bar = progress(&format!("fig{:02}{of}", fig.number), job.jobs() as u64, unit);
     let data = job.run_with(&|| {
         if let Some(b) = &bar {
             b.inc(1);
