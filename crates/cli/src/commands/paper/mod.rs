@@ -81,7 +81,11 @@ fn figure(
     } else {
         "sweeps (up, down)"
     };
-    let bar = progress(&format!("fig{:02}{of}", fig.number), job.jobs() as u64, unit);
+    let bar = progress(
+        &format!("fig{:02}{of}", fig.number),
+        job.jobs() as u64,
+        unit,
+    );
     let data = job.run_with(&|| {
         if let Some(b) = &bar {
             b.inc(1);
