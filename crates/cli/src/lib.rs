@@ -5,9 +5,11 @@
 //! writing whatever was computed with `"status": "failed"`.
 
 pub mod args;
+mod cases;
 mod commands;
 mod error;
 mod format;
+mod help;
 mod output;
 mod render;
 mod shard;

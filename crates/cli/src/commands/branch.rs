@@ -1,6 +1,6 @@
 //! `geardyn branch` and `geardyn jumps`: continuation of periodic orbits.
 
-use super::{require_damping, setup, Solver};
+use super::{done, require_damping, setup, spinner, Solver};
 use crate::args::{BranchArgs, CommonArgs, ContArgs, JumpsArgs};
 use crate::error::{CliError, CliResult};
 use crate::output::{DefaultFormat, Emit, Schema};
@@ -89,6 +89,9 @@ struct BranchDoc<'a, T: Serialize> {
     options: serde_json::Value,
     #[serde(flatten)]
     result: T,
+    /// How a physical-unit case was made dimensionless.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    physical: Option<&'a crate::cases::Physical>,
 }
 
 fn failed(stop: &Stop) -> Option<String> {
@@ -100,13 +103,19 @@ fn failed(stop: &Stop) -> Option<String> {
 
 pub(crate) fn run_branch(a: &BranchArgs) -> CliResult<()> {
     let emit = Emit::of(&a.common, DefaultFormat::TableOnTerminal)?;
-    let (case, solver) = setup(&a.common)?;
+    let (case, solver, physical) = setup(&a.common, Some(&a.steady))?;
     require_damping(&case)?;
     case.params
         .get(&a.param)
         .map_err(|e| CliError::BadInput(format!("--param: {e}")))?;
     let (from, to, opts) = cont_setup(&case, &solver, &a.cont, &a.param)?;
-    let br = branch(&case.params, &a.param, from, to, &opts)?;
+    let bar = spinner(&format!(
+        "branch: continuation in {} from {from} to {to}",
+        a.param
+    ));
+    let br = branch(&case.params, &a.param, from, to, &opts);
+    done(bar);
+    let br = br?;
     let fail = failed(&br.status);
     let doc = BranchDoc {
         schema: Schema {
@@ -119,6 +128,7 @@ pub(crate) fn run_branch(a: &BranchArgs) -> CliResult<()> {
         solver: &solver,
         options: options_doc(&opts)?,
         result: br,
+        physical: physical.as_ref(),
     };
     emit.write(&doc)?;
     match fail {
@@ -219,7 +229,7 @@ pub(crate) fn run_jumps(a: &JumpsArgs) -> CliResult<()> {
         ));
     }
     let emit = Emit::of(&a.common, DefaultFormat::TableOnTerminal)?;
-    let (case, solver) = setup(&a.common)?;
+    let (case, solver, physical) = setup(&a.common, Some(&a.steady))?;
     if !a.more.is_empty() && !a.markdown {
         return Err(CliError::BadInput(
             "--and CASE needs --markdown (one table for several cases)".into(),
@@ -234,7 +244,7 @@ pub(crate) fn run_jumps(a: &JumpsArgs) -> CliResult<()> {
             case: path.clone(),
             ..clone_common(&a.common)
         };
-        let (case, solver) = setup(&c)?;
+        let (case, solver, _) = setup(&c, Some(&a.steady))?;
         rows.push((
             case.name.clone(),
             jumps_for(&case, &solver, &a.cont, a.all_eps)?,
@@ -286,6 +296,7 @@ pub(crate) fn run_jumps(a: &JumpsArgs) -> CliResult<()> {
         solver: &solver,
         options: options_doc(&cont_setup(&case, &solver, &a.cont, "omega")?.2)?,
         result,
+        physical: physical.as_ref(),
     };
     emit.write(&doc)?;
     match fail {
@@ -302,8 +313,6 @@ fn clone_common(c: &CommonArgs) -> CommonArgs {
         order: c.order,
         tol: c.tol,
         cells: c.cells,
-        steady_tol: c.steady_tol,
-        max_periods: c.max_periods,
         format: c.format,
         compact: c.compact,
     }
