@@ -77,6 +77,14 @@ pub struct CommonArgs {
     /// Fixed number of cells per period (overrides --tol).
     #[arg(long)]
     pub cells: Option<usize>,
+    /// Output format: json (the whole document), csv (tidy rows: one per point, cell or
+    /// sample) or table (a short summary in columns). Default: table for simulate,
+    /// branch and jumps on a terminal without --out, json otherwise.
+    #[arg(long, value_enum, value_name = "FORMAT")]
+    pub format: Option<crate::output::Format>,
+    /// JSON on one line instead of pretty-printed (smaller files).
+    #[arg(long)]
+    pub compact: bool,
 }
 
 /// Steady-state options of the commands that march to a steady state.
@@ -88,14 +96,6 @@ pub struct SteadyArgs {
     /// Period budget (mesh periods) for reaching a steady state.
     #[arg(long, default_value_t = 3000)]
     pub max_periods: usize,
-    /// Output format: json (the whole document), csv (tidy rows: one per point, cell or
-    /// sample) or table (a short summary in columns). Default: table for simulate,
-    /// branch and jumps on a terminal without --out, json otherwise.
-    #[arg(long, value_enum, value_name = "FORMAT")]
-    pub format: Option<crate::output::Format>,
-    /// JSON on one line instead of pretty-printed (smaller files).
-    #[arg(long)]
-    pub compact: bool,
 }
 
 /// Magnus order on the command line.
