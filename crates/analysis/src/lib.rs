@@ -11,6 +11,7 @@
 //! | [`response`] | steady-state measures (`p_a`, `p_m`, ...) of one orbit, sampled time histories |
 //! | [`simulation`] | one run: steady state from a start and a sampled history, on one engine |
 //! | [`sweep`] | carry-sweeps in any parameter, stopping at or skipping a failed point |
+//! | [`basins`] | basins of attraction at one W: the attractor of every initial state of a grid, the distinct attractors, their fractions |
 //! | [`regime`] | regime grids: contact, multi-valuedness and periodicity per cell of a two-parameter grid, by sweeps |
 //! | [`GearProblem`] | a gear case as a [`geardyn_cont::PeriodicProblem`] in any named parameter |
 //! | [`branch()`], [`core_branch`], [`period_doubling_branch`] | branches of periodic orbits with their special points, serialisable as [`Branch`] |
@@ -24,6 +25,7 @@
 
 #![warn(missing_docs)]
 
+pub mod basins;
 pub mod branch;
 pub mod curves;
 mod error;

@@ -35,6 +35,10 @@ pub enum Command {
     /// grid (by sweeps up and down), the curves of special points and codimension-two
     /// points; JSON and SVG.
     Chart(ChartArgs),
+    /// Basins of attraction at one W: the attractor reached from every initial state of
+    /// a grid in two state coordinates, the distinct attractors and their fractions;
+    /// JSON and SVG.
+    Basins(BasinsArgs),
     /// Merge the shard outputs of one `chart`, `floquet-map` or `sweep` run (`--shard K/N`)
     /// into the JSON a single run writes.
     Merge(MergeArgs),
@@ -287,4 +291,32 @@ pub struct PaperArgs {
     /// from the static state and from a kick; writes figNN-bifurcation.{json,svg}.
     #[arg(long, value_name = "FROM:TO:STEP")]
     pub bifurcation: Option<String>,
+}
+
+/// `geardyn basins`.
+#[derive(Debug, Args)]
+pub struct BasinsArgs {
+    #[command(flatten)]
+    pub common: CommonArgs,
+    /// The mesh frequency W.
+    #[arg(long, allow_hyphen_values = true)]
+    pub omega: f64,
+    /// Horizontal axis NAME:FROM:TO, a coordinate of the state [q; q']: p, dp (3-DOF:
+    /// y1, y2, p, dy1, dy2, dp); the others start at their static values. Without --x
+    /// and --y: p and dp around the stable orbits of the branch at W.
+    #[arg(long, value_name = "NAME:FROM:TO", allow_hyphen_values = true)]
+    pub x: Option<String>,
+    /// Vertical axis NAME:FROM:TO, e.g. dp:-1:1.
+    #[arg(long, value_name = "NAME:FROM:TO", allow_hyphen_values = true)]
+    pub y: Option<String>,
+    /// Grid points NX:NY of initial states.
+    #[arg(long, value_name = "NX:NY", default_value = "41:41")]
+    pub grid: String,
+    /// Also write an SVG: one colour per attractor, the attractors' section points marked.
+    #[arg(long, value_name = "FILE")]
+    pub svg: Option<PathBuf>,
+    /// Compute only shard K of N (the grid rows are dealt out in turn); `geardyn merge`
+    /// joins the shards and groups the attractors.
+    #[arg(long, value_name = "K/N")]
+    pub shard: Option<String>,
 }

@@ -1,12 +1,14 @@
-//! `geardyn merge`: join the shard outputs of one sharded `chart`, `floquet-map` or
-//! `sweep` run into the document a single run writes (for a Floquet map, the boundaries
-//! are traced here: they need the whole grid). The shards must belong together: the same schema,
+//! `geardyn merge`: join the shard outputs of one sharded `chart`, `floquet-map`,
+//! `sweep` or `basins` run into the document a single run writes (for a Floquet map, the boundaries
+//! are traced here, and for a basin map the attractors are grouped here: they need the
+//! whole grid). The shards must belong together: the same schema,
 //! and every field but `shard` and the computed parts equal (case, params, solver,
 //! options, axes), the same N, every K of 1..=N exactly once, each `ok`. A shard is
 //! never trusted: its header is checked against the limits the command line enforces
 //! (grid sizes, shard numbers, parameter rules, solver options) before any of its sizes
 //! is used, and the cells it holds must be exactly its share.
 
+use super::basins::{BasinsDoc, BASINS_SCHEMA};
 use super::chart::{ChartDoc, CHART_SCHEMA};
 use super::floquet_map::{self, MapShardDoc, MAP_DOC_SCHEMA};
 use super::sweep::{SweepDoc, SWEEP_SCHEMA};
@@ -268,6 +270,76 @@ fn merge_chart(shards: &[ShardFile]) -> CliResult<ChartDoc> {
     Ok(merged)
 }
 
+fn merge_basins(shards: &[ShardFile]) -> CliResult<BasinsDoc> {
+    let mut docs: Vec<BasinsDoc> = shards.iter().map(typed).collect::<Result<_, _>>()?;
+    for (f, d) in shards.iter().zip(&docs) {
+        let dof = geardyn_model::GearSystem::new(&d.params)
+            .map_err(|e| bad_field(f, "params", e))?
+            .dof();
+        for (axis, ax) in [("x", &d.x), ("y", &d.y)] {
+            ax.validate(axis, MAX_GRID_POINTS)
+                .map_err(|e| bad_field(f, axis, e))?;
+            if geardyn_analysis::basins::coordinate_index(dof, &ax.name).is_none() {
+                return Err(bad_field(
+                    f,
+                    &format!("{axis}.name"),
+                    format!("`{}` is no coordinate of the {dof}-DOF state", ax.name),
+                ));
+            }
+        }
+        if d.params.mesh.omega != d.omega {
+            return Err(bad_field(f, "omega", "differs from params.mesh.omega"));
+        }
+        let n = 2 * dof;
+        for r in &d.rows {
+            if r.points.len() != d.x.n {
+                return Err(bad_field(
+                    f,
+                    &format!("rows[j = {}].points", r.j),
+                    format!("{} points, expected x.n = {}", r.points.len(), d.x.n),
+                ));
+            }
+            let periods = |p: &geardyn_analysis::basins::BasinPoint| match p.periodicity {
+                geardyn_flow::Periodicity::Periodic { period } => period,
+                geardyn_flow::Periodicity::NotPeriodic => 1,
+            };
+            if let Some(i) = r.points.iter().position(|p| {
+                p.orbit.len() != periods(p) || p.orbit.iter().any(|s| s.len() != n)
+            }) {
+                return Err(bad_field(
+                    f,
+                    &format!("rows[j = {}].points[{i}].orbit", r.j),
+                    format!("expected one state of {n} numbers per period"),
+                ));
+            }
+        }
+        let want = f.shard.units(d.y.n);
+        let got: Vec<usize> = d.rows.iter().map(|r| r.j).collect();
+        if got != want {
+            return Err(CliError::BadInput(format!(
+                "merge: {}: shard {}/{} holds rows {got:?}, expected {want:?}",
+                f.path.display(),
+                f.shard.k,
+                f.shard.n
+            )));
+        }
+        if d.attractors.is_some() || d.grid.is_some() {
+            return Err(CliError::BadInput(format!(
+                "merge: {}: a shard holds no attractors (merge groups them)",
+                f.path.display()
+            )));
+        }
+    }
+    let mut merged = docs.remove(0);
+    for d in docs {
+        merged.rows.extend(d.rows);
+    }
+    merged.rows.sort_by_key(|r| r.j);
+    merged.shard = None;
+    merged.group()?;
+    Ok(merged)
+}
+
 fn map_shards(shards: &[ShardFile]) -> CliResult<Vec<MapShardDoc>> {
     let docs: Vec<MapShardDoc> = shards.iter().map(typed).collect::<Result<_, _>>()?;
     for (f, d) in shards.iter().zip(&docs) {
@@ -384,12 +456,20 @@ pub(crate) fn run(a: &MergeArgs) -> CliResult<()> {
             let docs = map_shards(&check(files, &["lines"], &["x_axis", "y_axis"])?)?;
             floquet_map::merge(docs, a.svg.as_deref(), a.out.as_deref())
         }
+        s if s == format!("{BASINS_SCHEMA}/1") => {
+            let doc = merge_basins(&check(files, &["rows", "attractors", "grid"], &[])?)?;
+            write_json(&doc, a.out.as_deref())?;
+            match &a.svg {
+                Some(path) => crate::render::basins::write_svg(&doc, path),
+                None => Ok(()),
+            }
+        }
         s if s == format!("{SWEEP_SCHEMA}/1") => {
             let doc = merge_sweep(&check(files, &["up", "down"], &[])?)?;
             write_json(&doc, a.out.as_deref())
         }
         other => Err(CliError::BadInput(format!(
-            "merge: {}: not a chart, floquet-map or sweep output (schema {other}); merge joins shards of geardyn.chart/1, geardyn.floquet_map/1, geardyn.sweep/1",
+            "merge: {}: not a chart, floquet-map, sweep or basins output (schema {other}); merge joins shards of geardyn.chart/1, geardyn.floquet_map/1, geardyn.sweep/1, geardyn.basins/1",
             a.files[0].display()
         ))),
     }

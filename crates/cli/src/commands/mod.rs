@@ -1,6 +1,7 @@
 //! One module per subcommand; shared setup: the arguments become one validated
 //! [`RunConfig`] (case with overrides, solver settings, axes) before any work.
 
+pub(crate) mod basins;
 mod branch;
 pub(crate) mod chart;
 mod floquet_map;
@@ -31,6 +32,7 @@ pub fn run(cli: Cli) -> CliResult<()> {
         Command::FloquetMap(a) => floquet_map::run(&a),
         Command::Paper(a) => paper::run(&a),
         Command::Chart(a) => chart::run(&a),
+        Command::Basins(a) => basins::run(&a),
         Command::Merge(a) => merge::run(&a),
     }
 }
