@@ -1,5 +1,6 @@
 //! Integration tests of geardyn: one test binary (see Cargo.toml).
 
+mod basins;
 mod brute_force_rotor;
 mod brute_ref;
 mod chaos_ref;

@@ -310,10 +310,7 @@ pub fn orbit_distance(a: &[Vec<f64>], b: &[Vec<f64>]) -> f64 {
     if a.len() != k || k == 0 {
         return f64::INFINITY;
     }
-    let scale = 1.0
-        + b.iter()
-            .flatten()
-            .fold(0.0f64, |m, v| m.max(v.abs()));
+    let scale = 1.0 + b.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
     (0..k)
         .map(|s| {
             a.iter()
@@ -350,7 +347,12 @@ pub fn group(
     opts: &BasinOptions,
 ) -> Result<Basins, AnalysisError> {
     let nx = rows.first().map_or(0, |r| r.points.len());
-    if rows.iter().enumerate().any(|(j, r)| r.j != j || r.points.len() != nx) || nx == 0 {
+    if rows
+        .iter()
+        .enumerate()
+        .any(|(j, r)| r.j != j || r.points.len() != nx)
+        || nx == 0
+    {
         return Err(ContError::InvalidOption {
             name: "rows",
             why: "not a complete grid: rows 0..ny in order, each with the same number of points"
@@ -481,10 +483,7 @@ pub fn orbits_at(
         let t = (omega - p.value) / (q.value - p.value);
         let x = DVector::from_iterator(
             p.state.len(),
-            p.state
-                .iter()
-                .zip(&q.state)
-                .map(|(a, b)| a + t * (b - a)),
+            p.state.iter().zip(&q.state).map(|(a, b)| a + t * (b - a)),
         );
         let sol = solve_at(&mut prob, &x, 1, &bopts.cont.newton)?;
         let mu = multipliers(&sol.monodromy, omega)?;
@@ -514,9 +513,11 @@ pub fn window(orbits: &[OrbitAt], ix: usize, iy: usize) -> Option<[(f64, f64); 2
         return None;
     }
     let range = |c: usize| {
-        let (lo, hi) = stable.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |r, o| {
-            (r.0.min(o.state[c]), r.1.max(o.state[c]))
-        });
+        let (lo, hi) = stable
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |r, o| {
+                (r.0.min(o.state[c]), r.1.max(o.state[c]))
+            });
         let spread = hi - lo;
         let scale = 0.5 * lo.abs().max(hi.abs());
         let margin = spread.max(scale).max(1e-3);

@@ -82,8 +82,12 @@ impl BasinsDoc {
 
     /// Group the (complete) rows into attractors.
     pub fn group(&mut self) -> CliResult<()> {
-        let b = group(&self.params, &self.rows, &self.basin_options())
-            .map_err(|e| CliError::SolverFailure(format!("basins: grouping the attractors: {}", geardyn_analysis::chain_message(&e))))?;
+        let b = group(&self.params, &self.rows, &self.basin_options()).map_err(|e| {
+            CliError::SolverFailure(format!(
+                "basins: grouping the attractors: {}",
+                geardyn_analysis::chain_message(&e)
+            ))
+        })?;
         self.attractors = Some(b.attractors);
         self.grid = Some(b.grid);
         Ok(())
@@ -114,7 +118,9 @@ pub(crate) fn parse_axis(flag: &str, spec: &str, dof: usize) -> CliResult<(Strin
         return Err(bad("FROM and TO must be finite".into()));
     }
     if from >= to {
-        return Err(bad(format!("empty range: FROM = {from} must be < TO = {to}")));
+        return Err(bad(format!(
+            "empty range: FROM = {from} must be < TO = {to}"
+        )));
     }
     Ok((coordinate_names(dof)[idx].to_string(), from, to))
 }

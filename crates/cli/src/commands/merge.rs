@@ -303,9 +303,11 @@ fn merge_basins(shards: &[ShardFile]) -> CliResult<BasinsDoc> {
                 geardyn_flow::Periodicity::Periodic { period } => period,
                 geardyn_flow::Periodicity::NotPeriodic => 1,
             };
-            if let Some(i) = r.points.iter().position(|p| {
-                p.orbit.len() != periods(p) || p.orbit.iter().any(|s| s.len() != n)
-            }) {
+            if let Some(i) = r
+                .points
+                .iter()
+                .position(|p| p.orbit.len() != periods(p) || p.orbit.iter().any(|s| s.len() != n))
+            {
                 return Err(bad_field(
                     f,
                     &format!("rows[j = {}].points[{i}].orbit", r.j),

@@ -139,9 +139,8 @@ pub(crate) fn basins_svg(doc: &BasinsDoc) -> CliResult<String> {
             })
         });
         chart.draw_series(cells).map_err(|e| draw(&e))?;
-        let inside = |p: &[f64]| {
-            (x.from..=x.to).contains(&p[ix]) && (y.from..=y.to).contains(&p[iy])
-        };
+        let inside =
+            |p: &[f64]| (x.from..=x.to).contains(&p[ix]) && (y.from..=y.to).contains(&p[iy]);
         for (k, a) in attractors.iter().enumerate() {
             if a.periodicity == Periodicity::NotPeriodic {
                 continue;
@@ -157,7 +156,10 @@ pub(crate) fn basins_svg(doc: &BasinsDoc) -> CliResult<String> {
                 .draw_series(pts.iter().map(|&p| Circle::new(p, 6, c.filled())))
                 .map_err(|e| draw(&e))?;
             chart
-                .draw_series(pts.iter().map(|&p| Circle::new(p, 6, BLACK.stroke_width(2))))
+                .draw_series(
+                    pts.iter()
+                        .map(|&p| Circle::new(p, 6, BLACK.stroke_width(2))),
+                )
                 .map_err(|e| draw(&e))?;
         }
         // the legend, drawn by hand in the side panel

@@ -1,0 +1,161 @@
+//! `geardyn basins`: shard + merge equals the single run byte for byte (the attractors
+//! are grouped from the whole grid), the window picked from the branch holds the
+//! branch's stable orbits, and bad input exits 2 naming the flag.
+
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn geardyn(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_geardyn"))
+        .args(args)
+        .output()
+        .expect("the geardyn binary runs")
+}
+
+fn fig04() -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("data/paper/fig04.json")
+        .display()
+        .to_string()
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("geardyn-basins-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("scratch directory");
+    dir.join(name)
+}
+
+fn ok(out: &Output) -> Vec<u8> {
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out.stdout.clone()
+}
+
+/// Exit 2 with one line naming `needle`.
+fn bad(out: &Output, needle: &str) {
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(out.stdout.is_empty());
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(err.contains(needle), "{err:?} lacks {needle:?}");
+}
+
+#[test]
+fn basins_shards_merge_to_the_unsharded_bytes() {
+    let case = fig04();
+    let base = [
+        "basins",
+        &case,
+        "--set",
+        "eps=0.2",
+        "--omega",
+        "0.7",
+        "--x",
+        "p:0:1.9",
+        "--y",
+        "dp:-0.2:0.35",
+        "--grid",
+        "9:7",
+    ];
+    let whole = ok(&geardyn(&base));
+    let v: Value = serde_json::from_slice(&whole).expect("JSON");
+    assert_eq!(v["schema"]["name"], "geardyn.basins");
+    let attractors = v["attractors"].as_array().expect("attractors");
+    assert_eq!(attractors.len(), 2, "{attractors:?}");
+    let sum: f64 = attractors
+        .iter()
+        .map(|a| a["fraction"].as_f64().unwrap())
+        .sum();
+    assert!((sum - 1.0).abs() < 1e-12);
+    let mut paths = Vec::new();
+    for k in 1..=3 {
+        let path = scratch(&format!("basins-{k}of3.json"))
+            .display()
+            .to_string();
+        let spec = format!("{k}/3");
+        let mut args: Vec<&str> = base.to_vec();
+        args.extend(["--shard", &spec, "--out", &path]);
+        ok(&geardyn(&args));
+        let s: Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+        assert!(s["attractors"].is_null(), "a shard does not group");
+        paths.push(path);
+    }
+    let svg = scratch("merged.svg").display().to_string();
+    let mut args = vec!["merge", "--svg", svg.as_str()];
+    args.extend(paths.iter().rev().map(String::as_str));
+    let merged = ok(&geardyn(&args));
+    assert!(merged == whole, "merged basins differ from the single run");
+    let text = std::fs::read_to_string(&svg).expect("svg written");
+    assert!(text.contains("<svg") && text.contains("period 1"), "legend");
+    // a shard missing: refused
+    bad(
+        &geardyn(&["merge", &paths[0], &paths[2]]),
+        "shard 2/3 is missing",
+    );
+}
+
+#[test]
+fn default_window_holds_the_stable_orbits_of_the_branch() {
+    let case = fig04();
+    let out = ok(&geardyn(&[
+        "basins", &case, "--set", "eps=0.2", "--omega", "0.7", "--grid", "5:5",
+    ]));
+    let v: Value = serde_json::from_slice(&out).expect("JSON");
+    assert_eq!(v["options"]["window"], "branch");
+    let orbits = v["branch_orbits"].as_array().expect("branch orbits");
+    let stable: Vec<&Value> = orbits.iter().filter(|o| o["stable"] == true).collect();
+    assert_eq!(stable.len(), 2, "{orbits:?}");
+    let (x, y) = (&v["x"], &v["y"]);
+    assert_eq!(x["name"], "p");
+    assert_eq!(y["name"], "dp");
+    for o in &stable {
+        let s = o["state"].as_array().unwrap();
+        for (ax, c) in [(x, 0), (y, 1)] {
+            let val = s[c].as_f64().unwrap();
+            assert!(
+                ax["from"].as_f64().unwrap() < val && val < ax["to"].as_f64().unwrap(),
+                "{val} outside {ax}"
+            );
+        }
+    }
+    assert_eq!(x["n"], 5);
+}
+
+#[test]
+fn bad_basins_input_exits_2_naming_the_flag() {
+    let case = fig04();
+    let run = |extra: &[&str]| {
+        let mut args = vec!["basins", case.as_str(), "--omega", "0.7"];
+        args.extend(extra);
+        geardyn(&args)
+    };
+    bad(&run(&["--x", "q:0:1", "--y", "dp:0:1"]), "--x");
+    bad(
+        &run(&["--x", "q:0:1", "--y", "dp:0:1"]),
+        "unknown coordinate `q`",
+    );
+    bad(&run(&["--x", "p:0:1", "--y", "dy1:0:1"]), "--y");
+    bad(&run(&["--x", "p:1:1", "--y", "dp:0:1"]), "empty range");
+    bad(&run(&["--x", "p:0:1", "--y", "dp:0.5:0.1"]), "--y");
+    bad(
+        &run(&["--x", "p:0:1", "--y", "dp:0:1", "--grid", "0:5"]),
+        "--grid",
+    );
+    bad(
+        &run(&["--x", "p:0:1", "--y", "dp:0:1", "--grid", "5"]),
+        "--grid",
+    );
+    bad(&run(&["--x", "p:0:1", "--y", "p:0:1"]), "--x and --y");
+    bad(&run(&["--x", "p:0:1"]), "--x and --y go together");
+    bad(
+        &run(&["--x", "p:0:1", "--y", "dp:0:1", "--shard", "4/3"]),
+        "--shard",
+    );
+    let neg = geardyn(&["basins", &case, "--omega", "-1", "--grid", "3:3"]);
+    bad(&neg, "--omega");
+}
