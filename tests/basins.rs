@@ -159,3 +159,34 @@ fn bad_basins_input_exits_2_naming_the_flag() {
     let neg = geardyn(&["basins", &case, "--omega", "-1", "--grid", "3:3"]);
     bad(&neg, "--omega");
 }
+
+/// A march that fails is an error naming the grid point (exit 1), after the document
+/// with `"status": "failed"` is written.
+#[test]
+fn a_failing_grid_point_is_named() {
+    let case = fig04();
+    let path = scratch("failed.json").display().to_string();
+    let out = geardyn(&[
+        "basins",
+        &case,
+        "--omega",
+        "0.7",
+        "--x",
+        "p:0:1e300",
+        "--y",
+        "dp:0:1",
+        "--grid",
+        "2:2",
+        "--out",
+        &path,
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("grid point (i = 1, j = 0) at p = 1e300"),
+        "{err}"
+    );
+    let v: Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    assert_eq!(v["status"], "failed");
+    assert!(v["attractors"].is_null());
+}

@@ -214,32 +214,39 @@ pub fn basin_row(
     let axes = axis_indices(&sys, x, y).map_err(|e| fail(0, e))?;
     let wrap = AnalysisError::flow(params.mesh.omega);
     let mut engine = Engine::new(&sys, opts.flow.clone()).map_err(|e| fail(0, wrap(e)))?;
-    let n = sys.n_phys();
     let mut points = Vec::with_capacity(xs.len());
     for (i, &xv) in xs.iter().enumerate() {
-        let point = (|| {
-            let st = engine.state(&initial_state(&sys, axes, xv, yv), 0)?;
-            let (r, end) = steady_on(&mut engine, st, &opts.steady)?;
-            let mut orbit = vec![end.z.as_slice()[..n].to_vec()];
-            if let Periodicity::Periodic { period } = r.periodicity {
-                let mut s = end;
-                for _ in 1..period {
-                    engine.advance(&mut s, 1, Record::default())?;
-                    orbit.push(s.z.as_slice()[..n].to_vec());
-                }
-            }
-            Ok(BasinPoint {
-                periodicity: r.periodicity,
-                contact: r.contact,
-                p_a: r.p_a,
-                p_m: r.p_m,
-                orbit,
-            })
-        })()
-        .map_err(|e| fail(i, wrap(e)))?;
+        let x0 = initial_state(&sys, axes, xv, yv);
+        let point = march_point(&mut engine, &x0, &opts.steady).map_err(|e| fail(i, wrap(e)))?;
         points.push(point);
     }
     Ok(BasinRow { j, y: yv, points })
+}
+
+/// March from `x0` to the attractor and record its orbit's section states.
+fn march_point(
+    engine: &mut Engine<'_, GearSystem>,
+    x0: &[f64],
+    steady: &SteadyOptions,
+) -> Result<BasinPoint, geardyn_flow::FlowError> {
+    let n = engine.system().n_phys();
+    let st = engine.state(x0, 0)?;
+    let (r, end) = steady_on(engine, st, steady)?;
+    let mut orbit = vec![end.z.as_slice()[..n].to_vec()];
+    if let Periodicity::Periodic { period } = r.periodicity {
+        let mut s = end;
+        for _ in 1..period {
+            engine.advance(&mut s, 1, Record::default())?;
+            orbit.push(s.z.as_slice()[..n].to_vec());
+        }
+    }
+    Ok(BasinPoint {
+        periodicity: r.periodicity,
+        contact: r.contact,
+        p_a: r.p_a,
+        p_m: r.p_m,
+        orbit,
+    })
 }
 
 /// The rows `rows` of the basin grid, in parallel (rayon), in the order given;

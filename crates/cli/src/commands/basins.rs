@@ -264,8 +264,14 @@ pub(crate) fn run(a: &BasinsArgs) -> CliResult<()> {
             Err(f) if f.error.is_bad_input() => return Err(f.error.into()),
             Err(f) if doc.failure.is_none() => {
                 doc.failure = Some(format!(
-                    "{} ({} = {}, {} = {})",
-                    f, doc.x.name, f.x, doc.y.name, f.y
+                    "grid point (i = {}, j = {}) at {} = {}, {} = {}: {}",
+                    f.i,
+                    f.j,
+                    doc.x.name,
+                    show(f.x),
+                    doc.y.name,
+                    show(f.y),
+                    geardyn_analysis::chain_message(&f.error)
                 ));
             }
             Err(_) => {}
@@ -277,7 +283,12 @@ pub(crate) fn run(a: &BasinsArgs) -> CliResult<()> {
         return Err(CliError::SolverFailure(format!("basins: {reason}")));
     }
     if shard.is_none() {
-        doc.group()?;
+        if let Err(e) = doc.group() {
+            doc.status = "failed".into();
+            doc.failure = Some(e.message());
+            write_json(&doc, a.common.out.as_deref())?;
+            return Err(e);
+        }
     }
     write_json(&doc, a.common.out.as_deref())?;
     if let Some(path) = &a.svg {
