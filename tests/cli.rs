@@ -331,7 +331,7 @@ fn merge_not_a_shard_output() {
         &[
             "merge:",
             "fig04.json",
-            "not a chart, floquet-map or sweep output",
+            "not a chart, floquet-map, sweep or basins output",
         ],
     );
 }

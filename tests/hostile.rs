@@ -1523,7 +1523,7 @@ fn build_merge_rows() -> Vec<Row> {
     rows.push(row(
         "merge_case_file",
         &["merge", &shipped("fig04.json")],
-        input(&["not a chart, floquet-map or sweep output"]),
+        input(&["not a chart, floquet-map, sweep or basins output"]),
     ));
     rows.push(row(
         "merge_not_json",

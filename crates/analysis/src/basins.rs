@@ -135,8 +135,8 @@ pub struct PointFailure {
     pub x: f64,
     /// The y value.
     pub y: f64,
-    /// Why.
-    pub error: AnalysisError,
+    /// Why (boxed: one failure per row, kept small).
+    pub error: Box<AnalysisError>,
 }
 
 impl std::fmt::Display for PointFailure {
@@ -148,7 +148,7 @@ impl std::fmt::Display for PointFailure {
             self.j,
             self.x,
             self.y,
-            crate::chain_message(&self.error)
+            crate::chain_message(&*self.error)
         )
     }
 }
@@ -208,7 +208,7 @@ pub fn basin_row(
         j,
         x: xs[i],
         y: yv,
-        error,
+        error: Box::new(error),
     };
     let sys = GearSystem::new(params).map_err(|e| fail(0, e.into()))?;
     let axes = axis_indices(&sys, x, y).map_err(|e| fail(0, e))?;
@@ -495,9 +495,10 @@ pub fn orbits_at(
         let sol = solve_at(&mut prob, &x, 1, &bopts.cont.newton)?;
         let mu = multipliers(&sol.monodromy, omega)?;
         let state = sol.x.as_slice().to_vec();
-        let seen = out
-            .iter()
-            .any(|o| orbit_distance(&[state.clone()], &[o.state.clone()]) <= opts.same_tol);
+        let seen = out.iter().any(|o| {
+            orbit_distance(std::slice::from_ref(&state), std::slice::from_ref(&o.state))
+                <= opts.same_tol
+        });
         if !seen {
             out.push(OrbitAt {
                 state,

@@ -86,7 +86,9 @@ fn fig04_basins_are_the_two_stable_orbits_of_the_branch_and_converge() {
             // the marched orbit and the confirmed one against continuation's, to 1e-6
             let which = stable
                 .iter()
-                .position(|s| orbit_distance(&[a.state.clone()], &[s.to_vec()]) < 1e-8)
+                .position(|s| {
+                    orbit_distance(std::slice::from_ref(&a.state), std::slice::from_ref(*s)) < 1e-8
+                })
                 .unwrap_or_else(|| {
                     panic!(
                         "n = {n}: {:?} is no stable orbit of the branch {stable:?}",

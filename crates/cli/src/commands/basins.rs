@@ -261,7 +261,7 @@ pub(crate) fn run(a: &BasinsArgs) -> CliResult<()> {
     for r in results {
         match r {
             Ok(row) => doc.rows.push(row),
-            Err(f) if f.error.is_bad_input() => return Err(f.error.into()),
+            Err(f) if f.error.is_bad_input() => return Err((*f.error).into()),
             Err(f) if doc.failure.is_none() => {
                 doc.failure = Some(format!(
                     "grid point (i = {}, j = {}) at {} = {}, {} = {}: {}",
@@ -271,7 +271,7 @@ pub(crate) fn run(a: &BasinsArgs) -> CliResult<()> {
                     show(f.x),
                     doc.y.name,
                     show(f.y),
-                    geardyn_analysis::chain_message(&f.error)
+                    geardyn_analysis::chain_message(&*f.error)
                 ));
             }
             Err(_) => {}
