@@ -283,6 +283,7 @@ fn every_subcommand_help_has_an_example_units_and_readable_defaults() {
         "floquet-map",
         "paper",
         "chart",
+        "basins",
         "merge",
         "cases",
     ] {

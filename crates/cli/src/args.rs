@@ -46,7 +46,12 @@ pub enum Command {
     /// points; JSON and SVG.
     #[command(after_help = crate::help::CHART)]
     Chart(ChartArgs),
-    /// Merge the shard outputs of one `chart`, `floquet-map` or `sweep` run (`--shard K/N`)
+    /// Basins of attraction at one W: the attractor reached from every initial state of
+    /// a grid in two state coordinates, the distinct attractors and their fractions;
+    /// JSON and SVG.
+    #[command(after_help = crate::help::BASINS)]
+    Basins(BasinsArgs),
+    /// Merge the shard outputs of one `chart`, `floquet-map`, `sweep` or `basins` run (`--shard K/N`)
     /// into the JSON a single run writes.
     #[command(after_help = crate::help::MERGE)]
     Merge(MergeArgs),
@@ -336,4 +341,35 @@ pub struct PaperArgs {
     /// from the static state and from a kick; writes figNN-bifurcation.{json,svg}.
     #[arg(long, value_name = "FROM:TO:STEP")]
     pub bifurcation: Option<String>,
+}
+
+/// `geardyn basins`.
+#[derive(Debug, Args)]
+pub struct BasinsArgs {
+    #[command(flatten)]
+    pub common: CommonArgs,
+    #[command(flatten)]
+    pub steady: SteadyArgs,
+    /// The mesh frequency W.
+    #[arg(long, allow_hyphen_values = true)]
+    pub omega: f64,
+    /// Horizontal axis NAME:FROM:TO:N (or NAME:FROM:TO, N from --grid), a coordinate of
+    /// the state [q; q']: p, dp (3-DOF: y1, y2, p, dy1, dy2, dp); the others start at
+    /// their static values. Without --x and --y: p and dp around the stable orbits of
+    /// the branch at W.
+    #[arg(long, value_name = "NAME:FROM:TO:N", allow_hyphen_values = true)]
+    pub x: Option<String>,
+    /// Vertical axis NAME:FROM:TO:N, e.g. dp:-1:1:41.
+    #[arg(long, value_name = "NAME:FROM:TO:N", allow_hyphen_values = true)]
+    pub y: Option<String>,
+    /// Grid points NX:NY of initial states (an axis's own N wins).
+    #[arg(long, value_name = "NX:NY", default_value = "41:41")]
+    pub grid: String,
+    /// Also write an SVG: one colour per attractor, the attractors' section points marked.
+    #[arg(long, value_name = "FILE")]
+    pub svg: Option<PathBuf>,
+    /// Compute only shard K of N (the grid rows are dealt out in turn); `geardyn merge`
+    /// joins the shards and groups the attractors.
+    #[arg(long, value_name = "K/N")]
+    pub shard: Option<String>,
 }

@@ -69,6 +69,17 @@ Examples:
   geardyn chart fig04 --x omega:0.2:2 --y eps:0:0.5 --grid 46:26     (the same chart)
   geardyn chart fig04 --x omega:0.2:2:10 --y eps:0:0.5:4 --shard 1/2 --out part1.json";
 
+/// `geardyn basins`.
+pub(crate) const BASINS: &str = "\
+Axes are NAME:FROM:TO:N (N grid points), NAME a coordinate of the state: p, dp (3-DOF:
+y1, y2, p, dy1, dy2, dp); NAME:FROM:TO takes its count from --grid. The other
+coordinates start at their static values; W is the dimensionless mesh frequency.
+
+Examples:
+  geardyn basins fig04 --set eps=0.2 --omega 0.7 --svg basins.svg   (window from the branch)
+  geardyn basins fig04 --set eps=0.2 --omega 0.7 --x p:0.4:1.6:41 --y dp:-0.06:0.22:41
+  geardyn basins fig04 --set eps=0.2 --omega 0.7 --shard 1/2 --out part1.json";
+
 /// `geardyn merge`.
 pub(crate) const MERGE: &str = "\
 Example:
