@@ -28,6 +28,8 @@ __all__ = [
     "sweep",
     "branch",
     "jumps",
+    "floquet_map",
+    "chart",
     "table",
 ]
 
@@ -199,6 +201,140 @@ def jumps(case, from_=None, to=None, **sets):
              "contact_before", "contact_after")
     return [dict(sorted(j.items(), key=lambda kv: order.index(kv[0]) if kv[0] in order else len(order)))
             for j in doc["jumps"]]
+
+
+def _axis(key, value, default_n):
+    """An axis ``(name, from, to[, n])`` or ``'NAME:FROM:TO[:N]'`` as ``(name, from, to, n)``."""
+    if isinstance(value, str):
+        parts = value.split(":")
+    elif isinstance(value, (tuple, list)):
+        parts = list(value)
+    else:
+        raise ValueError(f"{key}: expected (name, from, to, n) or 'NAME:FROM:TO:N', got {type(value).__name__}")
+    if len(parts) == 3 and default_n is not None:
+        parts = parts + [default_n]
+    if len(parts) != 4:
+        raise ValueError(f"{key} {value!r}: expected (name, from, to, n) or 'NAME:FROM:TO:N', e.g. 'omega:0.1:3:200'")
+    name = str(parts[0]).strip()
+    try:
+        a, b = float(parts[1]), float(parts[2])
+    except (TypeError, ValueError):
+        raise ValueError(f"{key} {value!r}: FROM and TO must be numbers") from None
+    n = parts[3]
+    if isinstance(n, str):
+        n = n.strip()
+        if not n.isdigit():
+            raise ValueError(f"{key} {value!r}: N must be a whole number")
+        n = int(n)
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 0:
+        raise ValueError(f"{key} {value!r}: N must be a whole number")
+    return (name, a, b, int(n))
+
+
+def floquet_map(case, x=("omega", 0.1, 3.0, 200), y=("eps", 0.0, 1.0, 200), boundaries=True, **sets):
+    """Floquet stability map of the case's linear time-varying system (every clearance
+    in drive contact) on a grid of two parameters: the CLI's ``geardyn floquet-map``.
+
+    ``x`` and ``y`` are axes ``(name, from, to, n)`` or ``'NAME:FROM:TO:N'`` (any
+    parameter name of ``--set``; default W (``omega``) 0.1..3 and eps 0..1, 200 points
+    each). Returns a dict: ``x``, ``y`` (numpy arrays of the axis values), ``x_param``,
+    ``y_param``, ``max_abs_mu`` (numpy array ``[len(y), len(x)]``: the spectral radius of
+    the monodromy over one mesh period, the largest ``|mu|``), ``stable`` (bool array:
+    ``max_abs_mu < 1``, asymptotically stable; an undamped system has ``|mu| = 1`` to
+    rounding where it is stable, so threshold ``max_abs_mu`` yourself there),
+    ``boundaries`` (the traced tongue boundaries: dicts with ``tongue``, ``kind``,
+    ``points`` as an ``[n, 2]`` array), ``natural_frequencies``, ``undamped`` and
+    ``stats``.
+    """
+    xa, ya = _axis("x", x, None), _axis("y", y, None)
+    doc = json.loads(_native.floquet_map(_case_arg(case), _sets(sets), xa, ya, bool(boundaries)))
+    xs = np.asarray(doc.pop(doc["x_param"]), dtype=float)
+    ys = np.asarray(doc.pop(doc["y_param"]), dtype=float)
+    radius = np.asarray(doc.pop("spectral_radius"), dtype=float).reshape(len(ys), len(xs))
+    doc["x"], doc["y"] = xs, ys
+    doc["max_abs_mu"] = radius
+    doc["stable"] = radius < 1.0
+    doc["natural_frequencies"] = np.asarray(doc["natural_frequencies"], dtype=float)
+    for b in doc["boundaries"]:
+        b["points"] = np.asarray(b["points"], dtype=float).reshape(-1, 2)
+    return doc
+
+
+_GRID_N = 46, 26  # the CLI's --grid default
+
+
+def _chart_frames(doc):
+    import pandas as pd
+
+    xn, yn = doc["x"]["name"], doc["y"]["name"]
+    cells = []
+    for row in doc["rows"]:
+        for i, c in enumerate(row["cells"]):
+            rec = {"i": i, "j": row["j"], xn: c["x"], yn: row["y"], "contact": c["contact"],
+                   "multi_valued": c["multi_valued"], "periodicity": c["periodicity"]["kind"],
+                   "period": c["periodicity"].get("period")}
+            for side in ("up", "down"):
+                for k, v in c[side].items():
+                    rec[f"{side}_{k}"] = v
+            cells.append(rec)
+    curves, crossings, sides = [], [], []
+    cs = doc.get("curves") or {}
+    for n, cv in enumerate(cs.get("curves", [])):
+        for k, (px, py) in enumerate(cv["points"]):
+            curves.append({"curve": n, "kind": cv["kind"], "point": k, xn: px, yn: py})
+        for cr in cv.get("crossings", []):
+            crossings.append({"curve": n, "kind": cv["kind"], xn: cr["x"], yn: cr["y"]})
+        sides.append({"curve": n, "kind": cv["kind"], "sides": cv.get("sides")})
+    codim2 = [dict(p) for p in cs.get("codim2", [])]
+    cols = lambda extra: ["curve", "kind"] + extra
+    return {
+        "cells": pd.DataFrame(cells),
+        "curves": pd.DataFrame(curves, columns=cols(["point", xn, yn])),
+        "crossings": pd.DataFrame(crossings, columns=cols([xn, yn])),
+        "codim2": pd.DataFrame(codim2),
+        "curve_sides": sides,
+    }
+
+
+def chart(case, x=("omega", 0.2, 2.0), y=("eps", 0.0, 0.5), grid=_GRID_N, curves=True,
+          seeds=None, levels=None, **sets):
+    """Regime chart in two parameters: the CLI's ``geardyn chart``. The response regime
+    of every cell of an ``nx`` x ``ny`` grid (each row swept up and down in x), and with
+    ``curves`` the curves of special points of the period-1 orbits (fold = jump,
+    period doubling, Neimark-Sacker, grazing) traced by two-parameter continuation.
+
+    ``x`` and ``y`` are axes ``(name, from, to)`` (``n`` from ``grid``, default 46 x 26)
+    or ``(name, from, to, n)`` / ``'NAME:FROM:TO:N'``. ``seeds``: the y values of the
+    one-parameter seed branches (default 5 evenly spaced); ``levels``: more y levels
+    where each curve's crossing is located exactly (every seed level and the y range's
+    ends are located too). Needs pandas. Returns a dict of pandas DataFrames:
+    ``cells`` (one row per cell: ``i``, ``j``, the two parameters by name,
+    ``contact``, ``multi_valued``, ``periodicity``, ``period``, and the ``up_*`` /
+    ``down_*`` attractors' ``p_a``, ``p_m``, ``p_max``, ``p_min``, ``status``,
+    ``period``, ``contact``), ``curves`` (one row per curve point: ``curve``,
+    ``kind``, ``point``, the two parameters), ``crossings`` (the curves' exact
+    crossings of the seed levels, ``levels`` and the range's ends), ``codim2``; and
+    ``curve_sides`` (the regimes on each side of each curve), ``document`` (the CLI's
+    JSON document as a dict). A failed sweep or curve trace raises :class:`SolverError`.
+    """
+    try:
+        import pandas  # noqa: F401
+    except ImportError as e:
+        raise ImportError("geardyn.chart needs pandas: pip install pandas") from e
+    if isinstance(grid, str):
+        grid = grid.split(":")
+    if not isinstance(grid, (tuple, list)) or len(grid) != 2:
+        raise ValueError(f"grid {grid!r}: expected (nx, ny)")
+    xa, ya = _axis("x", x, grid[0]), _axis("y", y, grid[1])
+    opts = _opts(sets)
+    num = lambda key, v: [float(t) for t in (v or [])]
+    doc = json.loads(_native.chart(_case_arg(case), _sets(sets), opts, xa, ya, bool(curves),
+                                   num("seeds", seeds), num("levels", levels)))
+    if doc["status"] == "failed":
+        _fail(doc, f"chart: {doc['failure']['reason']}")
+    out = _chart_frames(doc)
+    out["document"] = doc
+    return out
 
 
 def table(rows):

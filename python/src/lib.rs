@@ -7,6 +7,7 @@
 
 mod cases;
 mod errors;
+mod maps;
 mod runs;
 
 use errors::{Failure, SolverError};
@@ -106,6 +107,39 @@ fn jumps(
     detached(py, || runs::jumps(&case, &sets, opts, from, to))
 }
 
+/// The Floquet map of the case's linear time-varying system over the axes
+/// `(name, from, to, n)`.
+#[pyfunction]
+fn floquet_map(
+    py: Python<'_>,
+    case: String,
+    sets: Sets,
+    x: maps::AxisArg,
+    y: maps::AxisArg,
+    boundaries: bool,
+) -> PyResult<String> {
+    detached(py, || maps::floquet_map(&case, &sets, &x, &y, boundaries))
+}
+
+/// The regime chart over the axes `(name, from, to, n)`: grid and curves.
+#[pyfunction]
+#[allow(clippy::too_many_arguments)]
+fn chart(
+    py: Python<'_>,
+    case: String,
+    sets: Sets,
+    opts: Opts,
+    x: maps::AxisArg,
+    y: maps::AxisArg,
+    curves: bool,
+    seeds: Vec<f64>,
+    levels: Vec<f64>,
+) -> PyResult<String> {
+    detached(py, || {
+        maps::chart(&case, &sets, opts, &x, &y, curves, seeds, levels)
+    })
+}
+
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("SolverError", m.py().get_type::<SolverError>())?;
@@ -115,5 +149,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sweep, m)?)?;
     m.add_function(wrap_pyfunction!(branch, m)?)?;
     m.add_function(wrap_pyfunction!(jumps, m)?)?;
+    m.add_function(wrap_pyfunction!(floquet_map, m)?)?;
+    m.add_function(wrap_pyfunction!(chart, m)?)?;
     Ok(())
 }

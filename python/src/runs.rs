@@ -17,7 +17,7 @@ fn input(msg: String) -> Failure {
 }
 
 /// The case with its overrides, checked to have damping (a steady state needs it).
-fn steady_case(case: &str, sets: &Sets) -> Result<Case, Failure> {
+pub(crate) fn steady_case(case: &str, sets: &Sets) -> Result<Case, Failure> {
     let case = resolve(case, sets)?;
     if case.params.mesh.zeta <= 0.0 {
         return Err(input(format!(
@@ -30,7 +30,7 @@ fn steady_case(case: &str, sets: &Sets) -> Result<Case, Failure> {
 
 /// The solver settings `(tol, steady_tol, max_periods)`, validated as the CLI's
 /// `--tol`, `--steady-tol`, `--max-periods`.
-fn solver(opts: Opts) -> Result<Solver, Failure> {
+pub(crate) fn solver(opts: Opts) -> Result<Solver, Failure> {
     let (tol, steady_tol, max_periods) = opts;
     let flow = FlowOptions {
         tol,
@@ -47,7 +47,7 @@ fn solver(opts: Opts) -> Result<Solver, Failure> {
 }
 
 /// The fields every document starts with.
-fn head(
+pub(crate) fn head(
     schema: &str,
     case: &Case,
     solver: &Solver,
@@ -65,7 +65,7 @@ fn head(
     }
 }
 
-fn merge<T: serde::Serialize>(
+pub(crate) fn merge<T: serde::Serialize>(
     mut doc: serde_json::Map<String, Value>,
     rest: &T,
 ) -> Result<String, Failure> {

@@ -3,7 +3,9 @@ and the CLI's own output."""
 
 import json
 import math
+import os
 import subprocess
+import sys
 import threading
 
 import numpy as np
@@ -168,3 +170,177 @@ def test_computation_releases_the_gil():
     t.join()
     # with the GIL held the thread could not run at all during the call
     assert during > 0
+
+
+# --- floquet_map ---------------------------------------------------------------------
+
+
+def test_floquet_map_undamped_tongue_at_w2_starts_at_eps_0():
+    # p'' + (1 - eps cos W t) p = 0 (fig03's system, zeta = 0) is Mathieu's equation
+    # x'' + (a - 2 q cos 2 tau) x = 0 with tau = W t / 2, a = 4 / W^2, q = 2 eps / W^2.
+    # The principal tongue a = 1 -+ q + O(q^2) touches eps = 0 at W = 2: at eps = 0 every
+    # multiplier is on the unit circle, at small eps the centre W = 2 is unstable with the
+    # growth exp(sigma T), sigma = eps / 4 + O(eps^2), T = pi.
+    m = geardyn.floquet_map("fig03", x=("omega", 1.8, 2.2, 41), y="eps:0:0.1:11", zeta=0.0)
+    assert m["x_param"] == "omega" and m["y_param"] == "eps"
+    w, eps, r = m["x"], m["y"], m["max_abs_mu"]
+    assert r.shape == (11, 41) and m["stable"].dtype == bool and m["undamped"]
+    np.testing.assert_allclose(w, np.linspace(1.8, 2.2, 41), atol=1e-12)
+    np.testing.assert_allclose(r[0], 1.0, atol=1e-9)  # eps = 0: neutrally stable
+    centre = np.argmin(np.abs(w - 2.0))
+    for j in range(1, 11):
+        e = eps[j]
+        assert r[j, centre] > 1.0 + 1e-3, (e, r[j, centre])
+        assert math.log(r[j, centre]) / math.pi == pytest.approx(e / 4, rel=0.05)
+        # outside the tongue's first-order edges W = 2 / sqrt(1 +- q), q = eps / 2 (with a
+        # margin for the O(q^2) terms) the multipliers stay on the circle
+        lo, hi = 2 / math.sqrt(1 + e / 2), 2 / math.sqrt(1 - e / 2)
+        outside = (w < lo - 0.01) | (w > hi + 0.01)
+        np.testing.assert_allclose(r[j, outside], 1.0, atol=1e-8)
+        inside = (w > lo + 0.01) & (w < hi - 0.01)
+        assert np.all(r[j, inside] > 1.0)
+    assert any(b["tongue"] == "2w1/1" for b in m["boundaries"])
+    for b in m["boundaries"]:
+        assert b["points"].ndim == 2 and b["points"].shape[1] == 2
+
+
+def test_floquet_map_damping_lifts_the_tongue_to_eps_4_zeta():
+    # with damping the exponent at the centre is eps / 4 - zeta: unstable above eps = 4 zeta
+    m = geardyn.floquet_map("fig03", x="omega:1.9:2.1:21", y=("eps", 0.0, 0.4, 41), boundaries=False)
+    w, eps, st = m["x"], m["y"], m["stable"]
+    c = np.argmin(np.abs(w - 2.0))
+    zeta = geardyn.load_case("fig03")["params"]["mesh"]["zeta"]
+    assert zeta == 0.05
+    np.testing.assert_array_equal(st, m["max_abs_mu"] < 1.0)
+    assert st[eps < 4 * zeta - 0.02, c].all()
+    assert not st[eps > 4 * zeta + 0.02, c].any()
+    assert m["boundaries"] == []
+
+
+def test_floquet_map_equals_the_cli(cli, tmp_path):
+    out = tmp_path / "map.json"
+    subprocess.run(
+        [cli, "floquet-map", str(REPO / "data" / "paper" / "fig03.json"),
+         "--x", "omega:0.5:2.5:30", "--y", "eps:0:0.8:20", "--out", str(out)],
+        check=True, capture_output=True,
+    )
+    doc = json.loads(out.read_text())
+    m = geardyn.floquet_map("fig03", x="omega:0.5:2.5:30", y="eps:0:0.8:20")
+    np.testing.assert_array_equal(m["max_abs_mu"], np.asarray(doc["spectral_radius"]))
+    assert len(m["boundaries"]) == len(doc["boundaries"])
+    for a, b in zip(m["boundaries"], doc["boundaries"]):
+        assert a["tongue"] == b["tongue"]
+        np.testing.assert_array_equal(a["points"], np.asarray(b["points"]))
+
+
+@pytest.mark.parametrize(
+    "kw, field",
+    [
+        (dict(x=("omega", 1.0, 0.5, 10)), "omega"),
+        (dict(x=("omega", 0.5, 1.0, 1)), "omega"),
+        (dict(x=("nosuch", 0.5, 1.0, 10)), "nosuch"),
+        (dict(x="omega:0.5:1"), "x"),
+        (dict(x=("eps", 0.0, 0.5, 10), y=("eps", 0.0, 0.5, 10)), "eps"),
+        (dict(y=("eps", 0.0, 5.0, 10)), "eps"),
+        (dict(x=("omega", -1.0, 1.0, 10)), "omega"),
+    ],
+)
+def test_floquet_map_bad_axes_raise_value_error(kw, field):
+    with pytest.raises(ValueError) as e:
+        geardyn.floquet_map("fig03", **kw)
+    assert field in str(e.value)
+    assert not isinstance(e.value, geardyn.SolverError)
+
+
+# --- chart ---------------------------------------------------------------------------
+
+
+def test_chart_fold_curve_meets_the_jumps_at_the_same_eps():
+    # the fold curves of the chart, crossing the level eps = 0.2 (a seed level, located
+    # exactly), are the jump frequencies of the one-parameter branch at eps = 0.2
+    ch = geardyn.chart("fig04", x=("omega", 0.5, 1.0), y=("eps", 0.0, 0.2), grid=(6, 3))
+    folds = ch["crossings"][(ch["crossings"]["kind"] == "fold")]
+    at = np.sort(folds[np.isclose(folds["eps"], 0.2, atol=1e-12)]["omega"].to_numpy())
+    js = sorted(j["omega"] for j in geardyn.jumps("fig04", from_=0.5, to=1.0, eps=0.2))
+    assert len(at) == len(js) == 2
+    np.testing.assert_allclose(at, js, atol=1e-8)
+    # each fold curve's points are a polyline in the plane, inside the chart's rectangle
+    c = ch["curves"]
+    assert {"curve", "kind", "point", "omega", "eps"} <= set(c.columns)
+    fold_pts = c[c["kind"] == "fold"]
+    assert len(fold_pts) > 4
+    assert fold_pts["omega"].between(0.5 - 1e-9, 1.0 + 1e-9).all()
+    assert fold_pts["eps"].between(-1e-9, 0.2 + 1e-9).all()
+
+
+def test_chart_cells_equal_the_cli_and_are_multi_valued_between_the_jumps(cli, tmp_path):
+    out = tmp_path / "chart.json"
+    subprocess.run(
+        [cli, "chart", str(REPO / "data" / "paper" / "fig04.json"),
+         "--x", "omega:0.5:1.0", "--y", "eps:0:0.2", "--grid", "11:3", "--no-curves",
+         "--out", str(out)],
+        check=True, capture_output=True,
+    )
+    doc = json.loads(out.read_text())
+    ch = geardyn.chart("fig04", x="omega:0.5:1.0:11", y="eps:0:0.2:3", curves=False)
+    cells = ch["cells"]
+    assert len(cells) == 11 * 3 and ch["curves"].empty
+    want = [(c["x"], row["y"], c["contact"], c["up"]["p_a"], c["down"]["p_a"])
+            for row in doc["rows"] for c in row["cells"]]
+    got = list(cells[["omega", "eps", "contact", "up_p_a", "down_p_a"]].itertuples(index=False, name=None))
+    assert got == want
+    # at eps = 0.2 the sweeps differ exactly between the two jumps (0.6055 and 0.7562)
+    row = cells[cells["j"] == 2]
+    between = row["omega"].between(0.61, 0.75)
+    assert row[between]["multi_valued"].all()
+    assert not row[~row["omega"].between(0.6, 0.76)]["multi_valued"].any()
+
+
+@pytest.mark.parametrize(
+    "kw, field",
+    [
+        (dict(x=("omega", 1.0, 0.5)), "omega"),
+        (dict(x=("nosuch", 0.5, 1.0)), "nosuch"),
+        (dict(x=("eps", 0.0, 0.2), y=("eps", 0.0, 0.2)), "eps"),
+        (dict(grid=(1, 3)), "omega"),
+        (dict(zeta=0.0), "zeta"),
+        (dict(grid=(2,)), "grid"),
+    ],
+)
+def test_chart_bad_input_raises_value_error(kw, field):
+    with pytest.raises(ValueError) as e:
+        geardyn.chart("fig04", **kw)
+    assert field in str(e.value)
+    assert not isinstance(e.value, geardyn.SolverError)
+
+
+def test_chart_releases_the_gil():
+    ticks, done = [], threading.Event()
+
+    def count():
+        while not done.is_set():
+            ticks.append(1)
+            done.wait(0.001)
+
+    t = threading.Thread(target=count)
+    t.start()
+    before = len(ticks)
+    geardyn.chart("fig04", x=("omega", 0.5, 1.0), y=("eps", 0.0, 0.2), grid=(6, 3))
+    during = len(ticks) - before
+    done.set()
+    t.join()
+    assert during > 0
+
+
+def test_the_fig04_example_writes_its_png(tmp_path):
+    pytest.importorskip("matplotlib")
+    out = tmp_path / "fig04.png"
+    r = subprocess.run(
+        [sys.executable, str(REPO / "python" / "examples" / "fig04.py"), "--step", "0.1", "--out", str(out)],
+        capture_output=True, text=True, env=dict(os.environ, MPLBACKEND="Agg"),
+    )
+    assert r.returncode == 0, r.stderr
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    # the jumps it prints are the library's
+    for j in geardyn.jumps("fig04", eps=0.2):
+        assert f"at W = {j['omega']:.6f}" in r.stdout

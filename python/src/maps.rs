@@ -1,0 +1,208 @@
+//! The two-parameter runs behind `floquet_map` and `chart`: the CLI's checks of the
+//! axes (every grid value through `Params::with`, named by the keyword it came from),
+//! then the analysis, returning the CLI's document layout as JSON text.
+
+use crate::errors::Failure;
+use crate::runs::{head, merge, solver, steady_case};
+use crate::{Opts, Sets};
+use geardyn_analysis::floquet_map::{check_axes, floquet_map as run_map};
+use geardyn_analysis::regime::{regime_rows, GridAxis, RegimeOptions, MAX_GRID_POINTS};
+use geardyn_analysis::{trace_curves, CurveOptions};
+use geardyn_model::Params;
+use geardyn_stability::{Axis, MapOptions, MAX_AXIS_POINTS};
+use serde_json::json;
+
+/// `(name, from, to, n)` of one axis, as the Python layer passes it.
+pub type AxisArg = (String, f64, f64, usize);
+
+fn input(msg: String) -> Failure {
+    Failure::Input(msg)
+}
+
+/// The axis of keyword `flag`, validated (points, finite and increasing range) and its
+/// name checked to be a parameter of the case.
+fn axis(flag: &str, a: &AxisArg, params: &Params, max: usize) -> Result<Axis, Failure> {
+    let ax = Axis::new(&a.0, a.1, a.2, a.3);
+    ax.validate(flag, max).map_err(|e| input(e.to_string()))?;
+    params
+        .get(&ax.name)
+        .map_err(|e| input(format!("{flag}: {e}")))?;
+    Ok(ax)
+}
+
+fn two_names(x: &Axis, y: &Axis) -> Result<(), Failure> {
+    if x.name == y.name {
+        return Err(input(format!(
+            "x and y are both `{}`: choose two different parameters",
+            x.name
+        )));
+    }
+    Ok(())
+}
+
+/// The Floquet map of the case's linear time-varying system over `x` × `y`.
+pub fn floquet_map(
+    case: &str,
+    sets: &Sets,
+    x: &AxisArg,
+    y: &AxisArg,
+    boundaries: bool,
+) -> Result<String, Failure> {
+    let case = crate::cases::resolve(case, sets)?;
+    let xa = axis("x", x, &case.params, MAX_AXIS_POINTS)?;
+    let ya = axis("y", y, &case.params, MAX_AXIS_POINTS)?;
+    two_names(&xa, &ya)?;
+    check_axes(&case.params, [("x", &xa), ("y", &ya)])?;
+    let opts = MapOptions {
+        boundaries,
+        ..MapOptions::default()
+    };
+    let map = run_map(&case.params, &xa, &ya, &opts)?;
+    let doc = json!({
+        "schema": {"name": "geardyn.floquet_map", "version": 1},
+        "case": case.name,
+        "model": case.model,
+        "params": case.params,
+        "options": opts,
+    });
+    let serde_json::Value::Object(mut doc) = doc else {
+        return Err(Failure::Solver("document head is not an object".into()));
+    };
+    let mut fields = match serde_json::to_value(&map) {
+        Ok(serde_json::Value::Object(m)) => m,
+        _ => return Err(Failure::Solver("serialising the map".into())),
+    };
+    fields.remove("schema");
+    doc.extend(fields);
+    crate::to_json(&doc)
+}
+
+/// Every grid value through [`Params::with`], and positive damping, as the CLI's
+/// `chart` checks them: each axis's values with the other axis at its first value,
+/// then every point.
+fn check_points(params: &Params, x: &GridAxis, y: &GridAxis) -> Result<(), Failure> {
+    let point = |sets: [(&str, f64); 2]| -> Result<(), String> {
+        let p = params
+            .with(sets[0].0, sets[0].1)
+            .and_then(|p| p.with(sets[1].0, sets[1].1))
+            .map_err(|e| e.to_string())?;
+        if p.mesh.zeta <= 0.0 {
+            return Err(format!(
+                "invalid parameter `zeta` = {}: must be > 0 for a steady state (an undamped system never settles)",
+                p.mesh.zeta
+            ));
+        }
+        Ok(())
+    };
+    for (flag, ax, other) in [("x", x, y), ("y", y, x)] {
+        for v in ax.values() {
+            point([(&other.name, other.from), (&ax.name, v)]).map_err(|e| {
+                input(format!(
+                    "{flag} {}:{}:{}: at {} = {v}: {e}",
+                    ax.name, ax.from, ax.to, ax.name
+                ))
+            })?;
+        }
+    }
+    for xv in x.values() {
+        for yv in y.values() {
+            point([(&x.name, xv), (&y.name, yv)]).map_err(|e| {
+                input(format!(
+                    "x/y: grid point {} = {xv}, {} = {yv}: {e}",
+                    x.name, y.name
+                ))
+            })?;
+        }
+    }
+    Ok(())
+}
+
+/// The regime chart: the regime grid by sweeps and (with `curves`) the curves of
+/// special points; `seeds` and `levels` as in [`CurveOptions`] (empty: the defaults).
+#[allow(clippy::too_many_arguments)]
+pub fn chart(
+    case: &str,
+    sets: &Sets,
+    opts: Opts,
+    x: &AxisArg,
+    y: &AxisArg,
+    curves: bool,
+    seeds: Vec<f64>,
+    levels: Vec<f64>,
+) -> Result<String, Failure> {
+    let case = steady_case(case, sets)?;
+    let xa = axis("x", x, &case.params, MAX_GRID_POINTS)?;
+    let ya = axis("y", y, &case.params, MAX_GRID_POINTS)?;
+    two_names(&xa, &ya)?;
+    check_points(&case.params, &xa, &ya)?;
+    let solver = solver(opts)?;
+    let ropts = RegimeOptions {
+        flow: solver.flow.clone(),
+        steady: solver.steady.clone(),
+        ..RegimeOptions::default()
+    };
+    let copts = curves.then(|| {
+        let mut c = CurveOptions::default();
+        c.branch.flow = solver.flow.clone();
+        c.branch.steady = solver.steady.clone();
+        c.seed_values = seeds;
+        c.levels = levels;
+        c
+    });
+    if let Some(c) = &copts {
+        c.validate()
+            .map_err(|e| input(geardyn_analysis::chain_message(&e)))?;
+    }
+    let all: Vec<usize> = (0..ya.n).collect();
+    let mut rows = Vec::new();
+    let mut failure = None;
+    for r in regime_rows(&case.params, &xa, &ya, &all, &ropts, &|| {}) {
+        match r {
+            Ok(row) => rows.push(row),
+            Err(f) if failure.is_none() => {
+                failure = Some(json!({
+                    "stage": "grid",
+                    "row": f.j,
+                    "reason": format!(
+                        "row {} ({} = {}): {} sweep at {} = {}: {}",
+                        f.j, ya.name, f.y, f.direction, xa.name, f.x,
+                        geardyn_analysis::chain_message(&f.error)
+                    ),
+                }));
+            }
+            Err(_) => {}
+        }
+    }
+    let mut set = None;
+    if let (Some(c), None) = (&copts, &failure) {
+        match trace_curves(
+            &case.params,
+            (&xa.name, xa.from, xa.to),
+            (&ya.name, ya.from, ya.to),
+            c,
+        ) {
+            Ok(s) => set = Some(s),
+            Err(e) if e.is_bad_input() => return Err(e.into()),
+            Err(e) => {
+                failure = Some(json!({
+                    "stage": "curves",
+                    "reason": format!("tracing the curves: {}", geardyn_analysis::chain_message(&e)),
+                }));
+            }
+        }
+    }
+    let mut doc = head("geardyn.chart", &case, &solver)?;
+    doc.insert(
+        "options".into(),
+        json!({"same_tol": ropts.same_tol, "curves": copts.is_some(), "curve_options": copts}),
+    );
+    let rest = json!({
+        "x": xa,
+        "y": ya,
+        "status": if failure.is_some() { "failed" } else { "ok" },
+        "failure": failure,
+        "rows": rows,
+        "curves": set,
+    });
+    merge(doc, &rest)
+}
