@@ -210,8 +210,11 @@ pub struct FloquetMapArgs {
     /// need the whole grid, so `geardyn merge` traces them.
     #[arg(long, value_name = "K/N")]
     pub shard: Option<String>,
+    /// Also write a PNG beside the picture (the --svg path with `.png`); an --svg path
+    /// ending in `.png` writes the PNG alone.
+    #[arg(long)]
+    pub png: bool,
 }
-
 /// `geardyn chart`.
 #[derive(Debug, Args)]
 pub struct ChartArgs {
@@ -236,8 +239,11 @@ pub struct ChartArgs {
     /// Skip the two-parameter continuation of the curves (grid only).
     #[arg(long)]
     pub no_curves: bool,
+    /// Also write a PNG beside the picture (the --svg path with `.png`); an --svg path
+    /// ending in `.png` writes the PNG alone.
+    #[arg(long)]
+    pub png: bool,
 }
-
 /// `geardyn merge`.
 #[derive(Debug, Args)]
 pub struct MergeArgs {
@@ -250,8 +256,11 @@ pub struct MergeArgs {
     /// Also write the SVG of the merged chart or Floquet map.
     #[arg(long, value_name = "FILE")]
     pub svg: Option<PathBuf>,
+    /// Also write a PNG beside the picture (the --svg path with `.png`); an --svg path
+    /// ending in `.png` writes the PNG alone.
+    #[arg(long)]
+    pub png: bool,
 }
-
 /// `geardyn paper`.
 #[derive(Debug, Args)]
 pub struct PaperArgs {
@@ -287,4 +296,7 @@ pub struct PaperArgs {
     /// from the static state and from a kick; writes figNN-bifurcation.{json,svg}.
     #[arg(long, value_name = "FROM:TO:STEP")]
     pub bifurcation: Option<String>,
+    /// Also write figNN.png beside each figNN.svg.
+    #[arg(long)]
+    pub png: bool,
 }

@@ -23,6 +23,35 @@
 //! [`PlaneProblem`] of a gear case), branches and jumps in named parameters and their
 //! JSON live in `geardyn-analysis`.
 //!
+//! ## Continuation on a sample problem
+//!
+//! The fixed points of the logistic map `x -> r x (1 - x)` ([`samples::LogisticMap`]):
+//! `x* = 1 - 1/r` with multiplier `2 - r`, so the branch loses stability by a period
+//! doubling at `r = 3` exactly (closed forms, May 1976).
+//!
+//! ```
+//! use geardyn_cont::palc::{continuation, solve_at};
+//! use geardyn_cont::samples::LogisticMap;
+//! use geardyn_cont::{ContOptions, SpecialKind, Stop};
+//! use nalgebra::DVector;
+//!
+//! let opts = ContOptions::default();
+//! let mut map = LogisticMap { r: 2.5 };
+//! // the start by Newton from a guess, then pseudo-arclength towards increasing r
+//! let start = solve_at(&mut map, &DVector::from_element(1, 0.5), 1, &opts.newton)?;
+//! let guide = DVector::from_vec(vec![0.0, 1.0]); // (dx, dr): move r up
+//! let br = continuation(&mut map, start, &guide, (2.5, 3.4), 1, &opts);
+//! assert_eq!(br.stop, Stop::Completed);
+//! for pt in &br.points {
+//!     assert!((pt.x[0] - (1.0 - 1.0 / pt.param)).abs() < 1e-10);
+//!     assert_eq!(pt.stable, pt.param < 3.0);
+//! }
+//! let pd = &br.specials[0];
+//! assert_eq!((br.specials.len(), pd.kind), (1, SpecialKind::PeriodDoubling));
+//! assert!((pd.point.param - 3.0).abs() < 1e-9, "{}", pd.point.param);
+//! # Ok::<(), geardyn_cont::ContError>(())
+//! ```
+//!
 //! ## Tolerances (defaults)
 //!
 //! | what | rule |

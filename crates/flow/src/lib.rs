@@ -21,6 +21,62 @@
 //!
 //! A region whose matrix does not depend on time is integrated exactly (to rounding): the
 //! Magnus series then reduces to `Omega = h A`.
+//!
+//! ## A system of your own
+//!
+//! A dead-zone oscillator `x'' + 2 zeta x' + g(x) = 0` with `g(x) = x - b` above `b`,
+//! `0` in `|x| <= b`, `x + b` below `-b`: augmented state `[x, v, 1]`, one clearance.
+//! Released at `x = 0` with velocity `v0`, it flies freely (`x'' = -2 zeta x'`) and meets
+//! `x = b` at `t* = -ln(1 - 2 zeta b / v0) / (2 zeta)`; the engine locates that crossing.
+//! Once at rest inside the dead zone (an equilibrium of the free region), the
+//! multipliers of the free region's flow are 1 and `exp(-2 zeta T)`.
+//!
+//! ```
+//! use geardyn_flow::floquet::Multipliers;
+//! use geardyn_flow::{state_of, Clearance, Engine, FlowOptions, PwlSystem, Record, Region, FREE};
+//! use nalgebra::{DMatrix, DVector};
+//!
+//! struct DeadZone { zeta: f64, period: f64, gap: [Clearance; 1] }
+//!
+//! impl PwlSystem for DeadZone {
+//!     fn dim(&self) -> usize { 3 }
+//!     fn n_phys(&self) -> usize { 2 }
+//!     fn period(&self) -> f64 { self.period }
+//!     fn clearances(&self) -> &[Clearance] { &self.gap }
+//!     fn matrix(&self, region: Region, _t: f64, a: &mut DMatrix<f64>) {
+//!         a.fill(0.0);
+//!         a[(0, 1)] = 1.0;
+//!         a[(1, 1)] = -2.0 * self.zeta;
+//!         let s = state_of(region, 0); // +1 above b, -1 below -b, FREE inside
+//!         if s != FREE {
+//!             a[(1, 0)] = -1.0;
+//!             a[(1, 2)] = self.gap[0].half_gap * f64::from(s);
+//!         }
+//!     }
+//!     fn set_aux(&self, _t: f64, z: &mut DVector<f64>) { z[2] = 1.0; }
+//!     fn max_frequency(&self) -> f64 { 1.0 }
+//!     fn is_time_invariant(&self) -> bool { true }
+//! }
+//!
+//! let (zeta, b, v0) = (0.05, 0.5, 1.0);
+//! let sys = DeadZone { zeta, period: 1.0, gap: [Clearance { coord: 0, half_gap: b }] };
+//! let mut engine = Engine::new(&sys, FlowOptions::default())?;
+//! let mut st = engine.state(&[0.0, v0], 0)?;
+//! let rec = Record { segments: false, monodromy: true };
+//! let adv = engine.advance(&mut st, 1, rec)?;
+//! let t_star = -(1.0 - 2.0 * zeta * b / v0).ln() / (2.0 * zeta);
+//! assert!((adv.crossings[0].t - t_star).abs() < 1e-10, "{:?}", adv.crossings[0]);
+//! assert_eq!((adv.crossings[0].from, adv.crossings[0].to), (0, 1));
+//!
+//! // at rest in the dead zone: multipliers 1 and exp(-2 zeta T) of the free flow
+//! let mut rest = engine.state(&[0.0, 0.0], 0)?;
+//! let m = engine.advance(&mut rest, 1, rec)?.monodromy.expect("recorded");
+//! let mu = Multipliers::from_monodromy(&engine.physical_block(&m))?;
+//! assert!((mu.spectral_radius() - 1.0).abs() < 1e-12);
+//! let smallest = mu.pairs().iter().map(|p| p[0].hypot(p[1])).fold(1.0, f64::min);
+//! assert!((smallest - (-2.0 * zeta * 1.0_f64).exp()).abs() < 1e-12);
+//! # Ok::<(), geardyn_flow::FlowError>(())
+//! ```
 
 #![warn(missing_docs)]
 

@@ -14,6 +14,33 @@
 //! | [`Contact`] | the contact pattern of the mesh over an orbit |
 //!
 //! Steady responses, sweeps and regime grids of these models live in `geardyn-analysis`.
+//!
+//! A case file of the paper, a parameter changed through the one checked entry point
+//! ([`Params::with`]), and a bad value refused with the field named:
+//!
+//! ```
+//! use geardyn_model::{Case, GearSystem, ModelKind};
+//!
+//! let case = Case::load(concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/paper/fig04.json"))?;
+//! assert_eq!(case.model, ModelKind::GearPair);
+//! let m = &case.params.mesh;
+//! assert_eq!((m.eps, m.fm, m.zeta, m.b), (0.2, 0.1, 0.05, 1.0));
+//!
+//! let p = case.params.with("eps", 0.1)?;
+//! assert_eq!(p.mesh.eps, 0.1);
+//! assert_eq!(case.params.mesh.eps, 0.2); // `with` returns a copy
+//!
+//! let err = case.params.with("zeta", -1.0).unwrap_err();
+//! assert!(err.is_bad_input() && err.to_string().contains("zeta"), "{err}");
+//! assert!(case.params.with("nosuch", 1.0).unwrap_err().to_string().contains("nosuch"));
+//!
+//! // the 1-DOF gear pair: state (p, p'), one clearance (the backlash), static
+//! // deflection F_m + b in drive contact
+//! let sys = GearSystem::new(&p)?;
+//! assert_eq!(sys.dof(), 1);
+//! assert!((sys.static_state()[0] - (0.1 + 1.0)).abs() < 1e-12);
+//! # Ok::<(), geardyn_model::ModelError>(())
+//! ```
 
 #![warn(missing_docs)]
 

@@ -159,6 +159,12 @@ pub(crate) fn run(a: &ChartArgs) -> CliResult<()> {
     if let Some(svg) = &a.svg {
         crate::output::check_svg(svg, a.common.out.as_deref(), &[&a.common.case])?;
     }
+    crate::render::check_png(
+        a.svg.as_deref(),
+        a.png,
+        a.common.out.as_deref(),
+        &[&a.common.case],
+    )?;
     require_damping(&case)?;
     let (xn, x0, x1) = parse_axis("--x", &a.x, &case.params)?;
     let (yn, y0, y1) = parse_axis("--y", &a.y, &case.params)?;
@@ -266,7 +272,7 @@ pub(crate) fn run(a: &ChartArgs) -> CliResult<()> {
         return Err(CliError::SolverFailure(format!("chart: {reason}")));
     }
     if let Some(path) = &a.svg {
-        crate::render::chart::write_svg(&doc, path)?;
+        crate::render::chart::write_svg(&doc, path, a.png)?;
     }
     write_json(&doc, a.common.out.as_deref())
 }

@@ -80,6 +80,7 @@ fn axis(
 fn finish(
     shard: MapShardDoc,
     svg: Option<&std::path::Path>,
+    png: bool,
     out: Option<&std::path::Path>,
 ) -> CliResult<()> {
     let map = floquet_map_from_lines(
@@ -103,10 +104,7 @@ fn finish(
     };
     write_json(&doc, out)?;
     match svg {
-        Some(path) => crate::output::write_picture(
-            path,
-            &crate::render::floquet_map::heat_map_svg(&map, 900, 600)?,
-        ),
+        Some(path) => crate::render::floquet_map::write_heat_map(&map, path, png),
         None => Ok(()),
     }
 }
@@ -115,13 +113,14 @@ fn finish(
 pub(crate) fn merge(
     mut shards: Vec<MapShardDoc>,
     svg: Option<&std::path::Path>,
+    png: bool,
     out: Option<&std::path::Path>,
 ) -> CliResult<()> {
     let mut whole = shards.remove(0);
     for s in shards {
         whole.lines.extend(s.lines);
     }
-    finish(whole, svg, out)
+    finish(whole, svg, png, out)
 }
 
 pub(crate) fn run(a: &FloquetMapArgs) -> CliResult<()> {
@@ -129,6 +128,12 @@ pub(crate) fn run(a: &FloquetMapArgs) -> CliResult<()> {
     if let Some(svg) = &a.svg {
         crate::output::check_svg(svg, a.common.out.as_deref(), &[&a.common.case])?;
     }
+    crate::render::check_png(
+        a.svg.as_deref(),
+        a.png,
+        a.common.out.as_deref(),
+        &[&a.common.case],
+    )?;
     let shard = Shard::from_arg(a.shard.as_deref())?;
     if a.svg.is_some() && shard.is_some_and(|s| s.n > 1) {
         return Err(CliError::BadInput(
@@ -182,6 +187,6 @@ pub(crate) fn run(a: &FloquetMapArgs) -> CliResult<()> {
     };
     match shard {
         Some(_) => write_json(&doc, a.common.out.as_deref()),
-        None => finish(doc, a.svg.as_deref(), a.common.out.as_deref()),
+        None => finish(doc, a.svg.as_deref(), a.png, a.common.out.as_deref()),
     }
 }

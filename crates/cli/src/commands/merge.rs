@@ -352,6 +352,7 @@ pub(crate) fn run(a: &MergeArgs) -> CliResult<()> {
     if let Some(svg) = &a.svg {
         crate::output::check_svg(svg, a.out.as_deref(), &inputs)?;
     }
+    crate::render::check_png(a.svg.as_deref(), a.png, a.out.as_deref(), &inputs)?;
     let files: Vec<(PathBuf, Value)> = a
         .files
         .iter()
@@ -376,13 +377,13 @@ pub(crate) fn run(a: &MergeArgs) -> CliResult<()> {
             let doc = merge_chart(&check(files, &["rows", "curves"], &["x", "y"])?)?;
             write_json(&doc, a.out.as_deref())?;
             match &a.svg {
-                Some(path) => crate::render::chart::write_svg(&doc, path),
+                Some(path) => crate::render::chart::write_svg(&doc, path, a.png),
                 None => Ok(()),
             }
         }
         s if s == format!("{MAP_DOC_SCHEMA}/1") => {
             let docs = map_shards(&check(files, &["lines"], &["x_axis", "y_axis"])?)?;
-            floquet_map::merge(docs, a.svg.as_deref(), a.out.as_deref())
+            floquet_map::merge(docs, a.svg.as_deref(), a.png, a.out.as_deref())
         }
         s if s == format!("{SWEEP_SCHEMA}/1") => {
             let doc = merge_sweep(&check(files, &["up", "down"], &[])?)?;

@@ -1,17 +1,24 @@
-//! The SVG of a regime chart, drawn from its JSON document (so `geardyn merge --svg`
+//! The picture of a regime chart, drawn from its JSON document (so `geardyn merge --svg`
 //! draws the same picture from shards).
 
+use super::labels::Placer;
+use super::{draw_err, Drawing};
 use crate::commands::chart::ChartDoc;
 use crate::error::{CliError, CliResult};
 use geardyn_analysis::regime::CellPeriodicity;
 use geardyn_model::Contact;
+use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
 
-/// Write the SVG of a chart document.
-pub(crate) fn write_svg(doc: &ChartDoc, path: &Path) -> CliResult<()> {
-    crate::output::write_picture(path, &chart_svg(doc)?)
+/// Write the picture of a chart document: PNG when `path` ends in `.png`, else SVG (and
+/// with `png` a PNG beside it).
+pub(crate) fn write_svg(doc: &ChartDoc, path: &Path, png: bool) -> CliResult<()> {
+    super::write(&ChartPicture(doc), path, png)
 }
+
+/// A chart document as a picture.
+struct ChartPicture<'a>(&'a ChartDoc);
 
 /// Axis label of a parameter name.
 fn label(name: &str) -> String {
@@ -109,23 +116,28 @@ fn curve_colour(kind: &str) -> (RGBColor, bool) {
     }
 }
 
-/// Render the chart: shaded cells, curves, codim-2 points, a legend on the right.
-///
-/// # Errors
-/// A drawing failure of the backend.
-pub(crate) fn chart_svg(doc: &ChartDoc) -> CliResult<String> {
-    let draw = |e: &dyn std::fmt::Display| crate::error::CliError::Draw(e.to_string());
-    let (width, height, legend_w) = (1000u32, 640u32, 250u32);
+impl Drawing for ChartPicture<'_> {
+    fn size(&self) -> (u32, u32) {
+        (1000, 640)
+    }
+
+    /// Shaded cells, curves, codimension-two points (labelled without overlap), a legend
+    /// on the right.
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> CliResult<()> {
+        draw_chart(self.0, root)
+    }
+}
+
+fn draw_chart<DB: DrawingBackend>(doc: &ChartDoc, root: &DrawingArea<DB, Shift>) -> CliResult<()> {
+    let draw = |e: &dyn std::fmt::Display| draw_err(e);
+    let (width, legend_w) = (1000u32, 250u32);
     let (x, y) = (&doc.x, &doc.y);
     let (dx, dy) = (
         (x.to - x.from) / (x.n - 1) as f64,
         (y.to - y.from) / (y.n - 1) as f64,
     );
     let (lines, marks) = curves_of(doc);
-    let mut out = String::new();
     {
-        let root = SVGBackend::with_string(&mut out, (width, height)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| draw(&e))?;
         let (plot, side) = root.split_horizontally(width - legend_w);
         let mut chart = ChartBuilder::on(&plot)
             .caption(
@@ -214,17 +226,27 @@ pub(crate) fn chart_svg(doc: &ChartDoc) -> CliResult<String> {
             }
         }
         let red = RGBColor(200, 0, 0);
-        for (kind, mx, my) in &marks {
+        let (xr, yr) = chart.plotting_area().get_pixel_range();
+        let mut placer = Placer::new((xr.start, yr.start, xr.end, yr.end));
+        let at: Vec<(i32, i32)> = marks
+            .iter()
+            .map(|(_, mx, my)| chart.backend_coord(&(*mx, *my)))
+            .collect();
+        for &(px, py) in &at {
+            placer.block((px - 6, py - 6, px + 6, py + 6));
+        }
+        let mark_font = ("sans-serif", 12).into_font().color(&red);
+        for ((kind, mx, my), &p) in marks.iter().zip(&at) {
             chart
                 .draw_series([Cross::new((*mx, *my), 6, red.stroke_width(2))])
                 .map_err(|e| draw(&e))?;
-            chart
-                .draw_series([Text::new(
-                    kind.clone(),
-                    (*mx, *my),
-                    ("sans-serif", 12).into_font().color(&red),
-                )])
+            let size = root
+                .estimate_text_size(kind, &mark_font)
                 .map_err(|e| draw(&e))?;
+            if let Some(pos) = placer.place(p, size) {
+                root.draw(&Text::new(kind.clone(), pos, mark_font.clone()))
+                    .map_err(|e| draw(&e))?;
+            }
         }
         // the legend, drawn by hand in the side panel
         let font = ("sans-serif", 13).into_font();
@@ -302,7 +324,6 @@ pub(crate) fn chart_svg(doc: &ChartDoc) -> CliResult<String> {
                 "codimension-two point".into(),
             )?;
         }
-        root.present().map_err(|e| draw(&e))?;
     }
-    Ok(out)
+    Ok(())
 }

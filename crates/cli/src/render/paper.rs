@@ -1,13 +1,15 @@
 //! The pictures of the paper's figures: panels of sweeps, branches and jumps, of time
-//! histories, of the physical figures and of the bifurcation diagrams, as SVG.
+//! histories, of the physical figures and of the bifurcation diagrams, as
+//! [`Figure`]s (SVG or PNG).
 
-use super::plot::{figure_svg, Panel, Series, Style};
+use super::plot::{Figure, Panel, Series, Style};
 use crate::error::CliResult;
 use geardyn_analysis::paper::bifurcation::{Bifurcation, BIF_STARTS};
 use geardyn_analysis::paper::physical::{PhysPoint, PhysicalFigure};
 use geardyn_analysis::paper::{Curve, FigureData, HistoryCurve};
 use geardyn_analysis::Response;
 use geardyn_analysis::{Branch, BranchPoint};
+use geardyn_cont::SpecialKind;
 
 /// The value of a plotted quantity in a sweep point.
 fn of_response(r: &Response, q: &str) -> Option<f64> {
@@ -49,6 +51,16 @@ fn axis_label(q: &str) -> String {
     }
 }
 
+/// The label of a special point in a picture.
+fn short_name(kind: SpecialKind) -> &'static str {
+    match kind {
+        SpecialKind::Fold => "fold",
+        SpecialKind::PeriodDoubling => "PD",
+        SpecialKind::NeimarkSacker => "NS",
+        SpecialKind::Grazing => "grazing",
+    }
+}
+
 /// Split a branch into runs of equal stability, each run sharing its end point with the
 /// next so the drawn curve is continuous.
 fn stability_runs(b: &Branch, q: &str) -> Vec<(bool, Vec<(f64, f64)>)> {
@@ -86,17 +98,23 @@ fn curve_series(c: &Curve, i: usize, q: &str, series: &mut Vec<Series>) {
                 colour: i,
                 style: if stable { Style::Solid } else { Style::Dashed },
                 label: label.take(),
+                names: Vec::new(),
             });
         }
+        let (points, names) = b
+            .special_points
+            .iter()
+            .filter_map(|sp| {
+                of_branch(&sp.data, q)
+                    .map(|v| ((sp.data.value, v), short_name(sp.kind).to_string()))
+            })
+            .unzip();
         series.push(Series {
-            points: b
-                .special_points
-                .iter()
-                .filter_map(|sp| of_branch(&sp.data, q).map(|v| (sp.data.value, v)))
-                .collect(),
+            points,
             colour: i,
             style: Style::Crosses,
             label: None,
+            names,
         });
         if q == "p_a" {
             for j in &c.jumps {
@@ -105,6 +123,7 @@ fn curve_series(c: &Curve, i: usize, q: &str, series: &mut Vec<Series>) {
                     colour: i,
                     style: Style::Jump,
                     label: None,
+                    names: Vec::new(),
                 });
             }
         }
@@ -113,6 +132,7 @@ fn curve_series(c: &Curve, i: usize, q: &str, series: &mut Vec<Series>) {
             colour: i,
             style: Style::Dots,
             label: label.take(),
+            names: Vec::new(),
         });
     } else {
         series.push(Series {
@@ -120,6 +140,7 @@ fn curve_series(c: &Curve, i: usize, q: &str, series: &mut Vec<Series>) {
             colour: i,
             style: Style::Solid,
             label: label.take(),
+            names: Vec::new(),
         });
     }
     series.push(Series {
@@ -127,6 +148,7 @@ fn curve_series(c: &Curve, i: usize, q: &str, series: &mut Vec<Series>) {
         colour: i,
         style: Style::Circles,
         label: label.take(),
+        names: Vec::new(),
     });
 }
 
@@ -165,13 +187,14 @@ fn history_panel(histories: &[HistoryCurve]) -> Panel {
                 colour: i,
                 style: Style::Solid,
                 label: Some(h.label.clone()),
+                names: Vec::new(),
             })
             .collect(),
         x_range: None,
     }
 }
 
-/// The SVG of a figure of Figs 3–14: one panel per plotted quantity (or the time
+/// The picture of a figure of Figs 3–14: one panel per plotted quantity (or the time
 /// histories at `omega`), keyed for branches when `with_branch`.
 ///
 /// # Errors
@@ -182,7 +205,7 @@ pub(crate) fn figure(
     plots: &[String],
     with_branch: bool,
     omega: f64,
-) -> CliResult<String> {
+) -> CliResult<Figure> {
     let (key, panels) = if data.curves.is_empty() {
         (
             format!("steady p(t) over one response period at Omega_h = {omega}"),
@@ -190,21 +213,27 @@ pub(crate) fn figure(
         )
     } else {
         let key = if with_branch {
-            "branch: solid stable, dashed unstable; crosses: special points; \
-             black dashed verticals: jumps; dots: up sweep, circles: down sweep"
+            "branch: solid stable, dashed unstable; crosses: special points (fold, PD period doubling, \
+             NS Neimark-Sacker, grazing)\nblack dashed verticals: jumps; dots: up sweep, circles: down sweep"
         } else {
             "line: up sweep; circles: down sweep"
         };
         (key.to_string(), sweep_panels(&data.curves, plots))
     };
-    figure_svg(title, &key, &panels, 900, 380)
+    Ok(Figure {
+        title: title.into(),
+        key,
+        panels,
+        width: 900,
+        panel_height: 380,
+    })
 }
 
-/// The SVG of a physical figure (Figs 15–19).
+/// The picture of a physical figure (Figs 15–19).
 ///
 /// # Errors
 /// Drawing failures.
-pub(crate) fn physical(fig: &PhysicalFigure) -> CliResult<String> {
+pub(crate) fn physical(fig: &PhysicalFigure) -> CliResult<Figure> {
     let rpm = fig.rpm;
     let mut series = Vec::new();
     for (i, c) in fig.curves.iter().enumerate() {
@@ -218,12 +247,14 @@ pub(crate) fn physical(fig: &PhysicalFigure) -> CliResult<String> {
             colour: i,
             style: Style::Solid,
             label: Some(c.label.clone()),
+            names: Vec::new(),
         });
         series.push(Series {
             points: pts(&c.down),
             colour: i,
             style: Style::Circles,
             label: None,
+            names: Vec::new(),
         });
     }
     let panel = Panel {
@@ -235,16 +266,22 @@ pub(crate) fn physical(fig: &PhysicalFigure) -> CliResult<String> {
         y_label: if rpm {
             "dynamic factor".into()
         } else {
-            "dynamic transmission error (um)".into()
+            "dynamic transmission error (µm)".into()
         },
         series,
         x_range: None,
     };
     let key = "line: up sweep; circles: down sweep; the experiment is not drawn (not in the paper's text)";
-    figure_svg(&fig.title, key, &[panel], 900, 480)
+    Ok(Figure {
+        title: fig.title.clone(),
+        key: key.into(),
+        panels: vec![panel],
+        width: 900,
+        panel_height: 480,
+    })
 }
 
-/// The SVG of the bifurcation diagrams over W in `(from, to)`: one panel of section
+/// The picture of the bifurcation diagrams over W in `(from, to)`: one panel of section
 /// samples per eps, one of the exponents.
 ///
 /// # Errors
@@ -253,7 +290,7 @@ pub(crate) fn bifurcation(
     title: &str,
     b: &Bifurcation,
     (from, to): (f64, f64),
-) -> CliResult<String> {
+) -> CliResult<Figure> {
     let axis = "Omega_h (dimensionless mesh frequency)";
     let mut panels = Vec::new();
     let mut exponents = Vec::new();
@@ -273,6 +310,7 @@ pub(crate) fn bifurcation(
                 colour,
                 style: Style::Dots,
                 label: Some(format!("from the {}", d.start)),
+                names: Vec::new(),
             });
             exponents.push(Series {
                 points: d
@@ -283,6 +321,7 @@ pub(crate) fn bifurcation(
                 colour: i,
                 style: Style::Circles,
                 label: Some(format!("eps = {eps}, from the {}", d.start)),
+                names: Vec::new(),
             });
         }
         panels.push(Panel {
@@ -299,5 +338,11 @@ pub(crate) fn bifurcation(
         x_range: Some((from, to)),
     });
     let key = "dots: 100 section samples per W after the steady state; circles: exponent of the non-periodic points";
-    figure_svg(title, key, &panels, 900, 300)
+    Ok(Figure {
+        title: title.into(),
+        key: key.into(),
+        panels,
+        width: 900,
+        panel_height: 300,
+    })
 }

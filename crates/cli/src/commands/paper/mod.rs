@@ -47,11 +47,16 @@ fn status(failures: usize) -> &'static str {
     }
 }
 
-/// Write `stem.json` and `stem.svg` into `out`.
-fn write_figure<T: Serialize>(out: &Path, stem: &str, doc: &T, svg: &str) -> CliResult<()> {
+/// Write `stem.json` and `stem.svg` (and with `--png` `stem.png`) into `out`.
+fn write_figure<T: Serialize>(
+    out: &Path,
+    stem: &str,
+    doc: &T,
+    svg: &render::plot::Figure,
+) -> CliResult<()> {
     write_json(doc, Some(&out.join(format!("{stem}.json"))))?;
     let svg_path = out.join(format!("{stem}.svg"));
-    crate::output::write_picture(&svg_path, svg)
+    render::write_beside(svg, &svg_path)
 }
 
 /// Compute figure `number` from `case` and write `figNN.json` and `figNN.svg` into `out`.
@@ -136,6 +141,7 @@ fn common(a: &PaperArgs, case: PathBuf) -> CommonArgs {
 
 pub(crate) fn run(a: &PaperArgs) -> CliResult<()> {
     let numbers = numbers(&a.fig)?;
+    render::set_png_beside(a.png);
     if !(a.step.is_finite() && a.step > 0.0) {
         return Err(CliError::BadInput(format!(
             "--step {}: must be > 0",
