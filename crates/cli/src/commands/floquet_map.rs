@@ -92,6 +92,7 @@ fn axis(
 fn finish(
     shard: MapShardDoc,
     svg: Option<&std::path::Path>,
+    png: bool,
     emit: &Emit,
 ) -> CliResult<()> {
     let bar = shard
@@ -123,10 +124,7 @@ fn finish(
     };
     emit.write(&doc)?;
     match svg {
-        Some(path) => crate::output::write_picture(
-            path,
-            &crate::render::floquet_map::heat_map_svg(&map, 900, 600)?,
-        ),
+        Some(path) => crate::render::floquet_map::write_heat_map(&map, path, png),
         None => Ok(()),
     }
 }
@@ -135,13 +133,14 @@ fn finish(
 pub(crate) fn merge(
     mut shards: Vec<MapShardDoc>,
     svg: Option<&std::path::Path>,
+    png: bool,
     emit: &Emit,
 ) -> CliResult<()> {
     let mut whole = shards.remove(0);
     for s in shards {
         whole.lines.extend(s.lines);
     }
-    finish(whole, svg, emit)
+    finish(whole, svg, png, emit)
 }
 
 pub(crate) fn run(a: &FloquetMapArgs) -> CliResult<()> {
@@ -150,6 +149,12 @@ pub(crate) fn run(a: &FloquetMapArgs) -> CliResult<()> {
     if let Some(svg) = &a.svg {
         crate::output::check_svg(svg, a.common.out.as_deref(), &[&a.common.case])?;
     }
+    crate::render::check_png(
+        a.svg.as_deref(),
+        a.png,
+        a.common.out.as_deref(),
+        &[&a.common.case],
+    )?;
     let shard = Shard::from_arg(a.shard.as_deref())?;
     emit.json_only_for_shards(shard.is_some())?;
     if a.svg.is_some() && shard.is_some_and(|s| s.n > 1) {
@@ -221,6 +226,6 @@ pub(crate) fn run(a: &FloquetMapArgs) -> CliResult<()> {
     };
     match shard {
         Some(_) => emit.write(&doc),
-        None => finish(doc, a.svg.as_deref(), &emit),
+        None => finish(doc, a.svg.as_deref(), a.png, &emit),
     }
 }

@@ -427,6 +427,7 @@ pub(crate) fn run(a: &MergeArgs) -> CliResult<()> {
     if let Some(svg) = &a.svg {
         crate::output::check_svg(svg, a.out.as_deref(), &inputs)?;
     }
+    crate::render::check_png(a.svg.as_deref(), a.png, a.out.as_deref(), &inputs)?;
     let files: Vec<(PathBuf, Value)> = a
         .files
         .iter()
@@ -451,15 +452,20 @@ pub(crate) fn run(a: &MergeArgs) -> CliResult<()> {
             let doc = merge_chart(&check(files, &["rows", "curves"], &["x", "y"])?)?;
             emit.write(&doc)?;
             match &a.svg {
-                Some(path) => crate::render::chart::write_svg(&doc, path),
+                Some(path) => crate::render::chart::write_svg(&doc, path, a.png),
                 None => Ok(()),
             }
         }
         s if s == format!("{MAP_DOC_SCHEMA}/{MAP_DOC_VERSION}") => {
             let docs = map_shards(&check(files, &["lines"], &["x_axis", "y_axis"])?)?;
-            floquet_map::merge(docs, a.svg.as_deref(), &emit)
+            floquet_map::merge(docs, a.svg.as_deref(), a.png, &emit)
         }
         s if s == format!("{BASINS_SCHEMA}/1") => {
+            if a.png {
+                return Err(CliError::BadInput(
+                    "--png: a basin map is drawn as SVG only (convert the SVG, e.g. with rsvg-convert)".into(),
+                ));
+            }
             let doc = merge_basins(&check(files, &["rows", "attractors", "grid"], &[])?)?;
             emit.write(&doc)?;
             match &a.svg {

@@ -46,11 +46,16 @@ fn status(failures: usize) -> &'static str {
     }
 }
 
-/// Write `stem.json` and `stem.svg` into `out`.
-fn write_figure<T: Serialize>(out: &Path, stem: &str, doc: &T, svg: &str) -> CliResult<()> {
+/// Write `stem.json` and `stem.svg` (and with `--png` `stem.png`) into `out`.
+fn write_figure<T: Serialize>(
+    out: &Path,
+    stem: &str,
+    doc: &T,
+    svg: &render::plot::Figure,
+) -> CliResult<()> {
     write_json(doc, Some(&out.join(format!("{stem}.json"))))?;
     let svg_path = out.join(format!("{stem}.svg"));
-    crate::output::write_picture(&svg_path, svg)
+    render::write_beside(svg, &svg_path)
 }
 
 /// Compute figure `number` from `case` with sweeps in W steps of `step` and branches of
@@ -162,6 +167,7 @@ fn case_path(dir: Option<&Path>, builtin: &str, file: &str) -> PathBuf {
 
 pub(crate) fn run(a: &PaperArgs) -> CliResult<()> {
     let numbers = numbers(&a.fig)?;
+    render::set_png_beside(a.png);
     if !(a.step.is_finite() && a.step > 0.0) {
         return Err(CliError::BadInput(format!(
             "--step {}: must be > 0",
