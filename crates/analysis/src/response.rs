@@ -2,11 +2,13 @@
 //! orbit exactly (`p_a`, `p_m`, `p_max`, `p_min`, `p_rms`, the same for `y1`, `y2`;
 //! dynamic factor; crossings per period; contact pattern), and sampled time histories.
 
+use crate::landing::settle;
 use crate::AnalysisError;
+use geardyn_cont::shooting::NewtonOptions;
 use geardyn_flow::measures::{coordinate_stats, sample};
 use geardyn_flow::{
     march_to_steady, Crossing, Engine, FlowError, FlowOptions, FlowState, Periodicity, PwlSystem,
-    Record, SteadyOptions,
+    Record, Steady, SteadyOptions,
 };
 use geardyn_model::GearSystem;
 pub use geardyn_model::{contact_of, Contact};
@@ -111,8 +113,9 @@ pub fn measure_orbit(
     })
 }
 
-/// March from `x0` (physical state on the section t = 0) to the steady state and
-/// measure it.
+/// March from `x0` (physical state on the section t = 0) to the steady state, finished
+/// by Newton on the periodic orbit the march settles on ([`settled_on`]), and measure
+/// it.
 ///
 /// # Errors
 /// [`AnalysisError::FlowAt`] with the frequency, for any engine failure.
@@ -125,11 +128,12 @@ pub fn steady_response(
     let wrap = AnalysisError::flow(sys.params().mesh.omega);
     let mut engine = Engine::new(sys, flow.clone()).map_err(&wrap)?;
     let st = engine.state(x0, 0).map_err(&wrap)?;
-    Ok(steady_on(&mut engine, st, steady).map_err(&wrap)?.0)
+    Ok(settled_on(&mut engine, st, steady).map_err(&wrap)?.0)
 }
 
 /// March `engine` from `start` to the steady state and measure it; also returns the
-/// steady state reached (on the section), from which the measured orbit starts.
+/// steady state reached (on the section), from which the measured orbit starts. The
+/// march runs to `steady.tol` ([`march_to_steady`]); [`settled_on`] finishes it by Newton.
 ///
 /// # Errors
 /// Engine failures.
@@ -139,6 +143,55 @@ pub fn steady_on(
     steady: &SteadyOptions,
 ) -> Result<(Response, FlowState), FlowError> {
     let end = march_to_steady(engine, start, steady)?;
+    measured(
+        engine,
+        end.state,
+        end.periodicity,
+        end.periods,
+        end.residual,
+        steady,
+    )
+}
+
+/// [`steady_on`] with the march finished by Newton on the periodic orbit it settles on
+/// (the march and shot of `land`, default [`NewtonOptions`]): the state is the orbit's
+/// point on the section, `periods_run` the periods marched plus the Newton iterations,
+/// `residual` the orbit's relative fixed-point residual. A point that is not periodic
+/// (or whose shot fails a test) keeps the march.
+///
+/// # Errors
+/// Engine failures.
+pub fn settled_on(
+    engine: &mut Engine<'_, GearSystem>,
+    start: FlowState,
+    steady: &SteadyOptions,
+) -> Result<(Response, FlowState), FlowError> {
+    let end = settle(engine, start, steady, &NewtonOptions::default())?;
+    measured(
+        engine,
+        end.state,
+        end.periodicity,
+        end.periods,
+        end.residual,
+        steady,
+    )
+}
+
+/// Measure the orbit from `state` and assemble its [`Response`].
+fn measured(
+    engine: &mut Engine<'_, GearSystem>,
+    state: FlowState,
+    periodicity: Periodicity,
+    periods_run: usize,
+    residual: f64,
+    steady: &SteadyOptions,
+) -> Result<(Response, FlowState), FlowError> {
+    let end = Steady {
+        state,
+        periodicity,
+        periods: periods_run,
+        residual,
+    };
     let k = periods_of(end.periodicity, steady);
     let orbit = measure_orbit(engine, &end.state, k)?;
     let r = response_of(

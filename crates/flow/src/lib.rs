@@ -43,7 +43,7 @@ pub use engine::{Advance, Crossing, Engine, FlowState, FlowStats, Propagators, R
 pub use error::FlowError;
 pub use magnus::MagnusOrder;
 pub use options::{FlowOptions, TOL_MIN};
-pub use steady::{march_to_steady, Periodicity, Steady, SteadyOptions};
+pub use steady::{march_to_steady, Event, Marcher, Periodicity, Steady, SteadyOptions};
 pub use system::{
     state_of, uniform_region, with_state, Clearance, PwlSystem, Region, BACK, DRIVE, FREE,
 };

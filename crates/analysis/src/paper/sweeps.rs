@@ -3,7 +3,7 @@
 //! instability tongues listed as unbounded and every other point started on its
 //! periodic orbit.
 
-use crate::response::{steady_on, Response};
+use crate::response::{settled_on, Response};
 use crate::sweep::{sweep_skipping, SweepSpec};
 use crate::{AnalysisError, Solver};
 use geardyn_flow::{Engine, PwlSystem, Record};
@@ -124,7 +124,7 @@ fn linear_response(p: &Params, solver: &Solver) -> Result<Response, AnalysisErro
         Some(x) => engine.state(x.as_slice(), 0).map_err(&wrap)?,
         None => st0,
     };
-    Ok(steady_on(&mut engine, start, &solver.steady)
+    Ok(settled_on(&mut engine, start, &solver.steady)
         .map_err(&wrap)?
         .0)
 }
