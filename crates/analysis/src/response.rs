@@ -125,10 +125,31 @@ pub fn steady_response(
     flow: &FlowOptions,
     steady: &SteadyOptions,
 ) -> Result<Response, AnalysisError> {
+    Ok(steady_response_near(sys, x0, flow, steady, None)?.0)
+}
+
+/// [`steady_response`] with the cell-count search started from `hint` (the count chosen
+/// at a nearby parameter value, [`Engine::new_near`]: the same tolerance met by the same
+/// estimate); also returns the count chosen, the hint of the next point of a sweep.
+///
+/// # Errors
+/// As [`steady_response`].
+pub fn steady_response_near(
+    sys: &GearSystem,
+    x0: &[f64],
+    flow: &FlowOptions,
+    steady: &SteadyOptions,
+    hint: Option<usize>,
+) -> Result<(Response, usize), AnalysisError> {
     let wrap = AnalysisError::flow(sys.params().mesh.omega);
-    let mut engine = Engine::new(sys, flow.clone()).map_err(&wrap)?;
+    let mut engine = match hint {
+        Some(h) => Engine::new_near(sys, flow.clone(), h, None),
+        None => Engine::new(sys, flow.clone()),
+    }
+    .map_err(&wrap)?;
     let st = engine.state(x0, 0).map_err(&wrap)?;
-    Ok(settled_on(&mut engine, st, steady).map_err(&wrap)?.0)
+    let r = settled_on(&mut engine, st, steady).map_err(&wrap)?.0;
+    Ok((r, engine.n_cells()))
 }
 
 /// March `engine` from `start` to the steady state and measure it; also returns the

@@ -4,7 +4,7 @@
 //! [`geardyn_flow::sweep`]. On a failed point a sweep stops ([`sweep`]), or records it
 //! and restarts from the static state ([`sweep_skipping`]).
 
-use crate::response::{steady_response, Response};
+use crate::response::{steady_response_near, Response};
 use crate::AnalysisError;
 use geardyn_flow::sweep::{carry, Interrupted};
 use geardyn_flow::{FlowOptions, SteadyOptions};
@@ -76,19 +76,25 @@ pub struct SweepSpec<'a> {
 /// ([`AnalysisError::SweepPoint`]).
 pub type SweepFailure = Interrupted<Response, AnalysisError>;
 
-/// The steady response at `param = value`, marched from `x` (else the static state).
-fn point(s: &SweepSpec<'_>, value: f64, x: Option<&[f64]>) -> Result<Response, AnalysisError> {
+/// The steady response at `param = value`, marched from `x` (else the static state),
+/// the cell count searched from `hint` (the last point's); and the count chosen.
+fn point(
+    s: &SweepSpec<'_>,
+    value: f64,
+    x: Option<&[f64]>,
+    hint: Option<usize>,
+) -> Result<(Response, usize), AnalysisError> {
     let mut p = s.params.clone();
     p.set(s.param, value)?;
     p.validate()?;
     let sys = GearSystem::new(&p)?;
     let x0 = x.map_or_else(|| sys.static_state(), <[f64]>::to_vec);
-    steady_response(&sys, &x0, s.flow, s.steady)
+    steady_response_near(&sys, &x0, s.flow, s.steady, hint)
 }
 
 /// Sweep over `values` in the given order, continuing each point from the last state
-/// (the first from `x_start`, else the static state); `progress` is called after each
-/// point.
+/// (the first from `x_start`, else the static state) and searching its cell count from
+/// the last point's; `progress` is called after each point.
 ///
 /// # Errors
 /// [`SweepFailure`] with the points done so far; an unknown name or an invalid value
@@ -101,12 +107,14 @@ pub fn sweep(
     x_start: Option<&[f64]>,
     progress: &mut dyn FnMut(),
 ) -> Result<Vec<Response>, SweepFailure> {
+    let mut hint = None;
     carry(
         values.iter().copied(),
         x_start.map(<[f64]>::to_vec),
         true,
-        |v, x: &Option<Vec<f64>>| match point(s, v, x.as_deref()) {
-            Ok(r) => {
+        |v, x: &Option<Vec<f64>>| match point(s, v, x.as_deref(), hint) {
+            Ok((r, cells)) => {
+                hint = Some(cells);
                 let end = Some(r.state.clone());
                 Ok((r, end))
             }
@@ -118,6 +126,22 @@ pub fn sweep(
         },
         progress,
     )
+}
+
+/// Several independent sweeps, e.g. the up and down sweeps of `--direction both`, run
+/// in parallel (rayon): each `runs[i]` is swept like [`sweep`] from the static state,
+/// the results in the order of `runs`; `progress` is called after each point of any.
+// the failure carries the points done so far; one per sweep, so its size costs nothing
+#[allow(clippy::result_large_err)]
+pub fn sweeps(
+    s: &SweepSpec<'_>,
+    runs: &[Vec<f64>],
+    progress: &(dyn Fn() + Sync),
+) -> Vec<Result<Vec<Response>, SweepFailure>> {
+    use rayon::prelude::*;
+    runs.par_iter()
+        .map(|values| sweep(s, values, None, &mut || progress()))
+        .collect()
 }
 
 /// Sweep over `values` from the static state like [`sweep`], but a failed point is
