@@ -1,17 +1,17 @@
 //! Landing on an attractor: the march from a state to the steady motion, finished by
-//! a shot onto the periodic orbit it settles on ([`settle`], used by [`land`] and by
-//! every sweep point).
+//! a shot onto the periodic orbit it settles on ([`settle`] for every sweep point,
+//! [`land`] for the jumps).
 
 use crate::branch::BranchOptions;
 use crate::orbit::measure;
 use crate::problem::{GearProblem, GearSummary};
-use crate::response::periods_of;
+
 use geardyn_cont::floquet::multipliers;
 use geardyn_cont::shooting::{newton, NewtonOptions};
-use geardyn_cont::ContError;
+use geardyn_cont::{ContError, PeriodicProblem};
 use geardyn_flow::{
-    Engine, Event, FlowError, FlowOptions, FlowState, Marcher, Periodicity, PwlSystem, Record,
-    SteadyOptions,
+    march_to_steady, Engine, Event, FlowError, FlowOptions, FlowState, Marcher, Periodicity,
+    PwlSystem, Record, SteadyOptions,
 };
 use geardyn_model::GearSystem;
 use nalgebra::{DMatrix, DVector};
@@ -203,9 +203,15 @@ fn is_attractor(
     })
 }
 
-/// The attractor reached by marching from `x0` (the engine's own choice of cells),
-/// finished by [`settle`]: its section state, periodicity, and the [`GearSummary`] over
-/// its period (over `max_subharmonic` periods when none was found).
+/// The attractor reached by marching from `x0` (the engine's own choice of cells): its
+/// section state, periodicity, and the [`GearSummary`] over its period (over
+/// `max_subharmonic` periods when none was found). The march runs until the samples
+/// repeat with some period `k` to [`LAND_LOOSE`]; [`newton`] on the `k`-period map
+/// (exact monodromy, the march's cells) then converges to the orbit, kept when it is
+/// stable (it is the attractor the march was settling on); otherwise the march goes on
+/// to `steady.tol`. (The jumps' landings keep this older form of [`settle`], which
+/// also marches a second budget when the first finds no period, so that their numbers
+/// do not move.)
 pub(crate) fn land(
     sys: &GearSystem,
     x0: &[f64],
@@ -219,8 +225,35 @@ pub(crate) fn land(
     let n = sys.n_phys();
     let mut engine = Engine::new(sys, opts.flow.clone()).map_err(wrap)?;
     let st = engine.state(x0, 0).map_err(wrap)?;
-    let end = settle(&mut engine, st, &opts.steady, &opts.cont.newton).map_err(wrap)?;
-    let k = periods_of(end.periodicity, &opts.steady);
+    let loose = SteadyOptions {
+        tol: opts.steady.tol.max(LAND_LOOSE),
+        ..opts.steady.clone()
+    };
+    let first = march_to_steady(&mut engine, st, &loose).map_err(wrap)?;
+    if let Periodicity::Periodic { period: k } = first.periodicity {
+        // the shot at this W with the march's cell count and cells
+        let flow = FlowOptions {
+            cells: Some(engine.n_cells()),
+            ..opts.flow.clone()
+        };
+        let mut prob = GearProblem::new(sys.params(), "omega", flow)?;
+        let props = engine.take_propagators();
+        prob.held = Some((omega, props.clone()));
+        engine.reuse_propagators(props);
+        let x = DVector::from_column_slice(&first.state.z.as_slice()[..n]);
+        // a failed shot (diverged, singular) or an unstable orbit leaves the march to decide
+        if let Ok(sol) = newton(&mut prob, &x, k, &opts.cont.newton) {
+            if multipliers(&sol.monodromy, omega).is_ok_and(|mu| mu.is_stable()) {
+                let info = prob.orbit_info(&sol.x, k)?;
+                return Ok((sol.x.as_slice().to_vec(), first.periodicity, info.summary));
+            }
+        }
+    }
+    let end = march_to_steady(&mut engine, first.state, &opts.steady).map_err(wrap)?;
+    let k = match end.periodicity {
+        Periodicity::Periodic { period } => period,
+        Periodicity::NotPeriodic => opts.steady.max_subharmonic,
+    };
     let x = end.state.z.as_slice()[..n].to_vec();
     let info = measure(&mut engine, end.state, k).map_err(wrap)?;
     Ok((x, end.periodicity, info.summary))
