@@ -5,7 +5,7 @@ use crate::args::{DirectionArg, SweepArgs};
 use crate::error::{CliError, CliResult};
 use crate::output::{DefaultFormat, Emit};
 use crate::shard::{units, DocSchema, Shard};
-use geardyn_analysis::sweep::{sweep, SweepFailure, SweepSpec};
+use geardyn_analysis::sweep::{sweeps, SweepFailure, SweepSpec};
 use geardyn_analysis::Response;
 use geardyn_model::Params;
 use serde::{Deserialize, Serialize};
@@ -90,20 +90,27 @@ pub(crate) fn run(a: &SweepArgs) -> CliResult<()> {
         down: Vec::new(),
         physical,
     };
-    for &(name, up) in &dirs {
-        let order: Vec<f64> = if up {
-            ws.clone()
-        } else {
-            ws.iter().rev().copied().collect()
-        };
-        let mut tick = || tick(&bar);
-        let spec = SweepSpec {
-            params: &case.params,
-            param: "omega",
-            flow: &doc.solver.flow,
-            steady: &doc.solver.steady,
-        };
-        let (points, failed) = match sweep(&spec, &order, None, &mut tick) {
+    // the directions are independent chains: swept in parallel, kept in order
+    let orders: Vec<Vec<f64>> = dirs
+        .iter()
+        .map(|&(_, up)| {
+            if up {
+                ws.clone()
+            } else {
+                ws.iter().rev().copied().collect()
+            }
+        })
+        .collect();
+    let spec = SweepSpec {
+        params: &case.params,
+        param: "omega",
+        flow: &doc.solver.flow,
+        steady: &doc.solver.steady,
+    };
+    let results = sweeps(&spec, &orders, &|| tick(&bar));
+    let mut first_failure = None;
+    for (&(name, up), result) in dirs.iter().zip(results) {
+        let (points, failed) = match result {
             Ok(p) => (p, None),
             Err(SweepFailure { points, error }) => (points, Some(error)),
         };
@@ -113,15 +120,18 @@ pub(crate) fn run(a: &SweepArgs) -> CliResult<()> {
             doc.down = points;
         }
         if let Some(e) = failed {
-            doc.status = "failed".into();
-            let reason = e.to_string();
-            doc.failure = Some(Failure {
-                direction: name.into(),
-                reason: reason.clone(),
-            });
-            emit.write(&doc)?;
-            return Err(CliError::SolverFailure(format!("{name} sweep: {reason}")));
+            first_failure.get_or_insert((name, e.to_string()));
         }
+    }
+    if let Some((name, reason)) = first_failure {
+        done(bar);
+        doc.status = "failed".into();
+        doc.failure = Some(Failure {
+            direction: name.into(),
+            reason: reason.clone(),
+        });
+        emit.write(&doc)?;
+        return Err(CliError::SolverFailure(format!("{name} sweep: {reason}")));
     }
     done(bar);
     emit.write(&doc)
