@@ -163,6 +163,10 @@ pub struct BranchArgs {
     /// The continued parameter: omega, eps, fm, fah, zeta, b, ...
     #[arg(long, default_value = "omega")]
     pub param: String,
+    /// End the branch as `unbounded` once a component of the orbit's section state
+    /// exceeds this (a branch climbing to infinite amplitude; default 20 (1 + b)).
+    #[arg(long)]
+    pub max_norm: Option<f64>,
 }
 
 /// `geardyn jumps`.

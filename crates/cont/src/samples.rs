@@ -145,3 +145,75 @@ impl PeriodicProblem for RotationMap {
         })
     }
 }
+
+/// The affine 1-D map `x -> mu(r) x + 1` with the multiplier
+/// `mu(r) = -1 + (r - r0)^2 - delta`: the fixed point `x* = 1 / (1 - mu)` has two period
+/// doublings `2 sqrt(delta)` apart, at `r = r0 -+ sqrt(delta)` exactly (the multiplier
+/// dips below -1 between them by `delta`).
+#[derive(Debug, Clone)]
+pub struct DoublingPair {
+    /// The parameter `r`.
+    pub r: f64,
+    /// Centre of the pair.
+    pub r0: f64,
+    /// Depth of the dip of the multiplier below -1.
+    pub delta: f64,
+}
+
+impl DoublingPair {
+    /// The multiplier at `r`.
+    pub fn multiplier(&self, r: f64) -> f64 {
+        -1.0 + (r - self.r0).powi(2) - self.delta
+    }
+
+    /// The two period doublings.
+    pub fn doublings(&self) -> [f64; 2] {
+        let w = self.delta.sqrt();
+        [self.r0 - w, self.r0 + w]
+    }
+}
+
+impl PeriodicProblem for DoublingPair {
+    type Summary = ();
+    fn dim(&self) -> usize {
+        1
+    }
+    fn param(&self) -> f64 {
+        self.r
+    }
+    fn set_param(&mut self, value: f64) -> Result<(), ContError> {
+        self.r = value;
+        Ok(())
+    }
+    fn period(&self) -> f64 {
+        1.0
+    }
+    fn propagate(
+        &mut self,
+        x: &DVector<f64>,
+        periods: usize,
+        monodromy: bool,
+    ) -> Result<Propagation, ContError> {
+        let mu = self.multiplier(self.r);
+        let (mut y, mut d) = (x[0], 1.0);
+        for _ in 0..periods {
+            y = mu * y + 1.0;
+            d *= mu;
+        }
+        Ok(Propagation {
+            x: DVector::from_element(1, y),
+            monodromy: monodromy.then(|| DMatrix::from_element(1, 1, d)),
+            crossings: 0,
+        })
+    }
+    fn orbit_info(
+        &mut self,
+        _x: &DVector<f64>,
+        _periods: usize,
+    ) -> Result<OrbitInfo<()>, ContError> {
+        Ok(OrbitInfo {
+            margins: Vec::new(),
+            summary: (),
+        })
+    }
+}

@@ -57,6 +57,8 @@ fn cont_setup(
     };
     if let Some(ds) = c.ds_max {
         opts.cont.ds_max = ds;
+        // a largest step below the default first step starts at the largest step
+        opts.cont.ds = opts.cont.ds.min(ds);
     }
     if let Some(n) = c.max_steps {
         opts.cont.max_steps = n;
@@ -76,6 +78,49 @@ struct BranchDoc<'a, T: Serialize> {
     result: T,
 }
 
+/// Why a branch did not reach `to` (`None` when it did), for the error message.
+fn incomplete(br: &geardyn_analysis::Branch, opts: &BranchOptions) -> Option<String> {
+    let max_norm = opts.cont.max_norm.unwrap_or(f64::INFINITY);
+    let last = br.points.last().map_or(br.from, |p| p.value);
+    let name = &br.param;
+    match &br.status {
+        Stop::Completed => None,
+        Stop::Failed { .. } => failed(&br.status),
+        Stop::MaxSteps => Some(format!(
+            "the step budget (--max-steps {}) ran out at {name} = {last} before {name} = {} \
+             ({} points)",
+            opts.cont.max_steps,
+            br.to,
+            br.points.len()
+        )),
+        Stop::Unbounded { norm, last_param } => {
+            // amplitude ~ 1 / (lambda_inf - lambda) near an asymptote: extrapolate the
+            // parameter linearly in 1 / |x| from the last two points to 1 / |x| = 0
+            let n = br.points.len();
+            let inv = |p: &geardyn_analysis::BranchPoint| {
+                1.0 / p.state.iter().fold(0.0f64, |m, v| m.max(v.abs()))
+            };
+            let asymptote = (n >= 2)
+                .then(|| {
+                    let (a, b) = (&br.points[n - 2], &br.points[n - 1]);
+                    let (ia, ib) = (inv(a), inv(b));
+                    b.value + (b.value - a.value) * ib / (ia - ib)
+                })
+                .filter(|v| v.is_finite())
+                .map_or(String::new(), |v| {
+                    format!(", extrapolated: {name} ≈ {v:.4}")
+                });
+            Some(format!(
+                "the orbit grows without bound: its section state reached {norm:.3e} > \
+                 --max-norm {max_norm} at {name} = {last_param}; the branch climbs along an \
+                 asymptote in {name} (infinite amplitude{asymptote}) and cannot be continued \
+                 to {name} = {}",
+                br.to
+            ))
+        }
+    }
+}
+
 fn failed(stop: &Stop) -> Option<String> {
     match stop {
         Stop::Failed { error, last_param } => Some(format!("{error} (last point at {last_param})")),
@@ -89,9 +134,16 @@ pub(crate) fn run_branch(a: &BranchArgs) -> CliResult<()> {
     case.params
         .get(&a.param)
         .map_err(|e| CliError::BadInput(format!("--param: {e}")))?;
-    let (from, to, opts) = cont_setup(&case, &solver, &a.cont, &a.param)?;
+    let (from, to, mut opts) = cont_setup(&case, &solver, &a.cont, &a.param)?;
+    let max_norm = a.max_norm.unwrap_or(20.0 * (1.0 + case.params.mesh.b));
+    if !(max_norm.is_finite() && max_norm > 0.0) {
+        return Err(CliError::BadInput(format!(
+            "--max-norm {max_norm}: must be a finite number > 0"
+        )));
+    }
+    opts.cont.max_norm = Some(max_norm);
     let br = branch(&case.params, &a.param, from, to, &opts)?;
-    let fail = failed(&br.status);
+    let fail = incomplete(&br, &opts);
     let doc = BranchDoc {
         schema: Schema {
             name: "geardyn.branch",

@@ -13,15 +13,22 @@
 //! from the predictor: the branch is never left silently. Special points are located
 //! between two accepted points by Illinois iteration on the arclength of the first
 //! point's tangent, each trial point being corrected back onto the branch.
+//!
+//! A pair of special points inside one step (a multiplier through -1 and back) would
+//! leave no sign change at the accepted points: the step control also slows down as a
+//! multiplier approaches a critical value, and a trial whose test functions dip towards
+//! zero inside the step is cut to end at the dip (`watch`).
 
-use crate::floquet::{multipliers, of_pairs, test_functions};
+mod locate;
+mod watch;
+
+use crate::floquet::{multipliers, test_functions};
 use crate::problem::{OrbitInfo, PeriodicProblem};
 use crate::shooting::{
-    correct, corrector, fixed_normal, g_lambda, g_lambda_forward, newton, pack, tangent,
-    NewtonOptions, Solution,
+    correct, corrector, fixed_normal, g_lambda, newton, pack, tangent, NewtonOptions, Solution,
 };
 use crate::ContError;
-use geardyn_flow::root;
+use locate::detect;
 use nalgebra::DVector;
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
@@ -67,6 +74,11 @@ pub struct ContOptions {
     pub natural_min: f64,
     /// Newton options for the corrector.
     pub newton: NewtonOptions,
+    /// Step control on the multipliers: a distance of the multipliers from a critical
+    /// value (+1, -1, the unit circle) that shrank by the fraction `r` over a step asks
+    /// for the step factor `sqrt(approach / r)` (default 0.2; in (0.148, 0.25): a straight
+    /// approach crosses in a few steps, a quadratic dip is not jumped over).
+    pub approach: f64,
 }
 
 impl Default for ContOptions {
@@ -83,6 +95,7 @@ impl Default for ContOptions {
             max_norm: None,
             natural_min: 0.3,
             newton: NewtonOptions::default(),
+            approach: 0.2,
         }
     }
 }
@@ -116,6 +129,9 @@ impl ContOptions {
         }
         if !(self.locate_tol.is_finite() && self.locate_tol > 0.0) {
             return bad("locate_tol", "must be > 0");
+        }
+        if !(self.approach > 0.148 && self.approach < 0.25) {
+            return bad("approach", "must be in (0.148, 0.25)");
         }
         if self.max_steps == 0 {
             return bad("max_steps", "must be >= 1");
@@ -199,7 +215,8 @@ pub struct Special<S> {
 }
 
 /// Why a branch ended. Serialised with a `status` tag (`completed`, `max_steps`,
-/// `unbounded`, `failed`); a failure's error as its message under `reason`.
+/// `unbounded`, `failed`); every status but `completed` with a `reason` (a failure's error
+/// as its message).
 #[derive(Debug, Clone)]
 pub enum Stop {
     /// The parameter reached the end of the interval (the last point is on it).
@@ -260,17 +277,36 @@ impl PartialEq for Stop {
 #[serde(tag = "status", rename_all = "snake_case")]
 enum StopDoc {
     Completed,
-    MaxSteps,
-    Unbounded { norm: f64, last_param: f64 },
-    Failed { reason: String, last_param: f64 },
+    MaxSteps {
+        reason: &'static str,
+    },
+    Unbounded {
+        norm: f64,
+        last_param: f64,
+        reason: String,
+    },
+    Failed {
+        reason: String,
+        last_param: f64,
+    },
 }
 
 impl Serialize for Stop {
     fn serialize<S: serde::Serializer>(&self, ser: S) -> Result<S::Ok, S::Error> {
         match self {
             Stop::Completed => StopDoc::Completed,
-            Stop::MaxSteps => StopDoc::MaxSteps,
-            &Stop::Unbounded { norm, last_param } => StopDoc::Unbounded { norm, last_param },
+            Stop::MaxSteps => StopDoc::MaxSteps {
+                reason: "the step budget (max_steps) ran out before the end of the interval",
+            },
+            &Stop::Unbounded { norm, last_param } => StopDoc::Unbounded {
+                norm,
+                last_param,
+                reason: format!(
+                    "the section state grew to {norm:.3e} (beyond max_norm) at the parameter \
+                     {last_param}: the branch climbs towards infinite amplitude there and \
+                     cannot be continued past it"
+                ),
+            },
             Stop::Failed { error, last_param } => StopDoc::Failed {
                 reason: error.to_string(),
                 last_param: *last_param,
@@ -292,6 +328,10 @@ pub struct ContStats {
     /// Accepted steps corrected at the predictor's parameter value
     /// ([`ContOptions::natural_min`]).
     pub natural: usize,
+    /// Trials cut short to end where a test function dips towards zero (counted among
+    /// `rejected` too).
+    #[serde(default)]
+    pub dips: usize,
 }
 
 /// A computed branch.
@@ -393,6 +433,8 @@ pub fn continuation<P: PeriodicProblem + ?Sized>(
     }
     let mut ds = opts.ds;
     let mut steps = 0;
+    // this step's trial was already cut at a dip (once per step)
+    let mut cut = false;
     loop {
         if steps >= opts.max_steps {
             br.stop = Stop::MaxSteps;
@@ -475,6 +517,18 @@ pub fn continuation<P: PeriodicProblem + ?Sized>(
             b
         };
         let ds_b = b.s - a.s;
+        if !cut {
+            let prev = br.points.len().checked_sub(2).map(|i| &br.points[i]);
+            if let Some(h) = prev.and_then(|p| watch::dip_step(p, &a, &b)) {
+                if h >= opts.ds_min && h < ds_b {
+                    br.stats.rejected += 1;
+                    br.stats.dips += 1;
+                    cut = true;
+                    ds = h;
+                    continue;
+                }
+            }
+        }
         if let Err(e) = detect(p, &mut br, &a, &b, ds_b, m, opts) {
             // a special point that cannot be located on this step: retry a shorter one
             br.stats.rejected += 1;
@@ -487,6 +541,7 @@ pub fn continuation<P: PeriodicProblem + ?Sized>(
         }
         br.stats.accepted += 1;
         br.stats.natural += usize::from(natural);
+        cut = false;
         let norm = b.x.amax();
         let last_param = b.param;
         br.points.push(b);
@@ -503,10 +558,17 @@ pub fn continuation<P: PeriodicProblem + ?Sized>(
             return br;
         }
         // step control: aim at `target_angle` between consecutive tangents, slow down
-        // when Newton needs many iterations
-        let cos = br.points.last().expect("pushed").tangent.dot(&a.tangent);
+        // as a multiplier approaches a critical value and when Newton needs many
+        // iterations
+        let last = br.points.last().expect("pushed");
+        let cos = last.tangent.dot(&a.tangent);
         let angle = cos.clamp(-1.0, 1.0).acos().max(1e-6);
-        let mut factor = (opts.target_angle / angle).sqrt().clamp(0.5, 1.6);
+        let near = watch::approach_factor(
+            &watch::distances(&a),
+            &watch::distances(last),
+            opts.approach,
+        );
+        let mut factor = (opts.target_angle / angle).sqrt().min(near).clamp(0.5, 1.6);
         if iters >= 5 {
             factor = factor.min(0.6);
         } else if iters >= 4 {
@@ -516,7 +578,7 @@ pub fn continuation<P: PeriodicProblem + ?Sized>(
     }
 }
 
-fn point_u<S>(pt: &Point<S>) -> DVector<f64> {
+pub(super) fn point_u<S>(pt: &Point<S>) -> DVector<f64> {
     let n = pt.x.len();
     let mut u = DVector::zeros(n + 1);
     u.rows_mut(0, n).copy_from(&pt.x);
@@ -544,276 +606,6 @@ fn end_point<P: PeriodicProblem + ?Sized>(
     // arclength along a's tangent, as for every other step (`locate` relies on it)
     let s = a.s + a.tangent.dot(&(pack(&sol) - &ua));
     make_point(p, &sol, t, s, m)
-}
-
-/// Detect the special points between accepted points `a` and `b` and locate them.
-fn detect<P: PeriodicProblem + ?Sized>(
-    p: &mut P,
-    br: &mut CoreBranch<P::Summary>,
-    a: &Point<P::Summary>,
-    b: &Point<P::Summary>,
-    ds: f64,
-    m: usize,
-    opts: &ContOptions,
-) -> Result<(), ContError> {
-    let n = a.x.len();
-    let after = br.points.len() - 1;
-    let mut found: Vec<Special<P::Summary>> = Vec::new();
-    let changed = |fa: f64, fb: f64| (fa > 0.0) != (fb > 0.0);
-    // fold: the parameter component of the tangent changes sign
-    if changed(a.tangent[n], b.tangent[n]) {
-        let f = |_: &mut P, s: &Solution, t: Option<&DVector<f64>>| {
-            t.map(|t| t[n])
-                .ok_or(ContError::Singular { param: s.param })
-        };
-        let (pt, w) = locate(
-            p,
-            (a, b, ds),
-            (a.tangent[n], b.tangent[n]),
-            m,
-            opts,
-            true,
-            f,
-            false,
-        )?;
-        found.push(special(SpecialKind::Fold, pt, after, w, None, a, b));
-    }
-    if changed(a.tests[1], b.tests[1]) {
-        let f =
-            |_: &mut P, s: &Solution, _: Option<&DVector<f64>>| Ok(test_functions(&s.monodromy)[1]);
-        let (pt, w) = locate(
-            p,
-            (a, b, ds),
-            (a.tests[1], b.tests[1]),
-            m,
-            opts,
-            false,
-            f,
-            false,
-        )?;
-        found.push(special(
-            SpecialKind::PeriodDoubling,
-            pt,
-            after,
-            w,
-            None,
-            a,
-            b,
-        ));
-    }
-    if n >= 3 && changed(a.tests[2], b.tests[2]) {
-        let f =
-            |_: &mut P, s: &Solution, _: Option<&DVector<f64>>| Ok(test_functions(&s.monodromy)[2]);
-        let (pt, w) = locate(
-            p,
-            (a, b, ds),
-            (a.tests[2], b.tests[2]),
-            m,
-            opts,
-            false,
-            f,
-            false,
-        )?;
-        if of_pairs(&pt.multipliers).has_unit_complex_pair(1e-6) {
-            found.push(special(
-                SpecialKind::NeimarkSacker,
-                pt,
-                after,
-                w,
-                None,
-                a,
-                b,
-            ));
-        }
-    }
-    if a.crossings != b.crossings {
-        let mut any = false;
-        for k in 0..a.info.margins.len().min(b.info.margins.len()) {
-            let (fa, fb) = (a.info.margins[k], b.info.margins[k]);
-            if changed(fa, fb) {
-                any = true;
-                let f = move |p: &mut P, s: &Solution, _: Option<&DVector<f64>>| {
-                    Ok(p.orbit_info(&s.x, m)?.margins[k])
-                };
-                let (pt, w) = locate(p, (a, b, ds), (fa, fb), m, opts, false, f, false)?;
-                found.push(special(SpecialKind::Grazing, pt, after, w, Some(k), a, b));
-            }
-        }
-        if !any {
-            let ca = a.crossings;
-            let f = move |_: &mut P, s: &Solution, _: Option<&DVector<f64>>| {
-                Ok(if s.crossings == ca { -1.0 } else { 1.0 })
-            };
-            let (pt, w) = locate(p, (a, b, ds), (-1.0, 1.0), m, opts, false, f, true)?;
-            found.push(special(SpecialKind::Grazing, pt, after, w, None, a, b));
-        }
-    }
-    found.sort_by(|x, y| x.point.s.total_cmp(&y.point.s));
-    br.stats.locate_solves += found.len();
-    br.specials.extend(found);
-    Ok(())
-}
-
-fn special<S>(
-    kind: SpecialKind,
-    point: Point<S>,
-    after: usize,
-    w: f64,
-    margin: Option<usize>,
-    a: &Point<S>,
-    b: &Point<S>,
-) -> Special<S> {
-    Special {
-        kind,
-        point,
-        after,
-        param_bracket: w,
-        margin,
-        crossings: [a.crossings, b.crossings],
-    }
-}
-
-/// Locate a sign change of `f` between accepted points `a` and `b` (`ds` apart along
-/// `a`'s tangent), by Illinois, or bisection for a discrete `f` (`geardyn_flow::root`), correcting every probe
-/// onto the branch: at arclength `s in (0, ds)` along `a`'s tangent by pseudo-arclength,
-/// or — when `a` is a natural-parameter point ([`ContOptions::natural_min`]; never the
-/// bracket of a fold) and `f` needs no tangent — at the parameter a fraction `s / ds` of
-/// the way from `a` to `b`, with the parameter fixed. `f` gets the probe's tangent when
-/// `needs_tangent` (only then is the probe's `G_lambda` computed). Stops when the
-/// parameter bracket is narrower than `locate_tol` and the `s` bracket narrower than
-/// `1e-7`. Returns the best point and the final parameter bracket width.
-#[allow(clippy::too_many_arguments)]
-fn locate<P, F>(
-    p: &mut P,
-    (a, b, ds): (&Point<P::Summary>, &Point<P::Summary>, f64),
-    (fa, fb): (f64, f64),
-    m: usize,
-    opts: &ContOptions,
-    needs_tangent: bool,
-    mut f: F,
-    discrete: bool,
-) -> Result<(Point<P::Summary>, f64), ContError>
-where
-    P: PeriodicProblem + ?Sized,
-    F: FnMut(&mut P, &Solution, Option<&DVector<f64>>) -> Result<f64, ContError>,
-{
-    let n = a.x.len();
-    let (ua, ub) = (point_u(a), point_u(b));
-    let natural = !needs_tangent && a.tangent[n].abs() >= opts.natural_min;
-    let fixed = fixed_normal(n);
-    type Probe = (Solution, Option<DVector<f64>>);
-    // the predictor at `s` interpolates the solutions at the bracket's ends `(s0, u0)`,
-    // `(s1, u1)`: on the probe's hyperplane (both modes), and within the bracket's
-    // curvature error of the branch, so late probes converge in one Newton step
-    let eval = |p: &mut P,
-                s: f64,
-                (s0, u0): (f64, &DVector<f64>),
-                (s1, u1): (f64, &DVector<f64>)|
-     -> Result<Probe, ContError> {
-        // G_lambda interpolated between the bracketing branch points
-        let guess = &a.g_lambda + (&b.g_lambda - &a.g_lambda) * (s / ds);
-        let up = u0 + (u1 - u0) * ((s - s0) / (s1 - s0));
-        let sol = if natural {
-            corrector(p, &up, &fixed, m, &opts.newton, Some(&guess), false)?
-        } else {
-            let newton = &opts.newton;
-            corrector(p, &up, &a.tangent, m, newton, Some(&guess), needs_tangent)?
-        };
-        let t = if needs_tangent {
-            Some(tangent(&sol, &a.tangent)?)
-        } else {
-            None
-        };
-        Ok((sol, t))
-    };
-    if (fa > 0.0) == (fb > 0.0) {
-        return Err(ContError::InvalidOption {
-            name: "locate",
-            why: format!("no sign change to locate ({fa:e}, {fb:e})"),
-        });
-    }
-    // `(s, param, u)` of `a`, `b` and every probe: the bracket's ends are among them
-    let mut ends: Vec<(f64, f64, DVector<f64>)> =
-        vec![(0.0, a.param, ua.clone()), (ds, b.param, ub.clone())];
-    let mut last: Option<(Probe, f64)> = None;
-    let find = |s: f64, ends: &[(f64, f64, DVector<f64>)]| {
-        ends.iter()
-            .rev()
-            .find(|e| e.0 == s)
-            .map(|e| (e.1, e.2.clone()))
-            .expect("a bracket end is a probe")
-    };
-    let settings = root::Settings {
-        method: if discrete {
-            root::Method::Bisection
-        } else {
-            root::Method::Illinois
-        },
-        max_iter: 200,
-    };
-    let ends_cell = std::cell::RefCell::new(&mut ends);
-    // the bracket before each probe (the predictor interpolates its ends)
-    let bracket_cell = std::cell::Cell::new((0.0, ds));
-    let br = root::find(
-        |s| {
-            let (s0, s1) = bracket_cell.get();
-            let (u0, u1) = {
-                let e = ends_cell.borrow();
-                (find(s0, &e).1, find(s1, &e).1)
-            };
-            let (sol, t) = eval(p, s, (s0, &u0), (s1, &u1))?;
-            let fs = f(p, &sol, t.as_ref())?;
-            ends_cell.borrow_mut().push((s, sol.param, pack(&sol)));
-            last = Some(((sol, t), s));
-            Ok(fs)
-        },
-        (0.0, fa),
-        (ds, fb),
-        &settings,
-        |br| {
-            bracket_cell.set((br.a, br.b));
-            let e = ends_cell.borrow();
-            let (l0, l1) = (find(br.a, &e).0, find(br.b, &e).0);
-            (l1 - l0).abs() <= opts.locate_tol && br.width() <= 1e-7
-        },
-    )?;
-    if br.status == root::Status::NotBracketed {
-        return Err(ContError::InvalidOption {
-            name: "locate",
-            why: format!("values that do not bracket a sign change ({fa:e}, {fb:e})"),
-        });
-    }
-    let bracket = (br.a, br.b);
-    let (l0, l1) = (find(bracket.0, &ends).0, find(bracket.1, &ends).0);
-    let width = (l1 - l0).abs();
-    let ((mut sol, t), s) = match last {
-        Some(b) => b,
-        None => {
-            let (u0, u1) = (find(bracket.0, &ends).1, find(bracket.1, &ends).1);
-            (
-                eval(p, bracket.1, (bracket.0, &u0), (bracket.1, &u1))?,
-                bracket.1,
-            )
-        }
-    };
-    let t = match t {
-        Some(t) => t,
-        None => {
-            // the probe's G_lambda (a forward difference) and tangent, for the point
-            p.set_param(sol.param)?;
-            let phi = p.propagate(&sol.x, m, false)?.x;
-            let step = opts.newton.fd_forward;
-            sol.g_lambda = Some(g_lambda_forward(p, &sol.x, &phi, m, step)?);
-            tangent(&sol, &a.tangent)?
-        }
-    };
-    let along = if natural {
-        a.tangent.dot(&(pack(&sol) - &ua))
-    } else {
-        s
-    };
-    let pt = make_point(p, &sol, t, a.s + along, m)?;
-    Ok((pt, width))
 }
 
 /// Solve at the problem's current parameter from the guess `x0` and continue towards
