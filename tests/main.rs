@@ -16,6 +16,7 @@ mod fuzz;
 mod hostile;
 mod lyapunov;
 mod paper;
+mod period_k;
 mod physical;
 mod props;
 mod reference;

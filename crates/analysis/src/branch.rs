@@ -185,6 +185,10 @@ pub struct Branch {
     pub stats: ContStats,
     /// Shooting residual tolerance used (`|G|_inf <= tol (1 + |x|_inf)`).
     pub residual_tol: f64,
+    /// The period doubling of the half-period branch this branch was switched from
+    /// ([`branch_from_pd`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub switched_from: Option<SpecialPoint>,
 }
 
 fn canonical(name: &str) -> String {
@@ -254,6 +258,7 @@ pub fn to_branch(
         status: core.stop.clone(),
         stats: core.stats,
         residual_tol: tol,
+        switched_from: None,
     }
 }
 
@@ -284,6 +289,25 @@ pub fn start_orbit(
             period: opts.period,
             why: e.to_string(),
         })?;
+    // a period-k branch starts on an orbit of least period k, not on a period-d orbit
+    // (d a proper divisor of k) that is a fixed point of the k-period map too
+    for d in (1..opts.period).filter(|d| opts.period % d == 0) {
+        let end = prob.propagate(&sol.x, d, false)?.x;
+        let defect = (end - &sol.x).amax();
+        if defect <= 1e3 * opts.cont.newton.tol * (1.0 + sol.x.amax()) {
+            return Err(ContError::NoStart {
+                param: value,
+                period: opts.period,
+                why: format!(
+                    "the orbit found has period {d} (|phi_{d}(x) - x| = {defect:.1e}); start \
+                     the period-{} branch at a value of the parameter where the march lands \
+                     on it, or switch onto it at a period doubling",
+                    opts.period
+                ),
+            }
+            .into());
+        }
+    }
     Ok(sol)
 }
 
@@ -379,6 +403,65 @@ pub fn period_doubling_branch(
         &opts.cont,
     );
     Ok(to_branch(name, from, to, &core, opts.cont.newton.tol))
+}
+
+/// The branch of period-`opts.period` orbits (an even period `2m`) born at the period
+/// doubling of the period-`m` branch nearest to `near`: the period-`m` branch over
+/// `[from, to]` from the attractor at `from`, its period doublings located, the switch
+/// at the one nearest to `near` ([`switch_period_doubling`]), and the period-`2m` branch
+/// continued within `[from, to]`, with the doubling under `switched_from`.
+///
+/// # Errors
+/// An odd period, no starting orbit, no period doubling on the period-`m` branch, or a
+/// switch that does not land on a period-`2m` orbit ([`ContError::NoStart`]).
+pub fn branch_from_pd(
+    params: &Params,
+    name: &str,
+    near: f64,
+    from: f64,
+    to: f64,
+    opts: &BranchOptions,
+) -> Result<Branch, AnalysisError> {
+    if opts.period < 2 || opts.period % 2 != 0 {
+        return Err(ContError::InvalidOption {
+            name: "period",
+            why: format!(
+                "{}: a branch switched at a period doubling has an even period (2 for the \
+                 doubling of the period-1 branch)",
+                opts.period
+            ),
+        }
+        .into());
+    }
+    let half = BranchOptions {
+        period: opts.period / 2,
+        ..opts.clone()
+    };
+    let core = core_branch(params, name, from, to, &half)?;
+    let base = to_branch(name, from, to, &core, opts.cont.newton.tol);
+    let pd = base
+        .special_points
+        .iter()
+        .filter(|s| s.kind == SpecialKind::PeriodDoubling)
+        .min_by(|a, b| {
+            (a.data.value - near)
+                .abs()
+                .total_cmp(&(b.data.value - near).abs())
+        })
+        .ok_or_else(|| ContError::NoStart {
+            param: near,
+            period: opts.period,
+            why: format!(
+                "the period-{} branch from {from} to {to} has no period doubling ({} points, \
+                 status {:?})",
+                half.period,
+                base.points.len(),
+                base.status
+            ),
+        })?;
+    let mut br = period_doubling_branch(params, name, pd, half.period, from, to, opts)?;
+    br.switched_from = Some(pd.clone());
+    Ok(br)
 }
 
 /// Multipliers of the orbit through `x` at the problem's parameter (for checks).

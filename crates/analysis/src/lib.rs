@@ -41,8 +41,8 @@ mod solver;
 pub mod sweep;
 
 pub use branch::{
-    branch, core_branch, multipliers_at, period_doubling_branch, start_orbit, to_branch, Branch,
-    BranchOptions, BranchPoint, SpecialPoint,
+    branch, branch_from_pd, core_branch, multipliers_at, period_doubling_branch, start_orbit,
+    to_branch, Branch, BranchOptions, BranchPoint, SpecialPoint,
 };
 pub use curves::{test_function, trace_curves, CurveOptions, CurveSet, CurveStats, Regime};
 pub use error::{chain_message, AnalysisError, AxisValueError};

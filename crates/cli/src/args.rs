@@ -167,6 +167,11 @@ pub struct BranchArgs {
     /// exceeds this (a branch climbing to infinite amplitude; default 20 (1 + b)).
     #[arg(long)]
     pub max_norm: Option<f64>,
+    /// Switch at the period doubling nearest to this value of the period-k/2 branch
+    /// (from the attractor at --from) onto the period-k branch born there (--period k,
+    /// even; default 2 with this flag).
+    #[arg(long, value_name = "VALUE", allow_hyphen_values = true)]
+    pub from_pd: Option<f64>,
 }
 
 /// `geardyn jumps`.

@@ -4,7 +4,7 @@ use super::{require_damping, setup, Solver};
 use crate::args::{BranchArgs, CommonArgs, ContArgs, JumpsArgs};
 use crate::error::{CliError, CliResult};
 use crate::output::{write_json, Schema};
-use geardyn_analysis::{branch, jumps, BranchOptions, Jump, JumpKind, Jumps};
+use geardyn_analysis::{branch, branch_from_pd, jumps, BranchOptions, Jump, JumpKind, Jumps};
 use geardyn_cont::Stop;
 use geardyn_model::{Case, Params};
 use serde::Serialize;
@@ -142,7 +142,27 @@ pub(crate) fn run_branch(a: &BranchArgs) -> CliResult<()> {
         )));
     }
     opts.cont.max_norm = Some(max_norm);
-    let br = branch(&case.params, &a.param, from, to, &opts)?;
+    let br = match a.from_pd {
+        None => branch(&case.params, &a.param, from, to, &opts)?,
+        Some(near) => {
+            if !near.is_finite() {
+                return Err(CliError::BadInput(format!(
+                    "--from-pd {near}: must be a finite parameter value"
+                )));
+            }
+            if a.cont.period == 1 {
+                // the doubling of the period-1 branch
+                opts.period = 2;
+            }
+            if opts.period % 2 != 0 {
+                return Err(CliError::BadInput(format!(
+                    "--from-pd with --period {}: the period of a switched branch is even",
+                    opts.period
+                )));
+            }
+            branch_from_pd(&case.params, &a.param, near, from, to, &opts)?
+        }
+    };
     let fail = incomplete(&br, &opts);
     let doc = BranchDoc {
         schema: Schema {
