@@ -188,7 +188,7 @@ pub struct Branch {
     /// The period doubling of the half-period branch this branch was switched from
     /// ([`branch_from_pd`]).
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub switched_from: Option<SpecialPoint>,
+    pub switched_from: Option<Box<SpecialPoint>>,
 }
 
 fn canonical(name: &str) -> String {
@@ -460,7 +460,7 @@ pub fn branch_from_pd(
             ),
         })?;
     let mut br = period_doubling_branch(params, name, pd, half.period, from, to, opts)?;
-    br.switched_from = Some(pd.clone());
+    br.switched_from = Some(Box::new(pd.clone()));
     Ok(br)
 }
 

@@ -80,7 +80,7 @@ pub(super) fn dip((sp, gp): (f64, f64), (sa, ga): (f64, f64), (sb, gb): (f64, f6
     let d2 = (gb - ga) / (sb - sa);
     let c2 = (d2 - d1) / (sb - sp);
     // the parabola bends towards zero: a minimum of |g|
-    if !(c2 * ga > 0.0) {
+    if c2 * ga <= 0.0 {
         return None;
     }
     let sv = 0.5 * (sp + sa) - d1 / (2.0 * c2);
