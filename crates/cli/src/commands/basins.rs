@@ -118,7 +118,9 @@ pub(crate) fn parse_axis(flag: &str, spec: &str, dof: usize) -> CliResult<AxisSp
                 .parse()
                 .map_err(|_| bad(format!("N = {:?} must be a whole number", c.trim())))?;
             if !(2..=MAX_GRID_POINTS).contains(&v) {
-                return Err(bad(format!("N = {v} must be between 2 and {MAX_GRID_POINTS}")));
+                return Err(bad(format!(
+                    "N = {v} must be between 2 and {MAX_GRID_POINTS}"
+                )));
             }
             Some(v)
         }
