@@ -260,6 +260,53 @@ def floquet_map(case, x=("omega", 0.1, 3.0, 200), y=("eps", 0.0, 1.0, 200), boun
     return doc
 
 
+def _axis_values(a):
+    """The values of an axis ``(name, from, to, n)`` exactly as the engine's grid has them."""
+    _, lo, hi, n = a
+    return np.array([hi if i == n - 1 else lo + (hi - lo) * i / (n - 1) for i in range(n)])
+
+
+def basins(case, x, y, omega=None, **sets):
+    """Basins of attraction at one W: the CLI's ``geardyn basins``.
+
+    ``x`` and ``y`` are axes of initial states ``(name, from, to, n)`` or
+    ``'NAME:FROM:TO:N'`` over two coordinates of the physical state ``[q; q']``: ``p``,
+    ``dp`` (3-DOF: ``y1``, ``y2``, ``p``, ``dy1``, ``dy2``, ``dp``); the other coordinates
+    start at their static values. ``omega`` (or ``omega=`` among ``sets``) is the
+    dimensionless mesh frequency W. Every grid point is marched to its attractor and
+    classified as ``sweep`` does; points on the same attractor (same period and contact,
+    section states equal up to a cyclic shift within ``options['same_tol']``) are grouped.
+
+    Returns a dict: ``x``, ``y`` (numpy arrays of the axis values), ``grid`` (int array
+    ``[len(y), len(x)]``: the index in ``attractors`` of each starting point),
+    ``fractions`` (numpy array, one per attractor), ``attractors`` (dicts with ``status``,
+    ``period``, ``contact``, ``p_a``, ``state``, ``orbit``, ``confirmed``,
+    ``multipliers`` as complex numbers, ``count``, ``fraction``), and ``doc`` (the whole
+    document).
+    """
+    if omega is not None:
+        sets["omega"] = omega
+    opts = _opts(sets)
+    xa, ya = _axis("x", x, None), _axis("y", y, None)
+    doc = json.loads(_native.basins(_case_arg(case), _sets(sets), opts, xa, ya))
+    attractors = []
+    for a in doc["attractors"]:
+        a = dict(a)
+        if a.get("multipliers") is not None:
+            a["multipliers"] = np.array([complex(re, im) for re, im in a["multipliers"]])
+        a["state"] = np.asarray(a["state"], dtype=float)
+        a["orbit"] = np.asarray(a["orbit"], dtype=float)
+        attractors.append(a)
+    return {
+        "x": _axis_values(xa),
+        "y": _axis_values(ya),
+        "grid": np.asarray(doc["grid"], dtype=int),
+        "fractions": np.array([a["fraction"] for a in attractors]),
+        "attractors": attractors,
+        "doc": doc,
+    }
+
+
 _GRID_N = 46, 26  # the CLI's --grid default
 
 

@@ -5,6 +5,7 @@
 //! the result as JSON text in the layout of the CLI's documents; the Python layer
 //! (`geardyn/__init__.py`) turns series into numpy arrays.
 
+mod basins;
 mod cases;
 mod errors;
 mod maps;
@@ -140,6 +141,19 @@ fn chart(
     })
 }
 
+/// Basins of attraction at the case's W over two state coordinates `(name, from, to, n)`.
+#[pyfunction]
+fn basins(
+    py: Python<'_>,
+    case: String,
+    sets: Sets,
+    opts: Opts,
+    x: maps::AxisArg,
+    y: maps::AxisArg,
+) -> PyResult<String> {
+    detached(py, || basins::basins(&case, &sets, opts, &x, &y))
+}
+
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("SolverError", m.py().get_type::<SolverError>())?;
@@ -151,5 +165,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(jumps, m)?)?;
     m.add_function(wrap_pyfunction!(floquet_map, m)?)?;
     m.add_function(wrap_pyfunction!(chart, m)?)?;
+    m.add_function(wrap_pyfunction!(basins, m)?)?;
     Ok(())
 }

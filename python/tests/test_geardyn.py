@@ -344,3 +344,32 @@ def test_the_fig04_example_writes_its_png(tmp_path):
     # the jumps it prints are the library's
     for j in geardyn.jumps("fig04", eps=0.2):
         assert f"at W = {j['omega']:.6f}" in r.stdout
+
+
+def test_basins_equals_the_cli_and_finds_the_two_stable_orbits(cli, tmp_path):
+    # Fig. 4, eps = 0.2, W = 0.7: inside the jump pair, two stable period-1 orbits (one
+    # impacting, one not) share the window; the grouping, fractions and states are the CLI's
+    out = tmp_path / "basins.json"
+    axes = ["--x", "p:0.37:1.63:7", "--y", "dp:-0.06:0.22:7"]
+    subprocess.run(
+        [cli, "basins", str(REPO / "data" / "paper" / "fig04.json"), "--set", "eps=0.2",
+         "--omega", "0.7", *axes, "--out", str(out)],
+        check=True, capture_output=True,
+    )
+    doc = json.loads(out.read_text())
+    b = geardyn.basins("fig04", x="p:0.37:1.63:7", y="dp:-0.06:0.22:7", omega=0.7, eps=0.2)
+    np.testing.assert_array_equal(b["grid"], np.asarray(doc["grid"]))
+    assert len(b["attractors"]) == len(doc["attractors"]) == 2
+    assert sorted(a["contact"] for a in b["attractors"]) == ["no_impact", "single_sided"]
+    for a, c in zip(b["attractors"], doc["attractors"]):
+        assert a["period"] == 1 and a["confirmed"]
+        assert np.all(np.abs(a["multipliers"]) < 1.0)
+        np.testing.assert_array_equal(a["state"], np.asarray(c["state"]))
+        assert a["fraction"] == c["fraction"]
+    assert b["fractions"].sum() == pytest.approx(1.0)
+    assert b["grid"].shape == (7, 7) and len(b["x"]) == 7 and b["x"][-1] == 1.63
+
+
+def test_basins_bad_coordinate_is_a_value_error():
+    with pytest.raises(ValueError, match="nosuch"):
+        geardyn.basins("fig04", x="nosuch:0:1:5", y="dp:0:1:5", omega=0.7)

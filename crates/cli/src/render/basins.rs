@@ -77,6 +77,7 @@ fn legend_text(a: &BasinAttractor, i: usize) -> String {
 /// # Errors
 /// A document without attractors (a shard), or a drawing failure of the backend.
 pub(crate) fn basins_svg(doc: &BasinsDoc) -> CliResult<String> {
+    super::fonts()?;
     let draw = |e: &dyn std::fmt::Display| CliError::Draw(e.to_string());
     let (Some(attractors), Some(grid)) = (&doc.attractors, &doc.grid) else {
         return Err(CliError::BadInput(

@@ -24,8 +24,8 @@ use std::sync::OnceLock;
 /// The built-in font (a subset of DejaVu Sans: ASCII, Latin-1, Greek, a few symbols).
 static FONT: &[u8] = include_bytes!("../../assets/DejaVuSans-subset.ttf");
 
-/// Register the built-in font as `sans-serif` (once).
-fn fonts() -> CliResult<()> {
+/// Register the built-in font as `sans-serif` (once): every picture's text uses it.
+pub(crate) fn fonts() -> CliResult<()> {
     static DONE: OnceLock<bool> = OnceLock::new();
     let ok = *DONE.get_or_init(|| {
         plotters::style::register_font("sans-serif", FontStyle::Normal, FONT).is_ok()
