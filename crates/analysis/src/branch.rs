@@ -291,7 +291,7 @@ pub fn start_orbit(
         })?;
     // a period-k branch starts on an orbit of least period k, not on a period-d orbit
     // (d a proper divisor of k) that is a fixed point of the k-period map too
-    for d in (1..opts.period).filter(|d| opts.period % d == 0) {
+    for d in (1..opts.period).filter(|d| opts.period.is_multiple_of(*d)) {
         let end = prob.propagate(&sol.x, d, false)?.x;
         let defect = (end - &sol.x).amax();
         if defect <= 1e3 * opts.cont.newton.tol * (1.0 + sol.x.amax()) {
@@ -422,7 +422,7 @@ pub fn branch_from_pd(
     to: f64,
     opts: &BranchOptions,
 ) -> Result<Branch, AnalysisError> {
-    if opts.period < 2 || opts.period % 2 != 0 {
+    if opts.period < 2 || !opts.period.is_multiple_of(2) {
         return Err(ContError::InvalidOption {
             name: "period",
             why: format!(

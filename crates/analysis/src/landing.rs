@@ -126,7 +126,7 @@ fn shoot(
     let x0 = DVector::from_column_slice(&march.state().z.as_slice()[..n]);
     let mut steps = 0;
     // the periods dividing k, then doublings past a period doubling
-    let mut periods: Vec<usize> = (1..=k).filter(|j| k % j == 0).collect();
+    let mut periods: Vec<usize> = (1..=k).filter(|j| k.is_multiple_of(*j)).collect();
     let mut i = 0;
     // a failed shot (diverged, singular), an unstable orbit or one the march is not
     // heading to leaves the next period to try, then the march to decide

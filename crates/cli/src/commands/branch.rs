@@ -171,7 +171,7 @@ pub(crate) fn run_branch(a: &BranchArgs) -> CliResult<()> {
             // the doubling of the period-1 branch
             opts.period = 2;
         }
-        if opts.period % 2 != 0 {
+        if !opts.period.is_multiple_of(2) {
             return Err(CliError::BadInput(format!(
                 "--from-pd with --period {}: the period of a switched branch is even",
                 opts.period
