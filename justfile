@@ -28,5 +28,12 @@ bench-peer:
     cargo build --release
     python3 scripts/peer_bench.py
 
+# Mutation testing (cargo-mutants from crates.io) over the four generic and model crates,
+# each mutant tested by its own crate's tests, release profile. The full run is about
+# 8,500 mutants (hours); pass e.g. `--shard 0/400 --sharding round-robin` for a sample.
+mutants *ARGS:
+    cargo install --locked cargo-mutants
+    cargo mutants --profile release -p geardyn-flow -p geardyn-cont -p geardyn-model -p geardyn-stability --output target/mutants {{ARGS}}
+
 ci:
     bash .ci/run
