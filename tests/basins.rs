@@ -190,3 +190,40 @@ fn a_failing_grid_point_is_named() {
     assert_eq!(v["status"], "failed");
     assert!(v["attractors"].is_null());
 }
+
+/// The count in the axis (`NAME:FROM:TO:N`) sets the grid, as `chart`'s axes do, and the
+/// document is the one `--grid NX:NY` gives.
+#[test]
+fn axis_counts_are_the_grid() {
+    let case = crate::common::data("paper").join("fig04.json");
+    let case = case.to_str().unwrap();
+    let run = |args: &[&str]| {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_geardyn"))
+            .args(["basins", case, "--set", "eps=0.2", "--omega", "0.7"])
+            .args(args)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        out.stdout
+    };
+    let counted = run(&["--x", "p:0.37:1.63:5", "--y", "dp:-0.06:0.22:4"]);
+    let gridded = run(&[
+        "--x",
+        "p:0.37:1.63",
+        "--y",
+        "dp:-0.06:0.22",
+        "--grid",
+        "5:4",
+    ]);
+    assert!(
+        counted == gridded,
+        "the two syntaxes give different documents"
+    );
+    let v: serde_json::Value = serde_json::from_slice(&counted).unwrap();
+    assert_eq!(v["grid"].as_array().map(Vec::len), Some(4));
+    assert_eq!(v["grid"][0].as_array().map(Vec::len), Some(5));
+}

@@ -5,7 +5,7 @@
 //! the result as JSON text in the layout of the CLI's documents; the Python layer
 //! (`geardyn/__init__.py`) turns series into numpy arrays.
 
-mod basins;
+mod basin_map;
 mod cases;
 mod errors;
 mod maps;
@@ -151,7 +151,7 @@ fn basins(
     x: maps::AxisArg,
     y: maps::AxisArg,
 ) -> PyResult<String> {
-    detached(py, || basins::basins(&case, &sets, opts, &x, &y))
+    detached(py, || basin_map::basins(&case, &sets, opts, &x, &y))
 }
 
 #[pymodule]

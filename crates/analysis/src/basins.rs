@@ -202,7 +202,22 @@ pub fn basin_row(
     j: usize,
     opts: &BasinOptions,
 ) -> Result<BasinRow, PointFailure> {
-    let (xs, yv) = (x.values(), y.values()[j]);
+    let xs = x.values();
+    let Some(&yv) = y.values().get(j) else {
+        return Err(PointFailure {
+            i: 0,
+            j,
+            x: x.from,
+            y: y.to,
+            error: Box::new(
+                ContError::InvalidOption {
+                    name: "rows",
+                    why: format!("row {j} is beyond the y axis of {} points", y.n),
+                }
+                .into(),
+            ),
+        });
+    };
     let fail = |i: usize, error: AnalysisError| PointFailure {
         i,
         j,

@@ -247,7 +247,7 @@ pub(crate) fn run(a: &BasinsArgs) -> CliResult<()> {
             )
         }
     };
-    let rows = units(shard, ny);
+    let rows = units(shard, y.n);
     let bar = progress("basins", rows.len() as u64, "grid rows");
     let results = basin_rows(&case.params, &x, &y, &rows, &opts, &|| tick(&bar));
     done(bar);

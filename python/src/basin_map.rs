@@ -12,7 +12,13 @@ use geardyn_model::GearSystem;
 use serde_json::json;
 
 /// Basins of attraction at the case's W over the state coordinates `x` × `y`.
-pub fn basins(case: &str, sets: &Sets, opts: Opts, x: &AxisArg, y: &AxisArg) -> Result<String, Failure> {
+pub fn basins(
+    case: &str,
+    sets: &Sets,
+    opts: Opts,
+    x: &AxisArg,
+    y: &AxisArg,
+) -> Result<String, Failure> {
     let case = steady_case(case, sets)?;
     let solver = solver(opts)?;
     let xa = GridAxis::new(&x.0, x.1, x.2, x.3);
