@@ -6,7 +6,7 @@ use crate::errors::Failure;
 use crate::runs::{head, merge, solver, steady_case};
 use crate::{Opts, Sets};
 use geardyn_analysis::floquet_map::{check_axes, floquet_map as run_map};
-use geardyn_analysis::regime::{regime_rows, GridAxis, RegimeOptions, MAX_GRID_POINTS};
+use geardyn_analysis::regime::{check_grid_points, regime_rows, RegimeOptions, MAX_GRID_POINTS};
 use geardyn_analysis::{trace_curves, CurveOptions};
 use geardyn_model::Params;
 use geardyn_stability::{Axis, MapOptions, MAX_AXIS_POINTS};
@@ -77,46 +77,6 @@ pub fn floquet_map(
     crate::to_json(&doc)
 }
 
-/// Every grid value through [`Params::with`], and positive damping, as the CLI's
-/// `chart` checks them: each axis's values with the other axis at its first value,
-/// then every point.
-fn check_points(params: &Params, x: &GridAxis, y: &GridAxis) -> Result<(), Failure> {
-    let point = |sets: [(&str, f64); 2]| -> Result<(), String> {
-        let p = params
-            .with(sets[0].0, sets[0].1)
-            .and_then(|p| p.with(sets[1].0, sets[1].1))
-            .map_err(|e| e.to_string())?;
-        if p.mesh.zeta <= 0.0 {
-            return Err(format!(
-                "invalid parameter `zeta` = {}: must be > 0 for a steady state (an undamped system never settles)",
-                p.mesh.zeta
-            ));
-        }
-        Ok(())
-    };
-    for (flag, ax, other) in [("x", x, y), ("y", y, x)] {
-        for v in ax.values() {
-            point([(&other.name, other.from), (&ax.name, v)]).map_err(|e| {
-                input(format!(
-                    "{flag} {}:{}:{}: at {} = {v}: {e}",
-                    ax.name, ax.from, ax.to, ax.name
-                ))
-            })?;
-        }
-    }
-    for xv in x.values() {
-        for yv in y.values() {
-            point([(&x.name, xv), (&y.name, yv)]).map_err(|e| {
-                input(format!(
-                    "x/y: grid point {} = {xv}, {} = {yv}: {e}",
-                    x.name, y.name
-                ))
-            })?;
-        }
-    }
-    Ok(())
-}
-
 /// The regime chart: the regime grid by sweeps and (with `curves`) the curves of
 /// special points; `seeds` and `levels` as in [`CurveOptions`] (empty: the defaults).
 #[allow(clippy::too_many_arguments)]
@@ -134,7 +94,8 @@ pub fn chart(
     let xa = axis("x", x, &case.params, MAX_GRID_POINTS)?;
     let ya = axis("y", y, &case.params, MAX_GRID_POINTS)?;
     two_names(&xa, &ya)?;
-    check_points(&case.params, &xa, &ya)?;
+    check_grid_points(&case.params, &xa, &ya)
+        .map_err(|f| input(f.message(&xa, &ya, ["x", "y"])))?;
     let solver = solver(opts)?;
     let ropts = RegimeOptions {
         flow: solver.flow.clone(),

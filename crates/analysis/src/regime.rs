@@ -277,3 +277,89 @@ pub fn regime_rows(
         )
         .collect()
 }
+
+/// Where [`check_grid_points`] found a grid value that is not a valid steady-state
+/// case.
+#[derive(Debug, Clone, PartialEq)]
+pub enum GridCheckFailure {
+    /// A value of the x axis (`on_x`) or of the y axis, with the other axis at its first
+    /// value.
+    Axis {
+        /// The failing value is on the x axis (else on the y axis).
+        on_x: bool,
+        /// The failing value.
+        value: f64,
+        /// Why.
+        why: String,
+    },
+    /// The grid point `(x, y)`.
+    Point {
+        /// Its x value.
+        x: f64,
+        /// Its y value.
+        y: f64,
+        /// Why.
+        why: String,
+    },
+}
+
+/// Every grid value through [`Params::with`], and positive damping (a regime grid needs
+/// steady states): each axis's values with the other axis at its first value, then every
+/// point. The front ends name the failure with their own flags.
+///
+/// # Errors
+/// The first [`GridCheckFailure`].
+pub fn check_grid_points(
+    params: &Params,
+    x: &GridAxis,
+    y: &GridAxis,
+) -> Result<(), GridCheckFailure> {
+    let point = |sets: [(&str, f64); 2]| -> Result<(), String> {
+        let p = params
+            .with(sets[0].0, sets[0].1)
+            .and_then(|p| p.with(sets[1].0, sets[1].1))
+            .map_err(|e| e.to_string())?;
+        if p.mesh.zeta <= 0.0 {
+            return Err(format!(
+                "invalid parameter `zeta` = {}: must be > 0 for a steady state (an undamped system never settles)",
+                p.mesh.zeta
+            ));
+        }
+        Ok(())
+    };
+    for (on_x, ax, other) in [(true, x, y), (false, y, x)] {
+        for value in ax.values() {
+            point([(&other.name, other.from), (&ax.name, value)])
+                .map_err(|why| GridCheckFailure::Axis { on_x, value, why })?;
+        }
+    }
+    for xv in x.values() {
+        for yv in y.values() {
+            point([(&x.name, xv), (&y.name, yv)]).map_err(|why| GridCheckFailure::Point {
+                x: xv,
+                y: yv,
+                why,
+            })?;
+        }
+    }
+    Ok(())
+}
+
+impl GridCheckFailure {
+    /// The message, naming the axes by `flags` (`["--x", "--y"]` on the command line).
+    pub fn message(&self, x: &GridAxis, y: &GridAxis, flags: [&str; 2]) -> String {
+        match self {
+            Self::Axis { on_x, value, why } => {
+                let (flag, ax) = if *on_x { (flags[0], x) } else { (flags[1], y) };
+                format!(
+                    "{flag} {}:{}:{}: at {} = {value}: {why}",
+                    ax.name, ax.from, ax.to, ax.name
+                )
+            }
+            Self::Point { x: xv, y: yv, why } => format!(
+                "{}/{}: grid point {} = {xv}, {} = {yv}: {why}",
+                flags[0], flags[1], x.name, y.name
+            ),
+        }
+    }
+}

@@ -9,7 +9,9 @@ use crate::args::ChartArgs;
 use crate::error::{CliError, CliResult};
 use crate::output::{DefaultFormat, Emit};
 use crate::shard::{units, DocSchema, Shard};
-use geardyn_analysis::regime::{regime_rows, GridAxis, RegimeOptions, Row, MAX_GRID_POINTS};
+use geardyn_analysis::regime::{
+    check_grid_points, regime_rows, GridAxis, RegimeOptions, Row, MAX_GRID_POINTS,
+};
 use geardyn_analysis::{trace_curves, CurveOptions};
 use geardyn_model::{ModelKind, Params};
 use serde::{Deserialize, Serialize};
@@ -165,45 +167,6 @@ fn grid_counts(
     }
 }
 
-/// Every grid value through [`Params::with`], and positive damping (a chart needs steady
-/// states): each axis's values with the other axis at its first value, then every point.
-fn check_points(params: &Params, x: &GridAxis, y: &GridAxis) -> CliResult<()> {
-    let point = |sets: [(&str, f64); 2]| -> Result<(), String> {
-        let p = params
-            .with(sets[0].0, sets[0].1)
-            .and_then(|p| p.with(sets[1].0, sets[1].1))
-            .map_err(|e| e.to_string())?;
-        if p.mesh.zeta <= 0.0 {
-            return Err(format!(
-                "invalid parameter `zeta` = {}: must be > 0 for a steady state (an undamped system never settles)",
-                p.mesh.zeta
-            ));
-        }
-        Ok(())
-    };
-    for (flag, ax, other) in [("--x", x, y), ("--y", y, x)] {
-        for v in ax.values() {
-            point([(&other.name, other.from), (&ax.name, v)]).map_err(|e| {
-                CliError::BadInput(format!(
-                    "{flag} {}:{}:{}: at {} = {v}: {e}",
-                    ax.name, ax.from, ax.to, ax.name
-                ))
-            })?;
-        }
-    }
-    for xv in x.values() {
-        for yv in y.values() {
-            point([(&x.name, xv), (&y.name, yv)]).map_err(|e| {
-                CliError::BadInput(format!(
-                    "--x/--y: grid point {} = {xv}, {} = {yv}: {e}",
-                    x.name, y.name
-                ))
-            })?;
-        }
-    }
-    Ok(())
-}
-
 pub(crate) fn run(a: &ChartArgs) -> CliResult<()> {
     let emit = Emit::of(&a.common, DefaultFormat::Json)?;
     let (case, solver, physical) = setup(&a.common, Some(&a.steady))?;
@@ -235,7 +198,8 @@ pub(crate) fn run(a: &ChartArgs) -> CliResult<()> {
     }
     let x = GridAxis::new(&xn, x0, x1, nx);
     let y = GridAxis::new(&yn, y0, y1, ny);
-    check_points(&case.params, &x, &y)?;
+    check_grid_points(&case.params, &x, &y)
+        .map_err(|f| CliError::BadInput(f.message(&x, &y, ["--x", "--y"])))?;
     let opts = RegimeOptions {
         flow: solver.flow.clone(),
         steady: solver.steady.clone(),
