@@ -26,8 +26,8 @@ pub(crate) fn measure(
     let mut margins = Vec::new();
     for c in sys.clearances() {
         let (lo, hi) = stats.range[c.coord];
-        let b = c.half_gap;
-        margins.extend([lo - b, hi - b, lo + b, hi + b]);
+        let (upper, lower) = (c.upper(), c.lower());
+        margins.extend([lo - upper, hi - upper, lo - lower, hi - lower]);
     }
     let (p_min, p_max) = stats.range[sys.mesh_coord()];
     let mesh_crossings = adv

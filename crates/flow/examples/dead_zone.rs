@@ -15,10 +15,7 @@ fn main() -> Result<(), geardyn_flow::FlowError> {
         zeta: 0.05,
         f: 0.1,
         period: 2.0 * std::f64::consts::PI / 0.9,
-        clearances: vec![Clearance {
-            coord: 0,
-            half_gap: 0.05,
-        }],
+        clearances: vec![Clearance::symmetric(0, 0.05)],
     };
     let mut engine = Engine::new(&sys, FlowOptions::default())?;
     let mut st = engine.state(&[0.0, 1.0], 0)?;

@@ -59,7 +59,7 @@
 //! }
 //!
 //! let (zeta, b, v0) = (0.05, 0.5, 1.0);
-//! let sys = DeadZone { zeta, period: 1.0, gap: [Clearance { coord: 0, half_gap: b }] };
+//! let sys = DeadZone { zeta, period: 1.0, gap: [Clearance::symmetric(0, b)] };
 //! let mut engine = Engine::new(&sys, FlowOptions::default())?;
 //! let mut st = engine.state(&[0.0, v0], 0)?;
 //! let rec = Record { segments: false, monodromy: true };

@@ -23,13 +23,39 @@ pub const FREE: i8 = 0;
 /// Drive-side contact.
 pub const DRIVE: i8 = 1;
 
-/// A dead-zone clearance on one position coordinate: boundaries at `±half_gap`.
+/// A dead-zone clearance on one position coordinate: boundaries at `center ± half_gap`
+/// (drive contact above, back contact below). An asymmetric backlash (drive-side
+/// clearance `b_d`, coast-side `b_c`) is `center = (b_d - b_c) / 2`,
+/// `half_gap = (b_d + b_c) / 2`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Clearance {
     /// Index of the position coordinate in `x`.
     pub coord: usize,
     /// Half clearance `b_j > 0`.
     pub half_gap: f64,
+    /// The middle of the dead zone (0 for a symmetric clearance).
+    pub center: f64,
+}
+
+impl Clearance {
+    /// The symmetric clearance `±half_gap` on `coord`.
+    pub fn symmetric(coord: usize, half_gap: f64) -> Self {
+        Self {
+            coord,
+            half_gap,
+            center: 0.0,
+        }
+    }
+
+    /// The drive-side boundary `center + half_gap`.
+    pub fn upper(&self) -> f64 {
+        self.center + self.half_gap
+    }
+
+    /// The back-side boundary `center - half_gap`.
+    pub fn lower(&self) -> f64 {
+        self.center - self.half_gap
+    }
 }
 
 /// State of clearance `j` in `region`.
@@ -68,6 +94,14 @@ pub trait PwlSystem: Sync {
     /// True when `A_s` does not depend on `t` in any region (then the flow is exact).
     fn is_time_invariant(&self) -> bool;
 
+    /// The times in `[0, period)` where `A_s(t)` is not smooth: the jumps of a
+    /// piecewise-constant stiffness, the nodes of a tabulated one. The engine makes each
+    /// a cell boundary, so that no Magnus step straddles one (a constant piece is then
+    /// integrated exactly by its exponentials). Sorted and distinct; default: none.
+    fn breakpoints(&self) -> Vec<f64> {
+        Vec::new()
+    }
+
     /// When every region's matrix is affine in one scalar of time,
     /// `A_s(t) = A0_s + c(t) A1_s` with `c` = [`PwlSystem::affine_coefficient`], write
     /// `A0_s`, `A1_s` of `region` and return true: the engine then builds its sixth-order
@@ -96,9 +130,10 @@ pub trait PwlSystem: Sync {
         let mut r = 0;
         for (j, c) in self.clearances().iter().enumerate() {
             let (q, v) = (x[c.coord], x[n + c.coord]);
-            let s = if q > c.half_gap || (q == c.half_gap && v > 0.0) {
+            let (hi, lo) = (c.upper(), c.lower());
+            let s = if q > hi || (q == hi && v > 0.0) {
                 DRIVE
-            } else if q < -c.half_gap || (q == -c.half_gap && v < 0.0) {
+            } else if q < lo || (q == lo && v < 0.0) {
                 BACK
             } else {
                 FREE

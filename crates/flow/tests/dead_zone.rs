@@ -24,10 +24,7 @@ fn free_flight_contact_and_release_match_the_closed_form() {
         zeta: 0.0,
         f: 0.0,
         period: 2.0 * PI,
-        clearances: vec![Clearance {
-            coord: 0,
-            half_gap: 1.0,
-        }],
+        clearances: vec![Clearance::symmetric(0, 1.0)],
     };
     let mut engine = Engine::new(&sys, FlowOptions::default()).unwrap();
     let mut st = engine.state(&[0.0, 0.5], 0).unwrap();

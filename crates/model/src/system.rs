@@ -84,7 +84,7 @@ impl GearSystem {
             f0[1] = br.fb2;
             for (coord, b) in [(0, br.bb1), (1, br.bb2)] {
                 if b > 0.0 {
-                    clearances.push(Clearance { coord, half_gap: b });
+                    clearances.push(Clearance::symmetric(coord, b));
                 }
             }
             for (r, a) in br.fat.iter().enumerate() {
@@ -95,10 +95,7 @@ impl GearSystem {
             }
         }
         let mesh_clearance = (m.b > 0.0).then(|| {
-            clearances.push(Clearance {
-                coord: mesh,
-                half_gap: m.b,
-            });
+            clearances.push(Clearance::symmetric(mesh, m.b));
             clearances.len() - 1
         });
         let m_inv = mass

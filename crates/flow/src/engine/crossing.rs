@@ -78,7 +78,7 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
         let mut out = Vec::new();
         let n = self.sys.n_phys() / 2;
         for (j, c) in self.sys.clearances().iter().enumerate() {
-            let (pos, vel, b) = (c.coord, n + c.coord, c.half_gap);
+            let (pos, vel) = (c.coord, n + c.coord);
             let mk = |sign, level, to| Boundary {
                 clearance: j,
                 pos,
@@ -88,11 +88,11 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
                 to,
             };
             match state_of(region, j) {
-                DRIVE => out.push(mk(1.0, b, FREE)),
-                BACK => out.push(mk(-1.0, -b, FREE)),
+                DRIVE => out.push(mk(1.0, c.upper(), FREE)),
+                BACK => out.push(mk(-1.0, c.lower(), FREE)),
                 _ => {
-                    out.push(mk(-1.0, b, DRIVE));
-                    out.push(mk(1.0, -b, BACK));
+                    out.push(mk(-1.0, c.upper(), DRIVE));
+                    out.push(mk(1.0, c.lower(), BACK));
                 }
             }
         }

@@ -15,7 +15,7 @@ pub struct DeadZone {
     pub f: f64,
     /// The period the engine marches by.
     pub period: f64,
-    /// `[Clearance { coord: 0, half_gap: b }]`, or empty for the linear oscillator.
+    /// `[Clearance::symmetric(0, b)]`, or empty for the linear oscillator.
     pub clearances: Vec<Clearance>,
 }
 
