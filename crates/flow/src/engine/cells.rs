@@ -78,7 +78,34 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
     pub(super) fn set_cells(&mut self, n: usize) {
         self.n_cells = n;
         self.h = self.period / n as f64;
+        self.grid = self.grid_of(n, 1);
         self.cache.iter_mut().for_each(|c| *c = None);
+    }
+
+    /// The cell boundaries for the count parameter `n` with breakpoints (empty without):
+    /// each piece between breakpoints (cyclically, so the period's start is one) is cut
+    /// into `2 max(1, ceil(n L / 2T)) / halve` equal cells, so that `halve = 2` gives
+    /// exactly every other boundary of `halve = 1` (the Richardson pair).
+    pub(super) fn grid_of(&self, n: usize, halve: usize) -> Vec<f64> {
+        if self.breaks.is_empty() {
+            return Vec::new();
+        }
+        let mut edges = Vec::with_capacity(self.breaks.len() + 2);
+        if self.breaks[0] > 0.0 {
+            edges.push(0.0);
+        }
+        edges.extend_from_slice(&self.breaks);
+        edges.push(self.period);
+        let mut grid = Vec::new();
+        for w in edges.windows(2) {
+            let (a, b) = (w[0], w[1]);
+            let share = (n as f64 * (b - a) / (2.0 * self.period)).ceil().max(1.0) as usize;
+            let cells = 2 * share / halve;
+            let h = (b - a) / cells as f64;
+            grid.extend((0..cells).map(|i| a + i as f64 * h));
+        }
+        grid.push(self.period);
+        grid
     }
 
     /// The cell count for `tol`: at least the oscillation floor, and enough that the
@@ -121,7 +148,7 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
         for _ in 0..32 {
             self.set_cells(n);
             if let Some(h) = held.take() {
-                if h.n_cells == n {
+                if h.n_cells == self.grid_cells() {
                     self.reuse_propagators(h);
                 } else {
                     held = Some(h);
@@ -132,7 +159,8 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
             let scale = fine.amax().max(1.0);
             // Both products carry rounding that grows like a random walk over the cell
             // products; a difference at that level resolves no truncation error.
-            let rounding = 4.0 * f64::EPSILON * ((n + n / 2) as f64).sqrt();
+            let cells = self.grid_cells();
+            let rounding = 4.0 * f64::EPSILON * ((cells + cells / 2) as f64).sqrt();
             let diff = ((&fine - &coarse).amax() / scale - rounding).max(0.0);
             let err = RICHARDSON_SAFETY * diff / (2f64.powf(p) - 1.0);
             // global error ~ n^-p: aim 20% below the tolerance
@@ -176,7 +204,7 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
         let m = self.sys.dim();
         let mm = m * m;
         let mut mono = DMatrix::identity(m, m);
-        for k in 0..self.n_cells {
+        for k in 0..self.grid_cells() {
             self.ensure_cell(region, k)?;
             let p = self.cache[region].as_ref().expect("cached").cell(k, mm);
             match &self.kernels[region] {
@@ -197,11 +225,20 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
         n: usize,
     ) -> Result<DMatrix<f64>, FlowError> {
         let m = self.sys.dim();
-        let h = self.period / n as f64;
         let mut mono = DMatrix::identity(m, m);
-        for k in 0..n {
-            self.step_exp(region, k as f64 * h, h)?;
-            self.left_multiply(&mut mono);
+        if self.breaks.is_empty() {
+            let h = self.period / n as f64;
+            for k in 0..n {
+                self.step_exp(region, k as f64 * h, h)?;
+                self.left_multiply(&mut mono);
+            }
+        } else {
+            // the coarse half of the engine's grid (made for `2 n`)
+            let grid = self.grid_of(2 * n, 2);
+            for w in grid.windows(2) {
+                self.step_exp(region, w[0], w[1] - w[0])?;
+                self.left_multiply(&mut mono);
+            }
         }
         Ok(mono)
     }
@@ -211,7 +248,7 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
     pub fn take_propagators(&mut self) -> Propagators {
         let empty = vec![None; self.cache.len()];
         Propagators {
-            n_cells: self.n_cells,
+            n_cells: self.grid_cells(),
             dim: self.sys.dim(),
             cells: std::mem::replace(&mut self.cache, empty),
         }
@@ -221,7 +258,9 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
     /// caller's promise: they are not checked entry by entry). Returns false, and
     /// changes nothing, when their cell count, dimension or region count differs.
     pub fn reuse_propagators(&mut self, p: Propagators) -> bool {
-        if p.n_cells != self.n_cells || p.dim != self.sys.dim() || p.cells.len() != self.cache.len()
+        if p.n_cells != self.grid_cells()
+            || p.dim != self.sys.dim()
+            || p.cells.len() != self.cache.len()
         {
             return false;
         }
@@ -249,18 +288,15 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
         if self.cache[region].as_ref().is_some_and(|c| c.is_filled(k)) {
             return Ok(());
         }
-        let (m, n) = (self.sys.dim(), self.n_cells);
+        let (m, n) = (self.sys.dim(), self.grid_cells());
         let mm = m * m;
-        // a time-invariant region: every cell has the same propagator
-        let shared = self.kernels[region]
-            .as_ref()
-            .is_some_and(|k| k.is_constant());
-        let (t0, slot) = if shared {
-            (0.0, 0)
-        } else {
-            (k as f64 * self.h, k)
-        };
-        let h = self.h;
+        // a time-invariant region of equal cells: every cell has the same propagator
+        let shared = self.grid.is_empty()
+            && self.kernels[region]
+                .as_ref()
+                .is_some_and(|k| k.is_constant());
+        let (t0, h) = self.cell_span(k);
+        let (t0, slot) = if shared { (0.0, 0) } else { (t0, k) };
         let c = self.kernels[region]
             .as_ref()
             .map(|_| self.node_coefficients(t0, h));
@@ -288,12 +324,12 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
     /// # Errors
     /// A failed matrix exponential.
     pub fn cell_propagators(&mut self, region: Region) -> Result<Vec<DMatrix<f64>>, FlowError> {
-        for k in 0..self.n_cells {
+        for k in 0..self.grid_cells() {
             self.ensure_cell(region, k)?;
         }
         let m = self.sys.dim();
         Ok(self.cache[region].as_ref().map_or_else(Vec::new, |c| {
-            (0..self.n_cells)
+            (0..self.grid_cells())
                 .map(|k| DMatrix::from_column_slice(m, m, c.cell(k, m * m)))
                 .collect()
         }))

@@ -142,9 +142,15 @@ impl Propagators {
 pub struct Engine<'s, S: PwlSystem + ?Sized> {
     sys: &'s S,
     opts: FlowOptions,
+    /// The cell-count parameter (the `cells` option that reproduces this engine).
     n_cells: usize,
     h: f64,
     period: f64,
+    /// The system's breakpoints in `[0, period)` (empty: equal cells `k h`).
+    breaks: Vec<f64>,
+    /// With breakpoints, the start of each cell and the period at the end
+    /// (`grid.len()` = cells + 1); empty for equal cells.
+    grid: Vec<f64>,
     cache: Vec<Option<RegionCells>>,
     mw: MagnusWork,
     om: DMatrix<f64>,
@@ -272,11 +278,27 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
                 why: format!("period must be finite and > 0, got {period}"),
             });
         }
+        let breaks = sys.breakpoints();
+        let ordered = breaks.windows(2).all(|w| w[0] < w[1]);
+        if !ordered
+            || breaks
+                .iter()
+                .any(|&b| !(b.is_finite() && (0.0..period).contains(&b)))
+        {
+            return Err(FlowError::InvalidOption {
+                name: "breakpoints",
+                why: format!(
+                    "the system's breakpoints must be sorted, distinct and in [0, {period}), got {breaks:?}"
+                ),
+            });
+        }
         let mut e = Self {
             sys,
             n_cells: 1,
             h: period,
             period,
+            breaks,
+            grid: Vec::new(),
             cache: vec![None; sys.n_regions()],
             mw: MagnusWork::new(m),
             om: DMatrix::zeros(m, m),
@@ -303,9 +325,42 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
         Ok(e)
     }
 
-    /// Cells per period.
+    /// The cell-count parameter: the number of equal cells per period, or, for a system
+    /// with breakpoints, the count the grid is made from (each piece between breakpoints
+    /// gets its share, rounded up to an even number >= 2; [`Engine::grid_cells`]). Passed
+    /// back as the `cells` option it rebuilds the same cells.
     pub fn n_cells(&self) -> usize {
         self.n_cells
+    }
+
+    /// The number of cells in one period (equal to [`Engine::n_cells`] without
+    /// breakpoints).
+    pub fn grid_cells(&self) -> usize {
+        if self.grid.is_empty() {
+            self.n_cells
+        } else {
+            self.grid.len() - 1
+        }
+    }
+
+    /// Start and length of cell `k`.
+    fn cell_span(&self, k: usize) -> (f64, f64) {
+        if self.grid.is_empty() {
+            (k as f64 * self.h, self.h)
+        } else {
+            (self.grid[k], self.grid[k + 1] - self.grid[k])
+        }
+    }
+
+    /// End of cell `k` (the period for the last).
+    fn cell_end(&self, k: usize) -> f64 {
+        if !self.grid.is_empty() {
+            self.grid[k + 1]
+        } else if k + 1 == self.n_cells {
+            self.period
+        } else {
+            (k + 1) as f64 * self.h
+        }
     }
 
     /// The options in force.
@@ -378,13 +433,9 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
         for _ in 0..periods {
             let base = st.period_index as f64 * self.period;
             let crossings_at_start = out.crossings.len();
-            for k in 0..self.n_cells {
-                let cell_start = k as f64 * self.h;
-                let cell_end = if k + 1 == self.n_cells {
-                    self.period
-                } else {
-                    (k + 1) as f64 * self.h
-                };
+            for k in 0..self.grid_cells() {
+                let cell_start = self.cell_span(k).0;
+                let cell_end = self.cell_end(k);
                 let mut phase = cell_start;
                 let mut just_crossed = None;
                 loop {
