@@ -22,7 +22,11 @@ use std::time::Duration;
 
 fn fig04() -> Params {
     let path = format!("{}/data/paper/fig04.json", env!("CARGO_MANIFEST_DIR"));
-    Case::load(path).expect("shipped case").params
+    Case::load(path)
+        .expect("shipped case")
+        .params
+        .into_paper()
+        .unwrap()
 }
 
 fn chart(c: &mut Criterion) {
@@ -34,7 +38,7 @@ fn chart(c: &mut Criterion) {
     group.bench_function("curves", |b| {
         b.iter(|| {
             let set = trace_curves(
-                black_box(&p),
+                black_box(&p.clone().into()),
                 ("omega", 0.2, 2.0),
                 ("eps", 0.0, 0.5),
                 &CurveOptions::default(),
@@ -59,7 +63,7 @@ fn chart(c: &mut Criterion) {
     group.bench_function("grid_46x26", |b| {
         b.iter(|| {
             let r = regime_rows(
-                black_box(&p),
+                black_box(&p.clone().into()),
                 &x,
                 &y,
                 &rows,

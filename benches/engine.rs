@@ -22,7 +22,7 @@ fn params(case: &str, sets: &[(&str, f64)]) -> Params {
     let mut case = Case::load(path).expect("shipped case");
     let sets: Vec<(String, f64)> = sets.iter().map(|(k, v)| (k.to_string(), *v)).collect();
     case.apply_sets(&sets).expect("valid overrides");
-    case.params
+    case.params.into_paper().unwrap()
 }
 
 fn steady_periods(c: &mut Criterion) {
@@ -30,7 +30,7 @@ fn steady_periods(c: &mut Criterion) {
     group.throughput(Throughput::Elements(PERIODS as u64));
     for (name, case, w) in [("fig04_1dof", "fig04", 0.9), ("fig11_3dof", "fig11", 1.3)] {
         let p = params(case, &[("eps", 0.2), ("omega", w)]);
-        let sys = GearSystem::new(&p).expect("valid system");
+        let sys = GearSystem::new(&p.clone().into()).expect("valid system");
         let mut eng = Engine::new(&sys, FlowOptions::default()).expect("engine");
         let st = eng.state(&sys.static_state(), 0).expect("state");
         let steady = march_to_steady(&mut eng, st, &SteadyOptions::default()).expect("steady");
@@ -65,7 +65,7 @@ fn setup(c: &mut Criterion) {
     let mut group = c.benchmark_group("setup");
     for (name, case, w) in [("fig04_1dof", "fig04", 0.9), ("fig11_3dof", "fig11", 1.3)] {
         let p = params(case, &[("eps", 0.2), ("omega", w)]);
-        let sys = GearSystem::new(&p).expect("valid system");
+        let sys = GearSystem::new(&p.clone().into()).expect("valid system");
         group.bench_function(name, |b| {
             b.iter(|| {
                 let mut eng = Engine::new(black_box(&sys), FlowOptions::default()).expect("engine");

@@ -23,11 +23,11 @@ fn case_params(path: &str, sets: &[(&str, f64)]) -> Params {
     let mut case = Case::load(file).expect("shipped case loads");
     let sets: Vec<(String, f64)> = sets.iter().map(|(k, v)| (k.to_string(), *v)).collect();
     case.apply_sets(&sets).expect("valid overrides");
-    case.params
+    case.params.into_paper().unwrap()
 }
 
 fn steady(params: &Params) -> (GearSystem, SteadyOptions) {
-    let sys = GearSystem::new(params).unwrap();
+    let sys = GearSystem::new(&params.clone().into()).unwrap();
     let opts = SteadyOptions {
         tol: 1e-12,
         max_periods: 4000,
@@ -194,7 +194,7 @@ fn scan_fig11_kappa_quarter() {
 fn fig11_high_period() {
     for w in [1.6, 1.65, 1.71] {
         let p = case_params("paper/fig11.json", &[("omega", w), ("eps", 0.4)]);
-        let sys = GearSystem::new(&p).unwrap();
+        let sys = GearSystem::new(&p.clone().into()).unwrap();
         let sopts = SteadyOptions {
             tol: 1e-10,
             max_periods: 20_000,

@@ -24,7 +24,7 @@ pub const STEPS: usize = 20_000;
 /// The engine's period-`per` fixed point (march from `x0`, then Newton with the engine's
 /// own monodromy, at most 8 steps) and its physical monodromy there.
 pub fn engine_fixed_point(params: &Params, x0: &[f64], per: usize) -> (Vec<f64>, DMatrix<f64>) {
-    let sys = GearSystem::new(params).unwrap();
+    let sys = GearSystem::new(&params.clone().into()).unwrap();
     let mut eng = Engine::new(&sys, FlowOptions::default()).unwrap();
     let st = eng.state(x0, 0).unwrap();
     let end = march_to_steady(&mut eng, st, &SteadyOptions::default()).unwrap();
@@ -78,7 +78,7 @@ fn inf(v: impl IntoIterator<Item = f64>) -> f64 {
 /// its monodromy.
 pub fn compare(case: &str, sets: &[(&str, f64)], kick: f64, per: usize) -> (Run, DMatrix<f64>) {
     let params = case_params(case, sets);
-    let sys = GearSystem::new(&params).unwrap();
+    let sys = GearSystem::new(&params.clone().into()).unwrap();
     let mut x0 = sys.static_state();
     let k = sys.mesh_coord();
     x0[k] += kick;
@@ -216,7 +216,7 @@ fn eq12_against_brute_force() {
 fn sixth_order_on_impacting_orbits() {
     for (case, w, cells) in [("paper/fig11.json", 1.3, 12), ("paper/fig07.json", 0.9, 16)] {
         let params = case_params(case, &[("omega", w)]);
-        let sys = GearSystem::new(&params).unwrap();
+        let sys = GearSystem::new(&params.clone().into()).unwrap();
         let (x, _) = engine_fixed_point(&params, &sys.static_state(), 1);
         let exact = Model::of(&params).map(&x, 1, STEPS);
         let err = |n: usize| {

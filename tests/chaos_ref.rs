@@ -17,7 +17,7 @@ const STEPS: usize = 1000;
 fn separation_rate(kick: f64, transient: usize, periods: usize) -> f64 {
     let p = case_params("paper/fig11.json", &[("omega", 1.5), ("eps", 0.4)]);
     let m = Model::of(&p);
-    let mut x = GearSystem::new(&p).unwrap().static_state();
+    let mut x = GearSystem::new(&p.clone().into()).unwrap().static_state();
     x[2] += kick;
     x[5] += kick;
     let a0 = m.run(&x, transient, STEPS).end;

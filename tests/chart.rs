@@ -34,7 +34,8 @@ fn lti_case_is_single_valued_and_matches_the_closed_form() {
     let base = case_params("paper/fig04.json", &[("eps", 0.0), ("b", 0.0)]);
     let (x, y) = (axis("omega", 0.5, 1.5, 11), axis("fah", 0.01, 0.05, 2));
     for j in 0..2 {
-        let row = regime_row(&base, &x, &y, j, &RegimeOptions::default()).expect("row");
+        let row =
+            regime_row(&base.clone().into(), &x, &y, j, &RegimeOptions::default()).expect("row");
         for c in &row.cells {
             assert_eq!(c.contact, Contact::NoImpact, "{c:?}");
             assert_eq!(c.multi_valued, Some(false), "{c:?}");
@@ -67,13 +68,15 @@ fn lti_case_is_single_valued_and_matches_the_closed_form() {
 fn backlash_eps0_no_impact_exactly_where_the_linear_amplitude_is_below_fm() {
     let base = case_params("paper/fig04.json", &[("eps", 0.0)]);
     let (x, y) = (axis("omega", 0.3, 1.8, 16), axis("fah", 0.005, 0.05, 2));
-    let small = regime_row(&base, &x, &y, 0, &RegimeOptions::default()).expect("row 0");
+    let small =
+        regime_row(&base.clone().into(), &x, &y, 0, &RegimeOptions::default()).expect("row 0");
     for c in &small.cells {
         assert_eq!(c.contact, Contact::NoImpact, "fah 0.005, W = {}", c.x);
         assert_eq!(c.multi_valued, Some(false), "fah 0.005, W = {}", c.x);
         assert_eq!(c.periodicity, CellPeriodicity::Period1Stable);
     }
-    let big = regime_row(&base, &x, &y, 1, &RegimeOptions::default()).expect("row 1");
+    let big =
+        regime_row(&base.clone().into(), &x, &y, 1, &RegimeOptions::default()).expect("row 1");
     let (mut above, mut below) = (0, 0);
     for c in &big.cells {
         let mut p = base.clone();
@@ -108,7 +111,7 @@ fn backlash_eps0_no_impact_exactly_where_the_linear_amplitude_is_below_fm() {
 fn fig04_eps02_multi_valued_between_the_jumps() {
     let base = case_params("paper/fig04.json", &[]);
     let (x, y) = (axis("omega", 0.45, 0.95, 21), axis("eps", 0.2, 0.3, 2));
-    let row = regime_row(&base, &x, &y, 0, &RegimeOptions::default()).expect("row");
+    let row = regime_row(&base.clone().into(), &x, &y, 0, &RegimeOptions::default()).expect("row");
     assert_eq!(row.y, 0.2);
     let mut inside = 0;
     for c in &row.cells {

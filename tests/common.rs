@@ -15,5 +15,5 @@ pub fn case_params(path: &str, sets: &[(&str, f64)]) -> Params {
     let mut case = Case::load(data(path)).expect("shipped case loads");
     let sets: Vec<(String, f64)> = sets.iter().map(|(k, v)| (k.to_string(), *v)).collect();
     case.apply_sets(&sets).expect("valid overrides");
-    case.params
+    case.params.into_paper().unwrap()
 }

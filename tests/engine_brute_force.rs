@@ -15,7 +15,7 @@ const STEPS: usize = 16384;
 
 fn compare(w: f64, x0: (f64, f64), expect_impacts: bool) -> f64 {
     let p = case_params("paper/fig04.json", &[("eps", 0.2), ("omega", w)]);
-    let sys = GearSystem::new(&p).unwrap();
+    let sys = GearSystem::new(&p.clone().into()).unwrap();
     let e5 = Eq5::of(&p);
     assert_eq!((e5.eps, e5.b), (0.2, 1.0));
     let (ends, want) = brute_force(&e5, x0, PERIODS, STEPS);
@@ -94,7 +94,7 @@ fn compare(w: f64, x0: (f64, f64), expect_impacts: bool) -> f64 {
 /// contact pattern must be `contact`.
 fn steady_state(w: f64, contact: Contact) -> (f64, f64) {
     let p = case_params("paper/fig04.json", &[("eps", 0.2), ("omega", w)]);
-    let sys = GearSystem::new(&p).unwrap();
+    let sys = GearSystem::new(&p.clone().into()).unwrap();
     let r = steady_response(
         &sys,
         &sys.static_state(),

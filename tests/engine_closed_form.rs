@@ -10,7 +10,7 @@ use geardyn_model::GearSystem;
 fn lti_steady_state_equals_closed_form() {
     for &w in &[0.3, 0.7, 1.0, 1.3, 2.0] {
         let p = case_params("paper/fig03.json", &[("eps", 0.0), ("omega", w)]);
-        let sys = GearSystem::new(&p).unwrap();
+        let sys = GearSystem::new(&p.clone().into()).unwrap();
         let (fm, fah, zeta) = (p.mesh.fm, p.mesh.fah[0], p.mesh.zeta);
         let den_re = 1.0 - w * w;
         let den_im = 2.0 * zeta * w;
@@ -64,7 +64,7 @@ fn dynamic_factor_without_separation_equals_closed_form() {
                 ("omega", w),
             ],
         );
-        let sys = GearSystem::new(&p).unwrap();
+        let sys = GearSystem::new(&p.clone().into()).unwrap();
         let amp = fah * w * w / ((1.0 - w * w).powi(2) + (2.0 * zeta * w).powi(2)).sqrt();
         let r = steady_response(
             &sys,

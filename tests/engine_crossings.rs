@@ -19,7 +19,7 @@ fn crossing_times_equal_closed_form() {
         (2.0, (-1.5, 2.5)),
     ] {
         let p = case_params("paper/fig04.json", &[("eps", 0.0), ("omega", w)]);
-        let sys = GearSystem::new(&p).unwrap();
+        let sys = GearSystem::new(&p.clone().into()).unwrap();
         let e5 = Eq5::of(&p);
         let periods = 2;
         let (x_end, want) = closed_form_flow(&e5, x0, periods as f64 * e5.period(), 1e-3);
@@ -91,7 +91,7 @@ fn crossings_in(
 fn grazing_excursion_inside_one_cell_is_detected() {
     for w in [0.5, 1.1] {
         let p = case_params("paper/fig04.json", &[("eps", 0.0), ("omega", w)]);
-        let sys = GearSystem::new(&p).unwrap();
+        let sys = GearSystem::new(&p.clone().into()).unwrap();
         let e5 = Eq5::of(&p);
         for opts in [
             FlowOptions::default(),

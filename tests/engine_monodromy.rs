@@ -18,7 +18,7 @@ struct Period {
 }
 
 fn one_period(params: &Params, x0: Option<&[f64]>) -> Period {
-    let sys = GearSystem::new(params).unwrap();
+    let sys = GearSystem::new(&params.clone().into()).unwrap();
     let mut eng = Engine::new(&sys, FlowOptions::default()).unwrap();
     let x0 = match x0 {
         Some(x) => x.to_vec(),
@@ -49,7 +49,7 @@ fn one_period(params: &Params, x0: Option<&[f64]>) -> Period {
 
 /// The period map `x(0) -> x(T)` of the physical state.
 fn period_map(params: &Params, x0: &[f64]) -> Vec<f64> {
-    let sys = GearSystem::new(params).unwrap();
+    let sys = GearSystem::new(&params.clone().into()).unwrap();
     let mut eng = Engine::new(&sys, FlowOptions::default()).unwrap();
     let mut st = eng.state(x0, 0).unwrap();
     eng.advance(&mut st, 1, Record::default()).unwrap();
@@ -193,7 +193,7 @@ fn time_varying_damping_monodromy() {
             "W {w}: expected an impacting orbit"
         );
         // contact intervals from the crossings
-        let sys = GearSystem::new(&p).unwrap();
+        let sys = GearSystem::new(&p.clone().into()).unwrap();
         let mut in_contact = sys.region_of(&per.x0) != 1;
         let (eps, zeta) = (p.mesh.eps, p.mesh.zeta);
         let kappa_int = |a: f64, b: f64| (b - a) - eps / w * ((w * b).sin() - (w * a).sin());

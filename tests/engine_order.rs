@@ -75,7 +75,7 @@ fn magnus_order_linear_time_varying() {
         "paper/fig04.json",
         &[("eps", 0.2), ("b", 0.0), ("omega", 0.9)],
     );
-    let sys = GearSystem::new(&p).unwrap();
+    let sys = GearSystem::new(&p.clone().into()).unwrap();
     assert_eq!(sys.n_regions(), 1);
     check_order(&sys, 0, "b = 0, W = 0.9");
 }
@@ -84,7 +84,7 @@ fn magnus_order_linear_time_varying() {
 #[test]
 fn magnus_order_contact_region() {
     let p = case_params("paper/fig04.json", &[("eps", 0.4), ("omega", 1.6)]);
-    let sys = GearSystem::new(&p).unwrap();
+    let sys = GearSystem::new(&p.clone().into()).unwrap();
     let drive = geardyn_flow::with_state(0, 0, DRIVE);
     check_order(&sys, drive, "drive region, eps = 0.4, W = 1.6");
 }
@@ -98,7 +98,7 @@ fn constant_stiffness_is_exact() {
     for &w in &[0.4, 0.9, 1.7] {
         for &b in &[0.0, 1.0] {
             let p = case_params("paper/fig04.json", &[("eps", 0.0), ("b", b), ("omega", w)]);
-            let sys = GearSystem::new(&p).unwrap();
+            let sys = GearSystem::new(&p.clone().into()).unwrap();
             let e5 = Eq5::of(&p);
             for &cells in &[1, 2, 3] {
                 let regions: &[(usize, i8)] = if b == 0.0 {
@@ -141,7 +141,7 @@ fn constant_stiffness_advance_is_exact() {
         "paper/fig04.json",
         &[("eps", 0.0), ("b", 0.0), ("omega", 1.3)],
     );
-    let sys = GearSystem::new(&p).unwrap();
+    let sys = GearSystem::new(&p.clone().into()).unwrap();
     let e5 = Eq5::of(&p);
     let mut eng = Engine::new(&sys, FlowOptions::default()).unwrap();
     let x0 = (0.4, 0.9);
@@ -169,7 +169,7 @@ fn cell_count_from_tolerance_meets_it() {
     let mut report = Vec::new();
     for (eps, w) in [(0.2, 0.5), (0.2, 1.2), (0.4, 2.0)] {
         let p = case_params("paper/fig04.json", &[("eps", eps), ("omega", w)]);
-        let sys = GearSystem::new(&p).unwrap();
+        let sys = GearSystem::new(&p.clone().into()).unwrap();
         let drive = geardyn_flow::with_state(0, 0, DRIVE);
         let reference = period_map(&sys, drive, MagnusOrder::Six, 8192);
         let scale = reference.amax().max(1.0);
@@ -205,7 +205,7 @@ fn chosen_cell_count_meets_tol_across_w() {
     let mut report = Vec::new();
     for w in [0.2, 0.7, 2.0] {
         let p = case_params("paper/fig04.json", &[("eps", 0.2), ("omega", w)]);
-        let sys = GearSystem::new(&p).unwrap();
+        let sys = GearSystem::new(&p.clone().into()).unwrap();
         let drive = geardyn_flow::with_state(0, 0, DRIVE);
         let reference = period_map(&sys, drive, MagnusOrder::Six, 8192);
         let scale = reference.amax().max(1.0);
@@ -256,7 +256,7 @@ fn hinted_cell_count_meets_tol_and_reuses_held_cells() {
     let mut kept = 0;
     for w in [0.2, 0.7, 2.0] {
         let p = case_params("paper/fig04.json", &[("eps", 0.2), ("omega", w)]);
-        let sys = GearSystem::new(&p).unwrap();
+        let sys = GearSystem::new(&p.clone().into()).unwrap();
         let drive = geardyn_flow::with_state(0, 0, DRIVE);
         let reference = period_map(&sys, drive, MagnusOrder::Six, 8192);
         let scale = reference.amax().max(1.0);

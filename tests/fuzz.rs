@@ -302,7 +302,7 @@ pub fn run_one(inp: &Input, budget: Option<Budget>) -> Result<Outcome, TestCaseE
                 r.state.iter().all(|x| x.is_finite()),
                 "non-finite state in {r:?}"
             );
-            if case.params.mesh.fm != 0.0 {
+            if case.params.get("fm").unwrap() != 0.0 {
                 prop_assert!(
                     r.dynamic_factor.is_some_and(f64::is_finite),
                     "dynamic factor {:?}",

@@ -34,16 +34,16 @@ fn floquet_exponent(
         .iter()
         .map(|l| l.norm())
         .fold(0.0, f64::max);
-    let t = k as f64 * 2.0 * std::f64::consts::PI / engine.system().params().mesh.omega;
+    let t = k as f64 * 2.0 * std::f64::consts::PI / engine.system().omega();
     mu.ln() / t
 }
 
 fn sys_period(sys: &GearSystem) -> f64 {
-    2.0 * std::f64::consts::PI / sys.params().mesh.omega
+    2.0 * std::f64::consts::PI / sys.omega()
 }
 
 fn steady(params: &Params) -> (GearSystem, SteadyOptions) {
-    let sys = GearSystem::new(params).unwrap();
+    let sys = GearSystem::new(&params.clone().into()).unwrap();
     let opts = SteadyOptions {
         tol: 1e-12,
         max_periods: 4000,
@@ -196,7 +196,7 @@ fn bifurcation_diagram_period_doubling_to_chaos() {
     // fig11, eps = 0.4, from the start (p + 2, p' + 2): period 3 at W = 1.40, period 6
     // at 1.45, chaos at 1.50 (docs/three-dof.md)
     let base = case_params("paper/fig11.json", &[("eps", 0.4)]);
-    let sys0 = GearSystem::new(&base).unwrap();
+    let sys0 = GearSystem::new(&base.clone().into()).unwrap();
     let mut x0 = sys0.static_state();
     x0[2] += 2.0;
     x0[5] += 2.0;
@@ -215,7 +215,7 @@ fn bifurcation_diagram_period_doubling_to_chaos() {
     let make = |w: f64| {
         let mut p = base.clone();
         p.mesh.omega = w;
-        GearSystem::new(&p).unwrap()
+        GearSystem::new(&p.clone().into()).unwrap()
     };
     let diagram = bifurcation_diagram(&[1.40, 1.45, 1.50], make, &x0, &opts).unwrap();
     let distinct = |v: &[f64]| {

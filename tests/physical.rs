@@ -75,7 +75,7 @@ fn kubo_table2() {
     assert_eq!(params.mesh.fah, vec![0.019]);
     assert_eq!(params.mesh.b, 1.0);
     assert_eq!(params.mesh.zeta, 0.1);
-    GearSystem::new(&params).unwrap();
+    GearSystem::new(&params.clone().into()).unwrap();
     case.to_case(1.0).unwrap();
 }
 
@@ -114,7 +114,7 @@ fn munro_table3_design_load() {
     assert_eq!(br.kappa11, 0.95);
     assert!((br.kappa13 - 6.8 / 31.1).abs() < 1e-14);
     assert!((params.mesh.b - 1.0).abs() < 1e-12);
-    GearSystem::new(&params).unwrap();
+    GearSystem::new(&params.clone().into()).unwrap();
 }
 
 #[test]

@@ -189,7 +189,7 @@ fn engine_no_nan_and_consistent_crossings() {
     let strategy = (pair(), -3.0..3.0f64, -2.0..2.0f64);
     let impacting = Cell::new(0u32);
     check("crossings", strategy, |(pair, p0, v0)| {
-        let sys = GearSystem::new(&pair.params(1.0, 0.0)).map_err(fail)?;
+        let sys = GearSystem::new(&pair.params(1.0, 0.0).clone().into()).map_err(fail)?;
         let mut engine = Engine::new(&sys, FlowOptions::default()).map_err(fail)?;
         let mut st = engine.state(&[p0, v0], 0).map_err(fail)?;
         let adv = engine
@@ -282,8 +282,8 @@ fn engine_no_nan_and_consistent_crossings() {
 #[test]
 fn odd_symmetry_of_the_forcing() {
     let (_, worst) = check("symmetry", pair(), |pair| {
-        let sys = GearSystem::new(&pair.params(1.0, 0.0)).map_err(fail)?;
-        let mir = GearSystem::new(&pair.params(-1.0, 0.0)).map_err(fail)?;
+        let sys = GearSystem::new(&pair.params(1.0, 0.0).clone().into()).map_err(fail)?;
+        let mir = GearSystem::new(&pair.params(-1.0, 0.0).clone().into()).map_err(fail)?;
         let x0 = sys.static_state();
         let xm: Vec<f64> = x0.iter().map(|v| -v).collect();
         let flow = FlowOptions::default();
@@ -344,7 +344,7 @@ fn energy_balance_over_a_steady_orbit() {
     let impacting = Cell::new(0u32);
     let (_, worst) = check("energy", pair(), |pair| {
         let params = pair.params(1.0, 0.0);
-        let sys = GearSystem::new(&params).map_err(fail)?;
+        let sys = GearSystem::new(&params.clone().into()).map_err(fail)?;
         let mut engine = Engine::new(&sys, FlowOptions::default()).map_err(fail)?;
         let (mut st, k) = steady(&mut engine, &sys.static_state())?;
         let adv = engine
@@ -417,7 +417,7 @@ fn p_samples(
     per: usize,
     count: usize,
 ) -> Result<Vec<f64>, TestCaseError> {
-    let t_period = 2.0 * PI / engine.system().params().mesh.omega;
+    let t_period = 2.0 * PI / engine.system().omega();
     let t0 = st.period_index as f64 * t_period + offset;
     let mut s = st.clone();
     let adv = engine
@@ -448,8 +448,8 @@ fn time_shift_invariance_of_the_steady_orbit() {
     let (_, worst) = check("time_shift", strategy, |(pair, theta)| {
         let t_period = 2.0 * PI / pair.omega;
         let tau = theta * t_period;
-        let sys = GearSystem::new(&pair.params(1.0, 0.0)).map_err(fail)?;
-        let shifted = GearSystem::new(&pair.params(1.0, tau)).map_err(fail)?;
+        let sys = GearSystem::new(&pair.params(1.0, 0.0).clone().into()).map_err(fail)?;
+        let shifted = GearSystem::new(&pair.params(1.0, tau).clone().into()).map_err(fail)?;
         let mut e0 = Engine::new(&sys, FlowOptions::default()).map_err(fail)?;
         let mut e1 = Engine::new(&shifted, FlowOptions::default()).map_err(fail)?;
         let (st0, k) = steady(&mut e0, &sys.static_state())?;

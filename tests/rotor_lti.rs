@@ -109,7 +109,7 @@ fn natural_frequencies_equal_matrix_eigenvalues() {
         ),
     ));
     for (name, p) in &cases {
-        let sys = GearSystem::new(p).unwrap();
+        let sys = GearSystem::new(&p.clone().into()).unwrap();
         let (m, k, c) = paper_matrices(p);
         let (m_inv, k_model, c_model) = sys.lti_matrices();
         assert!((m_inv * &m - DMatrix::<f64>::identity(3, 3)).amax() < 1e-15);
@@ -131,7 +131,9 @@ fn natural_frequencies_equal_matrix_eigenvalues() {
 fn paper_natural_frequencies() {
     // Figs 10-14: kappa_ii = 0.5, kappa_i3 = 0.25 (assumed)
     let p = case_params("paper/fig10.json", &[("eps", 0.0)]);
-    let w = GearSystem::new(&p).unwrap().natural_frequencies();
+    let w = GearSystem::new(&p.clone().into())
+        .unwrap()
+        .natural_frequencies();
     let (w1, w2) = coupled_pair(0.5, 0.25);
     println!("kappa11 = 0.5, kappa13 = 0.25: {w:?} (coupled {w1:.6}, {w2:.6})");
     assert!((w[0] - w1).abs() < 1e-12 && (w[2] - w2).abs() < 1e-12);
@@ -208,7 +210,7 @@ fn lti_steady_state_equals_complex_amplitude() {
         for ph in [0.0, 0.7] {
             let mut p = case_params("paper/fig10.json", &[("eps", 0.0), ("omega", w)]);
             p.mesh.fah_phases = vec![ph];
-            let sys = GearSystem::new(&p).unwrap();
+            let sys = GearSystem::new(&p.clone().into()).unwrap();
             let mut engine = Engine::new(&sys, FlowOptions::default()).unwrap();
             // the engine's fixed point of the one-period map: z(T) = Phi z(0) with
             // z = [x; aux], x = (I - Phi_xx)^-1 Phi_xa aux(0)
@@ -268,7 +270,7 @@ fn lti_march_to_steady_equals_complex_amplitude() {
     // the same from a march (transient decay) at the second coupled resonance
     let w = 1.3;
     let p = case_params("paper/fig10.json", &[("eps", 0.0), ("omega", w)]);
-    let sys = GearSystem::new(&p).unwrap();
+    let sys = GearSystem::new(&p.clone().into()).unwrap();
     let mut engine = Engine::new(&sys, FlowOptions::default()).unwrap();
     let st = engine.state(&sys.static_state(), 0).unwrap();
     let opts = SteadyOptions {

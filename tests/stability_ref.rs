@@ -37,7 +37,7 @@ fn check_flags_near(
     let mut opts = BranchOptions::default();
     opts.cont.ds_max = ds_max;
     opts.cont.ds = opts.cont.ds.min(ds_max);
-    let br = branch(params, "omega", from, to, &opts).unwrap();
+    let br = branch(&params.clone().into(), "omega", from, to, &opts).unwrap();
     let specials: Vec<f64> = br
         .special_points
         .iter()
@@ -94,7 +94,14 @@ fn period_doubling_stability_against_brute_force() {
     let near = check_flags_near(&p, (1.95, 2.4), SpecialKind::PeriodDoubling, 0.02, 0.005);
     assert!(near > 0, "no checked point has a radius in (1, 1.01]");
     // the located doubling: a real reference multiplier crosses -1 between its neighbours
-    let br = branch(&p, "omega", 1.95, 2.4, &BranchOptions::default()).unwrap();
+    let br = branch(
+        &p.clone().into(),
+        "omega",
+        1.95,
+        2.4,
+        &BranchOptions::default(),
+    )
+    .unwrap();
     let pd: Vec<_> = br
         .special_points
         .iter()
@@ -125,7 +132,14 @@ fn period_doubling_stability_against_brute_force() {
 #[test]
 fn neimark_sacker_of_rotor_against_brute_force() {
     let p = case_params("paper/fig11.json", &[("eps", 0.2)]);
-    let br = branch(&p, "omega", 0.50, 0.58, &BranchOptions::default()).unwrap();
+    let br = branch(
+        &p.clone().into(),
+        "omega",
+        0.50,
+        0.58,
+        &BranchOptions::default(),
+    )
+    .unwrap();
     let ns: Vec<_> = br
         .special_points
         .iter()

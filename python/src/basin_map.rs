@@ -53,7 +53,7 @@ pub fn basins(
     let doc = head("geardyn.basins", &case, &solver)?;
     let rest = json!({
         "options": bopts,
-        "omega": case.params.mesh.omega,
+        "omega": case.params.omega(),
         "x": xa,
         "y": ya,
         "status": "ok",

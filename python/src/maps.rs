@@ -1,5 +1,5 @@
 //! The two-parameter runs behind `floquet_map` and `chart`: the CLI's checks of the
-//! axes (every grid value through `Params::with`, named by the keyword it came from),
+//! axes (every grid value through `Model::with`, named by the keyword it came from),
 //! then the analysis, returning the CLI's document layout as JSON text.
 
 use crate::errors::Failure;
@@ -8,7 +8,7 @@ use crate::{Opts, Sets};
 use geardyn_analysis::floquet_map::{check_axes, floquet_map as run_map};
 use geardyn_analysis::regime::{check_grid_points, regime_rows, RegimeOptions, MAX_GRID_POINTS};
 use geardyn_analysis::{trace_curves, CurveOptions};
-use geardyn_model::Params;
+use geardyn_model::Model;
 use geardyn_stability::{Axis, MapOptions, MAX_AXIS_POINTS};
 use serde_json::json;
 
@@ -21,7 +21,7 @@ fn input(msg: String) -> Failure {
 
 /// The axis of keyword `flag`, validated (points, finite and increasing range) and its
 /// name checked to be a parameter of the case.
-fn axis(flag: &str, a: &AxisArg, params: &Params, max: usize) -> Result<Axis, Failure> {
+fn axis(flag: &str, a: &AxisArg, params: &Model, max: usize) -> Result<Axis, Failure> {
     let ax = Axis::new(&a.0, a.1, a.2, a.3);
     ax.validate(flag, max).map_err(|e| input(e.to_string()))?;
     params

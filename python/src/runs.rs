@@ -19,12 +19,9 @@ fn input(msg: String) -> Failure {
 /// The case with its overrides, checked to have damping (a steady state needs it).
 pub(crate) fn steady_case(case: &str, sets: &Sets) -> Result<Case, Failure> {
     let case = resolve(case, sets)?;
-    if case.params.mesh.zeta <= 0.0 {
-        return Err(input(format!(
-            "invalid parameter `zeta` = {}: must be > 0 for a steady state (an undamped system never settles)",
-            case.params.mesh.zeta
-        )));
-    }
+    case.params
+        .check_damped()
+        .map_err(|e| input(e.to_string()))?;
     Ok(case)
 }
 

@@ -93,7 +93,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let mut points = Vec::with_capacity(order.len());
         for &w in &order {
             let mut p = case.params.clone();
-            p.mesh.omega = w;
+            p.set("omega", w)?;
             let sys = GearSystem::new(&p)?;
             let t_setup = Instant::now();
             let mut eng = Engine::new(&sys, flow.clone())?;

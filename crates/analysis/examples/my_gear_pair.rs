@@ -31,7 +31,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
 
     let (from, to) = (0.4, 1.4);
     let opts = BranchOptions::default();
-    let br = branch(&params, "omega", from, to, &opts)?;
+    let br = branch(&params.clone().into(), "omega", from, to, &opts)?;
     println!(
         "branch in W over [{from}, {to}]: {} points, status {:?}",
         br.points.len(),
@@ -46,7 +46,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         );
     }
 
-    let js = jumps(&params, from, to, &opts)?;
+    let js = jumps(&params.clone().into(), from, to, &opts)?;
     if js.jumps.is_empty() {
         println!("no jumps in [{from}, {to}]");
     }

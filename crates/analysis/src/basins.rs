@@ -38,7 +38,7 @@ use geardyn_cont::palc::solve_at;
 use geardyn_cont::shooting::{newton, NewtonOptions};
 use geardyn_cont::ContError;
 use geardyn_flow::{Engine, FlowOptions, Periodicity, PwlSystem, Record, SteadyOptions};
-use geardyn_model::{GearSystem, Params};
+use geardyn_model::{GearSystem, Model};
 use nalgebra::DVector;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -196,7 +196,7 @@ pub fn initial_state(sys: &GearSystem, (ix, iy): (usize, usize), xv: f64, yv: f6
 /// # Errors
 /// [`PointFailure`] for the first point that fails (or for the row's setup, at `i = 0`).
 pub fn basin_row(
-    params: &Params,
+    params: &Model,
     x: &GridAxis,
     y: &GridAxis,
     j: usize,
@@ -227,7 +227,7 @@ pub fn basin_row(
     };
     let sys = GearSystem::new(params).map_err(|e| fail(0, e.into()))?;
     let axes = axis_indices(&sys, x, y).map_err(|e| fail(0, e))?;
-    let wrap = AnalysisError::flow(params.mesh.omega);
+    let wrap = AnalysisError::flow(params.omega());
     let mut engine = Engine::new(&sys, opts.flow.clone()).map_err(|e| fail(0, wrap(e)))?;
     let mut points = Vec::with_capacity(xs.len());
     for (i, &xv) in xs.iter().enumerate() {
@@ -267,7 +267,7 @@ fn march_point(
 /// The rows `rows` of the basin grid, in parallel (rayon), in the order given;
 /// `progress` is called after each row.
 pub fn basin_rows(
-    params: &Params,
+    params: &Model,
     x: &GridAxis,
     y: &GridAxis,
     rows: &[usize],
@@ -364,7 +364,7 @@ fn same_class(p: &BasinPoint, a: &BasinAttractor, tol: f64) -> bool {
 /// # Errors
 /// [`ContError::InvalidOption`] when the rows are not a complete grid; model errors.
 pub fn group(
-    params: &Params,
+    params: &Model,
     rows: &[BasinRow],
     opts: &BasinOptions,
 ) -> Result<Basins, AnalysisError> {
@@ -424,12 +424,12 @@ pub fn group(
 
 /// The Newton shot on the `k`-period map from the attractor's marched state.
 fn confirm(
-    params: &Params,
+    params: &Model,
     a: &mut BasinAttractor,
     k: usize,
     opts: &BasinOptions,
 ) -> Result<(), AnalysisError> {
-    let omega = params.mesh.omega;
+    let omega = params.omega();
     let mut prob = GearProblem::new(params, "omega", opts.flow.clone())?;
     let x = DVector::from_column_slice(&a.orbit[0]);
     let sol = match newton(&mut prob, &x, k, &opts.newton) {
@@ -475,7 +475,7 @@ pub struct OrbitAt {
     pub multipliers: Vec<[f64; 2]>,
 }
 
-/// The period-1 orbits at `params.mesh.omega` on the branch in W over `range` (which
+/// The period-1 orbits at `params.omega()` on the branch in W over `range` (which
 /// must contain it): wherever two consecutive branch points straddle W, the state
 /// interpolated linearly between them is corrected by Newton at W. Orbits found twice
 /// (a branch point at W exactly, or two brackets converging to one orbit) are kept
@@ -484,11 +484,11 @@ pub struct OrbitAt {
 /// # Errors
 /// Bad parameters or options, no starting orbit, a failed correction.
 pub fn orbits_at(
-    params: &Params,
+    params: &Model,
     range: (f64, f64),
     opts: &BasinOptions,
 ) -> Result<Vec<OrbitAt>, AnalysisError> {
-    let omega = params.mesh.omega;
+    let omega = params.omega();
     let bopts = BranchOptions {
         flow: opts.flow.clone(),
         steady: opts.steady.clone(),

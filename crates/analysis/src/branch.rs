@@ -15,7 +15,7 @@ use geardyn_cont::{
 };
 use geardyn_flow::{FlowOptions, SteadyOptions};
 use geardyn_model::Contact;
-use geardyn_model::Params;
+use geardyn_model::Model;
 use nalgebra::DVector;
 use serde::ser::SerializeMap;
 use serde::{Deserialize, Serialize, Serializer};
@@ -316,7 +316,7 @@ pub fn start_orbit(
 /// # Errors
 /// Bad parameters or options, no starting orbit.
 pub fn core_branch(
-    params: &Params,
+    params: &Model,
     name: &str,
     from: f64,
     to: f64,
@@ -360,7 +360,7 @@ pub fn core_branch(
 /// # Errors
 /// Bad parameters or options, or no periodic orbit at `from`.
 pub fn branch(
-    params: &Params,
+    params: &Model,
     name: &str,
     from: f64,
     to: f64,
@@ -376,7 +376,7 @@ pub fn branch(
 /// # Errors
 /// [`ContError::NoStart`] when the switch fails; bad parameters.
 pub fn period_doubling_branch(
-    params: &Params,
+    params: &Model,
     name: &str,
     pd: &SpecialPoint,
     period: usize,
@@ -415,7 +415,7 @@ pub fn period_doubling_branch(
 /// An odd period, no starting orbit, no period doubling on the period-`m` branch, or a
 /// switch that does not land on a period-`2m` orbit ([`ContError::NoStart`]).
 pub fn branch_from_pd(
-    params: &Params,
+    params: &Model,
     name: &str,
     near: f64,
     from: f64,

@@ -19,7 +19,7 @@ use geardyn_cont::floquet::multipliers;
 use geardyn_cont::shooting::{correct, fixed_normal, NewtonOptions};
 use geardyn_cont::{ContError, CoreBranch, PeriodicProblem, Stop};
 use geardyn_model::Contact;
-use geardyn_model::Params;
+use geardyn_model::Model;
 use nalgebra::DVector;
 use serde::{Deserialize, Serialize};
 
@@ -238,7 +238,7 @@ impl CurveOptions {
 /// # Errors
 /// Bad names, parameters or state length; engine failures.
 pub fn test_function(
-    params: &Params,
+    params: &Model,
     names: (&str, &str),
     u: &[f64],
     kind: CurveKind,
@@ -265,7 +265,7 @@ pub fn test_function(
 /// Trace, in the rectangle x in [x.1, x.2], y in [y.1, y.2], every curve of special points
 /// (fold, period doubling, Neimark–Sacker, grazing) of the period-1 branch, seeded from
 /// one-parameter branches in x at a few y values, plus the codimension-two points on them.
-/// Parameter names are those of `Params::set` ("omega", "eps", "fm", "fah", "zeta", "b",
+/// Parameter names are those of `Model::set` ("omega", "eps", "fm", "fah", "zeta", "b",
 /// "load_ratio", ...).
 ///
 /// Each seed special point is followed in both directions until the curve leaves the
@@ -277,7 +277,7 @@ pub fn test_function(
 /// # Errors
 /// Bad options, parameter names or rectangle.
 pub fn trace_curves(
-    params: &Params,
+    params: &Model,
     x: (&str, f64, f64),
     y: (&str, f64, f64),
     opts: &CurveOptions,

@@ -1,16 +1,16 @@
 //! Floquet maps of gear cases: one region of a [`GearSystem`] as a
-//! [`geardyn_stability::LtvFamily`] in two named parameters of [`Params::set`].
+//! [`geardyn_stability::LtvFamily`] in two named parameters of [`Model::set`].
 //!
 //! The affine parts `A0`, `A1` are the physical block of the system's own split
 //! ([`PwlSystem::affine_parts`]); the excitation is the mesh frequency and the stiffness
 //! harmonics. The matrices are built at a probe excitation (`eps = 0.5`, one harmonic)
 //! since they do not depend on it, so a map may reach `sum |eps_r| = 1`, the edge of the
 //! Ince–Strutt chart the default axis ends at. Every grid value goes through
-//! [`Params::with`] first ([`check_axes`]).
+//! [`Model::with`] first ([`check_axes`]).
 
 use crate::{AnalysisError, AxisValueError};
 use geardyn_flow::{uniform_region, PwlSystem, Region, DRIVE};
-use geardyn_model::{GearSystem, ModelError, Params};
+use geardyn_model::{GearSystem, Model, ModelError, Params};
 use geardyn_stability::{
     Axis, Excitation, FloquetMap, LtvFamily, LtvMatrices, MapLine, MapOptions, Monodromy,
     StabilityError,
@@ -37,13 +37,13 @@ fn system_error(e: ModelError) -> StabilityError {
 ///
 /// # Errors
 /// Invalid parameters (other than the stiffness harmonics), a region out of range.
-pub fn ltv_parts(params: &Params, region: Option<Region>) -> Result<LtvMatrices, StabilityError> {
-    let mut probe = params.clone();
+pub fn ltv_parts(params: &Model, region: Option<Region>) -> Result<LtvMatrices, StabilityError> {
+    let mut probe = paper_of(params).map_err(system_error)?.clone();
     probe.mesh.omega = 1.0;
     probe.mesh.eps = 0.5;
     probe.mesh.eps_ratios = vec![1.0];
     probe.mesh.eps_phases = vec![0.0];
-    let sys = GearSystem::new(&probe).map_err(system_error)?;
+    let sys = GearSystem::paper(&probe).map_err(system_error)?;
     let region = match region {
         Some(r) if r >= sys.n_regions() => {
             return Err(StabilityError::InvalidRegion {
@@ -67,19 +67,30 @@ pub fn ltv_parts(params: &Params, region: Option<Region>) -> Result<LtvMatrices,
 }
 
 /// The mesh frequency and stiffness harmonics of `params`.
-pub fn excitation(params: &Params) -> Excitation {
-    let (e, phases) = params.stiffness_harmonics().unzip();
-    Excitation {
-        omega: params.mesh.omega,
+///
+/// # Errors
+/// A case that is not one of the paper's models.
+pub fn excitation(params: &Model) -> Result<Excitation, ModelError> {
+    let (e, phases) = paper_of(params)?.stiffness_harmonics().unzip();
+    Ok(Excitation {
+        omega: params.omega(),
         e,
         phases,
-    }
+    })
+}
+
+/// The paper's parameters of a map's case.
+fn paper_of(params: &Model) -> Result<&Params, ModelError> {
+    params.require_paper(
+        "a Floquet map",
+        "its kernels take the paper's 1-DOF and 3-DOF models with Fourier stiffness",
+    )
 }
 
 /// A gear case's region over the plane of two named parameters.
 #[derive(Debug, Clone)]
 pub struct GearFamily<'a> {
-    base: &'a Params,
+    base: &'a Model,
     names: [String; 2],
     region: Option<Region>,
     base_parts: LtvMatrices,
@@ -91,7 +102,7 @@ impl<'a> GearFamily<'a> {
     /// # Errors
     /// Unknown parameter names, invalid parameters, a region out of range.
     pub fn new(
-        params: &'a Params,
+        params: &'a Model,
         x_name: &str,
         y_name: &str,
         region: Option<Region>,
@@ -106,7 +117,7 @@ impl<'a> GearFamily<'a> {
         })
     }
 
-    fn params_at(&self, x: f64, y: f64) -> Result<Params, StabilityError> {
+    fn params_at(&self, x: f64, y: f64) -> Result<Model, StabilityError> {
         // grid values are checked by `check_axes`; boundary refinement evaluates between
         // them, where the same rules hold
         let mut p = self.base.clone();
@@ -121,7 +132,7 @@ impl LtvFamily for GearFamily<'_> {
         ltv_parts(&self.params_at(x, y)?, self.region)
     }
     fn excitation(&self, x: f64, y: f64) -> Result<Excitation, StabilityError> {
-        Ok(excitation(&self.params_at(x, y)?))
+        excitation(&self.params_at(x, y)?).map_err(system_error)
     }
     fn base(&self) -> Result<LtvMatrices, StabilityError> {
         Ok(self.base_parts.clone())
@@ -131,28 +142,31 @@ impl LtvFamily for GearFamily<'_> {
     }
 }
 
-/// `params` with `name = value` by [`Params::with`], except that the stiffness may reach
+/// `params` with `name = value` by [`Model::with`], except that the stiffness may reach
 /// zero (`sum |eps_r| = 1`, the Ince–Strutt chart's edge) when every other rule holds.
-fn map_point(params: &Params, name: &str, value: f64) -> Result<Params, ModelError> {
+fn map_point(params: &Model, name: &str, value: f64) -> Result<Model, ModelError> {
     let e = match params.with(name, value) {
         Ok(p) => return Ok(p),
         Err(e) => e,
     };
     let mut p = params.clone();
     p.set(name, value)?;
-    let swing: f64 = p.stiffness_harmonics().map(|(e, _)| e.abs()).sum();
+    let swing: f64 = paper_of(&p)?
+        .stiffness_harmonics()
+        .map(|(e, _)| e.abs())
+        .sum();
     if swing == 1.0 && p.with("eps", 0.0).is_ok() {
         return Ok(p);
     }
     Err(e)
 }
 
-/// Every value of both axes through [`Params::with`], with the other axis at each of its
+/// Every value of both axes through [`Model::with`], with the other axis at each of its
 /// end points: an [`AxisValueError`] naming the flag of the first bad one.
 ///
 /// # Errors
 /// As said.
-pub fn check_axes(params: &Params, axes: [(&str, &Axis); 2]) -> Result<(), AnalysisError> {
+pub fn check_axes(params: &Model, axes: [(&str, &Axis); 2]) -> Result<(), AnalysisError> {
     for k in 0..2 {
         let ((flag, ax), (other_flag, other)) = (axes[k], axes[1 - k]);
         for end in [other.from, other.to] {
@@ -175,7 +189,7 @@ pub fn check_axes(params: &Params, axes: [(&str, &Axis); 2]) -> Result<(), Analy
 /// # Errors
 /// As [`GearFamily::new`] and [`geardyn_stability::floquet_map`].
 pub fn floquet_map(
-    params: &Params,
+    params: &Model,
     x: &Axis,
     y: &Axis,
     opts: &MapOptions,
@@ -189,7 +203,7 @@ pub fn floquet_map(
 /// # Errors
 /// As [`floquet_map`].
 pub fn floquet_map_lines(
-    params: &Params,
+    params: &Model,
     x: &Axis,
     y: &Axis,
     opts: &MapOptions,
@@ -206,7 +220,7 @@ pub fn floquet_map_lines(
 /// # Errors
 /// As [`floquet_map`].
 pub fn floquet_map_from_lines(
-    params: &Params,
+    params: &Model,
     x: &Axis,
     y: &Axis,
     opts: &MapOptions,
@@ -224,9 +238,13 @@ pub fn floquet_map_from_lines(
 /// # Errors
 /// Invalid parameters or region, tolerance not reached, non-finite result.
 pub fn monodromy(
-    params: &Params,
+    params: &Model,
     region: Option<Region>,
     tol: f64,
 ) -> Result<Monodromy, StabilityError> {
-    geardyn_stability::monodromy(&ltv_parts(params, region)?, &excitation(params), tol)
+    geardyn_stability::monodromy(
+        &ltv_parts(params, region)?,
+        &excitation(params).map_err(system_error)?,
+        tol,
+    )
 }

@@ -7,7 +7,7 @@ use crate::problem::GearSummary;
 use crate::AnalysisError;
 use geardyn_cont::{ContError, CoreBranch, SpecialKind, Stop};
 use geardyn_model::Contact;
-use geardyn_model::{GearSystem, Params};
+use geardyn_model::{GearSystem, Model};
 use serde::{Deserialize, Serialize};
 
 /// Where a frequency sweep jumps.
@@ -61,7 +61,7 @@ pub struct Jumps {
 /// # Errors
 /// Model or engine failures of the landing simulation.
 pub fn jumps_of(
-    params: &Params,
+    params: &Model,
     core: &CoreBranch<GearSummary>,
     opts: &BranchOptions,
 ) -> Result<Vec<Jump>, AnalysisError> {
@@ -79,8 +79,9 @@ pub fn jumps_of(
         let omega = sp.point.param;
         let omega_after = omega + dir * opts.jump_offset;
         let mut p = params.clone();
-        p.mesh.omega = omega_after;
-        let sys = GearSystem::new(&p).map_err(|e| ContError::model(omega_after, e))?;
+        let model_err = |e| ContError::model(omega_after, e);
+        p.set("omega", omega_after).map_err(model_err)?;
+        let sys = GearSystem::new(&p).map_err(model_err)?;
         let (_, periodicity, after) = land(&sys, sp.point.x.as_slice(), opts)?;
         out.push(Jump {
             kind: if dir > 0.0 {
@@ -110,7 +111,7 @@ pub fn jumps_of(
 /// # Errors
 /// As [`branch`](crate::branch()), and failures of the landing simulation.
 pub fn jumps(
-    params: &Params,
+    params: &Model,
     from: f64,
     to: f64,
     opts: &BranchOptions,

@@ -110,14 +110,14 @@ fn shoot(
     newton_opts: &NewtonOptions,
 ) -> (Option<(DVector<f64>, usize, f64)>, usize) {
     let sys = engine.system();
-    let omega = sys.params().mesh.omega;
+    let omega = sys.omega();
     let n = sys.n_phys();
     // the shot at this W with the march's cell count and cells
     let flow = FlowOptions {
         cells: Some(engine.n_cells()),
         ..engine.options().clone()
     };
-    let Ok(mut prob) = GearProblem::new(sys.params(), "omega", flow) else {
+    let Ok(mut prob) = GearProblem::new(sys.model(), "omega", flow) else {
         return (None, 0);
     };
     let props = engine.take_propagators();
@@ -217,7 +217,7 @@ pub(crate) fn land(
     x0: &[f64],
     opts: &BranchOptions,
 ) -> Result<(Vec<f64>, Periodicity, GearSummary), ContError> {
-    let omega = sys.params().mesh.omega;
+    let omega = sys.omega();
     let wrap = |source| ContError::Flow {
         param: omega,
         source,
@@ -236,7 +236,7 @@ pub(crate) fn land(
             cells: Some(engine.n_cells()),
             ..opts.flow.clone()
         };
-        let mut prob = GearProblem::new(sys.params(), "omega", flow)?;
+        let mut prob = GearProblem::new(sys.model(), "omega", flow)?;
         let props = engine.take_propagators();
         prob.held = Some((omega, props.clone()));
         engine.reuse_propagators(props);

@@ -4,7 +4,7 @@
 use crate::problem::GearProblem;
 use geardyn_cont::{ContError, PeriodicProblem, PlaneProblem};
 use geardyn_flow::{Engine, FlowOptions, PwlSystem, Record};
-use geardyn_model::{GearSystem, Params};
+use geardyn_model::{GearSystem, Model};
 use nalgebra::{DMatrix, DVector};
 
 fn flow_err(param: f64) -> impl Fn(geardyn_flow::FlowError) -> ContError {
@@ -15,7 +15,7 @@ fn flow_err(param: f64) -> impl Fn(geardyn_flow::FlowError) -> ContError {
 /// chart), as a [`PlaneProblem`].
 #[derive(Debug, Clone)]
 pub struct Plane {
-    base: Params,
+    base: Model,
     names: [String; 2],
     flow: FlowOptions,
     cells: Option<usize>,
@@ -23,11 +23,11 @@ pub struct Plane {
 }
 
 impl Plane {
-    /// The plane of the parameters `x` and `y` (names of [`Params::set`]) at `params`.
+    /// The plane of the parameters `x` and `y` (names of [`Model::set`]) at `params`.
     ///
     /// # Errors
     /// [`ContError::Model`] for an unknown name or invalid parameters.
-    pub fn new(params: &Params, x: &str, y: &str, flow: &FlowOptions) -> Result<Self, ContError> {
+    pub fn new(params: &Model, x: &str, y: &str, flow: &FlowOptions) -> Result<Self, ContError> {
         let sys = GearSystem::new(params).map_err(|e| ContError::model(f64::NAN, e))?;
         for name in [x, y] {
             params
@@ -57,7 +57,7 @@ impl Plane {
     ///
     /// # Errors
     /// [`ContError::Model`] for a value the model rejects.
-    pub fn params_at(&self, a: f64, b: f64) -> Result<Params, ContError> {
+    pub fn params_at(&self, a: f64, b: f64) -> Result<Model, ContError> {
         let mut p = self.base.clone();
         // `load_ratio` reads fah1: set it after the other parameter
         let order = if self.names[0] == "load_ratio" {

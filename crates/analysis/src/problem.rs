@@ -1,12 +1,12 @@
 //! The gear models as a [`PeriodicProblem`]: a [`GearSystem`] in any scalar parameter
-//! (by name, through [`Params::set`]), with the cell count chosen at accepted points and
+//! (by name, through [`Model::set`]), with the cell count chosen at accepted points and
 //! the cell propagators reused between the evaluations at one parameter value.
 
 use crate::orbit::measure;
 use geardyn_cont::{ContError, OrbitInfo, PeriodicProblem, Propagation};
 use geardyn_flow::{Engine, FlowOptions, Propagators, PwlSystem, Record};
 use geardyn_model::Contact;
-use geardyn_model::{GearSystem, Params};
+use geardyn_model::{GearSystem, Model};
 use nalgebra::DVector;
 
 /// Measures of a gear orbit.
@@ -29,7 +29,7 @@ pub struct GearSummary {
 /// A gear model as a [`PeriodicProblem`] in the parameter `name`.
 #[derive(Debug, Clone)]
 pub struct GearProblem {
-    params: Params,
+    params: Model,
     name: String,
     value: f64,
     sys: GearSystem,
@@ -43,11 +43,11 @@ pub struct GearProblem {
 }
 
 impl GearProblem {
-    /// The problem at `params`, continued in `name` (any name of [`Params::set`]).
+    /// The problem at `params`, continued in `name` (any name of [`Model::set`]).
     ///
     /// # Errors
     /// [`ContError::Model`] for an unknown name or invalid parameters.
-    pub fn new(params: &Params, name: &str, flow: FlowOptions) -> Result<Self, ContError> {
+    pub fn new(params: &Model, name: &str, flow: FlowOptions) -> Result<Self, ContError> {
         let value = params
             .get(name)
             .map_err(|e| ContError::model(f64::NAN, e))?;
@@ -73,7 +73,7 @@ impl GearProblem {
     }
 
     /// The parameters at the current value.
-    pub fn params(&self) -> &Params {
+    pub fn params(&self) -> &Model {
         &self.params
     }
 

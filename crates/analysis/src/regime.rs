@@ -1,7 +1,7 @@
 //! Regime grids: the response regime of every cell of a two-parameter grid, by brute
 //! force. For each row `y = y_j`, the parameter `x` is swept up and down over the grid
 //! values, each point marched to its steady state from the previous point's final state
-//! (the paper's sweep method, for any parameter name of [`Params::set`]). A cell is
+//! (the paper's sweep method, for any parameter name of [`Model::set`]). A cell is
 //! classified by the two attractors reached at it:
 //!
 //! - **contact**: the most severe contact pattern of the two (`no_impact` <
@@ -21,7 +21,7 @@ use crate::response::{Contact, Response};
 use crate::sweep::{sweep, SweepFailure, SweepSpec};
 use crate::AnalysisError;
 use geardyn_flow::{FlowOptions, Periodicity, SteadyOptions};
-use geardyn_model::Params;
+use geardyn_model::Model;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -30,7 +30,7 @@ pub const MAX_GRID_POINTS: usize = 2000;
 
 /// One grid axis: the workspace's one axis type ([`geardyn_stability::Axis`]: `n`
 /// equally spaced values of parameter `name` from `from` to `to`, both included), here
-/// with `name` a parameter of [`Params::set`] and `n` in 2 ..= [`MAX_GRID_POINTS`].
+/// with `name` a parameter of [`Model::set`] and `n` in 2 ..= [`MAX_GRID_POINTS`].
 pub type GridAxis = geardyn_stability::Axis;
 
 /// Settings of a regime grid.
@@ -207,7 +207,7 @@ pub struct RowFailure {
 // the failure carries the row's sweeps so far; one per row, so its size costs nothing
 #[allow(clippy::result_large_err)]
 pub fn regime_row(
-    params: &Params,
+    params: &Model,
     x: &GridAxis,
     y: &GridAxis,
     j: usize,
@@ -258,7 +258,7 @@ pub fn regime_row(
 /// The rows `rows` of the regime grid, in parallel (rayon), in the order given;
 /// `progress` is called after each row.
 pub fn regime_rows(
-    params: &Params,
+    params: &Model,
     x: &GridAxis,
     y: &GridAxis,
     rows: &[usize],
@@ -303,14 +303,14 @@ pub enum GridCheckFailure {
     },
 }
 
-/// Every grid value through [`Params::with`], and positive damping (a regime grid needs
+/// Every grid value through [`Model::with`], and positive damping (a regime grid needs
 /// steady states): each axis's values with the other axis at its first value, then every
 /// point. The front ends name the failure with their own flags.
 ///
 /// # Errors
 /// The first [`GridCheckFailure`].
 pub fn check_grid_points(
-    params: &Params,
+    params: &Model,
     x: &GridAxis,
     y: &GridAxis,
 ) -> Result<(), GridCheckFailure> {
@@ -319,13 +319,7 @@ pub fn check_grid_points(
             .with(sets[0].0, sets[0].1)
             .and_then(|p| p.with(sets[1].0, sets[1].1))
             .map_err(|e| e.to_string())?;
-        if p.mesh.zeta <= 0.0 {
-            return Err(format!(
-                "invalid parameter `zeta` = {}: must be > 0 for a steady state (an undamped system never settles)",
-                p.mesh.zeta
-            ));
-        }
-        Ok(())
+        p.check_damped().map_err(|e| e.to_string())
     };
     for (on_x, ax, other) in [(true, x, y), (false, y, x)] {
         for value in ax.values() {

@@ -101,7 +101,7 @@ pub fn measure_orbit(
         },
     )?;
     let coords: Vec<usize> = (0..sys.dof()).collect();
-    let fm = sys.params().mesh.fm;
+    let fm = sys.mean_mesh_force();
     let force = |t: f64, z: &nalgebra::DVector<f64>| sys.mesh_force(t, z);
     let (stats, fmax) = coordinate_stats(engine, &adv.segments, &coords, Some(&force))?;
     let contact = contact_of(sys, adv.segments.iter().map(|s| s.region));
@@ -141,7 +141,7 @@ pub fn steady_response_near(
     steady: &SteadyOptions,
     hint: Option<usize>,
 ) -> Result<(Response, usize), AnalysisError> {
-    let wrap = AnalysisError::flow(sys.params().mesh.omega);
+    let wrap = AnalysisError::flow(sys.omega());
     let mut engine = match hint {
         Some(h) => Engine::new_near(sys, flow.clone(), h, None),
         None => Engine::new(sys, flow.clone()),
@@ -337,7 +337,7 @@ pub fn response_of(
         (None, None)
     };
     Response {
-        omega: sys.params().mesh.omega,
+        omega: sys.omega(),
         periodicity,
         periods_run,
         residual,

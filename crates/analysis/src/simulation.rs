@@ -40,7 +40,7 @@ pub fn simulate(
     solver: &Solver,
     spec: HistorySpec,
 ) -> Result<Simulation, AnalysisError> {
-    let wrap = AnalysisError::flow(sys.params().mesh.omega);
+    let wrap = AnalysisError::flow(sys.omega());
     let mut engine = Engine::new(sys, solver.flow.clone()).map_err(&wrap)?;
     let start = engine.state(x0, 0).map_err(&wrap)?;
     let (steady, end) = steady_on(&mut engine, start.clone(), &solver.steady).map_err(&wrap)?;

@@ -1,6 +1,6 @@
 //! Carry-sweeps: one parameter stepped over a list of values, each point marched to its
 //! steady state from the previous point's final state (the paper's method), for any
-//! parameter name of [`Params::set`], on the generic carry-sweep of
+//! parameter name of [`Model::set`], on the generic carry-sweep of
 //! [`geardyn_flow::sweep`]. On a failed point a sweep stops ([`sweep`]), or records it
 //! and restarts from the static state ([`sweep_skipping`]).
 
@@ -8,7 +8,7 @@ use crate::response::{steady_response_near, Response};
 use crate::AnalysisError;
 use geardyn_flow::sweep::{carry, Interrupted};
 use geardyn_flow::{FlowOptions, SteadyOptions};
-use geardyn_model::{GearSystem, ModelError, Params, OMEGA_MAX};
+use geardyn_model::{GearSystem, Model, ModelError, OMEGA_MAX};
 
 fn field(field: &str, value: f64, rule: &str) -> ModelError {
     ModelError::InvalidField {
@@ -63,8 +63,8 @@ pub fn grid(from: f64, to: f64, step: f64) -> Result<Vec<f64>, ModelError> {
 #[derive(Debug, Clone, Copy)]
 pub struct SweepSpec<'a> {
     /// The fixed parameters.
-    pub params: &'a Params,
-    /// A parameter name of [`Params::set`].
+    pub params: &'a Model,
+    /// A parameter name of [`Model::set`].
     pub param: &'a str,
     /// Engine options of every march.
     pub flow: &'a FlowOptions,

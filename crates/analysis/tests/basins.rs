@@ -23,11 +23,11 @@ fn opts() -> BasinOptions {
 
 fn map(params: &Params, x: &GridAxis, y: &GridAxis) -> Basins {
     let rows: Vec<usize> = (0..y.n).collect();
-    let rows: Vec<_> = basin_rows(params, x, y, &rows, &opts(), &|| {})
+    let rows: Vec<_> = basin_rows(&params.clone().into(), x, y, &rows, &opts(), &|| {})
         .into_iter()
         .map(|r| r.unwrap_or_else(|f| panic!("{f}")))
         .collect();
-    group(params, &rows, &opts()).expect("grouping")
+    group(&params.clone().into(), &rows, &opts()).expect("grouping")
 }
 
 /// The period-1 orbits at W on the continuation branch over W 0.2 .. 2, each corrected
@@ -35,7 +35,8 @@ fn map(params: &Params, x: &GridAxis, y: &GridAxis) -> Basins {
 /// their stability.
 fn branch_orbits(params: &Params) -> Vec<(Vec<f64>, bool)> {
     let br = common::w_branch(params, 0.2, 2.0);
-    let mut prob = GearProblem::new(params, "omega", FlowOptions::default()).expect("problem");
+    let mut prob =
+        GearProblem::new(&params.clone().into(), "omega", FlowOptions::default()).expect("problem");
     let mut out: Vec<(Vec<f64>, bool)> = Vec::new();
     for w in br.points.windows(2) {
         let (a, b) = (&w[0], &w[1]);
@@ -173,8 +174,15 @@ fn rows_do_not_depend_on_the_split() {
     let params = common::fig04(0.2).with("omega", W).expect("W");
     let x = GridAxis::new("p", 0.0, 1.9, 5);
     let y = GridAxis::new("dp", -0.2, 0.3, 4);
-    let all = basin_rows(&params, &x, &y, &[0, 1, 2, 3], &opts(), &|| {});
-    let odd = basin_rows(&params, &x, &y, &[3, 1], &opts(), &|| {});
+    let all = basin_rows(
+        &params.clone().into(),
+        &x,
+        &y,
+        &[0, 1, 2, 3],
+        &opts(),
+        &|| {},
+    );
+    let odd = basin_rows(&params.clone().into(), &x, &y, &[3, 1], &opts(), &|| {});
     let (all, odd): (Vec<_>, Vec<_>) = (
         all.into_iter().map(|r| r.expect("row")).collect(),
         odd.into_iter().map(|r| r.expect("row")).collect(),

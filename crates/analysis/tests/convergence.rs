@@ -9,7 +9,7 @@ fn folds(eps: f64, tol: f64) -> Vec<f64> {
     let params = common::fig04(eps);
     let mut opts = BranchOptions::default();
     opts.flow.tol = tol;
-    let br = core_branch(&params, "omega", 0.5, 0.9, &opts).unwrap();
+    let br = core_branch(&params.clone().into(), "omega", 0.5, 0.9, &opts).unwrap();
     common::kinds(&br, SpecialKind::Fold)
 }
 

@@ -29,7 +29,7 @@ fn with(params: &Params, name: &str, v: f64) -> Params {
 /// One-parameter special points of `kind` in W over [a, b] at `eps`.
 fn one_param(params: &Params, eps: f64, a: f64, b: f64, kind: SpecialKind) -> Vec<f64> {
     let br = core_branch(
-        &with(params, "eps", eps),
+        &with(params, "eps", eps).clone().into(),
         "omega",
         a,
         b,
@@ -54,7 +54,7 @@ fn fig04_fold_curve_passes_through_the_one_parameter_folds() {
     let levels = [0.0, 0.1, 0.2, 0.3];
     // seeds away from the checked levels: the crossings there come from the curve
     let set = trace_curves(
-        &params,
+        &params.clone().into(),
         ("omega", 0.2, 2.0),
         ("eps", 0.0, 0.5),
         &opts(&[CurveKind::Fold], &[0.05, 0.35], &levels),
@@ -95,7 +95,11 @@ fn fig04_fold_curve_passes_through_the_one_parameter_folds() {
 
 fn fig06() -> Params {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/paper/fig06.json");
-    geardyn_model::Case::load(path).unwrap().params
+    geardyn_model::Case::load(path)
+        .unwrap()
+        .params
+        .into_paper()
+        .unwrap()
 }
 
 fn dump(set: &CurveSet) {
@@ -126,7 +130,7 @@ fn dump(set: &CurveSet) {
 fn fig06_cusp_located_and_checked_by_one_parameter_branches() {
     let params = fig06();
     let set = trace_curves(
-        &params,
+        &params.clone().into(),
         ("omega", 0.8, 1.1),
         ("eps", 0.0, 0.1),
         &opts(&[CurveKind::Fold], &[0.05, 0.1], &[]),
@@ -172,7 +176,7 @@ fn grazing_curve_at_eps0_is_the_closed_form_separation_onset() {
     }
     // seeded at eps = 0.1 only: the eps = 0 end comes from the curve
     let set = trace_curves(
-        &params,
+        &params.clone().into(),
         ("omega", 0.2, 2.0),
         ("eps", 0.0, 0.5),
         &opts(&[CurveKind::Grazing], &[0.1], &[0.0]),
@@ -201,7 +205,7 @@ fn grazing_curve_at_eps0_is_the_closed_form_separation_onset() {
 fn pd_curve_passes_through_the_one_parameter_period_doubling() {
     let params = common::fig04(0.4);
     let set = trace_curves(
-        &params,
+        &params.clone().into(),
         ("omega", 1.9, 2.4),
         ("eps", 0.3, 0.5),
         &opts(&[CurveKind::PeriodDoubling], &[0.45], &[0.4]),
@@ -223,7 +227,14 @@ fn pd_curve_passes_through_the_one_parameter_period_doubling() {
 #[test]
 fn second_derivatives_of_the_fold_function_verified() {
     let params = common::fig04(0.2);
-    let br = core_branch(&params, "omega", 0.2, 2.0, &BranchOptions::default()).unwrap();
+    let br = core_branch(
+        &params.clone().into(),
+        "omega",
+        0.2,
+        2.0,
+        &BranchOptions::default(),
+    )
+    .unwrap();
     let sp = br
         .specials
         .iter()
@@ -233,7 +244,16 @@ fn second_derivatives_of_the_fold_function_verified() {
     u.extend([sp.point.param, 0.2]);
     let o = CurveOptions::default();
     let names = ("omega", "eps");
-    let tf = test_function(&params, names, &u, CurveKind::Fold, None, None, &o).unwrap();
+    let tf = test_function(
+        &params.clone().into(),
+        names,
+        &u,
+        CurveKind::Fold,
+        None,
+        None,
+        &o,
+    )
+    .unwrap();
     eprintln!(
         "fold g = {:e}, grad {:?}, residual {:e}",
         tf.value, tf.gradient, tf.residual
@@ -251,7 +271,7 @@ fn second_derivatives_of_the_fold_function_verified() {
         ..o.clone()
     };
     let tf2 = test_function(
-        &params,
+        &params.clone().into(),
         names,
         &u,
         CurveKind::Fold,
@@ -263,7 +283,7 @@ fn second_derivatives_of_the_fold_function_verified() {
     // central difference of g with the borders held, at d and 2 d, Richardson-extrapolated
     let g_at = |up: &[f64]| {
         test_function(
-            &params,
+            &params.clone().into(),
             names,
             up,
             CurveKind::Fold,
@@ -297,12 +317,28 @@ fn second_derivatives_of_the_fold_function_verified() {
     }
     // LTI contact orbit (eps = 0, W = 0.3: no separation): M is independent of x
     let lti = common::fig04(0.0);
-    let b0 = core_branch(&lti, "omega", 0.3, 0.35, &BranchOptions::default()).unwrap();
+    let b0 = core_branch(
+        &lti.clone().into(),
+        "omega",
+        0.3,
+        0.35,
+        &BranchOptions::default(),
+    )
+    .unwrap();
     let p0 = &b0.points[0];
     assert_eq!(p0.crossings, 0);
     let mut u0: Vec<f64> = p0.x.iter().copied().collect();
     u0.extend([p0.param, 0.0]);
-    let t0 = test_function(&lti, names, &u0, CurveKind::Fold, None, None, &o).unwrap();
+    let t0 = test_function(
+        &lti.clone().into(),
+        names,
+        &u0,
+        CurveKind::Fold,
+        None,
+        None,
+        &o,
+    )
+    .unwrap();
     eprintln!("LTI grad {:?}", t0.gradient);
     assert!(t0.gradient[0].abs() < 1e-9 && t0.gradient[1].abs() < 1e-9);
     assert!(t0.gradient[2].abs() > 1e-3, "g depends on W");
@@ -317,7 +353,13 @@ fn fold_curve_sides_differ_by_a_pair_of_orbits() {
         sides: true,
         ..opts(&[CurveKind::Fold], &[0.2], &[])
     };
-    let set = trace_curves(&params, ("omega", 0.2, 2.0), ("eps", 0.0, 0.5), &o).unwrap();
+    let set = trace_curves(
+        &params.clone().into(),
+        ("omega", 0.2, 2.0),
+        ("eps", 0.0, 0.5),
+        &o,
+    )
+    .unwrap();
     dump(&set);
     assert!(!set.curves.is_empty());
     for c in &set.curves {

@@ -24,8 +24,8 @@ fn pair(zeta: f64) -> Params {
         "/../../data/paper/fig03.json"
     ))
     .unwrap();
-    case.params.mesh.zeta = zeta;
-    case.params
+    case.params.set("zeta", zeta).unwrap();
+    case.params.into_paper().unwrap()
 }
 
 /// Onset eps at frequency w: the zero of det(M + I) in eps (multiplier through -1),
@@ -36,7 +36,7 @@ fn onset(p: &Params, w: f64) -> f64 {
     let mut g = |e: f64| {
         p.mesh.eps = e;
         test_function(
-            &monodromy(&p, None, 1e-13).unwrap().matrix,
+            &monodromy(&p.clone().into(), None, 1e-13).unwrap().matrix,
             BoundaryTest::MinusOne,
         )
     };
@@ -125,7 +125,7 @@ fn traced_principal_tongue_lifts_off_the_axis() {
     let (_, e_min) = eps_min(zeta);
     let y = Axis::new("eps", 0.0, 0.5, 101);
     let map = floquet_map(
-        &pair(zeta),
+        &pair(zeta).clone().into(),
         &Axis::new("omega", 1.5, 2.5, 101),
         &y,
         &MapOptions::default(),

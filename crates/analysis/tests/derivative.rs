@@ -15,7 +15,7 @@ fn central_difference_matches_richardson() {
     for (name, value) in [("omega", 0.9), ("eps", 0.2), ("fm", 0.1)] {
         let mut p = params.clone();
         p.set("omega", 0.9).unwrap();
-        let mut prob = GearProblem::new(&p, name, opts.flow.clone()).unwrap();
+        let mut prob = GearProblem::new(&p.clone().into(), name, opts.flow.clone()).unwrap();
         let sol = start_orbit(&mut prob, value, &opts).unwrap();
         assert!(sol.crossings > 0, "the orbit impacts");
         let h = opts.cont.newton.fd_step;

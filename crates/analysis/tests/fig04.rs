@@ -18,8 +18,9 @@ fn sweep_jump(params: &Params, x0: &[f64], w0: f64, step: f64, n: usize) -> (f64
         max_periods: 20_000,
         ..SteadyOptions::default()
     };
+    let model = params.clone().into();
     let spec = SweepSpec {
-        params,
+        params: &model,
         param: "omega",
         flow: &FlowOptions::default(),
         steady: &steady,
@@ -107,7 +108,7 @@ fn check_case(eps: f64, expect_folds: usize) {
 
     // the jumps of a fine brute-force sweep straddle the folds
     let opts = BranchOptions::default();
-    let jumps = jumps_of(&params, &br, &opts).expect("jumps");
+    let jumps = jumps_of(&params.clone().into(), &br, &opts).expect("jumps");
     assert_eq!(jumps.len(), 2, "eps = {eps}: {jumps:?}");
     for j in &jumps {
         let step = 2e-3;
@@ -143,7 +144,7 @@ fn check_case(eps: f64, expect_folds: usize) {
     for pt in br.points.iter().chain(br.specials.iter().map(|s| &s.point)) {
         let mut p = params.clone();
         p.mesh.omega = pt.param;
-        let sys = GearSystem::new(&p).unwrap();
+        let sys = GearSystem::new(&p.clone().into()).unwrap();
         let mut e = Engine::new(&sys, FlowOptions::default()).unwrap();
         let mut st = e.state(pt.x.as_slice(), 0).unwrap();
         let adv = e

@@ -15,7 +15,7 @@ fn undamped_gear_pair_map_is_the_mathieu_map() {
     ))
     .unwrap();
     for zeta in [0.0, 0.05] {
-        case.params.mesh.zeta = zeta;
+        case.params.set("zeta", zeta).unwrap();
         let x = Axis::new("omega", 0.6, 2.4, 200);
         let y = Axis::new("eps", 0.0, 0.8, 40);
         let opts = MapOptions::default();

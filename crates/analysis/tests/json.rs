@@ -9,7 +9,7 @@ use geardyn_analysis::{branch, jumps, BranchOptions};
 fn branch_json_has_the_documented_keys() {
     let params = common::fig04(0.2);
     let opts = BranchOptions::default();
-    let br = branch(&params, "omega", 0.7, 0.8, &opts).unwrap();
+    let br = branch(&params.clone().into(), "omega", 0.7, 0.8, &opts).unwrap();
     let v = serde_json::to_value(&br).unwrap();
     assert_eq!(v["status"], "completed");
     assert_eq!(v["param"], "omega");
@@ -45,7 +45,7 @@ fn branch_json_has_the_documented_keys() {
     // another parameter is keyed by its name
     let mut p = params.clone();
     p.set("omega", 1.2).unwrap();
-    let br = branch(&p, "eps", 0.2, 0.25, &opts).unwrap();
+    let br = branch(&p.clone().into(), "eps", 0.2, 0.25, &opts).unwrap();
     let v = serde_json::to_value(&br).unwrap();
     assert!(v["points"][0]["eps"].is_f64(), "{}", v["points"][0]);
     assert!(v["points"][0].get("omega").is_none());
@@ -54,7 +54,7 @@ fn branch_json_has_the_documented_keys() {
 #[test]
 fn jumps_json() {
     let params = common::fig04(0.2);
-    let j = jumps(&params, 0.5, 0.9, &BranchOptions::default()).unwrap();
+    let j = jumps(&params.clone().into(), 0.5, 0.9, &BranchOptions::default()).unwrap();
     let v = serde_json::to_value(&j).unwrap();
     let list = v["jumps"].as_array().unwrap();
     assert_eq!(list.len(), 2);
@@ -74,7 +74,7 @@ fn a_branch_that_cannot_proceed_reports_failure() {
     // an engine that refuses more than one crossing per period cannot pass the grazing
     // at W = 0.7303 (two crossings per period beyond it)
     opts.flow.max_crossings_per_period = 1;
-    let br = branch(&params, "omega", 0.3, 2.0, &opts).unwrap();
+    let br = branch(&params.clone().into(), "omega", 0.3, 2.0, &opts).unwrap();
     let v = serde_json::to_value(&br).unwrap();
     assert_eq!(v["status"], "failed", "{}", v["status"]);
     assert!(

@@ -14,11 +14,13 @@ fn load(name: &str) -> Params {
     ))
     .unwrap()
     .params
+    .into_paper()
+    .unwrap()
 }
 
 /// Physical block of the product of the engine's cell propagators over one period.
 fn engine_monodromy(p: &Params) -> DMatrix<f64> {
-    let sys = GearSystem::new(p).unwrap();
+    let sys = GearSystem::new(&p.clone().into()).unwrap();
     let n = sys.n_phys();
     let mut engine = Engine::new(&sys, FlowOptions::default()).unwrap();
     let cells = engine.cell_propagators(0).unwrap();
@@ -53,7 +55,7 @@ fn cases() -> Vec<Params> {
 #[test]
 fn same_monodromy_as_the_engine() {
     for p in cases() {
-        let ours = monodromy(&p, None, 1e-13).unwrap();
+        let ours = monodromy(&p.clone().into(), None, 1e-13).unwrap();
         let theirs = engine_monodromy(&p);
         let err = (&ours.matrix - &theirs).amax() / theirs.amax().max(1.0);
         println!(
@@ -67,9 +69,9 @@ fn same_monodromy_as_the_engine() {
 #[test]
 fn affine_reconstruction_is_exact() {
     for p in cases() {
-        let h = Homogeneous::new(&ltv_parts(&p, None).unwrap()).unwrap();
+        let h = Homogeneous::new(&ltv_parts(&p.clone().into(), None).unwrap()).unwrap();
         let (a0, a1) = h.matrices();
-        let sys = GearSystem::new(&p).unwrap();
+        let sys = GearSystem::new(&p.clone().into()).unwrap();
         let n = sys.n_phys();
         let mut a = DMatrix::zeros(sys.dim(), sys.dim());
         for k in 0..17 {
@@ -85,9 +87,10 @@ fn affine_reconstruction_is_exact() {
 #[test]
 fn magnus_kernel_has_order_six() {
     for p in cases().into_iter().take(3) {
-        let h = Homogeneous::new(&ltv_parts(&p, None).unwrap()).unwrap();
-        let reference = h.monodromy_cells(&excitation(&p), 4096);
-        let err = |n| (h.monodromy_cells(&excitation(&p), n) - &reference).amax();
+        let h = Homogeneous::new(&ltv_parts(&p.clone().into(), None).unwrap()).unwrap();
+        let reference = h.monodromy_cells(&excitation(&p.clone().into()).unwrap(), 4096);
+        let err =
+            |n| (h.monodromy_cells(&excitation(&p.clone().into()).unwrap(), n) - &reference).amax();
         let n0 = if h.dof == 1 { 16 } else { 32 };
         let (e1, e2, e3) = (err(n0), err(2 * n0), err(4 * n0));
         let (o1, o2) = ((e1 / e2).log2(), (e2 / e3).log2());
@@ -103,8 +106,8 @@ fn magnus_kernel_has_order_six() {
 #[test]
 fn liouville_determinant() {
     for p in cases() {
-        let h = Homogeneous::new(&ltv_parts(&p, None).unwrap()).unwrap();
-        let m = monodromy(&p, None, 1e-13).unwrap().matrix;
+        let h = Homogeneous::new(&ltv_parts(&p.clone().into(), None).unwrap()).unwrap();
+        let m = monodromy(&p.clone().into(), None, 1e-13).unwrap().matrix;
         let (a0, a1) = h.matrices();
         let period = 2.0 * std::f64::consts::PI / p.mesh.omega;
         // mean of kappa over a period is 1: det M = exp(T tr(A0 + A1))

@@ -12,7 +12,14 @@ fn lti_branch_equals_closed_form() {
     let mut params = common::fig04(0.0);
     params.set("b", 0.0).unwrap();
     let (fm, fah, zeta) = (params.mesh.fm, params.mesh.fah[0], params.mesh.zeta);
-    let br = core_branch(&params, "omega", 0.3, 2.0, &BranchOptions::default()).unwrap();
+    let br = core_branch(
+        &params.clone().into(),
+        "omega",
+        0.3,
+        2.0,
+        &BranchOptions::default(),
+    )
+    .unwrap();
     assert_eq!(br.stop, geardyn_cont::Stop::Completed);
     assert!(br.points.len() > 10);
     assert!((br.points.last().unwrap().param - 2.0).abs() < 1e-14);
@@ -82,7 +89,14 @@ fn grazing_of_the_backlash_case_at_eps_zero_is_closed_form() {
         0.5 * (a + b)
     };
     let (g1, g2) = (root(0.5, 0.99), root(1.01, 2.0));
-    let br = core_branch(&params, "omega", 0.6, 1.6, &BranchOptions::default()).unwrap();
+    let br = core_branch(
+        &params.clone().into(),
+        "omega",
+        0.6,
+        1.6,
+        &BranchOptions::default(),
+    )
+    .unwrap();
     let graz = common::kinds(&br, geardyn_cont::SpecialKind::Grazing);
     assert_eq!(graz.len(), 2, "{graz:?}");
     assert!((graz[0] - g1).abs() <= 1e-10, "{} vs {g1}", graz[0]);
@@ -105,7 +119,7 @@ fn branch_ends_as_unbounded_beyond_max_norm() {
     let bound = 0.5 * (norm_at(0.3) + norm_at(1.0));
     let mut opts = BranchOptions::default();
     opts.cont.max_norm = Some(bound);
-    let br = core_branch(&params, "omega", 0.3, 2.0, &opts).unwrap();
+    let br = core_branch(&params.clone().into(), "omega", 0.3, 2.0, &opts).unwrap();
     let geardyn_cont::Stop::Unbounded { norm, last_param } = br.stop else {
         panic!("expected unbounded, got {:?}", br.stop);
     };

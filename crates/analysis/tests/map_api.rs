@@ -12,11 +12,13 @@ fn pair() -> Params {
     ))
     .unwrap()
     .params
+    .into_paper()
+    .unwrap()
 }
 
 fn small(p: &Params) -> Result<FloquetMap, AnalysisError> {
     floquet_map(
-        p,
+        &p.clone().into(),
         &Axis::new("omega", 0.3, 2.6, 60),
         &Axis::new("eps", 0.0, 0.8, 30),
         &MapOptions::default(),
@@ -42,13 +44,17 @@ fn bad_grids_are_errors_not_panics() {
         (Axis::new("omega", -1.0, 1.0, 10), "`omega`"),
     ];
     for (x, want) in cases {
-        let msg = floquet_map(&p, &x, &e, &o).unwrap_err().to_string();
+        let msg = floquet_map(&p.clone().into(), &x, &e, &o)
+            .unwrap_err()
+            .to_string();
         assert!(msg.contains(want), "{x:?}: {msg}");
     }
-    let msg = floquet_map(&p, &e, &e, &o).unwrap_err().to_string();
+    let msg = floquet_map(&p.clone().into(), &e, &e, &o)
+        .unwrap_err()
+        .to_string();
     assert!(msg.contains("both axes"), "{msg}");
     let msg = floquet_map(
-        &p,
+        &p.clone().into(),
         &Axis::new("omega", 0.5, 1.0, 4),
         &Axis::new("zeta", -0.2, 0.1, 4),
         &o,
@@ -57,7 +63,7 @@ fn bad_grids_are_errors_not_panics() {
     .to_string();
     assert!(msg.contains("`zeta`"), "{msg}");
     let msg = floquet_map(
-        &p,
+        &p.clone().into(),
         &Axis::new("omega", 0.5, 1.0, 4),
         &e,
         &MapOptions {
@@ -69,7 +75,7 @@ fn bad_grids_are_errors_not_panics() {
     .to_string();
     assert!(msg.contains("`tol`"), "{msg}");
     let msg = floquet_map(
-        &p,
+        &p.clone().into(),
         &Axis::new("omega", 0.5, 1.0, 4),
         &e,
         &MapOptions {
@@ -133,7 +139,7 @@ fn any_two_named_parameters() {
     let mut p = pair();
     p.mesh.omega = 2.0;
     let m = floquet_map(
-        &p,
+        &p.clone().into(),
         &Axis::new("zeta", 0.0, 0.1, 11),
         &Axis::new("eps", 0.0, 0.6, 61),
         &MapOptions::default(),

@@ -14,8 +14,8 @@ fn natural_steps_find_the_pseudo_arclength_special_points() {
     let natural = BranchOptions::default();
     let mut palc = BranchOptions::default();
     palc.cont.natural_min = 2.0;
-    let a = core_branch(&params, "omega", 0.2, 2.0, &natural).expect("natural");
-    let b = core_branch(&params, "omega", 0.2, 2.0, &palc).expect("palc");
+    let a = core_branch(&params.clone().into(), "omega", 0.2, 2.0, &natural).expect("natural");
+    let b = core_branch(&params.clone().into(), "omega", 0.2, 2.0, &palc).expect("palc");
     assert!(
         a.stats.natural > a.stats.accepted / 2,
         "natural steps taken: {:?}",
@@ -43,7 +43,8 @@ fn natural_steps_find_the_pseudo_arclength_special_points() {
     // by a fresh problem (its own cell count) at the point's parameter
     let tol = natural.cont.newton.tol;
     for pt in &a.points {
-        let mut prob = GearProblem::new(&params, "omega", natural.flow.clone()).unwrap();
+        let mut prob =
+            GearProblem::new(&params.clone().into(), "omega", natural.flow.clone()).unwrap();
         prob.set_param(pt.param).unwrap();
         prob.adapt().unwrap();
         let x = DVector::from_column_slice(pt.x.as_slice());
@@ -63,12 +64,12 @@ fn natural_threshold_must_keep_folds_for_pseudo_arclength() {
     let mut opts = BranchOptions::default();
     // a step may turn the tangent by acos(0.97) = 14 degrees: sin of that is 0.243
     opts.cont.natural_min = 0.2;
-    match core_branch(&params, "omega", 0.2, 2.0, &opts) {
+    match core_branch(&params.clone().into(), "omega", 0.2, 2.0, &opts) {
         Err(AnalysisError::Cont(ContError::InvalidOption { name, .. })) => {
             assert_eq!(name, "natural_min")
         }
         other => panic!("expected an invalid natural_min, got {other:?}"),
     }
     opts.cont.natural_min = 0.25;
-    assert!(core_branch(&params, "omega", 0.6, 0.7, &opts).is_ok());
+    assert!(core_branch(&params.clone().into(), "omega", 0.6, 0.7, &opts).is_ok());
 }

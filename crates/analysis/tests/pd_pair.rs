@@ -32,7 +32,7 @@ fn fig04_eps02_period_doubling_pair_near_w2() {
 
     // the multiplier nearest -1 by Newton at fixed W, continued in small W steps
     let opts = BranchOptions::default();
-    let mut prob = GearProblem::new(&params, "omega", opts.flow.clone()).unwrap();
+    let mut prob = GearProblem::new(&params.clone().into(), "omega", opts.flow.clone()).unwrap();
     let near = br
         .points
         .iter()

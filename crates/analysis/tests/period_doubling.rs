@@ -13,7 +13,7 @@ use geardyn_model::GearSystem;
 fn gear_pair_period_doubling_switch_verified_by_simulation() {
     let params = common::fig04(0.4);
     let opts = BranchOptions::default();
-    let core = core_branch(&params, "omega", 1.95, 2.4, &opts).unwrap();
+    let core = core_branch(&params.clone().into(), "omega", 1.95, 2.4, &opts).unwrap();
     let br = to_branch("omega", 1.95, 2.4, &core, opts.cont.newton.tol);
     let pd: Vec<_> = br
         .special_points
@@ -36,14 +36,15 @@ fn gear_pair_period_doubling_switch_verified_by_simulation() {
     );
     assert_ne!(pd.stable_before, pd.stable_after);
 
-    let br2 = period_doubling_branch(&params, "omega", pd, 1, 1.95, 2.4, &opts).unwrap();
+    let br2 =
+        period_doubling_branch(&params.clone().into(), "omega", pd, 1, 1.95, 2.4, &opts).unwrap();
     assert_eq!(br2.period, 2);
     assert!(br2.points.len() >= 3, "{:?}", br2.status);
     for pt in &br2.points {
         // direct simulation with a fresh engine: back after 2 periods, not after 1
         let mut p = params.clone();
         p.mesh.omega = pt.value;
-        let sys = GearSystem::new(&p).unwrap();
+        let sys = GearSystem::new(&p.clone().into()).unwrap();
         let mut e = Engine::new(&sys, FlowOptions::default()).unwrap();
         let mut st = e.state(&pt.state, 0).unwrap();
         e.advance(&mut st, 1, Record::default()).unwrap();
@@ -67,7 +68,7 @@ fn gear_pair_period_doubling_switch_verified_by_simulation() {
         .expect("a stable period-2 orbit");
     let mut p = params.clone();
     p.mesh.omega = stable.value;
-    let sys = GearSystem::new(&p).unwrap();
+    let sys = GearSystem::new(&p.clone().into()).unwrap();
     let x0 = [stable.state[0] + 1e-3, stable.state[1]];
     let r = geardyn_analysis::response::steady_response(
         &sys,

@@ -17,7 +17,7 @@ fn period_two_fold_matches_direct_simulation_to_1e5() {
         period: 2,
         ..BranchOptions::default()
     };
-    let br = core_branch(&params, "omega", 1.98, 1.0, &opts).unwrap();
+    let br = core_branch(&params.clone().into(), "omega", 1.98, 1.0, &opts).unwrap();
     assert_eq!(br.period, 2);
     let folds: Vec<_> = br
         .specials
@@ -44,7 +44,7 @@ fn period_two_fold_matches_direct_simulation_to_1e5() {
     let march = |w: f64| {
         let mut p = params.clone();
         p.mesh.omega = w;
-        let sys = GearSystem::new(&p).unwrap();
+        let sys = GearSystem::new(&p.clone().into()).unwrap();
         geardyn_analysis::response::steady_response(
             &sys,
             fold.x.as_slice(),

@@ -12,11 +12,13 @@ fn fig10() -> Params {
     ))
     .unwrap()
     .params
+    .into_paper()
+    .unwrap()
 }
 
 fn map(p: &Params) -> FloquetMap {
     floquet_map(
-        p,
+        &p.clone().into(),
         &Axis::new("omega", 0.8, 3.0, 89),
         &Axis::new("eps", 0.0, 0.9, 46),
         &MapOptions::default(),
@@ -37,7 +39,7 @@ fn tip(m: &FloquetMap, tongue: &str, test: BoundaryTest) -> Option<[f64; 2]> {
 fn principal_and_combination_tongues_of_the_rotor_bearing_system() {
     let p = fig10();
     // natural frequencies from the matrices: sqrt(eig(M^-1 K)), ascending
-    let sys = GearSystem::new(&p).unwrap();
+    let sys = GearSystem::new(&p.clone().into()).unwrap();
     let (m_inv, k, _) = sys.lti_matrices();
     let mut w: Vec<f64> = (&m_inv * &k)
         .complex_eigenvalues()

@@ -55,7 +55,7 @@ fn case(name: &str, sets: &[(&str, f64)]) -> Params {
     let mut case = Case::load(path).expect("shipped case");
     let sets: Vec<(String, f64)> = sets.iter().map(|(k, v)| (k.to_string(), *v)).collect();
     case.apply_sets(&sets).expect("valid overrides");
-    case.params
+    case.params.into_paper().unwrap()
 }
 
 /// March `periods` from the static state, then one period with the monodromy.
@@ -95,7 +95,7 @@ fn affine_kernels_agree_with_the_general_formula() {
         ("fig11", vec![("eps", 0.2), ("omega", 1.3)], 40),
     ] {
         let p = case(name, &sets);
-        let sys = GearSystem::new(&p).expect("system");
+        let sys = GearSystem::new(&p.clone().into()).expect("system");
         let cells = Engine::new(&sys, FlowOptions::default())
             .expect("engine")
             .n_cells();
@@ -114,7 +114,7 @@ fn affine_kernels_agree_with_the_general_formula() {
 #[test]
 fn handed_over_propagators_give_bit_identical_periods() {
     let p = case("fig04", &[("eps", 0.2), ("omega", 0.9)]);
-    let sys = GearSystem::new(&p).expect("system");
+    let sys = GearSystem::new(&p.clone().into()).expect("system");
     let opts = FlowOptions::default();
     let x0 = sys.static_state();
     let mut first = Engine::new(&sys, opts.clone()).expect("engine");
@@ -168,13 +168,13 @@ fn handed_over_propagators_give_bit_identical_periods() {
 fn held_propagators_change_no_result() {
     let params = common::fig04(0.2);
     let opts = BranchOptions::default();
-    let mut prob = GearProblem::new(&params, "omega", opts.flow.clone()).unwrap();
+    let mut prob = GearProblem::new(&params.clone().into(), "omega", opts.flow.clone()).unwrap();
     let sol = start_orbit(&mut prob, 0.9, &opts).unwrap();
     assert!(sol.crossings > 0, "the orbit impacts");
     let x = sol.x.clone();
 
     let fresh = || {
-        let mut f = GearProblem::new(&params, "omega", opts.flow.clone()).unwrap();
+        let mut f = GearProblem::new(&params.clone().into(), "omega", opts.flow.clone()).unwrap();
         f.set_param(0.9).unwrap();
         f.adapt().unwrap();
         f
@@ -204,7 +204,7 @@ fn guessed_g_lambda_changes_no_solution() {
     let params = common::fig04(0.2);
     let opts = BranchOptions::default();
     let newton = &opts.cont.newton;
-    let mut prob = GearProblem::new(&params, "omega", opts.flow.clone()).unwrap();
+    let mut prob = GearProblem::new(&params.clone().into(), "omega", opts.flow.clone()).unwrap();
     let sol = start_orbit(&mut prob, 0.9, &opts).unwrap();
     let n = sol.x.len();
     let mut guide = DVector::zeros(n + 1);
@@ -241,7 +241,7 @@ fn guessed_g_lambda_changes_no_solution() {
 #[test]
 fn lazy_cells_equal_eager_cells() {
     let p = case("fig04", &[("eps", 0.2), ("omega", 0.9)]);
-    let sys = GearSystem::new(&p).expect("system");
+    let sys = GearSystem::new(&p.clone().into()).expect("system");
     let opts = FlowOptions::default();
     let drive = geardyn_flow::uniform_region(1, geardyn_flow::DRIVE);
     let free = geardyn_flow::uniform_region(1, geardyn_flow::FREE);
@@ -287,7 +287,7 @@ fn adapt_rechooses_beyond_the_parameter_move() {
     use geardyn_analysis::RECHOOSE;
     let p = case("fig04", &[("eps", 0.2), ("omega", 0.2)]);
     let opts = FlowOptions::default();
-    let mut prob = GearProblem::new(&p, "omega", opts.clone()).unwrap();
+    let mut prob = GearProblem::new(&p.clone().into(), "omega", opts.clone()).unwrap();
     prob.adapt().unwrap();
     let n0 = prob.cell_count().unwrap();
     let near = 0.2 + 0.5 * RECHOOSE * 1.2;

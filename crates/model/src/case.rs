@@ -1,5 +1,6 @@
 //! Case files: a model, its dimensionless parameters, and the figure it reproduces.
 
+use crate::model::Model;
 use crate::params::Params;
 use crate::ModelError;
 use serde::{Deserialize, Serialize};
@@ -48,13 +49,51 @@ pub struct Case {
     /// The model.
     pub model: ModelKind,
     /// Dimensionless parameters.
-    pub params: Params,
+    pub params: Model,
     /// The figure it reproduces, if any.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub figure: Option<Figure>,
     /// Free text: sources and assumptions.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub notes: Option<String>,
+}
+
+/// The case file as read, with the parameters of the model it names (so a parse error
+/// keeps its line, column and field).
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct CaseFile<P> {
+    #[serde(default)]
+    schema: Option<String>,
+    name: String,
+    #[serde(default)]
+    title: String,
+    model: ModelKind,
+    params: P,
+    #[serde(default)]
+    figure: Option<Figure>,
+    #[serde(default)]
+    notes: Option<String>,
+}
+
+/// Just the model kind, read first to choose the parameters' type.
+#[derive(Deserialize)]
+struct KindOnly {
+    model: ModelKind,
+}
+
+impl<P> CaseFile<P> {
+    fn into_case(self, params: impl FnOnce(P) -> Model) -> Case {
+        Case {
+            schema: self.schema,
+            name: self.name,
+            title: self.title,
+            model: self.model,
+            params: params(self.params),
+            figure: self.figure,
+            notes: self.notes,
+        }
+    }
 }
 
 impl Case {
@@ -96,7 +135,16 @@ impl Case {
                 ))
             }
         }
-        let case: Case = serde_json::from_str(text).map_err(|e| parse(describe(text, &e)))?;
+        let fail = |e: serde_json::Error| parse(describe(text, &e));
+        // a missing or unknown `model` is reported by the full parse below
+        let kind = serde_json::from_str::<KindOnly>(text).map(|k| k.model);
+        let case = match kind {
+            Ok(ModelKind::GearPair | ModelKind::RotorBearing) | Err(_) => {
+                serde_json::from_str::<CaseFile<Params>>(text)
+                    .map_err(fail)?
+                    .into_case(Model::Paper)
+            }
+        };
         case.validate()?;
         Ok(case)
     }
@@ -115,7 +163,10 @@ impl Case {
                 });
             }
         }
-        match (self.model, self.params.bearings.is_some()) {
+        let paper = match &self.params {
+            Model::Paper(p) => p,
+        };
+        match (self.model, paper.bearings.is_some()) {
             (ModelKind::GearPair, true) => {
                 return Err(ModelError::InvalidField {
                     field: "params.bearings".into(),
@@ -149,7 +200,7 @@ impl Case {
             .iter()
             .flat_map(|f| f.eps_values.iter().enumerate())
         {
-            let mut p = self.params.clone();
+            let mut p = paper.clone();
             p.mesh.eps = *e;
             if let Err(ModelError::InvalidField { rule, .. }) = p.validate() {
                 return Err(ModelError::InvalidField {

@@ -52,6 +52,16 @@ pub enum ModelError {
         /// The names this model knows.
         known: String,
     },
+    /// An analysis that exists for other models only (e.g. the paper's figures).
+    #[error("{what} is not available for a {model} case: {why}")]
+    NotForModel {
+        /// The analysis or option.
+        what: String,
+        /// The model of the case.
+        model: String,
+        /// Why, and what to use instead.
+        why: String,
+    },
     /// The engine failed.
     #[error("solver failure at omega = {omega}: {source}")]
     Flow {
@@ -99,6 +109,18 @@ impl PartialEq for ModelError {
             (InvalidName { name: a, rule: x }, InvalidName { name: b, rule: y }) => {
                 a == b && x == y
             }
+            (
+                NotForModel {
+                    what: a,
+                    model: x,
+                    why: r,
+                },
+                NotForModel {
+                    what: b,
+                    model: y,
+                    why: s,
+                },
+            ) => a == b && x == y && r == s,
             (
                 Flow {
                     omega: a,

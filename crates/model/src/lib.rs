@@ -9,8 +9,9 @@
 //! | item | role |
 //! |---|---|
 //! | [`Case`] | a case file: model, parameters, figure |
-//! | [`Params`] | dimensionless parameters, `--set` by name, validation |
-//! | [`GearSystem`] | the model as a [`geardyn_flow::PwlSystem`] |
+//! | [`Model`] | what a case describes (the paper's [`Params`]), `--set` by name, validation |
+//! | [`Params`] | the paper's dimensionless parameters |
+//! | [`GearSystem`] | a model as a [`geardyn_flow::PwlSystem`] ([`PaperSystem`] for the paper's) |
 //! | [`Contact`] | the contact pattern of the mesh over an orbit |
 //!
 //! Steady responses, sweeps and regime grids of these models live in `geardyn-analysis`.
@@ -47,6 +48,8 @@
 mod case;
 mod contact;
 mod error;
+mod model;
+mod paper;
 mod params;
 pub mod physical;
 mod system;
@@ -54,5 +57,7 @@ mod system;
 pub use case::{read_limited, Case, Figure, ModelKind, CASE_FILE_MAX_BYTES, CASE_SCHEMA};
 pub use contact::{contact_of, Contact};
 pub use error::{show, ModelError};
+pub use model::Model;
+pub use paper::{dead_zone, PaperSystem};
 pub use params::{Bearings, Mesh, MeshDamping, Params, BEARING_NAMES, MESH_NAMES, OMEGA_MAX};
-pub use system::{dead_zone, GearSystem};
+pub use system::GearSystem;

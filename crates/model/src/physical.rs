@@ -798,7 +798,7 @@ impl PhysicalCase {
             name: self.name.clone(),
             title: self.title.clone(),
             model: self.model(),
-            params: self.to_params(w)?,
+            params: crate::Model::Paper(self.to_params(w)?),
             figure: None,
             notes: Some(format!(
                 "converted from physical units ({}) by eq. (2c-e), (3b-3o)",

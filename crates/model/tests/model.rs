@@ -36,6 +36,7 @@ fn dead_zone_is_eq_3n() {
 fn mesh_stiffness_and_force_are_eq_5() {
     let p = case("fig04.json").params.with("eps", 0.2).unwrap();
     let sys = GearSystem::new(&p).unwrap();
+    let p = p.into_paper().unwrap();
     let (w, eps, b) = (p.mesh.omega, p.mesh.eps, p.mesh.b);
     for k in 0..16 {
         let t = f64::from(k) * 0.37;
@@ -55,8 +56,8 @@ fn mesh_stiffness_and_force_are_eq_5() {
 fn gear_pair_static_state_closes_the_drive_side() {
     // at mean stiffness the static deflection carries F_m: f(p) = p - b = F_m
     for name in ["fig04.json", "fig06.json", "fig09.json"] {
-        let p = case(name).params;
-        let x = GearSystem::new(&p).unwrap().static_state();
+        let p = case(name).params.into_paper().unwrap();
+        let x = GearSystem::paper(&p).unwrap().static_state();
         assert!(
             (x[0] - (p.mesh.b + p.mesh.fm)).abs() <= 1e-14,
             "{name}: {x:?}"
@@ -76,7 +77,7 @@ fn gear_pair_natural_frequency_is_one() {
 
 #[test]
 fn with_applies_the_rules_and_leaves_the_original() {
-    let p: Params = case("fig04.json").params;
+    let p: Params = case("fig04.json").params.into_paper().unwrap();
     let zeta = p.mesh.zeta;
     let e = p.with("zeta", -1.0).unwrap_err();
     assert!(

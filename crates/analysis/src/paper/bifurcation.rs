@@ -86,10 +86,12 @@ pub fn bifurcation(
     let results: Vec<Result<BifurcationPoint, String>> = items
         .par_iter()
         .map(|&(_, s, eps, w)| {
-            let mut p = case.params.clone();
+            let mut p = super::paper_params(case)
+                .map_err(|e| e.to_string())?
+                .clone();
             p.mesh.eps = eps;
             p.mesh.omega = w;
-            let sys = GearSystem::new(&p).map_err(|e| e.to_string())?;
+            let sys = GearSystem::paper(&p).map_err(|e| e.to_string())?;
             let pc = sys.mesh_coord();
             let mut x0 = sys.static_state();
             x0[pc] += BIF_STARTS[s].1;

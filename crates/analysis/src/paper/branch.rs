@@ -2,7 +2,7 @@
 
 use crate::Solver;
 use crate::{core_branch, jumps_of, to_branch, Branch, BranchOptions, Jump};
-use geardyn_model::Params;
+use geardyn_model::{Model, Params};
 
 /// A figure's branch ends as `unbounded` once its section state exceeds this times
 /// `1 + b`.
@@ -25,8 +25,9 @@ pub(super) fn figure_branch(
     // a branch climbing to infinite amplitude (towards a parametric instability of the
     // linear system with both flanks in contact) ends far beyond any plotted amplitude
     opts.cont.max_norm = Some(UNBOUNDED_NORM * (1.0 + p.mesh.b));
-    let res = core_branch(p, "omega", range[0], range[1], &opts).and_then(|core| {
-        let jumps = jumps_of(p, &core, &opts)?;
+    let model = Model::from(p);
+    let res = core_branch(&model, "omega", range[0], range[1], &opts).and_then(|core| {
+        let jumps = jumps_of(&model, &core, &opts)?;
         Ok((
             to_branch("omega", range[0], range[1], &core, opts.cont.newton.tol),
             jumps,

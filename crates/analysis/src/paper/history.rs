@@ -34,7 +34,7 @@ pub struct HistoryCurve {
 pub(super) fn history(label: String, p: &Params, solver: &Solver) -> HistoryCurve {
     let (eps, omega) = (p.mesh.eps, p.mesh.omega);
     let run = || -> Result<(Periodicity, Vec<f64>, Vec<f64>), AnalysisError> {
-        let sys = GearSystem::new(p)?;
+        let sys = GearSystem::paper(p)?;
         let wrap = AnalysisError::flow(omega);
         let mut engine = Engine::new(&sys, solver.flow.clone()).map_err(&wrap)?;
         let start = engine.state(&sys.static_state(), 0).map_err(&wrap)?;

@@ -104,9 +104,10 @@ pub struct Variant {
 /// A parameter set that does not validate.
 pub fn variants(case: &Case, eps_values: &[f64]) -> Result<Vec<Variant>, ModelError> {
     let fig7 = case.figure.as_ref().is_some_and(|f| f.number == 7);
+    let base = paper_params(case)?;
     let mut out = Vec::new();
     for &eps in eps_values {
-        let mut p = case.params.clone();
+        let mut p = base.clone();
         p.mesh.eps = eps;
         p.validate()?;
         if fig7 {
@@ -130,6 +131,17 @@ pub fn variants(case: &Case, eps_values: &[f64]) -> Result<Vec<Variant>, ModelEr
         }
     }
     Ok(out)
+}
+
+/// The paper's parameters of a figure's case.
+///
+/// # Errors
+/// A case that is not one of the paper's models.
+pub fn paper_params(case: &Case) -> Result<&Params, ModelError> {
+    case.params.require_paper(
+        "a paper figure",
+        "figures are drawn for the paper's gear_pair and rotor_bearing cases",
+    )
 }
 
 /// No clearance anywhere: eq. (6) or the LTV form of eq. (3a).

@@ -214,7 +214,7 @@ fn physical_variants(number: u32, base: &Params) -> Result<Vec<Variant>, ModelEr
 fn dte_amplitude(p: &Params, r: &Response, solver: &Solver) -> Result<f64, AnalysisError> {
     let mut p = p.clone();
     p.mesh.omega = r.omega;
-    let sys = GearSystem::new(&p)?;
+    let sys = GearSystem::paper(&p)?;
     let wrap = AnalysisError::flow(r.omega);
     let mut engine = Engine::new(&sys, solver.flow.clone()).map_err(&wrap)?;
     let s = engine.state(&r.state, 0).map_err(&wrap)?;

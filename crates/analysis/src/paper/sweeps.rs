@@ -7,7 +7,7 @@ use crate::response::{settled_on, Response};
 use crate::sweep::{sweep_skipping, SweepSpec};
 use crate::{AnalysisError, Solver};
 use geardyn_flow::{Engine, PwlSystem, Record};
-use geardyn_model::{GearSystem, Params};
+use geardyn_model::{GearSystem, Model, Params};
 use serde::Serialize;
 
 /// A W where the linear time-varying system (no clearance) is parametrically unstable:
@@ -46,7 +46,7 @@ pub(super) fn figure_sweep(p: &Params, ws: &[f64], up: bool, solver: &Solver) ->
             let mut q = p.clone();
             q.mesh.omega = w;
             // a failed monodromy leaves the point to the sweep, which reports its own error
-            if let Ok(m) = crate::floquet_map::monodromy(&q, None, solver.flow.tol) {
+            if let Ok(m) = crate::floquet_map::monodromy(&q.clone().into(), None, solver.flow.tol) {
                 if m.spectral_radius > 1.0 {
                     unbounded.push(Unbounded {
                         omega: w,
@@ -78,8 +78,9 @@ pub(super) fn figure_sweep(p: &Params, ws: &[f64], up: bool, solver: &Solver) ->
             unbounded,
         };
     }
+    let model = Model::from(p);
     let spec = SweepSpec {
-        params: p,
+        params: &model,
         param: "omega",
         flow: &solver.flow,
         steady: &solver.steady,
@@ -102,7 +103,7 @@ pub(super) fn figure_sweep(p: &Params, ws: &[f64], up: bool, solver: &Solver) ->
 /// The march still has to find the section samples repeating.
 fn linear_response(p: &Params, solver: &Solver) -> Result<Response, AnalysisError> {
     let wrap = AnalysisError::flow(p.mesh.omega);
-    let sys = GearSystem::new(p)?;
+    let sys = GearSystem::paper(p)?;
     let mut engine = Engine::new(&sys, solver.flow.clone()).map_err(&wrap)?;
     let st0 = engine.state(&sys.static_state(), 0).map_err(&wrap)?;
     let mut st = st0.clone();

@@ -15,7 +15,7 @@ use geardyn_analysis::basins::{
 };
 use geardyn_analysis::regime::{GridAxis, MAX_GRID_POINTS};
 use geardyn_cont::shooting::NewtonOptions;
-use geardyn_model::{show, ModelKind, Params};
+use geardyn_model::{show, Model, ModelKind};
 use serde::{Deserialize, Serialize};
 
 /// Schema name of the basins output.
@@ -39,7 +39,7 @@ pub(crate) struct BasinsDoc {
     pub case: String,
     pub model: ModelKind,
     /// The parameters, W included.
-    pub params: Params,
+    pub params: Model,
     pub solver: Solver,
     pub options: BasinSettings,
     /// The mesh frequency W.

@@ -6,7 +6,7 @@ use crate::error::{CliError, CliResult};
 use crate::output::{DefaultFormat, Emit, Schema};
 use geardyn_analysis::{branch, branch_from_pd, jumps, BranchOptions, Jump, JumpKind, Jumps};
 use geardyn_cont::Stop;
-use geardyn_model::{Case, Params};
+use geardyn_model::{Case, Model};
 use serde::Serialize;
 use std::fmt::Write as _;
 
@@ -86,7 +86,7 @@ struct BranchDoc<'a, T: Serialize> {
     schema: Schema,
     case: &'a str,
     model: geardyn_model::ModelKind,
-    params: &'a Params,
+    params: &'a Model,
     solver: &'a Solver,
     options: serde_json::Value,
     #[serde(flatten)]
@@ -154,7 +154,9 @@ pub(crate) fn run_branch(a: &BranchArgs) -> CliResult<()> {
         .get(&a.param)
         .map_err(|e| CliError::BadInput(format!("--param: {e}")))?;
     let (from, to, mut opts) = cont_setup(&case, &solver, &a.cont, &a.param)?;
-    let max_norm = a.max_norm.unwrap_or(20.0 * (1.0 + case.params.mesh.b));
+    let max_norm = a
+        .max_norm
+        .unwrap_or(20.0 * (1.0 + case.params.clearance_scale()));
     if !(max_norm.is_finite() && max_norm > 0.0) {
         return Err(CliError::BadInput(format!(
             "--max-norm {max_norm}: must be a finite number > 0"
@@ -211,7 +213,9 @@ pub(crate) fn run_branch(a: &BranchArgs) -> CliResult<()> {
 
 #[derive(Serialize)]
 struct EpsJumps {
-    eps: f64,
+    /// The eps of the run (absent for a case without one, e.g. a gearbox of two meshes).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    eps: Option<f64>,
     #[serde(flatten)]
     jumps: Jumps,
 }
@@ -231,15 +235,18 @@ fn jumps_for(
                 "--all-eps: the case has no figure.eps_values".into(),
             ))
         }
-        _ => vec![case.params.mesh.eps],
+        _ => {
+            return Ok(vec![EpsJumps {
+                eps: case.params.get("eps").ok(),
+                jumps: jumps(&case.params, from, to, &opts)?,
+            }])
+        }
     };
     let mut out = Vec::new();
     for eps in eps_values {
-        let mut p = case.params.clone();
-        p.mesh.eps = eps;
-        p.validate()?;
+        let p = case.params.with("eps", eps)?;
         out.push(EpsJumps {
-            eps,
+            eps: Some(eps),
             jumps: jumps(&p, from, to, &opts)?,
         });
     }
@@ -281,7 +288,7 @@ fn markdown(rows: &[(String, Vec<EpsJumps>)]) -> String {
             let _ = writeln!(
                 s,
                 "| {name} | {} | {uw} | {up} | {dw}{status} | {dp} |",
-                ej.eps
+                ej.eps.map_or_else(|| "-".to_string(), |e| e.to_string())
             );
         }
     }

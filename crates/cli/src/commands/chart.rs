@@ -13,7 +13,7 @@ use geardyn_analysis::regime::{
     check_grid_points, regime_rows, GridAxis, RegimeOptions, Row, MAX_GRID_POINTS,
 };
 use geardyn_analysis::{trace_curves, CurveOptions};
-use geardyn_model::{ModelKind, Params};
+use geardyn_model::{Model, ModelKind};
 use serde::{Deserialize, Serialize};
 
 /// Schema name of the chart output.
@@ -54,7 +54,7 @@ pub(crate) struct ChartDoc {
     pub schema: DocSchema,
     pub case: String,
     pub model: ModelKind,
-    pub params: Params,
+    pub params: Model,
     pub solver: Solver,
     pub options: ChartOptions,
     /// Horizontal axis (the swept parameter).
@@ -96,7 +96,7 @@ fn curve_options_doc(c: &CurveOptions) -> CliResult<serde_json::Value> {
 type AxisSpec = (String, f64, f64, Option<usize>);
 
 /// `NAME:FROM:TO:N` (or `NAME:FROM:TO`, the count then from `--grid`) of `--x` / `--y`.
-fn parse_axis(flag: &str, spec: &str, params: &Params) -> CliResult<AxisSpec> {
+fn parse_axis(flag: &str, spec: &str, params: &Model) -> CliResult<AxisSpec> {
     let bad = |why: String| CliError::BadInput(format!("{flag} {spec:?}: {why}"));
     let parts: Vec<&str> = spec.split(':').collect();
     if !(3..=4).contains(&parts.len()) {

@@ -6,7 +6,7 @@ use crate::error::{CliError, CliResult};
 use crate::output::{DefaultFormat, Emit, Schema};
 use crate::shard::{units, DocSchema, Shard};
 use geardyn_analysis::floquet_map::{check_axes, floquet_map_from_lines, floquet_map_lines};
-use geardyn_model::Params;
+use geardyn_model::Model;
 use geardyn_stability::{Axis, AxisError, FloquetMap, MapLine, MapOptions, MAX_AXIS_POINTS};
 use serde::{Deserialize, Serialize};
 
@@ -25,7 +25,7 @@ pub(crate) struct MapShardDoc {
     pub schema: DocSchema,
     pub case: String,
     pub model: geardyn_model::ModelKind,
-    pub params: Params,
+    pub params: Model,
     pub solver: Solver,
     pub options: MapOptions,
     pub x_axis: Axis,
@@ -43,7 +43,7 @@ struct MapDoc<'a> {
     schema: Schema,
     case: &'a str,
     model: geardyn_model::ModelKind,
-    params: &'a Params,
+    params: &'a Model,
     solver: &'a Solver,
     options: &'a MapOptions,
     /// The map's fields without its own `schema` and `settings`: the envelope's

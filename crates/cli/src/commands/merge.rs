@@ -18,7 +18,7 @@ use crate::error::{CliError, CliResult};
 use crate::output::{check_output, DefaultFormat, Emit};
 use crate::shard::Shard;
 use geardyn_analysis::regime::MAX_GRID_POINTS;
-use geardyn_model::Params;
+use geardyn_model::Model;
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 
@@ -155,7 +155,7 @@ fn bad_field(f: &ShardFile, field: &str, why: impl std::fmt::Display) -> CliErro
 /// Re-check what the command line checked when the run started: the parameters, the
 /// solver options, and the axes or grid of the schema. `axes` are the axis fields.
 fn recheck(f: &ShardFile, axes: &[&str]) -> CliResult<()> {
-    let params: Params =
+    let params: Model =
         serde_json::from_value(f.doc["params"].clone()).map_err(|e| bad_field(f, "params", e))?;
     params.validate().map_err(|e| bad_field(f, "params", e))?;
     let solver: Solver =
@@ -287,8 +287,8 @@ fn merge_basins(shards: &[ShardFile]) -> CliResult<BasinsDoc> {
                 ));
             }
         }
-        if d.params.mesh.omega != d.omega {
-            return Err(bad_field(f, "omega", "differs from params.mesh.omega"));
+        if d.params.omega() != d.omega {
+            return Err(bad_field(f, "omega", "differs from the omega of params"));
         }
         let n = 2 * dof;
         for r in &d.rows {

@@ -192,13 +192,9 @@ pub(crate) fn solver_of(c: &CommonArgs, steady: Option<&SteadyArgs>) -> CliResul
 
 /// Damping must be positive for a steady state to be reached.
 pub(crate) fn require_damping(case: &Case) -> CliResult<()> {
-    if case.params.mesh.zeta <= 0.0 {
-        return Err(CliError::BadInput(format!(
-            "invalid parameter `zeta` = {}: must be > 0 for a steady state (an undamped system never settles)",
-            case.params.mesh.zeta
-        )));
-    }
-    Ok(())
+    case.params
+        .check_damped()
+        .map_err(|e| CliError::BadInput(e.to_string()))
 }
 
 /// A progress bar on stderr, only when stderr is a terminal: `len` units named `unit`

@@ -8,7 +8,7 @@ use crate::output::{DefaultFormat, Emit, Schema};
 use geardyn_analysis::simulation::{simulate, HistorySpec};
 use geardyn_analysis::Response;
 use geardyn_flow::{Crossing, PwlSystem};
-use geardyn_model::{GearSystem, Params};
+use geardyn_model::{GearSystem, Model};
 use serde::Serialize;
 
 #[derive(Serialize)]
@@ -23,7 +23,7 @@ struct SimulateDoc<'a> {
     schema: Schema,
     case: &'a str,
     model: geardyn_model::ModelKind,
-    params: &'a Params,
+    params: &'a Model,
     solver: &'a Solver,
     cells_per_period: usize,
     /// Engine counters over the whole run.

@@ -7,7 +7,7 @@ use crate::output::{DefaultFormat, Emit};
 use crate::shard::{units, DocSchema, Shard};
 use geardyn_analysis::sweep::{sweeps, SweepFailure, SweepSpec};
 use geardyn_analysis::Response;
-use geardyn_model::Params;
+use geardyn_model::Model;
 use serde::{Deserialize, Serialize};
 
 /// Schema name of the sweep output.
@@ -25,7 +25,7 @@ pub(crate) struct SweepDoc {
     pub schema: DocSchema,
     pub case: String,
     pub model: geardyn_model::ModelKind,
-    pub params: Params,
+    pub params: Model,
     pub solver: Solver,
     /// `ok`, or `failed` with `failure`.
     pub status: String,

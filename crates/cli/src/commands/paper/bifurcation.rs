@@ -7,7 +7,7 @@ use crate::output::Schema;
 use crate::render;
 use geardyn_analysis::paper::bifurcation::{bifurcation, Diagram, BIF_SAMPLES};
 use geardyn_flow::lyapunov::LyapunovOptions;
-use geardyn_model::{Case, Params};
+use geardyn_model::{Case, Model};
 use serde::Serialize;
 use std::path::Path;
 
@@ -17,7 +17,7 @@ struct BifurcationDoc<'a> {
     figure: u32,
     case: &'a str,
     title: &'a str,
-    params: &'a Params,
+    params: &'a Model,
     solver: &'a Solver,
     lyapunov: &'a LyapunovOptions,
     samples_per_point: usize,

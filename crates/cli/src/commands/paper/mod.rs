@@ -12,7 +12,7 @@ use crate::output::{write_json, Schema};
 use crate::render;
 use geardyn_analysis::paper::physical::PHYSICAL_FIGURES;
 use geardyn_analysis::paper::{Curve, FigureJob, HistoryCurve, FIGURES, PLOTS};
-use geardyn_model::{Case, Params};
+use geardyn_model::{Case, Model};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -25,7 +25,7 @@ struct PaperDoc<'a> {
     title: &'a str,
     model: geardyn_model::ModelKind,
     /// The case's parameters (each curve sets its own eps, and Fig. 7 its damping).
-    params: &'a Params,
+    params: &'a Model,
     solver: &'a Solver,
     /// `ok`, or `partial` when some curve has failures.
     status: &'static str,
@@ -121,7 +121,7 @@ fn figure(
         &data,
         &fig.plots,
         job.with_branch(),
-        case.params.mesh.omega,
+        case.params.omega(),
     )?;
     write_figure(out, &format!("fig{:02}", fig.number), &doc, &svg)?;
     Ok(failures)
