@@ -11,6 +11,7 @@
 //! | [`Case`] | a case file: model, parameters, figure |
 //! | [`Params`] | dimensionless parameters, `--set` by name, validation |
 //! | [`GearSystem`] | the model as a [`geardyn_flow::PwlSystem`] |
+//! | [`Gearbox`], [`GearboxSystem`] | a user-defined geared system (N DOF, several meshes) and its [`geardyn_flow::PwlSystem`] |
 //! | [`Contact`] | the contact pattern of the mesh over an orbit |
 //!
 //! Steady responses, sweeps and regime grids of these models live in `geardyn-analysis`.
@@ -47,6 +48,7 @@
 mod case;
 mod contact;
 mod error;
+pub mod gearbox;
 mod params;
 pub mod physical;
 mod system;
@@ -54,5 +56,6 @@ mod system;
 pub use case::{read_limited, Case, Figure, ModelKind, CASE_FILE_MAX_BYTES, CASE_SCHEMA};
 pub use contact::{contact_of, Contact};
 pub use error::{show, ModelError};
+pub use gearbox::{Gearbox, GearboxSystem};
 pub use params::{Bearings, Mesh, MeshDamping, Params, BEARING_NAMES, MESH_NAMES, OMEGA_MAX};
 pub use system::{dead_zone, GearSystem};
