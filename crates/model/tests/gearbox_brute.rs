@@ -1,0 +1,130 @@
+//! The engine on the shipped gearbox cases against the brute-force reference of
+//! `gearbox_ref` (RK4 in the user's coordinates, dead zones evaluated directly, region
+//! changes by bisection): two-stage, contact-ratio and asymmetric, several W each, from
+//! kicked states whose transients impact (on both flanks where the case allows).
+//!
+//! Step `h = 2e-3` (the fastest free oscillation of these cases has `omega <= 2.3`, so
+//! `(h omega)^4 ~ 5e-10` per unit time at most; measured: halving the step moves the
+//! reference's end state by < 1e-10 relative), states compared to 1e-8 of their largest
+//! entry after two system periods.
+
+mod gearbox_ref;
+
+use gearbox_ref::Reference;
+use geardyn_flow::{Engine, FlowOptions, PwlSystem, Record};
+use geardyn_model::{Gearbox, GearboxSystem};
+use nalgebra::DVector;
+use std::path::PathBuf;
+
+fn gearbox(name: &str) -> Gearbox {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../data/systems")
+        .join(name);
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    Gearbox::from_value(&v["params"]).unwrap()
+}
+
+/// Engine and reference from the same state (`q0`, `v0` in the user's coordinates) over
+/// `periods` system periods: the end states, the number of region changes, and the
+/// contact states seen by the reference's end and the engine's crossings.
+fn compare(g: &Gearbox, q0: &[f64], v0: &[f64], periods: usize, h: f64) -> (f64, usize, usize) {
+    let sys = GearboxSystem::new(g).unwrap();
+    let re = Reference::new(g);
+    let names = sys.coordinate_names();
+    let tm = re.transform(&names);
+    let (q0, v0) = (
+        DVector::from_column_slice(q0),
+        DVector::from_column_slice(v0),
+    );
+    let x0 = re.to_engine(&tm, &names, 0.0, &q0, &v0);
+    let mut eng = Engine::new(&sys, FlowOptions::default()).unwrap();
+    let mut st = eng.state(&x0, 0).unwrap();
+    let adv = eng.advance(&mut st, periods, Record::default()).unwrap();
+    let t1 = periods as f64 * sys.period();
+    let (q1, v1, changes) = re.run(0.0, t1, h, &q0, &v0);
+    let want = re.to_engine(&tm, &names, t1, &q1, &v1);
+    let got = &st.z.as_slice()[..want.len()];
+    let scale = want.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+    let err = got
+        .iter()
+        .zip(&want)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max)
+        / scale;
+    (err, adv.crossings.len(), changes)
+}
+
+fn check(name: &str, g: &Gearbox, q0: &[f64], v0: &[f64], periods: usize) -> usize {
+    let (err, eng, reference) = compare(g, q0, v0, periods, 2e-3);
+    assert!(
+        err <= 1e-8,
+        "{name}: engine vs reference {err:e} (crossings {eng} vs {reference})"
+    );
+    assert_eq!(eng, reference, "{name}: crossings");
+    assert!(eng > 0, "{name}: the transient must impact");
+    eng
+}
+
+#[test]
+fn two_stage_matches_the_reference() {
+    let g = gearbox("two-stage.json");
+    for w in [0.6, 1.0, 1.7] {
+        let g = g.with("omega", w).unwrap();
+        // both meshes kicked apart: each separates and hits both flanks
+        let q0 = [0.0, -1.1, 0.0, -1.2];
+        let v0 = [1.5, -0.5, 0.8, -0.8];
+        check(&format!("two-stage W = {w}"), &g, &q0, &v0, 2);
+    }
+}
+
+#[test]
+fn contact_ratio_matches_the_reference() {
+    let g = gearbox("contact-ratio.json");
+    for w in [0.5, 0.9, 1.4] {
+        let g = g.with("omega", w).unwrap();
+        check(&format!("contact-ratio W = {w}"), &g, &[1.1], &[2.2], 3);
+    }
+    // with a table of the same kind of shape (kinks instead of jumps)
+    let mut t = gearbox("contact-ratio.json");
+    t.meshes[0].variation = Some(serde_json::from_str(
+        r#"{"table": {"position": [0, 0.1, 0.5, 0.6], "value": [0.8, 1.2, 1.2, 0.8], "phase": 0.4}}"#,
+    ).unwrap());
+    for w in [0.7, 1.2] {
+        let g = t.with("omega", w).unwrap();
+        check(&format!("table W = {w}"), &g, &[1.1], &[2.2], 3);
+    }
+}
+
+#[test]
+fn asymmetric_matches_the_reference_with_impacts_on_both_flanks() {
+    let g = gearbox("asymmetric.json");
+    for w in [0.6, 1.0, 1.5] {
+        let g = g.with("omega", w).unwrap();
+        // a kick towards the coast flank: drive contact, separation, back contact
+        let n = check(&format!("asymmetric W = {w}"), &g, &[1.1], &[-2.5], 3);
+        assert!(n >= 3, "asymmetric W = {w}: {n} crossings");
+    }
+    // the engine sees the coast flank at -0.4 and the drive flank at 1.0 (through
+    // centre and half gap: to rounding)
+    let sys = GearboxSystem::new(&g).unwrap();
+    let c = sys.clearances()[0];
+    assert!(
+        (c.lower() + 0.4).abs() <= 1e-15 && (c.upper() - 1.0).abs() <= 1e-15,
+        "{c:?}"
+    );
+}
+
+#[test]
+fn the_reference_converges_at_its_step() {
+    // halving the step moves the reference's end state by far less than the tolerance
+    let g = gearbox("two-stage.json");
+    let re = Reference::new(&g);
+    let q0 = DVector::from_column_slice(&[0.0, -1.1, 0.0, -1.2]);
+    let v0 = DVector::from_column_slice(&[1.5, -0.5, 0.8, -0.8]);
+    let t1 = 2.0 * GearboxSystem::new(&g).unwrap().period();
+    let (a, _, _) = re.run(0.0, t1, 2e-3, &q0, &v0);
+    let (b, _, _) = re.run(0.0, t1, 1e-3, &q0, &v0);
+    let e = (&a - &b).amax() / b.amax();
+    assert!(e < 1e-9, "{e:e}");
+}
