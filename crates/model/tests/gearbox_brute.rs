@@ -11,7 +11,7 @@
 mod gearbox_ref;
 
 use gearbox_ref::Reference;
-use geardyn_flow::{Engine, FlowOptions, PwlSystem, Record};
+use geardyn_flow::{Crossing, Engine, FlowOptions, PwlSystem, Record};
 use geardyn_model::{Gearbox, GearboxSystem};
 use nalgebra::DVector;
 use std::path::PathBuf;
@@ -28,7 +28,13 @@ fn gearbox(name: &str) -> Gearbox {
 /// Engine and reference from the same state (`q0`, `v0` in the user's coordinates) over
 /// `periods` system periods: the end states, the number of region changes, and the
 /// contact states seen by the reference's end and the engine's crossings.
-fn compare(g: &Gearbox, q0: &[f64], v0: &[f64], periods: usize, h: f64) -> (f64, usize, usize) {
+fn compare(
+    g: &Gearbox,
+    q0: &[f64],
+    v0: &[f64],
+    periods: usize,
+    h: f64,
+) -> (f64, Vec<Crossing>, usize) {
     let sys = GearboxSystem::new(g).unwrap();
     let re = Reference::new(g);
     let names = sys.coordinate_names();
@@ -52,18 +58,25 @@ fn compare(g: &Gearbox, q0: &[f64], v0: &[f64], periods: usize, h: f64) -> (f64,
         .map(|(a, b)| (a - b).abs())
         .fold(0.0, f64::max)
         / scale;
-    (err, adv.crossings.len(), changes)
+    (err, adv.crossings, changes)
 }
 
-fn check(name: &str, g: &Gearbox, q0: &[f64], v0: &[f64], periods: usize) -> usize {
+/// Compare, and return the engine's crossings (each clearance's contact states reached).
+fn check(name: &str, g: &Gearbox, q0: &[f64], v0: &[f64], periods: usize) -> Vec<Crossing> {
     let (err, eng, reference) = compare(g, q0, v0, periods, 2e-3);
     assert!(
         err <= 1e-8,
-        "{name}: engine vs reference {err:e} (crossings {eng} vs {reference})"
+        "{name}: engine vs reference {err:e} (crossings {} vs {reference})",
+        eng.len()
     );
-    assert_eq!(eng, reference, "{name}: crossings");
-    assert!(eng > 0, "{name}: the transient must impact");
+    assert_eq!(eng.len(), reference, "{name}: crossings");
+    assert!(!eng.is_empty(), "{name}: the transient must impact");
     eng
+}
+
+/// True when clearance `j` reached contact state `s`.
+fn reached(c: &[Crossing], j: usize, s: i8) -> bool {
+    c.iter().any(|c| c.clearance == j && c.to == s)
 }
 
 #[test]
@@ -74,7 +87,12 @@ fn two_stage_matches_the_reference() {
         // both meshes kicked apart: each separates and hits both flanks
         let q0 = [0.0, -1.1, 0.0, -1.2];
         let v0 = [1.5, -0.5, 0.8, -0.8];
-        check(&format!("two-stage W = {w}"), &g, &q0, &v0, 2);
+        let c = check(&format!("two-stage W = {w}"), &g, &q0, &v0, 2);
+        let sys = GearboxSystem::new(&g).unwrap();
+        for k in 0..2 {
+            let j = sys.mesh_clearance(k).unwrap();
+            assert!(reached(&c, j, -1), "two-stage W = {w}: mesh {k} hits its coast flank");
+        }
     }
 }
 
@@ -102,8 +120,11 @@ fn asymmetric_matches_the_reference_with_impacts_on_both_flanks() {
     for w in [0.6, 1.0, 1.5] {
         let g = g.with("omega", w).unwrap();
         // a kick towards the coast flank: drive contact, separation, back contact
-        let n = check(&format!("asymmetric W = {w}"), &g, &[1.1], &[-2.5], 3);
-        assert!(n >= 3, "asymmetric W = {w}: {n} crossings");
+        let c = check(&format!("asymmetric W = {w}"), &g, &[1.1], &[-2.5], 3);
+        assert!(
+            reached(&c, 0, -1) && reached(&c, 0, 1),
+            "asymmetric W = {w}: both flanks"
+        );
     }
     // the engine sees the coast flank at -0.4 and the drive flank at 1.0 (through
     // centre and half gap: to rounding)

@@ -244,10 +244,12 @@ impl Reference {
         }
     }
 
-    /// `(q', q'')` on the branch `st`.
+    /// `(q', q'')` on the branch `st`; a stepped or tabulated stiffness is read inside the
+    /// step `window` (the step ends lie on its jumps, where the level is ambiguous).
     fn rhs(
         &self,
         t: f64,
+        window: (f64, f64),
         q: &DVector<f64>,
         v: &DVector<f64>,
         st: &State,
@@ -269,7 +271,14 @@ impl Reference {
                 zi += 1;
                 st[zi - 1]
             });
-            let kap = kappa_of(mesh.variation.as_ref(), self.theta(k, t));
+            let tk = match mesh.variation {
+                Some(Variation::ContactRatio(_) | Variation::Table(_)) => {
+                    let d = 1e-9 * (window.1 - window.0);
+                    t.clamp(window.0 + d, window.1 - d)
+                }
+                _ => t,
+            };
+            let kap = kappa_of(mesh.variation.as_ref(), self.theta(k, tk));
             let contact = s.is_none_or(|s| s != 0);
             let damp = match mesh.damping.law {
                 DampingLaw::Constant => self.mesh_damp[k],
@@ -307,20 +316,14 @@ impl Reference {
         v: &DVector<f64>,
         st: &State,
     ) -> (DVector<f64>, DVector<f64>) {
-        let (k1q, k1v) = self.rhs(t, q, v, st);
-        let (k2q, k2v) = self.rhs(
-            t + h / 2.0,
-            &(q + &k1q * (h / 2.0)),
-            &(v + &k1v * (h / 2.0)),
-            st,
-        );
-        let (k3q, k3v) = self.rhs(
-            t + h / 2.0,
-            &(q + &k2q * (h / 2.0)),
-            &(v + &k2v * (h / 2.0)),
-            st,
-        );
-        let (k4q, k4v) = self.rhs(t + h, &(q + &k3q * h), &(v + &k3v * h), st);
+        let w = (t, t + h);
+        let (k1q, k1v) = self.rhs(t, w, q, v, st);
+        let (q2, v2) = (q + &k1q * (h / 2.0), v + &k1v * (h / 2.0));
+        let (k2q, k2v) = self.rhs(t + h / 2.0, w, &q2, &v2, st);
+        let (q3, v3) = (q + &k2q * (h / 2.0), v + &k2v * (h / 2.0));
+        let (k3q, k3v) = self.rhs(t + h / 2.0, w, &q3, &v3, st);
+        let (q4, v4) = (q + &k3q * h, v + &k3v * h);
+        let (k4q, k4v) = self.rhs(t + h, w, &q4, &v4, st);
         (
             q + (k1q + k2q * 2.0 + k3q * 2.0 + k4q) * (h / 6.0),
             v + (k1v + k2v * 2.0 + k3v * 2.0 + k4v) * (h / 6.0),
