@@ -91,7 +91,10 @@ fn two_stage_matches_the_reference() {
         let sys = GearboxSystem::new(&g).unwrap();
         for k in 0..2 {
             let j = sys.mesh_clearance(k).unwrap();
-            assert!(reached(&c, j, -1), "two-stage W = {w}: mesh {k} hits its coast flank");
+            assert!(
+                reached(&c, j, -1),
+                "two-stage W = {w}: mesh {k} hits its coast flank"
+            );
         }
     }
 }
