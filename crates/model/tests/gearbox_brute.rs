@@ -152,3 +152,54 @@ fn the_reference_converges_at_its_step() {
     let e = (&a - &b).amax() / b.amax();
     assert!(e < 1e-9, "{e:e}");
 }
+
+#[test]
+fn every_element_at_once_matches_the_reference() {
+    // a full mass matrix, a clearance element on a DOF that a mesh coordinate shares,
+    // two varying meshes (one stepped, at 3/2 W) with asymmetric backlash, TE with
+    // phases, load harmonics, a constant damping matrix, eq. (12) damping
+    let v = serde_json::json!({
+        "omega": 0.8,
+        "dofs": ["th_p", "th_i", "th_g", "y_p"],
+        "mass": [[1.0, 0.0, 0.0, 0.1], [0.0, 1.5, 0.0, 0.0], [0.0, 0.0, 2.0, 0.0], [0.1, 0.0, 0.0, 3.0]],
+        "damping": [[0.01, 0.0, 0.0, 0.0], [0.0, 0.02, 0.0, 0.0], [0.0, 0.0, 0.01, 0.0], [0.0, 0.0, 0.0, 0.03]],
+        "springs": [
+            {"coordinate": {"th_g": 1.0}, "stiffness": 4.0, "damping": 0.1},
+            {"coordinate": {"th_i": 1.0}, "stiffness": 0.5}
+        ],
+        "meshes": [
+            {"coordinate": {"th_p": 1.0, "th_i": -1.0, "y_p": 1.0}, "stiffness": 1.0,
+             "variation": {"fourier": {"eps": 0.15, "ratios": [1.0, 0.4], "phases": [3.0, 1.0]}},
+             "damping": {"zeta": 0.05, "law": "proportional"},
+             "te": [{"amplitude": 0.03, "phase": 0.4}, {"amplitude": 0.01}], "backlash": 1.0},
+            {"coordinate": {"th_i": 1.2, "th_g": -1.0}, "stiffness": 1.4, "ratio": 1.5,
+             "variation": {"contact_ratio": {"ratio": 1.7, "low": 0.7, "high": 1.2, "phase": 0.3}},
+             "damping": {"constant": 0.06}, "backlash": {"drive": 0.5, "coast": 0.3}}
+        ],
+        "clearances": [
+            {"coordinate": {"y_p": 1.0}, "stiffness": 2.0, "damping": 0.02, "gap": {"upper": 0.2, "lower": 0.1}}
+        ],
+        "loads": {"th_p": {"constant": 0.1, "harmonics": [{"amplitude": 0.02, "phase": 0.5}]},
+                  "y_p": {"constant": -0.05}}
+    });
+    let g = Gearbox::from_value(&v).unwrap();
+    for w in [0.8, 1.3] {
+        let g = g.with("omega", w).unwrap();
+        let c = check(
+            &format!("every element W = {w}"),
+            &g,
+            &[0.5, -0.8, 0.2, 0.4],
+            &[0.9, -1.0, 0.3, -0.6],
+            2,
+        );
+        let sys = GearboxSystem::new(&g).unwrap();
+        assert!(!sys.is_time_invariant());
+        // the bearing clearance (engine clearance 0) and both meshes are crossed
+        for j in 0..3 {
+            assert!(
+                c.iter().any(|c| c.clearance == j),
+                "W = {w}: clearance {j} never crossed"
+            );
+        }
+    }
+}

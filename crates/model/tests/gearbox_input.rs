@@ -308,7 +308,8 @@ fn every_rule_names_its_field() {
 #[test]
 fn nan_anywhere_is_refused_by_name() {
     let g = parse(&base()).unwrap();
-    let cases: Vec<(&str, Box<dyn Fn(&mut Gearbox)>)> = vec![
+    type Edit = Box<dyn Fn(&mut Gearbox)>;
+    let cases: Vec<(&str, Edit)> = vec![
         ("params.omega", Box::new(|g| g.omega = f64::NAN)),
         (
             "params.mass[1]",
@@ -451,4 +452,19 @@ fn parse_errors_name_the_unknown_field() {
     v["meshes"][0]["backlash"] = json!({"drive": 1.0});
     let e = parse(&v).unwrap_err().to_string();
     assert!(e.contains("drive") && e.contains("coast"), "{e}");
+}
+
+#[test]
+fn a_te_table_is_refused_with_the_reason() {
+    let mut v = base();
+    v["meshes"][0]["te"] = json!({"table": {"position": [0, 0.5], "value": [0, 0.01]}});
+    let e = parse(&v).unwrap_err().to_string();
+    assert!(
+        e.contains("tabulated transmission error is not supported"),
+        "{e}"
+    );
+    let mut v = base();
+    v["meshes"][0]["te"] = json!([{"amplitude": 0.01, "phase": 0.3}, {"amplitude": 0.002}]);
+    let g = parse(&v).unwrap();
+    assert_eq!(g.meshes[0].te[1].phase, 0.0);
 }

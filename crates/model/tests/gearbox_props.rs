@@ -364,3 +364,46 @@ fn breakpoints_are_the_jumps_of_the_waveform() {
         assert_eq!(inside, if i % 2 == 0 { 1.2 } else { 0.7 }, "piece {i}");
     }
 }
+
+#[test]
+fn modal_damping_gives_each_mode_its_ratio() {
+    let mut g = gearbox("two-stage.json");
+    for s in &mut g.springs {
+        s.damping = 0.0;
+    }
+    for m in &mut g.meshes {
+        m.damping = Default::default();
+    }
+    let zetas = [0.01, 0.02, 0.05, 0.1];
+    g.modal_damping = Some(zetas.to_vec());
+    let sys = GearboxSystem::new(&g).unwrap();
+    let w = sys.natural_frequencies();
+    let (m_inv, k, c) = sys.lti_matrices();
+    let n = sys.dof();
+    let mut a = DMatrix::zeros(2 * n, 2 * n);
+    a.view_mut((0, n), (n, n)).fill_with_identity();
+    a.view_mut((n, 0), (n, n)).copy_from(&(-(&m_inv * &k)));
+    a.view_mut((n, n), (n, n)).copy_from(&(-(&m_inv * &c)));
+    let mut lam: Vec<_> = a
+        .complex_eigenvalues()
+        .iter()
+        .copied()
+        .filter(|l| l.im > 0.0)
+        .collect();
+    lam.sort_by(|x, y| x.norm().total_cmp(&y.norm()));
+    assert_eq!(lam.len(), n);
+    for i in 0..n {
+        // lambda = -zeta w +- i w sqrt(1 - zeta^2)
+        assert!(
+            (lam[i].norm() - w[i]).abs() < 1e-12 * w[i],
+            "{i}: {} vs {}",
+            lam[i].norm(),
+            w[i]
+        );
+        assert!(
+            (-lam[i].re / w[i] - zetas[i]).abs() < 1e-12,
+            "mode {i}: {}",
+            -lam[i].re / w[i]
+        );
+    }
+}

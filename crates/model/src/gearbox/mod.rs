@@ -118,12 +118,29 @@ pub struct GearMesh {
     #[serde(default, skip_serializing_if = "MeshDamping::is_none")]
     pub damping: MeshDamping,
     /// Static transmission error `e(t) = sum_r a_r cos(r ratio W t + phi_r)`.
-    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    #[serde(
+        default,
+        skip_serializing_if = "Vec::is_empty",
+        deserialize_with = "te_list"
+    )]
     pub te: Vec<Harmonic>,
     /// Backlash: a number `b` (symmetric, dead zone `[-b, b]`) or `{"drive", "coast"}`
     /// (dead zone `[-coast, drive]`); default 0 (no backlash).
     #[serde(default, skip_serializing_if = "Backlash::is_zero")]
     pub backlash: Backlash,
+}
+
+/// The TE harmonics; a table is refused with the reason (its second derivative, the
+/// forcing, would be impulsive: not exact in this form).
+fn te_list<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Vec<Harmonic>, D::Error> {
+    use serde::de::Error;
+    let v = serde_json::Value::deserialize(d)?;
+    if v.is_object() {
+        return Err(D::Error::custom(
+            "te is a list of harmonics [{\"amplitude\": a, \"phase\": phi}, ...]; a tabulated transmission error is not supported (its second derivative, which drives the mesh coordinate, is a train of impulses at the nodes): give its Fourier harmonics",
+        ));
+    }
+    serde_json::from_value(v).map_err(D::Error::custom)
 }
 
 fn one() -> f64 {
