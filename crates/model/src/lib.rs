@@ -9,9 +9,10 @@
 //! | item | role |
 //! |---|---|
 //! | [`Case`] | a case file: model, parameters, figure |
-//! | [`Model`] | what a case describes (the paper's [`Params`]), `--set` by name, validation |
+//! | [`Model`] | what a case describes (the paper's [`Params`] or a [`Gearbox`]), `--set` by name, validation |
 //! | [`Params`] | the paper's dimensionless parameters |
-//! | [`GearSystem`] | a model as a [`geardyn_flow::PwlSystem`] ([`PaperSystem`] for the paper's) |
+//! | [`Gearbox`] | a user-defined geared system: N DOF, several meshes, clearances |
+//! | [`GearSystem`] | a model as a [`geardyn_flow::PwlSystem`] ([`PaperSystem`] or [`GearboxSystem`] inside) |
 //! | [`Contact`] | the contact pattern of the mesh over an orbit |
 //!
 //! Steady responses, sweeps and regime grids of these models live in `geardyn-analysis`.
@@ -48,6 +49,7 @@
 mod case;
 mod contact;
 mod error;
+pub mod gearbox;
 mod model;
 mod paper;
 mod params;
@@ -57,6 +59,7 @@ mod system;
 pub use case::{read_limited, Case, Figure, ModelKind, CASE_FILE_MAX_BYTES, CASE_SCHEMA};
 pub use contact::{contact_of, Contact};
 pub use error::{show, ModelError};
+pub use gearbox::{Gearbox, GearboxSystem};
 pub use model::Model;
 pub use paper::{dead_zone, PaperSystem};
 pub use params::{Bearings, Mesh, MeshDamping, Params, BEARING_NAMES, MESH_NAMES, OMEGA_MAX};
