@@ -9,7 +9,9 @@
 //! [`Model::with`] first ([`check_axes`]).
 
 use crate::{AnalysisError, AxisValueError};
-use geardyn_flow::{uniform_region, PwlSystem, Region, DRIVE};
+use geardyn_flow::{
+    uniform_region, Engine, FlowError, FlowOptions, Frozen, PwlSystem, Record, Region, DRIVE,
+};
 use geardyn_model::{GearSystem, Model, ModelError, Params};
 use geardyn_stability::{
     Axis, Excitation, FloquetMap, LtvFamily, LtvMatrices, MapLine, MapOptions, Monodromy,
@@ -87,6 +89,70 @@ fn paper_of(params: &Model) -> Result<&Params, ModelError> {
     )
 }
 
+/// The region of a gearbox case at `params` as the stability crate sees a family that
+/// integrates itself: `A0` the LTI state matrix at mean stiffness (its trace says whether
+/// the system is undamped), `A1 = 0`, the natural frequencies.
+fn gearbox_parts(params: &Model, region: Option<Region>) -> Result<LtvMatrices, StabilityError> {
+    let sys = GearSystem::new(params).map_err(system_error)?;
+    region_of(&sys, region)?;
+    let (m_inv, k, c) = sys.lti_matrices();
+    let n = sys.dof();
+    let mut a0 = DMatrix::zeros(2 * n, 2 * n);
+    a0.view_mut((0, n), (n, n)).fill_with_identity();
+    a0.view_mut((n, 0), (n, n)).copy_from(&(-&m_inv * &k));
+    a0.view_mut((n, n), (n, n)).copy_from(&(-&m_inv * &c));
+    Ok(LtvMatrices {
+        a1: DMatrix::zeros(2 * n, 2 * n),
+        a0,
+        natural_frequencies: sys.natural_frequencies(),
+    })
+}
+
+/// `region`, checked, or every clearance in drive contact.
+fn region_of(sys: &GearSystem, region: Option<Region>) -> Result<Region, StabilityError> {
+    match region {
+        Some(r) if r >= sys.n_regions() => Err(StabilityError::InvalidRegion {
+            region: r,
+            n_regions: sys.n_regions(),
+        }),
+        Some(r) => Ok(r),
+        None => Ok(uniform_region(sys.clearances().len(), DRIVE)),
+    }
+}
+
+/// The homogeneous monodromy over one period of `region` of a gearbox case at
+/// `params`, by the engine on the frozen region (no crossings), cells chosen to `tol`.
+fn gearbox_monodromy(
+    params: &Model,
+    region: Option<Region>,
+    tol: f64,
+) -> Result<(DMatrix<f64>, usize), StabilityError> {
+    let sys = GearSystem::new(params).map_err(system_error)?;
+    let frozen = Frozen {
+        sys: &sys,
+        region: region_of(&sys, region)?,
+    };
+    let opts = FlowOptions {
+        tol,
+        ..FlowOptions::default()
+    };
+    let flow = |e: FlowError| {
+        system_error(ModelError::Flow {
+            omega: params.omega(),
+            source: e,
+        })
+    };
+    let mut engine = Engine::new(&frozen, opts).map_err(flow)?;
+    let mut st = engine.state(&vec![0.0; sys.n_phys()], 0).map_err(flow)?;
+    let rec = Record {
+        segments: false,
+        monodromy: true,
+    };
+    let adv = engine.advance(&mut st, 1, rec).map_err(flow)?;
+    let mono = adv.monodromy.expect("asked for");
+    Ok((engine.physical_block(&mono), engine.grid_cells()))
+}
+
 /// A gear case's region over the plane of two named parameters.
 #[derive(Debug, Clone)]
 pub struct GearFamily<'a> {
@@ -94,6 +160,8 @@ pub struct GearFamily<'a> {
     names: [String; 2],
     region: Option<Region>,
     base_parts: LtvMatrices,
+    /// A gearbox case: the family integrates itself (the engine on the frozen region).
+    own: bool,
 }
 
 impl<'a> GearFamily<'a> {
@@ -109,11 +177,17 @@ impl<'a> GearFamily<'a> {
     ) -> Result<Self, AnalysisError> {
         params.get(x_name)?;
         params.get(y_name)?;
+        let own = params.gearbox().is_some();
         Ok(Self {
             base: params,
             names: [x_name.to_string(), y_name.to_string()],
             region,
-            base_parts: ltv_parts(params, region)?,
+            base_parts: if own {
+                gearbox_parts(params, region)?
+            } else {
+                ltv_parts(params, region)?
+            },
+            own,
         })
     }
 
@@ -129,10 +203,34 @@ impl<'a> GearFamily<'a> {
 
 impl LtvFamily for GearFamily<'_> {
     fn matrices(&self, x: f64, y: f64) -> Result<LtvMatrices, StabilityError> {
-        ltv_parts(&self.params_at(x, y)?, self.region)
+        let p = self.params_at(x, y)?;
+        if self.own {
+            return gearbox_parts(&p, self.region);
+        }
+        ltv_parts(&p, self.region)
     }
     fn excitation(&self, x: f64, y: f64) -> Result<Excitation, StabilityError> {
-        excitation(&self.params_at(x, y)?).map_err(system_error)
+        let p = self.params_at(x, y)?;
+        if self.own {
+            let sys = GearSystem::new(&p).map_err(system_error)?;
+            return Ok(Excitation {
+                omega: 2.0 * std::f64::consts::PI / sys.period(),
+                e: Vec::new(),
+                phases: Vec::new(),
+            });
+        }
+        excitation(&p).map_err(system_error)
+    }
+    fn integrates_itself(&self) -> bool {
+        self.own
+    }
+    fn own_monodromy(
+        &self,
+        x: f64,
+        y: f64,
+        tol: f64,
+    ) -> Result<(DMatrix<f64>, usize), StabilityError> {
+        gearbox_monodromy(&self.params_at(x, y)?, self.region, tol)
     }
     fn base(&self) -> Result<LtvMatrices, StabilityError> {
         Ok(self.base_parts.clone())
@@ -151,10 +249,10 @@ fn map_point(params: &Model, name: &str, value: f64) -> Result<Model, ModelError
     };
     let mut p = params.clone();
     p.set(name, value)?;
-    let swing: f64 = paper_of(&p)?
-        .stiffness_harmonics()
-        .map(|(e, _)| e.abs())
-        .sum();
+    let Some(paper) = p.paper() else {
+        return Err(e);
+    };
+    let swing: f64 = paper.stiffness_harmonics().map(|(e, _)| e.abs()).sum();
     if swing == 1.0 && p.with("eps", 0.0).is_ok() {
         return Ok(p);
     }

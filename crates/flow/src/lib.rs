@@ -101,5 +101,5 @@ pub use magnus::MagnusOrder;
 pub use options::{FlowOptions, TOL_MIN};
 pub use steady::{march_to_steady, Event, Marcher, Periodicity, Steady, SteadyOptions};
 pub use system::{
-    state_of, uniform_region, with_state, Clearance, PwlSystem, Region, BACK, DRIVE, FREE,
+    state_of, uniform_region, with_state, Clearance, Frozen, PwlSystem, Region, BACK, DRIVE, FREE,
 };

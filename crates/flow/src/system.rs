@@ -144,6 +144,53 @@ pub trait PwlSystem: Sync {
     }
 }
 
+/// One region of a system as a linear time-varying system of its own: no clearances,
+/// `A(t) = A_region(t)` everywhere (the homogeneous part of its monodromy is the
+/// region's Floquet matrix, e.g. for a stability map of the contact regime).
+#[derive(Debug, Clone, Copy)]
+pub struct Frozen<'a, S: PwlSystem + ?Sized> {
+    /// The system.
+    pub sys: &'a S,
+    /// The region kept.
+    pub region: Region,
+}
+
+impl<S: PwlSystem + ?Sized> PwlSystem for Frozen<'_, S> {
+    fn dim(&self) -> usize {
+        self.sys.dim()
+    }
+    fn n_phys(&self) -> usize {
+        self.sys.n_phys()
+    }
+    fn period(&self) -> f64 {
+        self.sys.period()
+    }
+    fn clearances(&self) -> &[Clearance] {
+        &[]
+    }
+    fn matrix(&self, _: Region, t: f64, a: &mut DMatrix<f64>) {
+        self.sys.matrix(self.region, t, a);
+    }
+    fn set_aux(&self, t: f64, z: &mut DVector<f64>) {
+        self.sys.set_aux(t, z);
+    }
+    fn max_frequency(&self) -> f64 {
+        self.sys.max_frequency()
+    }
+    fn is_time_invariant(&self) -> bool {
+        self.sys.is_time_invariant()
+    }
+    fn breakpoints(&self) -> Vec<f64> {
+        self.sys.breakpoints()
+    }
+    fn affine_parts(&self, _: Region, a0: &mut DMatrix<f64>, a1: &mut DMatrix<f64>) -> bool {
+        self.sys.affine_parts(self.region, a0, a1)
+    }
+    fn affine_coefficient(&self, t: f64) -> f64 {
+        self.sys.affine_coefficient(t)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

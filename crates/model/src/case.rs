@@ -1,5 +1,6 @@
 //! Case files: a model, its dimensionless parameters, and the figure it reproduces.
 
+use crate::gearbox::Gearbox;
 use crate::model::Model;
 use crate::params::Params;
 use crate::ModelError;
@@ -18,6 +19,8 @@ pub enum ModelKind {
     GearPair,
     /// 3-DOF geared rotor-bearing system, eq. (3a).
     RotorBearing,
+    /// A user-defined geared system (`params` is a [`Gearbox`]).
+    Gearbox,
 }
 
 /// The figure of the paper a case reproduces.
@@ -144,6 +147,9 @@ impl Case {
                     .map_err(fail)?
                     .into_case(Model::Paper)
             }
+            Ok(ModelKind::Gearbox) => serde_json::from_str::<CaseFile<Gearbox>>(text)
+                .map_err(fail)?
+                .into_case(Model::from),
         };
         case.validate()?;
         Ok(case)
@@ -163,8 +169,25 @@ impl Case {
                 });
             }
         }
-        let paper = match &self.params {
-            Model::Paper(p) => p,
+        let paper = match (&self.params, self.model) {
+            (Model::Paper(p), ModelKind::GearPair | ModelKind::RotorBearing) => p,
+            (Model::Gearbox(g), ModelKind::Gearbox) => {
+                if self.figure.is_some() {
+                    return Err(ModelError::InvalidField {
+                        field: "figure".into(),
+                        value: "present".into(),
+                        rule: "figures belong to the paper's cases; a gearbox case has none".into(),
+                    });
+                }
+                return g.validate();
+            }
+            (m, kind) => {
+                return Err(ModelError::InvalidField {
+                    field: "model".into(),
+                    value: format!("{kind:?}"),
+                    rule: format!("does not match the parameters (a {} case)", m.model_name()),
+                })
+            }
         };
         match (self.model, paper.bearings.is_some()) {
             (ModelKind::GearPair, true) => {

@@ -1,6 +1,7 @@
 //! What a case describes: one of the paper's models ([`Params`]) or a user-defined
 //! gearbox, behind one set of checked entry points (`set`, `get`, `with`, `validate`).
 
+use crate::gearbox::Gearbox;
 use crate::params::{Params, BEARING_NAMES, MESH_NAMES};
 use crate::ModelError;
 use serde::{Deserialize, Serialize};
@@ -11,9 +12,19 @@ use serde::{Deserialize, Serialize};
 /// documents keep their `params` block.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(untagged)]
+// the paper's parameters are the common case and are cloned per grid point: unboxed
+#[allow(clippy::large_enum_variant)]
 pub enum Model {
     /// The 1-DOF gear pair or the 3-DOF rotor-bearing system of the paper.
     Paper(Params),
+    /// A user-defined geared system.
+    Gearbox(Box<Gearbox>),
+}
+
+impl From<Gearbox> for Model {
+    fn from(g: Gearbox) -> Self {
+        Model::Gearbox(Box::new(g))
+    }
 }
 
 impl From<Params> for Model {
@@ -33,6 +44,7 @@ impl Model {
     pub fn model_name(&self) -> &'static str {
         match self {
             Model::Paper(p) => p.model_name(),
+            Model::Gearbox(_) => "gearbox",
         }
     }
 
@@ -40,6 +52,15 @@ impl Model {
     pub fn paper(&self) -> Option<&Params> {
         match self {
             Model::Paper(p) => Some(p),
+            Model::Gearbox(_) => None,
+        }
+    }
+
+    /// The gearbox, for a user-defined system.
+    pub fn gearbox(&self) -> Option<&Gearbox> {
+        match self {
+            Model::Gearbox(g) => Some(g),
+            Model::Paper(_) => None,
         }
     }
 
@@ -47,6 +68,7 @@ impl Model {
     pub fn into_paper(self) -> Option<Params> {
         match self {
             Model::Paper(p) => Some(p),
+            Model::Gearbox(_) => None,
         }
     }
 
@@ -66,6 +88,7 @@ impl Model {
     pub fn omega(&self) -> f64 {
         match self {
             Model::Paper(p) => p.mesh.omega,
+            Model::Gearbox(g) => g.omega(),
         }
     }
 
@@ -76,6 +99,7 @@ impl Model {
     pub fn set(&mut self, name: &str, value: f64) -> Result<(), ModelError> {
         match self {
             Model::Paper(p) => p.set(name, value),
+            Model::Gearbox(g) => g.set(name, value),
         }
     }
 
@@ -86,6 +110,7 @@ impl Model {
     pub fn get(&self, name: &str) -> Result<f64, ModelError> {
         match self {
             Model::Paper(p) => p.get(name),
+            Model::Gearbox(g) => g.get(name),
         }
     }
 
@@ -120,6 +145,7 @@ impl Model {
     pub fn validate(&self) -> Result<(), ModelError> {
         match self {
             Model::Paper(p) => p.validate(),
+            Model::Gearbox(g) => g.validate(),
         }
     }
 
@@ -136,6 +162,7 @@ impl Model {
                 rule: "must be > 0 for a steady state (an undamped system never settles)".into(),
             }),
             Model::Paper(_) => Ok(()),
+            Model::Gearbox(g) => gearbox_damped(g),
         }
     }
 
@@ -144,6 +171,7 @@ impl Model {
     pub fn clearance_scale(&self) -> f64 {
         match self {
             Model::Paper(p) => p.mesh.b,
+            Model::Gearbox(g) => gearbox_clearance_scale(g),
         }
     }
 
@@ -152,6 +180,45 @@ impl Model {
         match self {
             Model::Paper(p) if p.bearings.is_some() => format!("{MESH_NAMES}, {BEARING_NAMES}"),
             Model::Paper(_) => MESH_NAMES.to_string(),
+            Model::Gearbox(g) => g.set_names().join(", "),
         }
     }
+}
+
+/// The largest half clearance of a gearbox's meshes and clearance elements.
+fn gearbox_clearance_scale(g: &Gearbox) -> f64 {
+    let meshes = g
+        .meshes
+        .iter()
+        .map(|m| 0.5 * (m.backlash.drive + m.backlash.coast));
+    let stops = g
+        .clearances
+        .iter()
+        .map(|c| 0.5 * (c.gap.upper + c.gap.lower));
+    meshes.chain(stops).fold(0.0, f64::max)
+}
+
+/// Every mode of the linear system (mean stiffness, clearances closed) decays: the
+/// eigenvalues of `[[0, I], [-M^-1 K, -M^-1 C]]` have negative real parts.
+fn gearbox_damped(g: &Gearbox) -> Result<(), ModelError> {
+    let sys = crate::gearbox::GearboxSystem::new(g)?;
+    let (m_inv, k, c) = sys.lti_matrices();
+    let n = m_inv.nrows();
+    let mut a = nalgebra::DMatrix::zeros(2 * n, 2 * n);
+    a.view_mut((0, n), (n, n)).fill_with_identity();
+    a.view_mut((n, 0), (n, n)).copy_from(&(-&m_inv * &k));
+    a.view_mut((n, n), (n, n)).copy_from(&(-&m_inv * &c));
+    let slowest = a
+        .complex_eigenvalues()
+        .iter()
+        .map(|l| l.re)
+        .fold(f64::NEG_INFINITY, f64::max);
+    if slowest < 0.0 {
+        return Ok(());
+    }
+    Err(ModelError::InvalidField {
+        field: "params.damping".into(),
+        value: format!("a mode with decay rate {}", crate::show(-slowest)),
+        rule: "every mode at mean stiffness (clearances closed) must be damped for a steady state (an undamped mode never settles)".into(),
+    })
 }

@@ -2,6 +2,7 @@
 //! describes, with the observables the analyses read (the mesh coordinate, its
 //! backlash, the mesh force and its mean, the static state).
 
+use crate::gearbox::GearboxSystem;
 use crate::model::Model;
 use crate::paper::PaperSystem;
 use crate::params::Params;
@@ -17,8 +18,11 @@ pub struct GearSystem {
 }
 
 #[derive(Debug, Clone)]
+// one per engine, built once: the size of the paper's variant costs nothing
+#[allow(clippy::large_enum_variant)]
 enum Inner {
     Paper(PaperSystem),
+    Gearbox(Box<GearboxSystem>),
 }
 
 /// `inner` as a `&dyn`-free match: each arm calls the same method.
@@ -26,6 +30,7 @@ macro_rules! each {
     ($self:expr, $s:ident => $e:expr) => {
         match &$self.inner {
             Inner::Paper($s) => $e,
+            Inner::Gearbox($s) => $e,
         }
     };
 }
@@ -38,6 +43,7 @@ impl GearSystem {
     pub fn new(model: &Model) -> Result<Self, ModelError> {
         let inner = match model {
             Model::Paper(p) => Inner::Paper(PaperSystem::new(p)?),
+            Model::Gearbox(g) => Inner::Gearbox(Box::new(GearboxSystem::new(g)?)),
         };
         Ok(Self {
             model: model.clone(),
@@ -70,27 +76,50 @@ impl GearSystem {
 
     /// Index of the mesh coordinate (the first mesh's deflection `p`) in the positions.
     pub fn mesh_coord(&self) -> usize {
-        each!(self, s => s.mesh_coord())
+        match &self.inner {
+            Inner::Paper(s) => s.mesh_coord(),
+            Inner::Gearbox(s) => s.mesh_coord(0),
+        }
     }
 
     /// Index of the mesh's backlash in [`PwlSystem::clearances`], if it has backlash.
     pub fn mesh_clearance(&self) -> Option<usize> {
-        each!(self, s => s.mesh_clearance())
+        match &self.inner {
+            Inner::Paper(s) => s.mesh_clearance(),
+            Inner::Gearbox(s) => s.mesh_clearance(0),
+        }
     }
 
     /// Elastic force of the mesh at `(t, z)` (the dynamic factor's numerator).
     pub fn mesh_force(&self, t: f64, z: &DVector<f64>) -> f64 {
-        each!(self, s => s.mesh_force(t, z))
+        match &self.inner {
+            Inner::Paper(s) => s.mesh_force(t, z),
+            Inner::Gearbox(s) => s.mesh_force(0, t, z),
+        }
     }
 
     /// The mean mesh force (the dynamic factor's denominator): the paper's `F_m`.
     pub fn mean_mesh_force(&self) -> f64 {
-        each!(self, s => s.params().mesh.fm)
+        match &self.inner {
+            Inner::Paper(s) => s.params().mesh.fm,
+            Inner::Gearbox(s) => s.mean_mesh_force(0),
+        }
     }
 
     /// The mesh stiffness variation `kappa(t)` of the first mesh.
     pub fn kappa(&self, t: f64) -> f64 {
-        each!(self, s => s.kappa(t))
+        match &self.inner {
+            Inner::Paper(s) => s.kappa(t),
+            Inner::Gearbox(s) => s.kappa(0, t),
+        }
+    }
+
+    /// The user-defined system inside, for a gearbox case (its meshes, coordinate names).
+    pub fn gearbox(&self) -> Option<&GearboxSystem> {
+        match &self.inner {
+            Inner::Gearbox(s) => Some(s),
+            Inner::Paper(_) => None,
+        }
     }
 
     /// Static equilibrium at mean stiffness, clearances closed on the loaded side, at

@@ -57,6 +57,32 @@ pub trait LtvFamily: Sync {
     /// True when `A0`, `A1` are the same at every point (only `W` and `kappa` vary):
     /// the map then builds the kernel once and integrates points together.
     fn fixed_matrices(&self) -> bool;
+
+    /// True for a family that integrates itself ([`LtvFamily::own_monodromy`]): a
+    /// system the fixed-size kernels do not take (another size, several stiffness
+    /// waveforms, a stiffness that is no Fourier series). Its [`LtvFamily::matrices`]
+    /// then only give the natural frequencies (and `A0`, `A1` whose traces say whether
+    /// it is undamped), and [`LtvFamily::excitation`] only the period (`omega = 2 pi /
+    /// T`, which the tongue labels are relative to). Default: false.
+    fn integrates_itself(&self) -> bool {
+        false
+    }
+
+    /// The monodromy over one period at `(x, y)` to the relative tolerance `tol`, and the
+    /// cells it took, for a family that [`LtvFamily::integrates_itself`].
+    ///
+    /// # Errors
+    /// The family's; by default [`StabilityError::UnsupportedDimension`] (the map never
+    /// calls it unless `integrates_itself`).
+    fn own_monodromy(
+        &self,
+        x: f64,
+        y: f64,
+        tol: f64,
+    ) -> Result<(DMatrix<f64>, usize), StabilityError> {
+        let _ = (x, y, tol);
+        Err(StabilityError::UnsupportedDimension { dof: 0 })
+    }
 }
 
 /// The kernel for the two supported sizes.

@@ -217,13 +217,19 @@ pub struct MapLine {
     pub g: Vec<[Option<f64>; 3]>,
 }
 
+/// What a map needs of the system at the base parameters.
+struct Base {
+    dof: usize,
+    natural_frequencies: Vec<f64>,
+}
+
 /// The validated plane of a map, and the system at the base parameters.
 fn plane_of<'a>(
     family: &'a dyn LtvFamily,
     x: &'a Axis,
     y: &'a Axis,
     opts: &'a MapOptions,
-) -> Result<(Plane<'a>, Homogeneous), StabilityError> {
+) -> Result<(Plane<'a>, Base), StabilityError> {
     x.validate("x axis", MAX_AXIS_POINTS)?;
     y.validate("y axis", MAX_AXIS_POINTS)?;
     opts.validate()?;
@@ -232,15 +238,28 @@ fn plane_of<'a>(
             name: x.name.clone(),
         });
     }
-    let base_sys = Homogeneous::new(&family.base()?)?;
-    let fixed = family.fixed_matrices().then(|| base_sys.clone());
+    let parts = family.base()?;
+    let own = family.integrates_itself();
+    let (fixed, undamped) = if own {
+        (None, parts.a0.trace() == 0.0 && parts.a1.trace() == 0.0)
+    } else {
+        let base_sys = Homogeneous::new(&parts)?;
+        let undamped = base_sys.undamped();
+        (family.fixed_matrices().then_some(base_sys), undamped)
+    };
     let plane = Plane {
         family,
         names: [&x.name, &y.name],
         opts,
         fixed,
+        own,
+        undamped,
     };
-    Ok((plane, base_sys))
+    let base = Base {
+        dof: parts.a0.nrows() / 2,
+        natural_frequencies: parts.natural_frequencies,
+    };
+    Ok((plane, base))
 }
 
 /// The grid lines `lines` (indices of x values) of the map [`floquet_map`] computes, in
@@ -342,7 +361,7 @@ pub fn floquet_map_from_lines(
     let spectral_radius: Vec<Vec<f64>> = (0..ny)
         .map(|j| (0..nx).map(|i| cols[i][j].radius).collect())
         .collect();
-    let undamped = base_sys.undamped();
+    let undamped = plane.undamped;
     let mut tests = vec![BoundaryTest::PlusOne, BoundaryTest::MinusOne];
     if base_sys.dof > 1 {
         tests.push(if undamped {
@@ -357,7 +376,7 @@ pub fn floquet_map_from_lines(
             let g = |i: usize, j: usize| cols[i][j].g[slot(test)];
             let traced = trace(&plane, &xs, &ys, test, &g, &mut stats)?;
             for points in traced {
-                if let Some(b) = label(&plane, &base_sys, test, points)? {
+                if let Some(b) = label(&plane, &base_sys.natural_frequencies, test, points)? {
                     boundaries.push(b);
                 }
             }
@@ -415,6 +434,8 @@ pub fn monodromy(
         names: ["omega", "eps"],
         opts: &opts,
         fixed: None,
+        own: false,
+        undamped: sys.undamped(),
     };
     let (x, y) = (ex.omega, ex.e.first().copied().unwrap_or(0.0));
     let ex = plane.excitation_at(x, y)?;

@@ -10,6 +10,10 @@ pub(super) struct Plane<'a> {
     pub(super) opts: &'a MapOptions,
     /// `Some` when neither parameter changes `A0`, `A1`.
     pub(super) fixed: Option<Homogeneous>,
+    /// The family integrates itself ([`LtvFamily::integrates_itself`]).
+    pub(super) own: bool,
+    /// The system is undamped (multipliers in pairs `l, 1/l`).
+    pub(super) undamped: bool,
 }
 
 impl<'a> Plane<'a> {
@@ -76,12 +80,45 @@ impl<'a> Plane<'a> {
         }
     }
 
+    /// The monodromy of a family that integrates itself, checked finite.
+    pub(super) fn own_monodromy(
+        &self,
+        x: f64,
+        y: f64,
+        tol: f64,
+    ) -> Result<(DMatrix<f64>, usize), StabilityError> {
+        let (m, cells) = self.family.own_monodromy(x, y, tol)?;
+        if m.iter().any(|v| !v.is_finite()) {
+            return Err(self.non_finite(x, y));
+        }
+        Ok((m, cells))
+    }
+
+    /// The natural frequencies at `(x, y)` (the tongue labels).
+    pub(super) fn natural_frequencies(&self, x: f64, y: f64) -> Result<Vec<f64>, StabilityError> {
+        match &self.fixed {
+            Some(h) => Ok(h.natural_frequencies.clone()),
+            None if self.own => Ok(self.family.matrices(x, y)?.natural_frequencies),
+            None => Ok(self.system(x, y)?.natural_frequencies),
+        }
+    }
+
     /// One grid line `x = x_i`, all `y_j`: values and (cells, monodromy count).
     pub(super) fn line(
         &self,
         x: f64,
         ys: &[f64],
     ) -> Result<(Vec<PointValues>, usize, u64), StabilityError> {
+        if self.own {
+            let mut out = Vec::with_capacity(ys.len());
+            let mut cells = 0;
+            for &y in ys {
+                let (m, n) = self.own_monodromy(x, y, self.opts.tol)?;
+                cells = cells.max(n);
+                out.push(point_values(&m, self.undamped).ok_or_else(|| self.non_finite(x, y))?);
+            }
+            return Ok((out, cells, ys.len() as u64));
+        }
         let exs: Vec<Excitation> = ys
             .iter()
             .map(|&y| self.excitation_at(x, y))
@@ -151,6 +188,18 @@ impl<'a> Plane<'a> {
         test: BoundaryTest,
     ) -> Result<SegmentFn<'_>, StabilityError> {
         let mid = (0.5 * (p0.0 + p1.0), 0.5 * (p0.1 + p1.1));
+        if self.own {
+            return Ok(SegmentFn {
+                plane: self,
+                p0,
+                p1,
+                test,
+                n: 0,
+                sys: None,
+                evals: 0,
+                table: None,
+            });
+        }
         self.excitation_at(mid.0, mid.1)?;
         let sys = self.system(mid.0, mid.1)?;
         // cells for the worse end of the segment
@@ -209,6 +258,14 @@ impl SegmentFn<'_> {
 
     pub(super) fn monodromy(&mut self, s: f64) -> Result<DMatrix<f64>, StabilityError> {
         let (x, y) = self.point(s);
+        if self.plane.own {
+            self.evals += 1;
+            let (m, n) = self
+                .plane
+                .own_monodromy(x, y, self.plane.opts.boundary_tol)?;
+            self.n = self.n.max(n);
+            return Ok(m);
+        }
         let ex = self.plane.excitation_at(x, y)?;
         let owned;
         let sys = match &self.sys {

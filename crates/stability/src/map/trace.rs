@@ -145,7 +145,7 @@ pub(super) fn trace(
 /// Name a polyline by the resonance it approaches most closely.
 pub(super) fn label(
     plane: &Plane<'_>,
-    base: &Homogeneous,
+    base_frequencies: &[f64],
     test: BoundaryTest,
     points: Vec<[f64; 2]>,
 ) -> Result<Option<Boundary>, StabilityError> {
@@ -156,13 +156,9 @@ pub(super) fn label(
     let mut at = Vec::with_capacity(points.len());
     for p in &points {
         let ex = plane.excitation_at(p[0], p[1])?;
-        let w = match &plane.fixed {
-            Some(h) => h.natural_frequencies.clone(),
-            None => plane.system(p[0], p[1])?.natural_frequencies,
-        };
-        at.push((ex.omega, w));
+        at.push((ex.omega, plane.natural_frequencies(p[0], p[1])?));
     }
-    let n = base.natural_frequencies.len();
+    let n = base_frequencies.len();
     let mut candidates: Vec<(Vec<usize>, usize)> = Vec::new();
     for k in 1..=plane.opts.max_order {
         match test {
@@ -217,7 +213,7 @@ pub(super) fn label(
         .into(),
         modes: modes.iter().map(|m| m + 1).collect(),
         order: *k,
-        center: resonance(modes, *k, &base.natural_frequencies),
+        center: resonance(modes, *k, base_frequencies),
         test,
         label_mismatch: mismatch,
         closed,
