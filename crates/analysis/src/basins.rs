@@ -163,9 +163,9 @@ pub fn axis_indices(
     x: &GridAxis,
     y: &GridAxis,
 ) -> Result<(usize, usize), AnalysisError> {
-    let names = coordinate_names(sys.dof()).join(", ");
+    let names = sys.state_names().join(", ");
     let idx = |ax: &GridAxis, which: &'static str| {
-        coordinate_index(sys.dof(), &ax.name).ok_or_else(|| ContError::InvalidOption {
+        sys.state_index(&ax.name).ok_or_else(|| ContError::InvalidOption {
             name: which,
             why: format!("unknown coordinate `{}`: the model has {names}", ax.name),
         })

@@ -122,6 +122,31 @@ impl GearSystem {
         }
     }
 
+    /// The names of the physical state `[q; q']` in state order: `p, dp` (the paper's
+    /// gear pair), `y1, y2, p, dy1, dy2, dp` (its rotor-bearing system), a gearbox's
+    /// engine coordinates ([`GearboxSystem::coordinate_names`]) and their `d`-prefixed
+    /// velocities.
+    pub fn state_names(&self) -> Vec<String> {
+        let positions: Vec<String> = match &self.inner {
+            Inner::Paper(s) if s.dof() == 3 => ["y1", "y2", "p"].map(String::from).to_vec(),
+            Inner::Paper(_) => vec!["p".to_string()],
+            Inner::Gearbox(s) => s.coordinate_names(),
+        };
+        let velocities = positions.iter().map(|n| format!("d{n}"));
+        positions.iter().cloned().chain(velocities).collect()
+    }
+
+    /// The state index of `name` of [`GearSystem::state_names`] (also `p'` or `p_dot`
+    /// for `dp`), `None` when there is no such coordinate.
+    pub fn state_index(&self, name: &str) -> Option<usize> {
+        let name = name.trim();
+        let canon = match name.strip_suffix('\'').or(name.strip_suffix("_dot")) {
+            Some(base) => format!("d{base}"),
+            None => name.to_string(),
+        };
+        self.state_names().iter().position(|n| *n == canon)
+    }
+
     /// Static equilibrium at mean stiffness, clearances closed on the loaded side, at
     /// rest: a starting point for sweeps.
     pub fn static_state(&self) -> Vec<f64> {
