@@ -17,7 +17,7 @@ use geardyn_cont::curves::{
 };
 use geardyn_cont::floquet::multipliers;
 use geardyn_cont::shooting::{correct, fixed_normal, NewtonOptions};
-use geardyn_cont::{ContError, CoreBranch, PeriodicProblem, Stop};
+use geardyn_cont::{ContError, CoreBranch, PeriodicProblem, Progress, Stop};
 use geardyn_model::Contact;
 use geardyn_model::Params;
 use nalgebra::DVector;
@@ -192,6 +192,7 @@ impl CurveOptions {
             target_angle: self.target_angle,
             creep_ds: self.creep_ds,
             creep_steps: self.creep_steps,
+            observer: self.branch.cont.observer.clone(),
         }
     }
 
@@ -342,8 +343,28 @@ pub fn trace_curves(
         stats: CurveStats::default(),
     };
     let mut branches: Vec<(f64, CoreBranch<GearSummary>)> = Vec::new();
-    for &ys in &seeds {
-        let core = match seed_branch(&plane, ys, x.1, x.2, &opts.branch) {
+    // the seed branches first (each independent of the curves), so that the number of
+    // seed points is known to the observer
+    let count = |phase, done, total| {
+        opts.branch
+            .cont
+            .observer
+            .notify(Progress::Count { phase, done, total })
+    };
+    let mut cores = Vec::with_capacity(seeds.len());
+    for (k, &ys) in seeds.iter().enumerate() {
+        cores.push((ys, seed_branch(&plane, ys, x.1, x.2, &opts.branch)));
+        count("seed branches", k + 1, seeds.len());
+    }
+    let total = cores
+        .iter()
+        .filter_map(|(_, c)| c.as_ref().ok())
+        .flat_map(|c| &c.specials)
+        .filter(|sp| opts.kinds.contains(&CurveKind::from(sp.kind)))
+        .count();
+    let mut handled = 0;
+    for (ys, core) in cores {
+        let core = match core {
             Ok(c) => c,
             Err(e) => {
                 set.status
@@ -362,6 +383,12 @@ pub fn trace_curves(
             if !opts.kinds.contains(&kind) {
                 continue;
             }
+            count(
+                "curves (seed points traced or on a traced curve)",
+                handled,
+                total,
+            );
+            handled += 1;
             set.stats.seeds += 1;
             let xs = sp.point.param;
             if kind == CurveKind::Grazing && sp.margin.is_none() {
@@ -412,6 +439,11 @@ pub fn trace_curves(
         }
         branches.push((ys, core));
     }
+    count(
+        "curves (seed points traced or on a traced curve)",
+        handled,
+        total,
+    );
     if opts.sides {
         for c in 0..set.curves.len() {
             let [xs, ys] = set.curves[c].seed;

@@ -12,6 +12,9 @@ pub struct Cli {
     /// differences of the curves) [default: RAYON_NUM_THREADS, else every core].
     #[arg(long, global = true, value_name = "N")]
     pub threads: Option<usize>,
+    /// No progress bars on stderr (they are shown only when stderr is a terminal).
+    #[arg(long, short = 'q', global = true)]
+    pub quiet: bool,
     /// What to compute.
     #[command(subcommand)]
     pub command: Command,

@@ -1,12 +1,12 @@
 //! `geardyn branch` and `geardyn jumps`: continuation of periodic orbits.
 
-use super::{done, require_damping, setup, spinner, Solver};
+use super::{done, require_damping, setup, watched, Solver};
 use crate::args::{BranchArgs, CommonArgs, ContArgs, JumpsArgs};
 use crate::error::{CliError, CliResult};
 use crate::output::{DefaultFormat, Emit, Schema};
 use geardyn_analysis::{branch, branch_from_pd, jumps, BranchOptions, Jump, JumpKind, Jumps};
 use geardyn_cont::Stop;
-use geardyn_model::{Case, Params};
+use geardyn_model::{show, Case, Params};
 use serde::Serialize;
 use std::fmt::Write as _;
 
@@ -178,10 +178,11 @@ pub(crate) fn run_branch(a: &BranchArgs) -> CliResult<()> {
             )));
         }
     }
-    let bar = spinner(&format!(
-        "branch: continuation in {} from {from} to {to}",
-        a.param
-    ));
+    let (bar, observer) = watched(
+        &format!("branch: continuation in {} from {from} to {to}", a.param),
+        &a.param,
+    );
+    opts.cont.observer = observer;
     let br = match a.from_pd {
         None => branch(&case.params, &a.param, from, to, &opts),
         Some(near) => branch_from_pd(&case.params, &a.param, near, from, to, &opts),
@@ -234,14 +235,25 @@ fn jumps_for(
         _ => vec![case.params.mesh.eps],
     };
     let mut out = Vec::new();
-    for eps in eps_values {
+    let n = eps_values.len();
+    for (k, eps) in eps_values.into_iter().enumerate() {
         let mut p = case.params.clone();
         p.mesh.eps = eps;
         p.validate()?;
-        out.push(EpsJumps {
-            eps,
-            jumps: jumps(&p, from, to, &opts)?,
-        });
+        let of = if n > 1 {
+            format!(" (eps value {} of {n})", k + 1)
+        } else {
+            String::new()
+        };
+        let (bar, observer) = watched(
+            &format!("jumps: branch in omega at eps = {}{of}", show(eps)),
+            "omega",
+        );
+        let mut opts = opts.clone();
+        opts.cont.observer = observer;
+        let found = jumps(&p, from, to, &opts);
+        done(bar);
+        out.push(EpsJumps { eps, jumps: found? });
     }
     Ok(out)
 }

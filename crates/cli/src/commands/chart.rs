@@ -4,7 +4,7 @@
 //! `geardyn_analysis::trace_curves`. JSON, and an SVG drawn from the JSON document
 //! (so `geardyn merge --svg` draws the same picture from shards).
 
-use super::{done, progress, require_damping, setup, spinner, tick, Solver};
+use super::{done, progress, require_damping, setup, tick, watched, Solver};
 use crate::args::ChartArgs;
 use crate::error::{CliError, CliResult};
 use crate::output::{DefaultFormat, Emit};
@@ -258,12 +258,14 @@ pub(crate) fn run(a: &ChartArgs) -> CliResult<()> {
     let tracer = shard.is_none_or(|s| s.k == 1);
     if let (Some(c), true, None) = (&curve_opts, tracer, &doc.failure) {
         let (x, y) = (&doc.x, &doc.y);
-        let bar = spinner("chart curves: tracing the curves of special points");
+        let (bar, observer) = watched("chart curves", &x.name);
+        let mut c = c.clone();
+        c.branch.cont.observer = observer;
         let traced = trace_curves(
             &doc.params,
             (&x.name, x.from, x.to),
             (&y.name, y.from, y.to),
-            c,
+            &c,
         );
         done(bar);
         match traced {

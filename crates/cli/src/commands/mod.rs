@@ -26,6 +26,7 @@ pub(crate) use geardyn_analysis::Solver;
 /// Input errors (exit 2) and solver failures (exit 1).
 pub fn run(cli: Cli) -> CliResult<()> {
     threads(cli.threads)?;
+    QUIET.store(cli.quiet, std::sync::atomic::Ordering::Relaxed);
     match cli.command {
         Command::Simulate(a) => simulate::run(&a),
         Command::Sweep(a) => sweep::run(&a),
@@ -201,29 +202,39 @@ pub(crate) fn require_damping(case: &Case) -> CliResult<()> {
     Ok(())
 }
 
-/// A progress bar on stderr, only when stderr is a terminal: `len` units named `unit`
-/// (`W points`, `grid rows`, ...) of the phase `phase`.
-pub(crate) fn progress(phase: &str, len: u64, unit: &str) -> Option<indicatif::ProgressBar> {
+/// `--quiet`: no progress bars.
+static QUIET: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// Whether progress is shown: stderr is a terminal and no `--quiet`.
+fn shown() -> bool {
     use std::io::IsTerminal;
-    std::io::stderr().is_terminal().then(|| {
+    !QUIET.load(std::sync::atomic::Ordering::Relaxed) && std::io::stderr().is_terminal()
+}
+
+/// The style of a bar of `len` units named `unit` of the phase `phase`.
+fn bar_style(phase: &str, unit: &str) -> indicatif::ProgressStyle {
+    let template =
+        format!("{phase}: {{bar:40}} {{pos}}/{{len}} {unit}, {{elapsed}} ({{eta}} left) {{msg}}");
+    indicatif::ProgressStyle::with_template(&template)
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+}
+
+/// A progress bar on stderr, only when stderr is a terminal (and no `--quiet`): `len`
+/// units named `unit` (`W points`, `grid rows`, ...) of the phase `phase`.
+pub(crate) fn progress(phase: &str, len: u64, unit: &str) -> Option<indicatif::ProgressBar> {
+    shown().then(|| {
         let bar = indicatif::ProgressBar::new(len);
-        let template =
-            format!("{phase}: {{bar:40}} {{pos}}/{{len}} {unit}, {{elapsed}} ({{eta}} left)");
-        bar.set_style(
-            indicatif::ProgressStyle::with_template(&template)
-                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-        );
+        bar.set_style(bar_style(phase, unit));
         bar
     })
 }
 
-/// A spinner on stderr (only when it is a terminal) for a phase whose work has no count
-/// known beforehand (a continuation, the traced curves): the phase and the time spent.
+/// A spinner on stderr (only when it is a terminal, and no `--quiet`) for a phase
+/// whose work has no count known beforehand: the phase, its message and the time spent.
 pub(crate) fn spinner(phase: &str) -> Option<indicatif::ProgressBar> {
-    use std::io::IsTerminal;
-    std::io::stderr().is_terminal().then(|| {
+    shown().then(|| {
         let bar = indicatif::ProgressBar::new_spinner();
-        let template = format!("{{spinner}} {phase}, {{elapsed}}");
+        let template = format!("{{spinner}} {phase} ({{elapsed}}) {{msg}}");
         bar.set_style(
             indicatif::ProgressStyle::with_template(&template)
                 .unwrap_or_else(|_| indicatif::ProgressStyle::default_spinner()),
@@ -231,6 +242,50 @@ pub(crate) fn spinner(phase: &str) -> Option<indicatif::ProgressBar> {
         bar.enable_steady_tick(std::time::Duration::from_millis(200));
         bar
     })
+}
+
+/// A spinner for `phase` driven by the observer it returns (set it in the
+/// continuation's options, `ContOptions::observer`): it counts the accepted
+/// continuation steps with the parameter `param` of the last, the points of the curve
+/// being traced, and turns into a bar with the phase's count (`Progress::Count`: the
+/// chart's seed branches, its curves). No bar: no observer.
+pub(crate) fn watched(
+    phase: &str,
+    param: &str,
+) -> (Option<indicatif::ProgressBar>, geardyn_cont::Observer) {
+    use geardyn_cont::Progress;
+    let Some(bar) = spinner(phase) else {
+        return (None, geardyn_cont::Observer::default());
+    };
+    let (b, phase, param) = (bar.clone(), phase.to_string(), param.to_string());
+    let counting = std::sync::Mutex::new(None::<&'static str>);
+    let observer = geardyn_cont::Observer::new(move |p| match p {
+        Progress::Step { points, param: v } => b.set_message(format!(
+            "continuation step {points}, {param} = {}",
+            geardyn_model::show(v)
+        )),
+        Progress::CurvePoint { points } => {
+            b.set_message(format!("{points} points on this curve"));
+        }
+        Progress::Count {
+            phase: what,
+            done,
+            total,
+        } => {
+            let mut now = counting
+                .lock()
+                .unwrap_or_else(std::sync::PoisonError::into_inner);
+            if *now != Some(what) {
+                *now = Some(what);
+                b.disable_steady_tick();
+                b.set_style(bar_style(&phase, what));
+                b.set_message("");
+            }
+            b.set_length(total as u64);
+            b.set_position(done as u64);
+        }
+    });
+    (Some(bar), observer)
 }
 
 /// Advance a bar that may be absent.

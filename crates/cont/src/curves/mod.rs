@@ -213,6 +213,12 @@ pub struct TraceOptions {
     pub creep_ds: f64,
     /// See `creep_ds` (default 25).
     pub creep_steps: usize,
+    /// Told of every point added to the curve ([`Progress::CurvePoint`]; a progress
+    /// bar). Not a setting: never serialised, changes no number.
+    ///
+    /// [`Progress::CurvePoint`]: crate::Progress::CurvePoint
+    #[serde(skip)]
+    pub observer: crate::Observer,
 }
 
 impl Default for TraceOptions {
@@ -229,6 +235,7 @@ impl Default for TraceOptions {
             target_angle: 0.1,
             creep_ds: 1e-4,
             creep_steps: 25,
+            observer: crate::Observer::default(),
         }
     }
 }

@@ -5,7 +5,7 @@
 use super::system::{Eval, PlaneProblem, System};
 use super::{Codim2Point, Curve, CurveEnd, CurveKind, LevelCrossing, Traced};
 use crate::floquet::multipliers;
-use crate::ContError;
+use crate::{ContError, Progress};
 use nalgebra::{DMatrix, DVector};
 
 /// An accepted curve point.
@@ -176,6 +176,9 @@ impl<'a, P: PlaneProblem> Tracer<'a, P> {
             let zb = self.z(&b.u);
             let cos = b.t.dot(&a.t);
             out.pts.push(b);
+            opts.observer.notify(Progress::CurvePoint {
+                points: out.pts.len(),
+            });
             if outside {
                 out.end = CurveEnd::Boundary;
                 return out;

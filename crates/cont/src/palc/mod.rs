@@ -20,6 +20,7 @@
 //! zero inside the step is cut to end at the dip (`watch`).
 
 mod locate;
+mod observe;
 mod watch;
 
 use crate::floquet::{multipliers, test_functions};
@@ -30,6 +31,7 @@ use crate::shooting::{
 use crate::ContError;
 use locate::detect;
 use nalgebra::DVector;
+pub use observe::{Observer, Progress};
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 
@@ -79,6 +81,10 @@ pub struct ContOptions {
     /// for the step factor `sqrt(approach / r)` (default 0.2; in (0.148, 0.25): a straight
     /// approach crosses in a few steps, a quadratic dip is not jumped over).
     pub approach: f64,
+    /// Told of every accepted step ([`Progress::Step`]; a progress bar). Not a setting:
+    /// never serialised, changes no number.
+    #[serde(skip)]
+    pub observer: Observer,
 }
 
 impl Default for ContOptions {
@@ -96,6 +102,7 @@ impl Default for ContOptions {
             natural_min: 0.3,
             newton: NewtonOptions::default(),
             approach: 0.2,
+            observer: Observer::default(),
         }
     }
 }
@@ -545,6 +552,10 @@ pub fn continuation<P: PeriodicProblem + ?Sized>(
         let norm = b.x.amax();
         let last_param = b.param;
         br.points.push(b);
+        opts.observer.notify(Progress::Step {
+            points: br.points.len(),
+            param: last_param,
+        });
         if outside {
             br.stop = Stop::Completed;
             return br;
