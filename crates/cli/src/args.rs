@@ -396,4 +396,8 @@ pub struct BasinsArgs {
     /// joins the shards and groups the attractors.
     #[arg(long, value_name = "K/N")]
     pub shard: Option<String>,
+    /// Also write a PNG beside the picture (the --svg path with `.png`); an --svg path
+    /// ending in `.png` writes the PNG alone.
+    #[arg(long)]
+    pub png: bool,
 }

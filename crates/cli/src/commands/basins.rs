@@ -13,7 +13,7 @@ use geardyn_analysis::basins::{
     basin_rows, coordinate_index, coordinate_names, group, orbits_at, window, BasinAttractor,
     BasinOptions, BasinRow, OrbitAt,
 };
-use geardyn_analysis::regime::{GridAxis, MAX_GRID_POINTS};
+use geardyn_analysis::regime::GridAxis;
 use geardyn_cont::shooting::NewtonOptions;
 use geardyn_model::{show, ModelKind, Params};
 use serde::{Deserialize, Serialize};
@@ -103,71 +103,19 @@ pub(crate) type AxisSpec = (String, f64, f64, Option<usize>);
 /// `NAME:FROM:TO:N` (or `NAME:FROM:TO`, the count then from `--grid`) of `--x` / `--y`,
 /// `NAME` a coordinate of the model's state.
 pub(crate) fn parse_axis(flag: &str, spec: &str, dof: usize) -> CliResult<AxisSpec> {
-    let bad = |why: String| CliError::BadInput(format!("{flag} {spec:?}: {why}"));
-    let parts: Vec<&str> = spec.split(':').collect();
-    if !(3..=4).contains(&parts.len()) {
-        return Err(bad(
-            "expected NAME:FROM:TO:N or NAME:FROM:TO, e.g. p:-1:1:41".into(),
-        ));
-    }
-    let count = match parts.get(3) {
-        None => None,
-        Some(c) => {
-            let v: usize = c
-                .trim()
-                .parse()
-                .map_err(|_| bad(format!("N = {:?} must be a whole number", c.trim())))?;
-            if !(2..=MAX_GRID_POINTS).contains(&v) {
-                return Err(bad(format!(
-                    "N = {v} must be between 2 and {MAX_GRID_POINTS}"
-                )));
-            }
-            Some(v)
-        }
-    };
-    let name = parts[0].trim();
-    let idx = coordinate_index(dof, name).ok_or_else(|| {
-        bad(format!(
-            "unknown coordinate `{name}`: the {dof}-DOF model's state has {}",
+    let (name, from, to, count) = super::parse_axis_spec(flag, spec, "p:-1:1:41")?;
+    let idx = coordinate_index(dof, &name).ok_or_else(|| {
+        CliError::BadInput(format!(
+            "{flag} {spec:?}: unknown coordinate `{name}`: the {dof}-DOF model's state has {}",
             coordinate_names(dof).join(", ")
         ))
     })?;
-    let num = |s: &str| -> CliResult<f64> {
-        s.trim()
-            .parse::<f64>()
-            .map_err(|_| bad(format!("{:?} is not a number", s.trim())))
-    };
-    let (from, to) = (num(parts[1])?, num(parts[2])?);
-    if !(from.is_finite() && to.is_finite()) {
-        return Err(bad("FROM and TO must be finite".into()));
-    }
-    if from >= to {
-        return Err(bad(format!(
-            "empty range: FROM = {from} must be < TO = {to}"
-        )));
-    }
     Ok((coordinate_names(dof)[idx].to_string(), from, to, count))
 }
 
 /// `NX:NY` of `--grid`.
 pub(crate) fn parse_grid(spec: &str) -> CliResult<(usize, usize)> {
-    let bad = |why: &str| CliError::BadInput(format!("--grid {spec:?}: {why}"));
-    let (a, b) = spec
-        .split_once(':')
-        .ok_or_else(|| bad("expected NX:NY, e.g. 41:41"))?;
-    let n = |s: &str, which: &str| -> CliResult<usize> {
-        let v: usize = s
-            .trim()
-            .parse()
-            .map_err(|_| bad(&format!("{which} must be a whole number")))?;
-        if !(2..=MAX_GRID_POINTS).contains(&v) {
-            return Err(bad(&format!(
-                "{which} = {v} must be between 2 and {MAX_GRID_POINTS}"
-            )));
-        }
-        Ok(v)
-    };
-    Ok((n(a, "NX")?, n(b, "NY")?))
+    super::parse_grid_spec(spec, "41:41")
 }
 
 pub(crate) fn run(a: &BasinsArgs) -> CliResult<()> {
@@ -176,6 +124,12 @@ pub(crate) fn run(a: &BasinsArgs) -> CliResult<()> {
     if let Some(svg) = &a.svg {
         crate::output::check_svg(svg, a.common.out.as_deref(), &[&a.common.case])?;
     }
+    crate::render::check_png(
+        a.svg.as_deref(),
+        a.png,
+        a.common.out.as_deref(),
+        &[&a.common.case],
+    )?;
     case.params = case
         .params
         .with("omega", a.omega)
@@ -312,7 +266,7 @@ pub(crate) fn run(a: &BasinsArgs) -> CliResult<()> {
     }
     emit.write(&doc)?;
     if let Some(path) = &a.svg {
-        crate::render::basins::write_svg(&doc, path)?;
+        crate::render::basins::write_svg(&doc, path, a.png)?;
     }
     Ok(())
 }

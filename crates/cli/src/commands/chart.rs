@@ -9,9 +9,7 @@ use crate::args::ChartArgs;
 use crate::error::{CliError, CliResult};
 use crate::output::{DefaultFormat, Emit};
 use crate::shard::{units, DocSchema, Shard};
-use geardyn_analysis::regime::{
-    check_grid_points, regime_rows, GridAxis, RegimeOptions, Row, MAX_GRID_POINTS,
-};
+use geardyn_analysis::regime::{check_grid_points, regime_rows, GridAxis, RegimeOptions, Row};
 use geardyn_analysis::{trace_curves, CurveOptions};
 use geardyn_model::{ModelKind, Params};
 use serde::{Deserialize, Serialize};
@@ -95,60 +93,19 @@ fn curve_options_doc(c: &CurveOptions) -> CliResult<serde_json::Value> {
 /// An axis of `--x` / `--y`: name, range and the point count if given.
 type AxisSpec = (String, f64, f64, Option<usize>);
 
-/// `NAME:FROM:TO:N` (or `NAME:FROM:TO`, the count then from `--grid`) of `--x` / `--y`.
+/// `NAME:FROM:TO:N` (or `NAME:FROM:TO`, the count then from `--grid`) of `--x` / `--y`,
+/// `NAME` a parameter of `--set`.
 fn parse_axis(flag: &str, spec: &str, params: &Params) -> CliResult<AxisSpec> {
-    let bad = |why: String| CliError::BadInput(format!("{flag} {spec:?}: {why}"));
-    let parts: Vec<&str> = spec.split(':').collect();
-    if !(3..=4).contains(&parts.len()) {
-        return Err(bad(
-            "expected NAME:FROM:TO:N or NAME:FROM:TO, e.g. omega:0.2:2:46".into(),
-        ));
-    }
-    let name = parts[0].trim().to_string();
+    let (name, from, to, n) = super::parse_axis_spec(flag, spec, "omega:0.2:2:46")?;
     params
         .get(&name)
         .map_err(|e| CliError::BadInput(format!("{flag}: {e}")))?;
-    let num = |s: &str| -> CliResult<f64> {
-        s.trim()
-            .parse::<f64>()
-            .map_err(|_| bad(format!("{:?} is not a number", s.trim())))
-    };
-    let (from, to) = (num(parts[1])?, num(parts[2])?);
-    if !(from.is_finite() && to.is_finite()) {
-        return Err(bad("FROM and TO must be finite".into()));
-    }
-    if from >= to {
-        return Err(bad(format!("FROM = {from} must be < TO = {to}")));
-    }
-    let n = parts
-        .get(3)
-        .map(|s| count(s, "N").map_err(bad))
-        .transpose()?;
     Ok((name, from, to, n))
-}
-
-/// A grid point count (`which` names it in the message).
-fn count(s: &str, which: &str) -> Result<usize, String> {
-    let v: usize = s
-        .trim()
-        .parse()
-        .map_err(|_| format!("{which} must be a whole number"))?;
-    if !(2..=MAX_GRID_POINTS).contains(&v) {
-        return Err(format!(
-            "{which} = {v} must be between 2 and {MAX_GRID_POINTS}"
-        ));
-    }
-    Ok(v)
 }
 
 /// `NX:NY` of `--grid`.
 fn parse_grid(spec: &str) -> CliResult<(usize, usize)> {
-    let bad = |why: &str| CliError::BadInput(format!("--grid {spec:?}: {why}"));
-    let (a, b) = spec
-        .split_once(':')
-        .ok_or_else(|| bad("expected NX:NY, e.g. 46:26"))?;
-    let n = |s: &str, which: &str| count(s, which).map_err(|why| bad(&why));
-    Ok((n(a, "NX")?, n(b, "NY")?))
+    super::parse_grid_spec(spec, "46:26")
 }
 
 /// The grid counts: from the axes (`NAME:FROM:TO:N`) or `--grid` (not both), else

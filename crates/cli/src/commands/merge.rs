@@ -461,15 +461,10 @@ pub(crate) fn run(a: &MergeArgs) -> CliResult<()> {
             floquet_map::merge(docs, a.svg.as_deref(), a.png, &emit)
         }
         s if s == format!("{BASINS_SCHEMA}/1") => {
-            if a.png {
-                return Err(CliError::BadInput(
-                    "--png: a basin map is drawn as SVG only (convert the SVG, e.g. with rsvg-convert)".into(),
-                ));
-            }
             let doc = merge_basins(&check(files, &["rows", "attractors", "grid"], &[])?)?;
             emit.write(&doc)?;
             match &a.svg {
-                Some(path) => crate::render::basins::write_svg(&doc, path),
+                Some(path) => crate::render::basins::write_svg(&doc, path, a.png),
                 None => Ok(()),
             }
         }

@@ -73,6 +73,66 @@ fn parse_sets(sets: &[String]) -> CliResult<Vec<(String, f64)>> {
         .collect()
 }
 
+/// An axis `NAME:FROM:TO:N` (or `NAME:FROM:TO`, the count then from elsewhere) of
+/// `flag`, the one axis syntax of `chart`, `basins` and `floquet-map --x/--y`: the name
+/// as written (the caller checks it), `FROM < TO` finite, `N` a grid count.
+/// `example` completes the message of a malformed spec.
+pub(crate) fn parse_axis_spec(
+    flag: &str,
+    spec: &str,
+    example: &str,
+) -> CliResult<(String, f64, f64, Option<usize>)> {
+    let bad = |why: String| CliError::BadInput(format!("{flag} {spec:?}: {why}"));
+    let parts: Vec<&str> = spec.split(':').collect();
+    if !(3..=4).contains(&parts.len()) {
+        return Err(bad(format!(
+            "expected NAME:FROM:TO:N or NAME:FROM:TO, e.g. {example}"
+        )));
+    }
+    let num = |s: &str| -> CliResult<f64> {
+        s.trim()
+            .parse::<f64>()
+            .map_err(|_| bad(format!("{:?} is not a number", s.trim())))
+    };
+    let (from, to) = (num(parts[1])?, num(parts[2])?);
+    if !(from.is_finite() && to.is_finite()) {
+        return Err(bad("FROM and TO must be finite".into()));
+    }
+    if from >= to {
+        return Err(bad(format!(
+            "empty range: FROM = {from} must be < TO = {to}"
+        )));
+    }
+    let n = parts
+        .get(3)
+        .map(|s| grid_count(s, "N").map_err(bad))
+        .transpose()?;
+    Ok((parts[0].trim().to_string(), from, to, n))
+}
+
+/// A grid point count (`which` names it in the message): 2 to `MAX_GRID_POINTS`.
+pub(crate) fn grid_count(s: &str, which: &str) -> Result<usize, String> {
+    let max = geardyn_analysis::regime::MAX_GRID_POINTS;
+    let v: usize = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("{which} must be a whole number"))?;
+    if !(2..=max).contains(&v) {
+        return Err(format!("{which} = {v} must be between 2 and {max}"));
+    }
+    Ok(v)
+}
+
+/// `NX:NY` of `--grid` (`example` completes the message of a malformed spec).
+pub(crate) fn parse_grid_spec(spec: &str, example: &str) -> CliResult<(usize, usize)> {
+    let bad = |why: &str| CliError::BadInput(format!("--grid {spec:?}: {why}"));
+    let (a, b) = spec
+        .split_once(':')
+        .ok_or_else(|| bad(&format!("expected NX:NY, e.g. {example}")))?;
+    let n = |s: &str, which: &str| grid_count(s, which).map_err(|why| bad(&why));
+    Ok((n(a, "NX")?, n(b, "NY")?))
+}
+
 /// One validated run: the case with `--set` applied and the solver settings.
 pub(crate) struct RunConfig {
     /// The case.

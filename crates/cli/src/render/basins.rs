@@ -1,18 +1,50 @@
-//! The SVG of a basin map, drawn from its JSON document (so `geardyn merge --svg`
-//! draws the same picture from shards): one colour per attractor, the attractors'
+//! The picture of a basin map, drawn from its JSON document (so `geardyn merge --svg`
+//! draws the same picture from shards), as SVG or PNG like every [`Drawing`]: one colour per attractor, the attractors'
 //! section points marked, a legend with period, contact, `p_a` and basin fraction.
 
+use super::grid::{cell, contact_name, grid_plot, Legend};
+use super::{draw_err, Drawing};
 use crate::commands::basins::BasinsDoc;
 use crate::error::{CliError, CliResult};
 use geardyn_analysis::basins::{coordinate_index, BasinAttractor};
 use geardyn_flow::Periodicity;
-use geardyn_model::Contact;
+use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
 
-/// Write the SVG of a (grouped) basins document.
-pub(crate) fn write_svg(doc: &BasinsDoc, path: &Path) -> CliResult<()> {
-    crate::output::write_picture(path, &basins_svg(doc)?)
+/// Write the picture of a (grouped) basins document: PNG when `path` ends in `.png`,
+/// else SVG (and with `png` a PNG beside it).
+///
+/// # Errors
+/// A shard (no attractors to draw), or a drawing or write failure.
+pub(crate) fn write_svg(doc: &BasinsDoc, path: &Path, png: bool) -> CliResult<()> {
+    super::write(&BasinsPicture::of(doc)?, path, png)
+}
+
+/// A grouped basins document as a picture.
+pub(crate) struct BasinsPicture<'a> {
+    doc: &'a BasinsDoc,
+    attractors: &'a [BasinAttractor],
+    grid: &'a [Vec<usize>],
+}
+
+impl<'a> BasinsPicture<'a> {
+    /// The picture of `doc`.
+    ///
+    /// # Errors
+    /// A document without attractors (a shard).
+    pub(crate) fn of(doc: &'a BasinsDoc) -> CliResult<Self> {
+        match (&doc.attractors, &doc.grid) {
+            (Some(attractors), Some(grid)) => Ok(Self {
+                doc,
+                attractors,
+                grid,
+            }),
+            _ => Err(CliError::BadInput(
+                "basins: a shard has no attractors to draw; draw with `geardyn merge --svg`".into(),
+            )),
+        }
+    }
 }
 
 /// Colours of the attractors in the order of the list (the not-periodic class grey).
@@ -49,15 +81,6 @@ fn axis_label(name: &str) -> String {
     }
 }
 
-fn contact_name(c: Contact) -> &'static str {
-    match c {
-        Contact::NoImpact => "no impact",
-        Contact::SingleSided => "single-sided impact",
-        Contact::NoContact => "no contact",
-        Contact::DoubleSided => "double-sided impact",
-    }
-}
-
 fn legend_text(a: &BasinAttractor, i: usize) -> String {
     let fraction = 100.0 * a.fraction;
     match a.periodicity {
@@ -72,74 +95,43 @@ fn legend_text(a: &BasinAttractor, i: usize) -> String {
     }
 }
 
-/// Render the basin map.
-///
-/// # Errors
-/// A document without attractors (a shard), or a drawing failure of the backend.
-pub(crate) fn basins_svg(doc: &BasinsDoc) -> CliResult<String> {
-    super::fonts()?;
-    let draw = |e: &dyn std::fmt::Display| CliError::Draw(e.to_string());
-    let (Some(attractors), Some(grid)) = (&doc.attractors, &doc.grid) else {
-        return Err(CliError::BadInput(
-            "basins: a shard has no attractors to draw; draw with `geardyn merge --svg`".into(),
-        ));
-    };
-    let (width, height, legend_w) = (1060u32, 640u32, 360u32);
-    let (x, y) = (&doc.x, &doc.y);
-    let (dx, dy) = (
-        (x.to - x.from) / (x.n - 1) as f64,
-        (y.to - y.from) / (y.n - 1) as f64,
-    );
-    let dof = attractors.first().map_or(1, |a| a.state.len() / 2);
-    let (ix, iy) = (
-        coordinate_index(dof, &x.name).unwrap_or(0),
-        coordinate_index(dof, &y.name).unwrap_or(1),
-    );
-    let mut out = String::new();
-    {
-        let root = SVGBackend::with_string(&mut out, (width, height)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| draw(&e))?;
-        let (plot, side) = root.split_horizontally(width - legend_w);
-        let mut chart = ChartBuilder::on(&plot)
-            .caption(
-                format!(
-                    "{}: basins at W = {} ({} x {} initial states)",
-                    doc.case,
-                    geardyn_model::show(doc.omega),
-                    x.n,
-                    y.n
-                ),
-                ("sans-serif", 18),
-            )
-            .margin(12)
-            .x_label_area_size(44)
-            .y_label_area_size(64)
-            .build_cartesian_2d(x.from..x.to, y.from..y.to)
-            .map_err(|e| draw(&e))?;
-        chart
-            .configure_mesh()
-            .disable_mesh()
-            .x_desc(axis_label(&x.name))
-            .y_desc(axis_label(&y.name))
-            .label_style(("sans-serif", 14))
-            .axis_desc_style(("sans-serif", 16))
-            .draw()
-            .map_err(|e| draw(&e))?;
+impl Drawing for BasinsPicture<'_> {
+    fn size(&self) -> (u32, u32) {
+        (1060, 640)
+    }
+
+    /// The basins shaded, the attractors' section points marked, the legend on the
+    /// right.
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> CliResult<()> {
+        let (doc, attractors) = (self.doc, self.attractors);
+        let legend_w = 360u32;
+        let (x, y) = (&doc.x, &doc.y);
+        let dof = attractors.first().map_or(1, |a| a.state.len() / 2);
+        let (ix, iy) = (
+            coordinate_index(dof, &x.name).unwrap_or(0),
+            coordinate_index(dof, &y.name).unwrap_or(1),
+        );
+        let (plot, side) = root.split_horizontally(self.size().0 - legend_w);
+        let mut chart = grid_plot(
+            &plot,
+            format!(
+                "{}: basins at W = {} ({} x {} initial states)",
+                doc.case,
+                geardyn_model::show(doc.omega),
+                x.n,
+                y.n
+            ),
+            (x, y),
+            (axis_label(&x.name), axis_label(&y.name)),
+        )?;
         let (xs, ys) = (x.values(), y.values());
-        let cells = grid.iter().enumerate().flat_map(|(j, line)| {
+        let cells = self.grid.iter().enumerate().flat_map(|(j, line)| {
             let (xs, ys) = (&xs, &ys);
-            line.iter().enumerate().map(move |(i, &k)| {
-                let (cx, cy) = (xs[i], ys[j]);
-                Rectangle::new(
-                    [
-                        ((cx - 0.5 * dx).max(x.from), (cy - 0.5 * dy).max(y.from)),
-                        ((cx + 0.5 * dx).min(x.to), (cy + 0.5 * dy).min(y.to)),
-                    ],
-                    light(colour(&attractors[k], k)).filled(),
-                )
-            })
+            line.iter()
+                .enumerate()
+                .map(move |(i, &k)| cell((x, y), (xs[i], ys[j]), light(colour(&attractors[k], k))))
         });
-        chart.draw_series(cells).map_err(|e| draw(&e))?;
+        chart.draw_series(cells).map_err(|e| draw_err(&e))?;
         let inside =
             |p: &[f64]| (x.from..=x.to).contains(&p[ix]) && (y.from..=y.to).contains(&p[iy]);
         for (k, a) in attractors.iter().enumerate() {
@@ -155,36 +147,24 @@ pub(crate) fn basins_svg(doc: &BasinsDoc) -> CliResult<String> {
                 .collect();
             chart
                 .draw_series(pts.iter().map(|&p| Circle::new(p, 6, c.filled())))
-                .map_err(|e| draw(&e))?;
+                .map_err(|e| draw_err(&e))?;
             chart
                 .draw_series(
                     pts.iter()
                         .map(|&p| Circle::new(p, 6, BLACK.stroke_width(2))),
                 )
-                .map_err(|e| draw(&e))?;
+                .map_err(|e| draw_err(&e))?;
         }
-        // the legend, drawn by hand in the side panel
-        let font = ("sans-serif", 13).into_font();
-        let mut yy = 60i32;
+        let mut legend = Legend::new(&side);
         for (k, a) in attractors.iter().enumerate() {
-            side.draw(&Rectangle::new(
-                [(10, yy - 8), (30, yy + 6)],
-                light(colour(a, k)).filled(),
-            ))
-            .map_err(|e| draw(&e))?;
-            side.draw(&Text::new(legend_text(a, k), (40, yy - 6), font.clone()))
-                .map_err(|e| draw(&e))?;
-            yy += 24;
+            legend.swatch(light(colour(a, k)), legend_text(a, k))?;
         }
-        side.draw(&Circle::new((20, yy), 6, BLACK.stroke_width(2)))
-            .map_err(|e| draw(&e))?;
-        side.draw(&Text::new(
-            "section points of the orbit",
-            (40, yy - 6),
-            font.clone(),
-        ))
-        .map_err(|e| draw(&e))?;
-        root.present().map_err(|e| draw(&e))?;
+        legend.entry(
+            &|side, yy| {
+                side.draw(&Circle::new((20, yy), 6, BLACK.stroke_width(2)))
+                    .map_err(|e| draw_err(&e))
+            },
+            "section points of the orbit".into(),
+        )
     }
-    Ok(out)
 }

@@ -1,10 +1,11 @@
 //! The picture of a regime chart, drawn from its JSON document (so `geardyn merge --svg`
 //! draws the same picture from shards).
 
+use super::grid::{cell, contact_name, grid_plot, Legend};
 use super::labels::Placer;
 use super::{draw_err, Drawing};
 use crate::commands::chart::ChartDoc;
-use crate::error::{CliError, CliResult};
+use crate::error::CliResult;
 use geardyn_analysis::regime::CellPeriodicity;
 use geardyn_model::Contact;
 use plotters::coord::Shift;
@@ -56,15 +57,6 @@ fn rank(c: Contact) -> u8 {
         Contact::SingleSided => 1,
         Contact::NoContact => 2,
         Contact::DoubleSided => 3,
-    }
-}
-
-fn contact_name(c: Contact) -> &'static str {
-    match c {
-        Contact::NoImpact => "no impact",
-        Contact::SingleSided => "single-sided impact",
-        Contact::NoContact => "no contact",
-        Contact::DoubleSided => "double-sided impact",
     }
 }
 
@@ -139,25 +131,12 @@ fn draw_chart<DB: DrawingBackend>(doc: &ChartDoc, root: &DrawingArea<DB, Shift>)
     let (lines, marks) = curves_of(doc);
     {
         let (plot, side) = root.split_horizontally(width - legend_w);
-        let mut chart = ChartBuilder::on(&plot)
-            .caption(
-                format!("{}: regime chart ({} x {} grid)", doc.case, x.n, y.n),
-                ("sans-serif", 18),
-            )
-            .margin(12)
-            .x_label_area_size(44)
-            .y_label_area_size(64)
-            .build_cartesian_2d(x.from..x.to, y.from..y.to)
-            .map_err(|e| draw(&e))?;
-        chart
-            .configure_mesh()
-            .disable_mesh()
-            .x_desc(label(&x.name))
-            .y_desc(label(&y.name))
-            .label_style(("sans-serif", 14))
-            .axis_desc_style(("sans-serif", 16))
-            .draw()
-            .map_err(|e| draw(&e))?;
+        let mut chart = grid_plot(
+            &plot,
+            format!("{}: regime chart ({} x {} grid)", doc.case, x.n, y.n),
+            (x, y),
+            (label(&x.name), label(&y.name)),
+        )?;
         let roomy = x.n <= 60 && y.n <= 40;
         let mut classes: Vec<(Contact, bool)> = Vec::new();
         let (mut period_k, mut chaotic) = (false, false);
@@ -167,14 +146,7 @@ fn draw_chart<DB: DrawingBackend>(doc: &ChartDoc, root: &DrawingArea<DB, Shift>)
                 if !classes.contains(&(c.contact, multi)) {
                     classes.push((c.contact, multi));
                 }
-                // each cell is centred on its grid point, cut at the rectangle's edges
-                let rect = Rectangle::new(
-                    [
-                        ((c.x - 0.5 * dx).max(x.from), (row.y - 0.5 * dy).max(y.from)),
-                        ((c.x + 0.5 * dx).min(x.to), (row.y + 0.5 * dy).min(y.to)),
-                    ],
-                    fill(c.contact, multi).filled(),
-                );
+                let rect = cell((x, y), (c.x, row.y), fill(c.contact, multi));
                 chart.draw_series([rect]).map_err(|e| draw(&e))?;
                 match c.periodicity {
                     // the period as a number where a cell has room for it, else a ring
@@ -250,14 +222,7 @@ fn draw_chart<DB: DrawingBackend>(doc: &ChartDoc, root: &DrawingArea<DB, Shift>)
         }
         // the legend, drawn by hand in the side panel
         let font = ("sans-serif", 13).into_font();
-        let mut yy = 60i32;
-        let mut entry = |e: &dyn Fn(i32) -> CliResult<()>, text: String| {
-            e(yy)?;
-            side.draw(&Text::new(text, (40, yy - 6), font.clone()))
-                .map_err(|e| draw(&e))?;
-            yy += 24;
-            Ok::<(), CliError>(())
-        };
+        let mut legend = Legend::new(&side);
         classes.sort_by_key(|&(c, m)| (rank(c), m));
         for &(c, m) in &classes {
             let text = format!(
@@ -265,28 +230,19 @@ fn draw_chart<DB: DrawingBackend>(doc: &ChartDoc, root: &DrawingArea<DB, Shift>)
                 contact_name(c),
                 if m { ", multi-valued" } else { "" }
             );
-            entry(
-                &|yy| {
-                    side.draw(&Rectangle::new(
-                        [(10, yy - 8), (30, yy + 6)],
-                        fill(c, m).filled(),
-                    ))
-                    .map_err(|e| draw(&e))
-                },
-                text,
-            )?;
+            legend.swatch(fill(c, m), text)?;
         }
         if period_k && roomy {
-            entry(
-                &|yy| {
+            legend.entry(
+                &|side, yy| {
                     side.draw(&Text::new("k", (16, yy - 7), font.clone()))
                         .map_err(|e| draw(&e))
                 },
                 "period k (k > 1)".into(),
             )?;
         } else if period_k {
-            entry(
-                &|yy| {
+            legend.entry(
+                &|side, yy| {
                     side.draw(&Circle::new((20, yy), 3, BLACK.stroke_width(1)))
                         .map_err(|e| draw(&e))
                 },
@@ -294,8 +250,8 @@ fn draw_chart<DB: DrawingBackend>(doc: &ChartDoc, root: &DrawingArea<DB, Shift>)
             )?;
         }
         if chaotic {
-            entry(
-                &|yy| {
+            legend.entry(
+                &|side, yy| {
                     side.draw(&Circle::new((20, yy), 3, BLACK.filled()))
                         .map_err(|e| draw(&e))
                 },
@@ -304,8 +260,8 @@ fn draw_chart<DB: DrawingBackend>(doc: &ChartDoc, root: &DrawingArea<DB, Shift>)
         }
         for kind in &kinds {
             let (c, _) = curve_colour(kind);
-            entry(
-                &|yy| {
+            legend.entry(
+                &|side, yy| {
                     side.draw(&PathElement::new(
                         vec![(8, yy), (32, yy)],
                         c.stroke_width(2),
@@ -316,8 +272,8 @@ fn draw_chart<DB: DrawingBackend>(doc: &ChartDoc, root: &DrawingArea<DB, Shift>)
             )?;
         }
         if !marks.is_empty() {
-            entry(
-                &|yy| {
+            legend.entry(
+                &|side, yy| {
                     side.draw(&Cross::new((20, yy), 6, red.stroke_width(2)))
                         .map_err(|e| draw(&e))
                 },

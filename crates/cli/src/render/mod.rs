@@ -10,6 +10,7 @@
 pub(crate) mod basins;
 pub(crate) mod chart;
 pub(crate) mod floquet_map;
+pub(crate) mod grid;
 pub(crate) mod labels;
 pub(crate) mod paper;
 pub(crate) mod plot;
