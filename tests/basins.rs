@@ -227,3 +227,68 @@ fn axis_counts_are_the_grid() {
     assert_eq!(v["grid"].as_array().map(Vec::len), Some(4));
     assert_eq!(v["grid"][0].as_array().map(Vec::len), Some(5));
 }
+
+/// The colours of the PNG's pixels, counted.
+fn pixel_counts(png_bytes: &[u8]) -> std::collections::HashMap<[u8; 3], usize> {
+    let decoder = png::Decoder::new(std::io::Cursor::new(png_bytes));
+    let mut reader = decoder.read_info().expect("a PNG");
+    let mut buf = vec![0; reader.output_buffer_size()];
+    let info = reader.next_frame(&mut buf).expect("one frame");
+    assert_eq!(info.color_type, png::ColorType::Rgb);
+    let mut counts = std::collections::HashMap::new();
+    for px in buf[..info.buffer_size()].chunks_exact(3) {
+        *counts.entry([px[0], px[1], px[2]]).or_insert(0) += 1;
+    }
+    counts
+}
+
+#[test]
+fn the_png_shades_each_basin_by_its_share_of_the_window() {
+    let svg = scratch("map.svg");
+    let s = svg.display().to_string();
+    let case = fig04();
+    let json = ok(&geardyn(&[
+        "basins", &case, "--set", "eps=0.2", "--omega", "0.7", "--grid", "9:9", "--svg", &s,
+        "--png",
+    ]));
+    let doc: Value = serde_json::from_slice(&json).expect("JSON");
+    let bytes = std::fs::read(svg.with_extension("png")).expect("the PNG beside the SVG");
+    assert!(std::fs::read_to_string(&svg)
+        .expect("the SVG")
+        .starts_with("<svg"));
+    // the light shades of the first two attractor colours (the basins' fill)
+    let light = |c: [f64; 3]| c.map(|v| (v + 0.45 * (255.0 - v)) as u8);
+    let shades = [light([31.0, 119.0, 180.0]), light([255.0, 127.0, 14.0])];
+    let counts = pixel_counts(&bytes);
+    let px: Vec<f64> = shades
+        .iter()
+        .map(|c| *counts.get(c).unwrap_or(&0) as f64)
+        .collect();
+    // the area each attractor's cells cover: edge cells are cut in half
+    let grid = doc["grid"].as_array().expect("grid");
+    let (ny, nx) = (grid.len(), grid[0].as_array().expect("row").len());
+    let w = |i: usize, n: usize| if i == 0 || i == n - 1 { 0.5 } else { 1.0 };
+    let mut area = [0.0f64; 2];
+    for (j, row) in grid.iter().enumerate() {
+        for (i, k) in row.as_array().expect("row").iter().enumerate() {
+            let k = k.as_u64().expect("index") as usize;
+            if k < 2 {
+                area[k] += w(i, nx) * w(j, ny);
+            }
+        }
+    }
+    assert_eq!(doc["attractors"].as_array().map(Vec::len), Some(2), "{doc}");
+    assert!(px[0] > 1000.0 && px[1] > 1000.0, "{px:?}");
+    let (drawn, expected) = (px[0] / (px[0] + px[1]), area[0] / (area[0] + area[1]));
+    assert!(
+        (drawn - expected).abs() < 0.02,
+        "share of basin 1 in the PNG {drawn}, in the grid {expected}"
+    );
+    // --svg FILE.png: the same PNG alone
+    let alone = scratch("alone.png");
+    let a = alone.display().to_string();
+    ok(&geardyn(&[
+        "basins", &case, "--set", "eps=0.2", "--omega", "0.7", "--grid", "9:9", "--svg", &a,
+    ]));
+    assert_eq!(std::fs::read(&alone).expect("the PNG"), bytes);
+}

@@ -383,11 +383,7 @@ pub fn trace_curves(
             if !opts.kinds.contains(&kind) {
                 continue;
             }
-            count(
-                "curves (seed points traced or on a traced curve)",
-                handled,
-                total,
-            );
+            count("curve seeds (traced, or on a traced curve)", handled, total);
             handled += 1;
             set.stats.seeds += 1;
             let xs = sp.point.param;
@@ -439,11 +435,7 @@ pub fn trace_curves(
         }
         branches.push((ys, core));
     }
-    count(
-        "curves (seed points traced or on a traced curve)",
-        handled,
-        total,
-    );
+    count("curve seeds (traced, or on a traced curve)", handled, total);
     if opts.sides {
         for c in 0..set.curves.len() {
             let [xs, ys] = set.curves[c].seed;

@@ -93,3 +93,37 @@ fn fold_test_function_and_gradient_in_closed_form() {
     assert!((tf.residual - g.abs()).abs() < 1e-15);
     assert!(test_function(Quadratic, &u[..2], CurveKind::Fold, None, None, &opts).is_err());
 }
+
+#[test]
+fn the_observer_is_told_of_each_curve_point_and_changes_nothing() {
+    let u0 = DVector::from_vec(vec![0.26, -0.06, 0.5]);
+    let rect = [(-1.0, 0.2), (-1.0, 1.0)];
+    let seen = std::sync::Arc::new(std::sync::Mutex::new(Vec::new()));
+    let s = seen.clone();
+    let opts = TraceOptions {
+        observer: geardyn_cont::Observer::new(move |p| s.lock().unwrap().push(p)),
+        ..TraceOptions::default()
+    };
+    let trace = |o: &TraceOptions| {
+        trace_curve::<(), _>(Quadratic, CurveKind::Fold, None, &u0, rect, &[0.0], o)
+            .outcome
+            .expect("traced")
+            .curve
+    };
+    let watched = trace(&opts);
+    assert_eq!(watched.points, trace(&TraceOptions::default()).points);
+    let seen = seen.lock().unwrap();
+    // one event per accepted point of each direction, counting up from the start
+    let counts: Vec<usize> = seen
+        .iter()
+        .map(|e| match *e {
+            geardyn_cont::Progress::CurvePoint { points } => points,
+            other => panic!("not a curve point: {other:?}"),
+        })
+        .collect();
+    let restarts = counts.windows(2).filter(|w| w[1] != w[0] + 1).count();
+    assert_eq!(counts[0], 2);
+    assert!(restarts <= 1, "two directions: {counts:?}");
+    // both directions end on the boundary: every point but the shared start was told
+    assert_eq!(counts.len() + 1, watched.points.len(), "{counts:?}");
+}

@@ -65,7 +65,22 @@ pub fn bifurcation(
     case: &Case,
     figure: &Figure,
     solver: &Solver,
+    range: (f64, f64, f64),
+) -> Result<Bifurcation, ModelError> {
+    bifurcation_with(case, figure, solver, range, &|_, _| {})
+}
+
+/// [`bifurcation`], telling `progress(done, total)` after each diagram point (a
+/// progress bar; called from the worker threads).
+///
+/// # Errors
+/// As [`bifurcation`].
+pub fn bifurcation_with(
+    case: &Case,
+    figure: &Figure,
+    solver: &Solver,
     (from, to, step): (f64, f64, f64),
+    progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<Bifurcation, ModelError> {
     let ws = grid(from, to, step)?;
     let eps_values: Vec<f64> = figure
@@ -83,9 +98,11 @@ pub fn bifurcation(
             }
         }
     }
+    let done = std::sync::atomic::AtomicUsize::new(0);
     let results: Vec<Result<BifurcationPoint, String>> = items
         .par_iter()
         .map(|&(_, s, eps, w)| {
+            let _tell = super::Tell(&done, items.len(), progress);
             let mut p = case.params.clone();
             p.mesh.eps = eps;
             p.mesh.omega = w;

@@ -58,6 +58,21 @@ pub struct Failure {
     pub reason: String,
 }
 
+/// Tells `progress(done, total)` of one more job done when dropped (however the job
+/// ended): the progress of a figure's parallel jobs.
+pub(crate) struct Tell<'a>(
+    pub &'a std::sync::atomic::AtomicUsize,
+    pub usize,
+    pub &'a (dyn Fn(usize, usize) + Sync),
+);
+
+impl Drop for Tell<'_> {
+    fn drop(&mut self) {
+        let done = self.0.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+        (self.2)(done, self.1);
+    }
+}
+
 /// One curve family: one eps (and, for Fig. 7, one damping model).
 #[derive(Debug, Clone, Serialize)]
 pub struct Curve {

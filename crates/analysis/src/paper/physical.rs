@@ -333,6 +333,21 @@ pub fn physical_figure(
     solver: &Solver,
     step: f64,
 ) -> Result<PhysicalFigure, ModelError> {
+    physical_figure_with(number, pc, solver, step, &|_, _| {})
+}
+
+/// [`physical_figure`], telling `progress(done, total)` after each sweep (up or down
+/// of one curve; a progress bar; called from the worker threads).
+///
+/// # Errors
+/// As [`physical_figure`].
+pub fn physical_figure_with(
+    number: u32,
+    pc: &PhysicalCase,
+    solver: &Solver,
+    step: f64,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<PhysicalFigure, ModelError> {
     let conversion = pc.convert()?;
     let comparison = pc.compare()?;
     let base = pc.to_params(1.0)?;
@@ -342,9 +357,11 @@ pub fn physical_figure(
     let jobs: Vec<(usize, bool)> = (0..variants.len())
         .flat_map(|i| [(i, true), (i, false)])
         .collect();
+    let done = std::sync::atomic::AtomicUsize::new(0);
     let results: Vec<(Vec<PhysPoint>, Vec<String>)> = jobs
         .par_iter()
         .map(|&(i, up)| {
+            let _tell = super::Tell(&done, jobs.len(), progress);
             let p = &variants[i].params;
             let out = figure_sweep(p, &ws, up, solver);
             let mut fail = out.failures;

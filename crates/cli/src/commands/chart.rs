@@ -127,10 +127,7 @@ fn grid_counts(
 pub(crate) fn run(a: &ChartArgs) -> CliResult<()> {
     let emit = Emit::of(&a.common, DefaultFormat::Json)?;
     let (case, solver, physical) = setup(&a.common, Some(&a.steady))?;
-    if let Some(svg) = &a.svg {
-        crate::output::check_svg(svg, a.common.out.as_deref(), &[&a.common.case])?;
-    }
-    crate::render::check_png(
+    crate::render::check_picture(
         a.svg.as_deref(),
         a.png,
         a.common.out.as_deref(),

@@ -146,10 +146,7 @@ pub(crate) fn merge(
 pub(crate) fn run(a: &FloquetMapArgs) -> CliResult<()> {
     let emit = Emit::of(&a.common, DefaultFormat::Json)?;
     let (case, solver, physical) = setup(&a.common, None)?;
-    if let Some(svg) = &a.svg {
-        crate::output::check_svg(svg, a.common.out.as_deref(), &[&a.common.case])?;
-    }
-    crate::render::check_png(
+    crate::render::check_picture(
         a.svg.as_deref(),
         a.png,
         a.common.out.as_deref(),

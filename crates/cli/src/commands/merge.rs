@@ -424,10 +424,7 @@ pub(crate) fn run(a: &MergeArgs) -> CliResult<()> {
     if let Some(out) = &a.out {
         check_output("--out", out, &inputs)?;
     }
-    if let Some(svg) = &a.svg {
-        crate::output::check_svg(svg, a.out.as_deref(), &inputs)?;
-    }
-    crate::render::check_png(a.svg.as_deref(), a.png, a.out.as_deref(), &inputs)?;
+    crate::render::check_picture(a.svg.as_deref(), a.png, a.out.as_deref(), &inputs)?;
     let files: Vec<(PathBuf, Value)> = a
         .files
         .iter()

@@ -320,10 +320,9 @@ pub(crate) fn watched(
     let (b, phase, param) = (bar.clone(), phase.to_string(), param.to_string());
     let counting = std::sync::Mutex::new(None::<&'static str>);
     let observer = geardyn_cont::Observer::new(move |p| match p {
-        Progress::Step { points, param: v } => b.set_message(format!(
-            "continuation step {points}, {param} = {}",
-            geardyn_model::show(v)
-        )),
+        Progress::Step { points, param: v } => {
+            b.set_message(format!("continuation step {points}, {param} = {v:.6}"));
+        }
         Progress::CurvePoint { points } => {
             b.set_message(format!("{points} points on this curve"));
         }

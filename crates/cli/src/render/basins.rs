@@ -3,7 +3,7 @@
 //! section points marked, a legend with period, contact, `p_a` and basin fraction.
 
 use super::grid::{cell, contact_name, grid_plot, Legend};
-use super::{draw_err, Drawing};
+use super::{draw_err, Drawing, PALETTE};
 use crate::commands::basins::BasinsDoc;
 use crate::error::{CliError, CliResult};
 use geardyn_analysis::basins::{coordinate_index, BasinAttractor};
@@ -46,20 +46,6 @@ impl<'a> BasinsPicture<'a> {
         }
     }
 }
-
-/// Colours of the attractors in the order of the list (the not-periodic class grey).
-const PALETTE: [RGBColor; 10] = [
-    RGBColor(31, 119, 180),
-    RGBColor(255, 127, 14),
-    RGBColor(44, 160, 44),
-    RGBColor(214, 39, 40),
-    RGBColor(148, 103, 189),
-    RGBColor(140, 86, 75),
-    RGBColor(227, 119, 194),
-    RGBColor(188, 189, 34),
-    RGBColor(23, 190, 207),
-    RGBColor(255, 187, 120),
-];
 
 fn colour(a: &BasinAttractor, index: usize) -> RGBColor {
     match a.periodicity {

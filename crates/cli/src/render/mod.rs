@@ -38,6 +38,20 @@ pub(crate) fn fonts() -> CliResult<()> {
     }
 }
 
+/// The colours of curve families (the first six) and of basins (all ten).
+pub(crate) const PALETTE: [RGBColor; 10] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(214, 39, 40),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(188, 189, 34),
+    RGBColor(23, 190, 207),
+    RGBColor(255, 187, 120),
+];
+
 /// A drawing-backend failure as the CLI's error.
 pub(crate) fn draw_err(e: &dyn std::fmt::Display) -> CliError {
     CliError::Draw(e.to_string())
@@ -132,6 +146,22 @@ pub(crate) fn check_png(
         }
         _ => Ok(()),
     }
+}
+
+/// The checks of `--svg FILE` and `--png` before any work ([`check_png`]).
+///
+/// # Errors
+/// [`CliError::BadInput`] naming the flag.
+pub(crate) fn check_picture(
+    svg: Option<&Path>,
+    png: bool,
+    out: Option<&Path>,
+    inputs: &[&Path],
+) -> CliResult<()> {
+    if let Some(path) = svg {
+        crate::output::check_svg(path, out, inputs)?;
+    }
+    check_png(svg, png, out, inputs)
 }
 
 /// Whether `geardyn paper --png` asked for a PNG beside each SVG (set once by the

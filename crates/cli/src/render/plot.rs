@@ -3,7 +3,7 @@
 //! (special points of a branch) labelled without overlap.
 
 use super::labels::Placer;
-use super::{draw_err, Drawing};
+use super::{draw_err, Drawing, PALETTE};
 use crate::error::CliResult;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -55,17 +55,9 @@ pub(crate) struct Panel {
     pub x_range: Option<(f64, f64)>,
 }
 
-const PALETTE: [RGBColor; 6] = [
-    RGBColor(31, 119, 180),
-    RGBColor(255, 127, 14),
-    RGBColor(44, 160, 44),
-    RGBColor(214, 39, 40),
-    RGBColor(148, 103, 189),
-    RGBColor(140, 86, 75),
-];
-
 fn colour(i: usize) -> RGBColor {
-    PALETTE[i % PALETTE.len()]
+    // the first six colours of the palette
+    PALETTE[i % 6]
 }
 
 /// Bounds of the finite points of a panel, padded. The vertical axis starts at 0 when

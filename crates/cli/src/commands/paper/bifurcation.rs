@@ -5,7 +5,7 @@ use crate::commands::Solver;
 use crate::error::{CliError, CliResult};
 use crate::output::Schema;
 use crate::render;
-use geardyn_analysis::paper::bifurcation::{bifurcation, Diagram, BIF_SAMPLES};
+use geardyn_analysis::paper::bifurcation::{bifurcation_with, Diagram, BIF_SAMPLES};
 use geardyn_flow::lyapunov::LyapunovOptions;
 use geardyn_model::{Case, Params};
 use serde::Serialize;
@@ -45,7 +45,13 @@ fn parse_range(spec: &str) -> CliResult<(f64, f64, f64)> {
 }
 
 /// The bifurcation diagrams of the figure of `case`: `figNN-bifurcation.{json,svg}`.
-pub(super) fn diagrams(case: &Case, solver: &Solver, spec: &str, out: &Path) -> CliResult<usize> {
+pub(super) fn diagrams(
+    case: &Case,
+    solver: &Solver,
+    spec: &str,
+    out: &Path,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> CliResult<usize> {
     let fig = case
         .figure
         .as_ref()
@@ -54,7 +60,7 @@ pub(super) fn diagrams(case: &Case, solver: &Solver, spec: &str, out: &Path) -> 
     // the grid's rules (the point count above all) before any work, naming the flag
     geardyn_analysis::sweep::grid(range.0, range.1, range.2)
         .map_err(|e| CliError::BadInput(format!("--bifurcation {spec:?}: {e}")))?;
-    let b = bifurcation(case, fig, solver, range)?;
+    let b = bifurcation_with(case, fig, solver, range, progress)?;
     let title = format!(
         "Fig. {}: Poincare samples of p and largest Lyapunov exponent",
         fig.number

@@ -5,7 +5,7 @@
 mod bifurcation;
 mod physical;
 
-use super::{done, progress, solver_of, spinner, RunConfig, Solver};
+use super::{done, progress, solver_of, RunConfig, Solver};
 use crate::args::{CommonArgs, MagnusArg, PaperArgs};
 use crate::error::{CliError, CliResult};
 use crate::output::{write_json, Schema};
@@ -193,8 +193,14 @@ pub(crate) fn run(a: &PaperArgs) -> CliResult<()> {
             let c = common(a, case_path(a.experiments.as_deref(), "experiments", &file));
             let solver = solver_of(&c, Some(&a.steady))?;
             let pc = crate::cases::load_physical(&c.case)?;
-            let bar = spinner(&format!("fig{n:02}{of}: sweeps of {stem}"));
-            let failures = physical::physical(n, &pc, &solver, a.step, &a.out);
+            let bar = progress(
+                &format!("fig{n:02}{of}: {stem}"),
+                0,
+                "sweeps (up, down) done",
+            );
+            let failures = physical::physical(n, &pc, &solver, a.step, &a.out, &|k, of| {
+                counted(&bar, k, of)
+            });
             done(bar);
             report(&format!("fig{n:02}"), t, failures?, &a.out);
             continue;
@@ -203,8 +209,13 @@ pub(crate) fn run(a: &PaperArgs) -> CliResult<()> {
         let c = common(a, case_path(a.data.as_deref(), "paper", &file));
         if let Some(spec) = &a.bifurcation {
             let RunConfig { case, solver, .. } = RunConfig::load(&c, Some(&a.steady))?;
-            let bar = spinner(&format!("fig{n:02}{of}: bifurcation diagrams"));
-            let failures = bifurcation::diagrams(&case, &solver, spec, &a.out);
+            let bar = progress(
+                &format!("fig{n:02}{of}: bifurcation diagrams"),
+                0,
+                "(eps, start, W) points",
+            );
+            let failures =
+                bifurcation::diagrams(&case, &solver, spec, &a.out, &|k, of| counted(&bar, k, of));
             done(bar);
             report(&format!("fig{n:02}-bifurcation"), t, failures?, &a.out);
             continue;
@@ -214,6 +225,14 @@ pub(crate) fn run(a: &PaperArgs) -> CliResult<()> {
         report(&format!("fig{n:02}"), t, failures, &a.out);
     }
     Ok(())
+}
+
+/// Set a bar (if any) to `k` of `of`.
+fn counted(bar: &Option<indicatif::ProgressBar>, k: usize, of: usize) {
+    if let Some(b) = bar {
+        b.set_length(of as u64);
+        b.set_position(k as u64);
+    }
 }
 
 fn report(stem: &str, t: Instant, failures: usize, out: &Path) {

@@ -5,7 +5,7 @@ use crate::commands::Solver;
 use crate::error::CliResult;
 use crate::output::Schema;
 use crate::render;
-use geardyn_analysis::paper::physical::{physical_figure, PhysCurve, PHYSICAL_RANGE};
+use geardyn_analysis::paper::physical::{physical_figure_with, PhysCurve, PHYSICAL_RANGE};
 use geardyn_model::physical::{Comparison, Conversion, PhysicalCase};
 use geardyn_model::Params;
 use serde::Serialize;
@@ -46,8 +46,9 @@ pub(super) fn physical(
     solver: &Solver,
     step: f64,
     out: &Path,
+    progress: &(dyn Fn(usize, usize) + Sync),
 ) -> CliResult<usize> {
-    let fig = physical_figure(number, pc, solver, step)?;
+    let fig = physical_figure_with(number, pc, solver, step, progress)?;
     let failures = fig.failures();
     let doc = PhysDoc {
         schema: Schema {
