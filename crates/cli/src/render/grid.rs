@@ -75,6 +75,9 @@ pub(crate) fn contact_name(c: Contact) -> &'static str {
     }
 }
 
+/// Draws a legend symbol on the side panel, centred on the line's height (given).
+pub(crate) type Symbol<'s, DB> = &'s dyn Fn(&DrawingArea<DB, Shift>, i32) -> CliResult<()>;
+
 /// The legend of a side panel: one entry a line, its symbol at x 10..32 and its text
 /// from x 40.
 pub(crate) struct Legend<'a, DB: DrawingBackend> {
@@ -93,11 +96,7 @@ impl<'a, DB: DrawingBackend> Legend<'a, DB> {
     ///
     /// # Errors
     /// A drawing failure of the backend.
-    pub(crate) fn entry(
-        &mut self,
-        symbol: &dyn Fn(&DrawingArea<DB, Shift>, i32) -> CliResult<()>,
-        text: String,
-    ) -> CliResult<()> {
+    pub(crate) fn entry(&mut self, symbol: Symbol<'_, DB>, text: String) -> CliResult<()> {
         symbol(self.side, self.y)?;
         self.side
             .draw(&Text::new(
