@@ -71,6 +71,43 @@ fn basins_documents_match_their_schema_and_a_merge_is_one_run() {
     let merged: Value =
         serde_json::from_str(&stdout_ok(&["merge", &shards[0], &shards[1]])).expect("JSON");
     assert_eq!(merged, one, "the merge is the document of one run");
+
+    // the CSV: one row per start, with the JSON's numbers; the table: the attractors
+    let csv = stdout_ok(&[&args[..], &["--format", "csv"]].concat());
+    let lines: Vec<&str> = csv.lines().collect();
+    let head: Vec<&str> = lines[0].split(',').collect();
+    assert_eq!(head[..5], ["i", "j", "p", "dp", "attractor"]);
+    let col = |name: &str| head.iter().position(|h| *h == name).expect(name);
+    assert_eq!(lines.len(), 1 + 4 * 3);
+    for line in &lines[1..] {
+        let c: Vec<&str> = line.split(',').collect();
+        let (i, j): (usize, usize) = (c[0].parse().expect("i"), c[1].parse().expect("j"));
+        let point = &one["rows"][j]["points"][i];
+        assert_eq!(
+            c[col("attractor")].parse::<u64>().ok(),
+            one["grid"][j][i].as_u64()
+        );
+        assert_eq!(c[col("p_a")].parse::<f64>().ok(), point["p_a"].as_f64());
+        assert_eq!(
+            c[col("contact")],
+            point["contact"].as_str().expect("contact")
+        );
+        assert_eq!(
+            c[col("dp")].parse::<f64>().ok(),
+            one["rows"][j]["y"].as_f64()
+        );
+        let x = -1.0 + 3.0 * i as f64 / 3.0;
+        assert!(
+            (c[col("p")].parse::<f64>().expect("p") - x).abs() < 1e-15,
+            "{line}"
+        );
+    }
+    let table = stdout_ok(&[&args[..], &["--format", "table"]].concat());
+    assert!(table.starts_with("geardyn.basins:"), "{table}");
+    for a in one["attractors"].as_array().expect("attractors") {
+        let share = format!("{:.1}%", 100.0 * a["fraction"].as_f64().expect("fraction"));
+        assert!(table.contains(&share), "{share} not in\n{table}");
+    }
 }
 
 /// Run `geardyn paper ARGS --out DIR` and read DIR/FILE.

@@ -381,3 +381,40 @@ mod tests {
         assert_eq!(out[2].1, "-4.0");
     }
 }
+
+/// `basins`: one row per start `(x_i, y_j)`, x fastest: `i`, `j`, the two coordinates
+/// by name, `attractor` (its index in `attractors`; empty on a shard), then where the
+/// start settled (`status`, `period`, `contact`, `p_a`, `p_m`; the orbit stays in the
+/// JSON).
+pub(super) fn basins(doc: &Value) -> Result<String, DocError> {
+    let axis = |key: &'static str| -> Result<geardyn_analysis::regime::GridAxis, DocError> {
+        serde_json::from_value(field(doc, key)?.clone()).map_err(|_| DocError(key))
+    };
+    let (x, y) = (axis("x")?, axis("y")?);
+    let xs = x.values();
+    let grid = doc.get("grid").and_then(Value::as_array);
+    let mut rows = Rows::with_columns(&["i", "j", &x.name, &y.name, "attractor"]);
+    for row in items(doc, "rows")? {
+        let j = field(row, "j")?.as_u64().ok_or(DocError("rows[].j"))? as usize;
+        for (i, p) in items(row, "points")?.iter().enumerate() {
+            let attractor = grid
+                .and_then(|g| g.get(j))
+                .and_then(|line| line.get(i))
+                .map(scalar)
+                .unwrap_or_default();
+            let mut cells = vec![
+                ("i".into(), i.to_string()),
+                ("j".into(), j.to_string()),
+                (
+                    x.name.clone(),
+                    xs.get(i).map(|v| scalar(&(*v).into())).unwrap_or_default(),
+                ),
+                cell(&y.name, field(row, "y")?),
+                ("attractor".into(), attractor),
+            ];
+            cells.extend(cells_of(p, &["orbit"]));
+            rows.push(cells);
+        }
+    }
+    Ok(rows.render(&["i", "j", &x.name, &y.name, "attractor"]))
+}

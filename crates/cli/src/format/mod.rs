@@ -59,6 +59,7 @@ pub(crate) fn csv(doc: &Value) -> CliResult<String> {
         "geardyn.jumps" => csv::jumps(doc)?,
         "geardyn.floquet_map" => csv::floquet_map(doc)?,
         "geardyn.chart" => csv::chart(doc)?,
+        "geardyn.basins" => csv::basins(doc)?,
         other => return Err(unsupported("csv", other)),
     };
     Ok(text)
@@ -76,6 +77,7 @@ pub(crate) fn table(doc: &Value) -> CliResult<String> {
         "geardyn.jumps" => table::jumps(doc)?,
         "geardyn.floquet_map" => table::floquet_map(doc)?,
         "geardyn.chart" => table::chart(doc)?,
+        "geardyn.basins" => table::basins(doc)?,
         other => return Err(unsupported("table", other)),
     };
     Ok(text)

@@ -454,3 +454,47 @@ mod tests {
         assert_eq!(change(&json!(true), &json!(false)), "true -> false");
     }
 }
+
+/// `basins`: the attractors with their basin fractions.
+pub(super) fn basins(doc: &Value) -> Result<String, DocError> {
+    let (x, y) = (field(doc, "x")?, field(doc, "y")?);
+    let what = format!(
+        "basins at W = {}, {} x {} starts in ({}, {})",
+        plain(field(doc, "omega")?),
+        text(&x["n"]),
+        text(&y["n"]),
+        text(&x["name"]),
+        text(&y["name"])
+    );
+    let mut s = header(doc, &what);
+    if doc["status"] == "failed" {
+        let _ = writeln!(s, "FAILED: {}", text(&doc["failure"]));
+    }
+    let Some(attractors) = doc.get("attractors").and_then(Value::as_array) else {
+        s.push_str("a shard: the attractors are grouped by `geardyn merge`\n");
+        return Ok(s);
+    };
+    let mut t = Table::new(&[
+        "attractor",
+        "status",
+        "period",
+        "contact",
+        "p_a",
+        "p_m",
+        "confirmed",
+        "fraction",
+    ]);
+    for (k, a) in attractors.iter().enumerate() {
+        t.push(vec![
+            (k + 1).to_string(),
+            text(&a["status"]),
+            period(a),
+            text(&a["contact"]),
+            num(&a["p_a"], 6),
+            num(&a["p_m"], 6),
+            text(&a["confirmed"]),
+            format!("{:.1}%", 100.0 * a["fraction"].as_f64().unwrap_or(f64::NAN)),
+        ]);
+    }
+    Ok(s + &t.render())
+}
