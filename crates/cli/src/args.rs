@@ -12,6 +12,9 @@ pub struct Cli {
     /// differences of the curves) [default: RAYON_NUM_THREADS, else every core].
     #[arg(long, global = true, value_name = "N")]
     pub threads: Option<usize>,
+    /// No progress bars on stderr (they are shown only when stderr is a terminal).
+    #[arg(long, short = 'q', global = true)]
+    pub quiet: bool,
     /// What to compute.
     #[command(subcommand)]
     pub command: Command,
@@ -393,4 +396,8 @@ pub struct BasinsArgs {
     /// joins the shards and groups the attractors.
     #[arg(long, value_name = "K/N")]
     pub shard: Option<String>,
+    /// Also write a PNG beside the picture (the --svg path with `.png`); an --svg path
+    /// ending in `.png` writes the PNG alone.
+    #[arg(long)]
+    pub png: bool,
 }

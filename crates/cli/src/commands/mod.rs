@@ -26,6 +26,7 @@ pub(crate) use geardyn_analysis::Solver;
 /// Input errors (exit 2) and solver failures (exit 1).
 pub fn run(cli: Cli) -> CliResult<()> {
     threads(cli.threads)?;
+    QUIET.store(cli.quiet, std::sync::atomic::Ordering::Relaxed);
     match cli.command {
         Command::Simulate(a) => simulate::run(&a),
         Command::Sweep(a) => sweep::run(&a),
@@ -70,6 +71,66 @@ fn parse_sets(sets: &[String]) -> CliResult<Vec<(String, f64)>> {
             Ok((k.trim().to_string(), v))
         })
         .collect()
+}
+
+/// An axis `NAME:FROM:TO:N` (or `NAME:FROM:TO`, the count then from elsewhere) of
+/// `flag`, the one axis syntax of `chart`, `basins` and `floquet-map --x/--y`: the name
+/// as written (the caller checks it), `FROM < TO` finite, `N` a grid count.
+/// `example` completes the message of a malformed spec.
+pub(crate) fn parse_axis_spec(
+    flag: &str,
+    spec: &str,
+    example: &str,
+) -> CliResult<(String, f64, f64, Option<usize>)> {
+    let bad = |why: String| CliError::BadInput(format!("{flag} {spec:?}: {why}"));
+    let parts: Vec<&str> = spec.split(':').collect();
+    if !(3..=4).contains(&parts.len()) {
+        return Err(bad(format!(
+            "expected NAME:FROM:TO:N or NAME:FROM:TO, e.g. {example}"
+        )));
+    }
+    let num = |s: &str| -> CliResult<f64> {
+        s.trim()
+            .parse::<f64>()
+            .map_err(|_| bad(format!("{:?} is not a number", s.trim())))
+    };
+    let (from, to) = (num(parts[1])?, num(parts[2])?);
+    if !(from.is_finite() && to.is_finite()) {
+        return Err(bad("FROM and TO must be finite".into()));
+    }
+    if from >= to {
+        return Err(bad(format!(
+            "empty range: FROM = {from} must be < TO = {to}"
+        )));
+    }
+    let n = parts
+        .get(3)
+        .map(|s| grid_count(s, "N").map_err(bad))
+        .transpose()?;
+    Ok((parts[0].trim().to_string(), from, to, n))
+}
+
+/// A grid point count (`which` names it in the message): 2 to `MAX_GRID_POINTS`.
+pub(crate) fn grid_count(s: &str, which: &str) -> Result<usize, String> {
+    let max = geardyn_analysis::regime::MAX_GRID_POINTS;
+    let v: usize = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("{which} must be a whole number"))?;
+    if !(2..=max).contains(&v) {
+        return Err(format!("{which} = {v} must be between 2 and {max}"));
+    }
+    Ok(v)
+}
+
+/// `NX:NY` of `--grid` (`example` completes the message of a malformed spec).
+pub(crate) fn parse_grid_spec(spec: &str, example: &str) -> CliResult<(usize, usize)> {
+    let bad = |why: &str| CliError::BadInput(format!("--grid {spec:?}: {why}"));
+    let (a, b) = spec
+        .split_once(':')
+        .ok_or_else(|| bad(&format!("expected NX:NY, e.g. {example}")))?;
+    let n = |s: &str, which: &str| grid_count(s, which).map_err(|why| bad(&why));
+    Ok((n(a, "NX")?, n(b, "NY")?))
 }
 
 /// One validated run: the case with `--set` applied and the solver settings.
@@ -197,29 +258,39 @@ pub(crate) fn require_damping(case: &Case) -> CliResult<()> {
         .map_err(|e| CliError::BadInput(e.to_string()))
 }
 
-/// A progress bar on stderr, only when stderr is a terminal: `len` units named `unit`
-/// (`W points`, `grid rows`, ...) of the phase `phase`.
-pub(crate) fn progress(phase: &str, len: u64, unit: &str) -> Option<indicatif::ProgressBar> {
+/// `--quiet`: no progress bars.
+static QUIET: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// Whether progress is shown: stderr is a terminal and no `--quiet`.
+fn shown() -> bool {
     use std::io::IsTerminal;
-    std::io::stderr().is_terminal().then(|| {
+    !QUIET.load(std::sync::atomic::Ordering::Relaxed) && std::io::stderr().is_terminal()
+}
+
+/// The style of a bar of `len` units named `unit` of the phase `phase`.
+fn bar_style(phase: &str, unit: &str) -> indicatif::ProgressStyle {
+    let template =
+        format!("{phase}: {{bar:40}} {{pos}}/{{len}} {unit}, {{elapsed}} ({{eta}} left) {{msg}}");
+    indicatif::ProgressStyle::with_template(&template)
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+}
+
+/// A progress bar on stderr, only when stderr is a terminal (and no `--quiet`): `len`
+/// units named `unit` (`W points`, `grid rows`, ...) of the phase `phase`.
+pub(crate) fn progress(phase: &str, len: u64, unit: &str) -> Option<indicatif::ProgressBar> {
+    shown().then(|| {
         let bar = indicatif::ProgressBar::new(len);
-        let template =
-            format!("{phase}: {{bar:40}} {{pos}}/{{len}} {unit}, {{elapsed}} ({{eta}} left)");
-        bar.set_style(
-            indicatif::ProgressStyle::with_template(&template)
-                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-        );
+        bar.set_style(bar_style(phase, unit));
         bar
     })
 }
 
-/// A spinner on stderr (only when it is a terminal) for a phase whose work has no count
-/// known beforehand (a continuation, the traced curves): the phase and the time spent.
+/// A spinner on stderr (only when it is a terminal, and no `--quiet`) for a phase
+/// whose work has no count known beforehand: the phase, its message and the time spent.
 pub(crate) fn spinner(phase: &str) -> Option<indicatif::ProgressBar> {
-    use std::io::IsTerminal;
-    std::io::stderr().is_terminal().then(|| {
+    shown().then(|| {
         let bar = indicatif::ProgressBar::new_spinner();
-        let template = format!("{{spinner}} {phase}, {{elapsed}}");
+        let template = format!("{{spinner}} {phase} ({{elapsed}}) {{msg}}");
         bar.set_style(
             indicatif::ProgressStyle::with_template(&template)
                 .unwrap_or_else(|_| indicatif::ProgressStyle::default_spinner()),
@@ -227,6 +298,49 @@ pub(crate) fn spinner(phase: &str) -> Option<indicatif::ProgressBar> {
         bar.enable_steady_tick(std::time::Duration::from_millis(200));
         bar
     })
+}
+
+/// A spinner for `phase` driven by the observer it returns (set it in the
+/// continuation's options, `ContOptions::observer`): it counts the accepted
+/// continuation steps with the parameter `param` of the last, the points of the curve
+/// being traced, and turns into a bar with the phase's count (`Progress::Count`: the
+/// chart's seed branches, its curves). No bar: no observer.
+pub(crate) fn watched(
+    phase: &str,
+    param: &str,
+) -> (Option<indicatif::ProgressBar>, geardyn_cont::Observer) {
+    use geardyn_cont::Progress;
+    let Some(bar) = spinner(phase) else {
+        return (None, geardyn_cont::Observer::default());
+    };
+    let (b, phase, param) = (bar.clone(), phase.to_string(), param.to_string());
+    let counting = std::sync::Mutex::new(None::<&'static str>);
+    let observer = geardyn_cont::Observer::new(move |p| match p {
+        Progress::Step { points, param: v } => {
+            b.set_message(format!("continuation step {points}, {param} = {v:.6}"));
+        }
+        Progress::CurvePoint { points } => {
+            b.set_message(format!("{points} points on this curve"));
+        }
+        Progress::Count {
+            phase: what,
+            done,
+            total,
+        } => {
+            let mut now = counting
+                .lock()
+                .unwrap_or_else(std::sync::PoisonError::into_inner);
+            if *now != Some(what) {
+                *now = Some(what);
+                b.disable_steady_tick();
+                b.set_style(bar_style(&phase, what));
+                b.set_message("");
+            }
+            b.set_length(total as u64);
+            b.set_position(done as u64);
+        }
+    });
+    (Some(bar), observer)
 }
 
 /// Advance a bar that may be absent.
