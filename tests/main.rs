@@ -27,3 +27,4 @@ mod reference;
 mod rotor_lti;
 mod schema_check;
 mod stability_ref;
+mod systems;

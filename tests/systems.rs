@@ -53,7 +53,10 @@ fn both(cmd: &str, name: &str, args: &[&str]) -> (Value, Value) {
 /// the paper's names (one mesh), so the comparison also shows they mean the same.
 #[test]
 fn the_paper_models_in_the_general_form_give_the_same_numbers() {
-    for (name, eps, range) in [("fig04", "eps=0.1", ["0.3", "1.6"]), ("fig11", "eps=0.2", ["0.3", "1.6"])] {
+    for (name, eps, range) in [
+        ("fig04", "eps=0.1", ["0.3", "1.6"]),
+        ("fig11", "eps=0.2", ["0.3", "1.6"]),
+    ] {
         for w in ["omega=0.7", "omega=1.2"] {
             let (a, b) = both("simulate", name, &["--set", eps, "--set", w]);
             for key in ["p_a", "p_m", "p_max", "p_min"] {
@@ -71,11 +74,18 @@ fn the_paper_models_in_the_general_form_give_the_same_numbers() {
         assert_eq!(sa.len(), sb.len(), "{name}: special points");
         for (x, y) in sa.iter().zip(sb) {
             assert_eq!(x["kind"], y["kind"], "{name}");
-            let (wx, wy) = (num(&x["param"]), num(&y["param"]));
-            assert!((wx - wy).abs() <= 1e-12, "{name} {}: {wx} vs {wy}", x["kind"]);
+            let (wx, wy) = (num(&x["omega"]), num(&y["omega"]));
+            assert!(
+                (wx - wy).abs() <= 1e-12,
+                "{name} {}: {wx} vs {wy}",
+                x["kind"]
+            );
         }
         let (a, b) = both("jumps", name, &args);
-        let (ja, jb) = (a["jumps"].as_array().unwrap(), b["jumps"].as_array().unwrap());
+        let (ja, jb) = (
+            a["jumps"].as_array().unwrap(),
+            b["jumps"].as_array().unwrap(),
+        );
         assert!(!ja.is_empty(), "{name}: jumps");
         assert_eq!(ja.len(), jb.len(), "{name}: jumps");
         for (x, y) in ja.iter().zip(jb) {
@@ -93,7 +103,13 @@ fn the_paper_models_in_the_general_form_give_the_same_numbers() {
 /// maps' tolerance), on Fig. 4's pair in drive contact.
 #[test]
 fn an_engine_integrated_map_agrees_with_the_kernels() {
-    let args = ["--x", "omega:0.4:2.6:9", "--y", "eps:0:0.6:5", "--no-boundaries"];
+    let args = [
+        "--x",
+        "omega:0.4:2.6:9",
+        "--y",
+        "eps:0:0.6:5",
+        "--no-boundaries",
+    ];
     let (a, b) = both("floquet-map", "fig04", &args);
     let (ra, rb) = (
         a["spectral_radius"].as_array().unwrap(),
@@ -102,14 +118,22 @@ fn an_engine_integrated_map_agrees_with_the_kernels() {
     assert_eq!(ra.len(), 5);
     let mut unstable = 0;
     for (row_a, row_b) in ra.iter().zip(rb) {
-        for (x, y) in row_a.as_array().unwrap().iter().zip(row_b.as_array().unwrap()) {
+        for (x, y) in row_a
+            .as_array()
+            .unwrap()
+            .iter()
+            .zip(row_b.as_array().unwrap())
+        {
             let (x, y) = (num(x), num(y));
             assert!((x - y).abs() <= 1e-8 * x.max(1.0), "radius {x} vs {y}");
             unstable += usize::from(x > 1.0);
         }
     }
     // the grid crosses the principal tongue at W = 2
-    assert!(unstable > 0, "no unstable point: the comparison saw no tongue");
+    assert!(
+        unstable > 0,
+        "no unstable point: the comparison saw no tongue"
+    );
 }
 
 fn tmp(name: &str) -> PathBuf {
@@ -124,37 +148,48 @@ fn tmp(name: &str) -> PathBuf {
 #[test]
 fn every_subcommand_runs_on_every_shipped_system() {
     let cases = [
-        ("fig04", "eps", "p"),
-        ("fig11", "eps", "mesh1"),
-        ("contact-ratio", "omega", "p"),
-        ("asymmetric", "eps", "p"),
-        ("two-stage", "stage1.eps", "stage1"),
+        ("fig04", "eps:0:0.2:2", "mesh1"),
+        ("fig11", "eps:0:0.2:2", "mesh1"),
+        ("contact-ratio", "mesh1.contact_ratio:1.4:1.8:2", "mesh1"),
+        ("asymmetric", "eps:0:0.2:2", "mesh1"),
+        ("two-stage", "mesh1.eps:0:0.2:2", "stage1"),
     ];
-    for (name, y, coord) in cases {
+    for (name, my, coord) in cases {
         let file = case("systems", name);
         let f = file.as_str();
         let short = name == "two-stage";
-        let (w0, w1) = if short { ("0.30", "0.34") } else { ("0.5", "0.9") };
+        let (w0, w1) = if short {
+            ("0.30", "0.34")
+        } else {
+            ("0.5", "0.9")
+        };
         let sim = run_json(&["simulate", f]);
         assert!(num(&sim["steady"]["p_a"]).is_finite(), "{name}: simulate");
         let sweep = run_json(&["sweep", f, "--from", w0, "--to", w1, "--step", "0.02"]);
-        assert!(!sweep["points"].as_array().unwrap().is_empty(), "{name}: sweep");
+        assert!(
+            !sweep["up"].as_array().unwrap().is_empty(),
+            "{name}: sweep"
+        );
         let branch = run_json(&["branch", f, "--from", w0, "--to", w1]);
         assert_eq!(branch["status"], "ok", "{name}: branch");
         let jumps = run_json(&["jumps", f, "--from", w0, "--to", w1]);
         assert!(jumps["jumps"].is_array(), "{name}: jumps");
-        let (mx, my) = if y == "omega" {
-            (format!("mesh1.k:0.8:1.2:3"), "omega:0.4:2:3".to_string())
-        } else {
-            ("omega:0.4:2:3".to_string(), format!("{y}:0:0.2:2"))
-        };
-        let map = run_json(&["floquet-map", f, "--x", &mx, "--y", &my]);
+        let map = run_json(&["floquet-map", f, "--x", "omega:0.4:2:3", "--y", my]);
         assert!(map["spectral_radius"].is_array(), "{name}: floquet-map");
-        let grid = ["--x", &format!("omega:{w0}:{w1}:2"), "--y", &my, "--no-curves"];
+        let grid = [
+            "--x",
+            &format!("omega:{w0}:{w1}:2"),
+            "--y",
+            &my,
+            "--no-curves",
+        ];
         let mut chart = vec!["chart", f];
         chart.extend_from_slice(&grid);
         let whole = run_json(&chart);
-        assert!(whole["rows"].is_array() || whole["cells"].is_array(), "{name}: chart");
+        assert!(
+            whole["rows"].is_array() || whole["cells"].is_array(),
+            "{name}: chart"
+        );
         let shards: Vec<String> = (1..=2)
             .map(|k| {
                 let out = tmp(&format!("{name}-{k}.json"));
@@ -163,12 +198,19 @@ fn every_subcommand_runs_on_every_shipped_system() {
                 let o = out.to_string_lossy().into_owned();
                 a.extend(["--shard", &shard, "--out", &o]);
                 let r = geardyn(&a);
-                assert!(r.status.success(), "{name} shard {k}: {}", String::from_utf8_lossy(&r.stderr));
+                assert!(
+                    r.status.success(),
+                    "{name} shard {k}: {}",
+                    String::from_utf8_lossy(&r.stderr)
+                );
                 o
             })
             .collect();
         let merged = run_json(&["merge", &shards[0], &shards[1]]);
-        assert_eq!(merged["rows"], whole["rows"], "{name}: merged shards = one run");
+        assert_eq!(
+            merged["rows"], whole["rows"],
+            "{name}: merged shards = one run"
+        );
         let basins = run_json(&[
             "basins",
             f,

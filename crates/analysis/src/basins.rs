@@ -43,27 +43,6 @@ use nalgebra::DVector;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-/// The names of the physical state `[q; q']` of a model with `dof` degrees of freedom:
-/// `p, dp` (1-DOF), `y1, y2, p, dy1, dy2, dp` (3-DOF), in state order.
-pub fn coordinate_names(dof: usize) -> Vec<&'static str> {
-    if dof == 3 {
-        vec!["y1", "y2", "p", "dy1", "dy2", "dp"]
-    } else {
-        vec!["p", "dp"]
-    }
-}
-
-/// The state index of coordinate `name` (also `p'` or `p_dot` for `dp`, and so on),
-/// `None` when the model has no such coordinate.
-pub fn coordinate_index(dof: usize, name: &str) -> Option<usize> {
-    let name = name.trim();
-    let canon = match name.strip_suffix('\'').or(name.strip_suffix("_dot")) {
-        Some(base) => format!("d{base}"),
-        None => name.to_string(),
-    };
-    coordinate_names(dof).iter().position(|n| *n == canon)
-}
-
 /// Settings of a basin map.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct BasinOptions {
@@ -165,10 +144,11 @@ pub fn axis_indices(
 ) -> Result<(usize, usize), AnalysisError> {
     let names = sys.state_names().join(", ");
     let idx = |ax: &GridAxis, which: &'static str| {
-        sys.state_index(&ax.name).ok_or_else(|| ContError::InvalidOption {
-            name: which,
-            why: format!("unknown coordinate `{}`: the model has {names}", ax.name),
-        })
+        sys.state_index(&ax.name)
+            .ok_or_else(|| ContError::InvalidOption {
+                name: which,
+                why: format!("unknown coordinate `{}`: the model has {names}", ax.name),
+            })
     };
     let (ix, iy) = (idx(x, "x")?, idx(y, "y")?);
     if ix == iy {

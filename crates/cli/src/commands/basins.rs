@@ -10,12 +10,11 @@ use crate::error::{CliError, CliResult};
 use crate::output::{DefaultFormat, Emit};
 use crate::shard::{units, DocSchema, Shard};
 use geardyn_analysis::basins::{
-    basin_rows, coordinate_index, coordinate_names, group, orbits_at, window, BasinAttractor,
-    BasinOptions, BasinRow, OrbitAt,
+    basin_rows, group, orbits_at, window, BasinAttractor, BasinOptions, BasinRow, OrbitAt,
 };
 use geardyn_analysis::regime::GridAxis;
 use geardyn_cont::shooting::NewtonOptions;
-use geardyn_model::{show, Model, ModelKind};
+use geardyn_model::{show, GearSystem, Model, ModelKind};
 use serde::{Deserialize, Serialize};
 
 /// Schema name of the basins output.
@@ -102,15 +101,17 @@ pub(crate) type AxisSpec = (String, f64, f64, Option<usize>);
 
 /// `NAME:FROM:TO:N` (or `NAME:FROM:TO`, the count then from `--grid`) of `--x` / `--y`,
 /// `NAME` a coordinate of the model's state.
-pub(crate) fn parse_axis(flag: &str, spec: &str, dof: usize) -> CliResult<AxisSpec> {
+pub(crate) fn parse_axis(flag: &str, spec: &str, sys: &GearSystem) -> CliResult<AxisSpec> {
     let (name, from, to, count) = super::parse_axis_spec(flag, spec, "p:-1:1:41")?;
-    let idx = coordinate_index(dof, &name).ok_or_else(|| {
+    let names = sys.state_names();
+    let idx = sys.state_index(&name).ok_or_else(|| {
         CliError::BadInput(format!(
-            "{flag} {spec:?}: unknown coordinate `{name}`: the {dof}-DOF model's state has {}",
-            coordinate_names(dof).join(", ")
+            "{flag} {spec:?}: unknown coordinate `{name}`: the {}-DOF model's state has {}",
+            sys.dof(),
+            names.join(", ")
         ))
     })?;
-    Ok((coordinate_names(dof)[idx].to_string(), from, to, count))
+    Ok((names[idx].clone(), from, to, count))
 }
 
 /// `NX:NY` of `--grid`.
@@ -132,7 +133,7 @@ pub(crate) fn run(a: &BasinsArgs) -> CliResult<()> {
         .with("omega", a.omega)
         .map_err(|e| CliError::BadInput(format!("--omega {}: {e}", show(a.omega))))?;
     require_damping(&case)?;
-    let dof = geardyn_model::GearSystem::new(&case.params)?.dof();
+    let sys = GearSystem::new(&case.params)?;
     let (nx, ny) = parse_grid(&a.grid)?;
     let shard = Shard::from_arg(a.shard.as_deref())?;
     emit.json_only_for_shards(shard.is_some())?;
@@ -144,7 +145,7 @@ pub(crate) fn run(a: &BasinsArgs) -> CliResult<()> {
     }
     let opts = BasinOptions::new(solver.flow.clone(), solver.steady.clone());
     let given = match (&a.x, &a.y) {
-        (Some(x), Some(y)) => Some((parse_axis("--x", x, dof)?, parse_axis("--y", y, dof)?)),
+        (Some(x), Some(y)) => Some((parse_axis("--x", x, &sys)?, parse_axis("--y", y, &sys)?)),
         (None, None) => None,
         _ => {
             return Err(CliError::BadInput(
@@ -167,9 +168,9 @@ pub(crate) fn run(a: &BasinsArgs) -> CliResult<()> {
             )
         }
         None => {
-            let names = coordinate_names(dof);
+            let names = sys.state_names();
             // the mesh coordinate p and its velocity dp
-            let (ix, iy) = if dof == 3 { (2, 5) } else { (0, 1) };
+            let (ix, iy) = (sys.mesh_coord(), sys.dof() + sys.mesh_coord());
             let range = case.figure.as_ref().map(|f| f.omega_range).ok_or_else(|| {
                 CliError::BadInput(
                     "--x and --y are required: the case has no figure.omega_range for the branch that picks the window"
@@ -192,8 +193,8 @@ pub(crate) fn run(a: &BasinsArgs) -> CliResult<()> {
                 ))
             })?;
             (
-                GridAxis::new(names[ix], x0, x1, nx),
-                GridAxis::new(names[iy], y0, y1, ny),
+                GridAxis::new(&names[ix], x0, x1, nx),
+                GridAxis::new(&names[iy], y0, y1, ny),
                 Some(orbits),
             )
         }

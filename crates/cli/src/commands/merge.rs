@@ -273,13 +273,13 @@ fn merge_chart(shards: &[ShardFile]) -> CliResult<ChartDoc> {
 fn merge_basins(shards: &[ShardFile]) -> CliResult<BasinsDoc> {
     let mut docs: Vec<BasinsDoc> = shards.iter().map(typed).collect::<Result<_, _>>()?;
     for (f, d) in shards.iter().zip(&docs) {
-        let dof = geardyn_model::GearSystem::new(&d.params)
-            .map_err(|e| bad_field(f, "params", e))?
-            .dof();
+        let sys =
+            geardyn_model::GearSystem::new(&d.params).map_err(|e| bad_field(f, "params", e))?;
+        let dof = sys.dof();
         for (axis, ax) in [("x", &d.x), ("y", &d.y)] {
             ax.validate(axis, MAX_GRID_POINTS)
                 .map_err(|e| bad_field(f, axis, e))?;
-            if geardyn_analysis::basins::coordinate_index(dof, &ax.name).is_none() {
+            if sys.state_index(&ax.name).is_none() {
                 return Err(bad_field(
                     f,
                     &format!("{axis}.name"),

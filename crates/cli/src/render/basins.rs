@@ -6,7 +6,7 @@ use super::grid::{cell, contact_name, grid_plot, Legend};
 use super::{draw_err, Drawing, PALETTE};
 use crate::commands::basins::BasinsDoc;
 use crate::error::{CliError, CliResult};
-use geardyn_analysis::basins::{coordinate_index, BasinAttractor};
+use geardyn_analysis::basins::BasinAttractor;
 use geardyn_flow::Periodicity;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -92,10 +92,10 @@ impl Drawing for BasinsPicture<'_> {
         let (doc, attractors) = (self.doc, self.attractors);
         let legend_w = 360u32;
         let (x, y) = (&doc.x, &doc.y);
-        let dof = attractors.first().map_or(1, |a| a.state.len() / 2);
+        let sys = geardyn_model::GearSystem::new(&doc.params)?;
         let (ix, iy) = (
-            coordinate_index(dof, &x.name).unwrap_or(0),
-            coordinate_index(dof, &y.name).unwrap_or(1),
+            sys.state_index(&x.name).unwrap_or(0),
+            sys.state_index(&y.name).unwrap_or(1),
         );
         let (plot, side) = root.split_horizontally(self.size().0 - legend_w);
         let mut chart = grid_plot(
