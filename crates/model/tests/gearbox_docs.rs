@@ -56,7 +56,8 @@ fn full(variation: Value) -> Gearbox {
             "backlash": {"drive": 1.0, "coast": 0.5}
         }],
         "clearances": [{"name": "c", "coordinate": {"b": 1.0}, "stiffness": 2.0, "damping": 0.1, "gap": {"upper": 0.1, "lower": 0.2}}],
-        "loads": {"a": {"constant": 0.1, "harmonics": [{"amplitude": 0.01, "phase": 0.1}]}}
+        "loads": {"a": {"constant": 0.1, "harmonics": [{"amplitude": 0.01, "phase": 0.1}]}},
+        "units": {"system": "si", "length": 1.0}
     });
     Gearbox::from_value(&v).unwrap()
 }

@@ -102,7 +102,7 @@ pub(crate) fn bad(
     }
 }
 
-fn coord_vec(g: &Gearbox, c: &Coordinate) -> DVector<f64> {
+pub(crate) fn coord_vec(g: &Gearbox, c: &Coordinate) -> DVector<f64> {
     let mut v = DVector::zeros(g.dofs.len());
     for (name, a) in c {
         if let Some(i) = g.dofs.iter().position(|d| d == name) {

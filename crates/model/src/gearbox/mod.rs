@@ -21,12 +21,14 @@
 mod build;
 mod names;
 mod system;
+mod units;
 mod validate;
 mod wave;
 
 pub use names::GEARBOX_MESH_NAMES;
 
 pub use system::GearboxSystem;
+pub use units::{Scales, UnitSystem, Units};
 
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -64,6 +66,10 @@ pub struct Gearbox {
     /// External loads by DOF name: constant plus harmonics of W.
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub loads: BTreeMap<String, Load>,
+    /// Physical units of the numbers (default: dimensionless); see
+    /// [`Gearbox::to_dimensionless`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub units: Option<Units>,
 }
 
 /// The mass matrix, diagonal or full.

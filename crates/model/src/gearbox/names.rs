@@ -428,7 +428,10 @@ impl Gearbox {
     pub fn get(&self, name: &str) -> Result<f64, ModelError> {
         Ok(match self.slot(name)? {
             Slot::Omega => self.omega,
-            Slot::Fm => super::GearboxSystem::new(self)?.mean_mesh_force(0),
+            Slot::Fm => {
+                let sys = super::GearboxSystem::new(self)?;
+                sys.mean_mesh_force(0) * sys.scales().map_or(1.0, |s| s.force)
+            }
             Slot::LoadRatio => {
                 let a = self.meshes[0].te.first().map_or(0.0, |h| h.amplitude);
                 if !(a.is_finite() && a != 0.0) {

@@ -1,7 +1,7 @@
 //! [`GearboxSystem`]: a [`Gearbox`] as a [`PwlSystem`].
 
 use super::build::{build, Built};
-use super::Gearbox;
+use super::{Gearbox, Scales};
 use crate::ModelError;
 use geardyn_flow::{state_of, Clearance, PwlSystem, Region, BACK, DRIVE, FREE};
 use nalgebra::{DMatrix, DVector};
@@ -18,6 +18,7 @@ use std::sync::OnceLock;
 #[derive(Debug)]
 pub struct GearboxSystem {
     gearbox: Gearbox,
+    scales: Option<Scales>,
     b: Built,
     dim: usize,
     max_freq: f64,
@@ -34,6 +35,7 @@ impl Clone for GearboxSystem {
     fn clone(&self) -> Self {
         Self {
             gearbox: self.gearbox.clone(),
+            scales: self.scales,
             b: self.b.clone(),
             dim: self.dim,
             max_freq: self.max_freq,
@@ -46,11 +48,14 @@ impl Clone for GearboxSystem {
 }
 
 impl GearboxSystem {
-    /// Build the system of a gearbox (validated first).
+    /// Build the system of a gearbox (validated first; one in physical units is
+    /// converted to dimensionless first, see [`GearboxSystem::scales`]).
     ///
     /// # Errors
     /// [`ModelError::InvalidField`] from [`Gearbox::validate`].
     pub fn new(g: &Gearbox) -> Result<Self, ModelError> {
+        let (g, scales) = g.to_dimensionless()?;
+        let g = &g;
         super::validate::fields(g)?;
         let b = build(g)?;
         let n = b.n;
@@ -95,6 +100,7 @@ impl GearboxSystem {
         let regions = 3usize.pow(b.clearances.len() as u32);
         Ok(Self {
             gearbox: g.clone(),
+            scales,
             dim,
             max_freq,
             period,
@@ -105,9 +111,14 @@ impl GearboxSystem {
         })
     }
 
-    /// The gearbox it was built from.
+    /// The (dimensionless) gearbox it integrates.
     pub fn gearbox(&self) -> &Gearbox {
         &self.gearbox
+    }
+
+    /// The scales of the conversion when the gearbox was given in physical units.
+    pub fn scales(&self) -> Option<Scales> {
+        self.scales
     }
 
     /// Positions in the engine state.

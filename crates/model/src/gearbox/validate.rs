@@ -482,7 +482,13 @@ impl Gearbox {
     /// # Errors
     /// [`ModelError::InvalidField`] naming the first bad field by its path in the case
     /// file, e.g. `params.meshes[0].coordinate.th_x`.
+    ///
+    /// A gearbox in physical units is checked after its conversion
+    /// ([`Gearbox::to_dimensionless`]).
     pub fn validate(&self) -> Result<(), ModelError> {
+        if self.units.is_some() {
+            return self.to_dimensionless()?.0.validate();
+        }
         fields(self)?;
         super::build::build(self).map(|_| ())
     }
