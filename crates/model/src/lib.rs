@@ -9,9 +9,10 @@
 //! | item | role |
 //! |---|---|
 //! | [`Case`] | a case file: model, parameters, figure |
-//! | [`Params`] | dimensionless parameters, `--set` by name, validation |
-//! | [`GearSystem`] | the model as a [`geardyn_flow::PwlSystem`] |
-//! | [`Gearbox`], [`GearboxSystem`] | a user-defined geared system (N DOF, several meshes) and its [`geardyn_flow::PwlSystem`] |
+//! | [`Model`] | what a case describes (the paper's [`Params`] or a [`Gearbox`]), `--set` by name, validation |
+//! | [`Params`] | the paper's dimensionless parameters |
+//! | [`Gearbox`] | a user-defined geared system: N DOF, several meshes, clearances |
+//! | [`GearSystem`] | a model as a [`geardyn_flow::PwlSystem`] ([`PaperSystem`] or [`GearboxSystem`] inside) |
 //! | [`Contact`] | the contact pattern of the mesh over an orbit |
 //!
 //! Steady responses, sweeps and regime grids of these models live in `geardyn-analysis`.
@@ -49,6 +50,8 @@ mod case;
 mod contact;
 mod error;
 pub mod gearbox;
+mod model;
+mod paper;
 mod params;
 pub mod physical;
 mod system;
@@ -57,5 +60,7 @@ pub use case::{read_limited, Case, Figure, ModelKind, CASE_FILE_MAX_BYTES, CASE_
 pub use contact::{contact_of, Contact};
 pub use error::{show, ModelError};
 pub use gearbox::{Gearbox, GearboxSystem};
+pub use model::Model;
+pub use paper::{dead_zone, PaperSystem};
 pub use params::{Bearings, Mesh, MeshDamping, Params, BEARING_NAMES, MESH_NAMES, OMEGA_MAX};
-pub use system::{dead_zone, GearSystem};
+pub use system::GearSystem;

@@ -23,6 +23,8 @@ fn paper(name: &str) -> Params {
     Case::load(root().join("data/paper").join(name))
         .unwrap()
         .params
+        .into_paper()
+        .unwrap()
 }
 
 fn rel(a: &DMatrix<f64>, b: &DMatrix<f64>) -> f64 {
@@ -125,7 +127,7 @@ fn fig04_general_form_is_the_gear_pair() {
     let p = paper("fig04.json");
     same_system(
         &GearboxSystem::new(&g).unwrap(),
-        &GearSystem::new(&p).unwrap(),
+        &GearSystem::new(&p.clone().into()).unwrap(),
         "fig04",
     );
     // the paper's --set names mean the same on both
@@ -146,7 +148,7 @@ fn fig04_general_form_is_the_gear_pair() {
         );
         same_system(
             &GearboxSystem::new(&gs).unwrap(),
-            &GearSystem::new(&ps).unwrap(),
+            &GearSystem::new(&ps.clone().into()).unwrap(),
             name,
         );
     }
@@ -154,7 +156,7 @@ fn fig04_general_form_is_the_gear_pair() {
     let ps = p.with("load_ratio", 4.0).unwrap();
     same_system(
         &GearboxSystem::new(&gs).unwrap(),
-        &GearSystem::new(&ps).unwrap(),
+        &GearSystem::new(&ps.clone().into()).unwrap(),
         "load_ratio",
     );
     // two harmonics: eps2 is the ratio eps_2 / eps_1 on both
@@ -162,7 +164,7 @@ fn fig04_general_form_is_the_gear_pair() {
     let ps = p.with("eps2", 0.5).unwrap().with("fah2", 0.01).unwrap();
     same_system(
         &GearboxSystem::new(&gs).unwrap(),
-        &GearSystem::new(&ps).unwrap(),
+        &GearSystem::new(&ps.clone().into()).unwrap(),
         "eps2",
     );
 }
@@ -174,14 +176,14 @@ fn fig11_general_form_is_the_rotor_bearing_system() {
     let sys = GearboxSystem::new(&g).unwrap();
     assert_eq!(sys.coordinate_names(), ["y_p", "y_g", "mesh1"]);
     assert!((sys.mean_mesh_force(0) - 0.1).abs() <= 1e-15);
-    same_system(&sys, &GearSystem::new(&p).unwrap(), "fig11");
+    same_system(&sys, &GearSystem::new(&p.clone().into()).unwrap(), "fig11");
     for (name, v) in [("eps", 0.4), ("fah", 0.03), ("fm", 0.2), ("omega", 1.4)] {
         let gs = g.with(name, v).unwrap();
         let ps = p.with(name, v).unwrap();
         let what = format!("fig11 {name}");
         same_system(
             &GearboxSystem::new(&gs).unwrap(),
-            &GearSystem::new(&ps).unwrap(),
+            &GearSystem::new(&ps.clone().into()).unwrap(),
             &what,
         );
     }
@@ -197,7 +199,7 @@ fn fig11_general_form_is_the_rotor_bearing_system() {
         .unwrap();
     same_system(
         &GearboxSystem::new(&gs).unwrap(),
-        &GearSystem::new(&ps).unwrap(),
+        &GearSystem::new(&ps.clone().into()).unwrap(),
         "fig11 zeta",
     );
     // bearing clearances: the springs become clearance elements (stiffness dead-zoned,
@@ -229,7 +231,7 @@ fn fig11_general_form_is_the_rotor_bearing_system() {
     gc.validate().unwrap();
     same_system(
         &GearboxSystem::new(&gc).unwrap(),
-        &GearSystem::new(&pc).unwrap(),
+        &GearSystem::new(&pc.clone().into()).unwrap(),
         "fig11 bearings",
     );
 }
