@@ -125,3 +125,36 @@ fn the_example_of_the_docs_is_a_valid_case() {
     assert_eq!(v["model"], "gearbox");
     Gearbox::from_value(&v["params"]).unwrap();
 }
+
+#[test]
+fn docs_list_every_set_name() {
+    let doc = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../docs/systems.md"
+    ))
+    .unwrap();
+    for g in [full(json!({"fourier": {"eps": 0.1}})), {
+        // one mesh, as above, and a second: the qualified names of every element
+        let mut g = full(json!({"fourier": {"eps": 0.1}}));
+        let mut m = g.meshes[0].clone();
+        m.name = Some("m2".into());
+        m.coordinate = [("b".to_string(), 1.0)].into_iter().collect();
+        g.meshes.push(m);
+        g
+    }] {
+        for name in g.set_names() {
+            // meshK, springK, clearanceK; DOF names as DOF
+            let generic = name
+                .replace("mesh1.", "meshK.")
+                .replace("mesh2.", "meshK.")
+                .replace("spring1.", "springK.")
+                .replace("clearance1.", "clearanceK.")
+                .replace("load.a", "load.DOF")
+                .replace("load.b", "load.DOF");
+            assert!(
+                doc.contains(&format!("`{generic}`")),
+                "--set name {name} ({generic}) not in docs/systems.md"
+            );
+        }
+    }
+}

@@ -396,7 +396,7 @@ impl PwlSystem for GearboxSystem {
         a.copy_from(&parts[0]);
         for (i, &k) in self.split_meshes.iter().enumerate() {
             let kap = self.kappa(k, t);
-            *a += &parts[i + 1] * kap;
+            a.zip_apply(&parts[i + 1], |x, y| *x += kap * y);
         }
     }
     fn affine_parts(&self, region: Region, a0: &mut DMatrix<f64>, a1: &mut DMatrix<f64>) -> bool {
