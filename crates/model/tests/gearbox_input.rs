@@ -444,6 +444,17 @@ fn parse_errors_name_the_unknown_field() {
     v["meshes"][0]["stifness"] = json!(1.0);
     let e = parse(&v).unwrap_err().to_string();
     assert!(e.contains("stifness") && e.contains("stiffness"), "{e}");
+    assert!(e.contains("params.meshes[0]"), "{e}");
+    let mut v = base();
+    v["clearances"][0]
+        .as_object_mut()
+        .unwrap()
+        .remove("stiffness");
+    let e = parse(&v).unwrap_err().to_string();
+    assert!(
+        e.contains("params.clearances[0]") && e.contains("missing field `stiffness`"),
+        "{e}"
+    );
     let mut v = base();
     v["meshes"][0]["variation"] = json!({"square": {}});
     let e = parse(&v).unwrap_err().to_string();

@@ -424,9 +424,35 @@ impl Gearbox {
         let g: Gearbox =
             serde_json::from_value(v.clone()).map_err(|e| crate::ModelError::Parse {
                 path: "params".into(),
-                reason: e.to_string(),
+                reason: locate(v).map_or_else(|| e.to_string(), |(at, why)| format!("{at}: {why}")),
             })?;
         g.validate()?;
         Ok(g)
     }
+}
+
+/// The element of `params` that does not parse, and why: serde's message names the
+/// field but not where it is, so each list entry is parsed on its own.
+fn locate(v: &serde_json::Value) -> Option<(String, String)> {
+    fn first<T: serde::de::DeserializeOwned>(
+        v: &serde_json::Value,
+        key: &str,
+    ) -> Option<(String, String)> {
+        let list = v.get(key)?.as_array()?;
+        list.iter().enumerate().find_map(|(i, x)| {
+            serde_json::from_value::<T>(x.clone())
+                .err()
+                .map(|e| (format!("params.{key}[{i}]"), e.to_string()))
+        })
+    }
+    first::<GearMesh>(v, "meshes")
+        .or_else(|| first::<Spring>(v, "springs"))
+        .or_else(|| first::<ClearanceElement>(v, "clearances"))
+        .or_else(|| {
+            v.get("loads")?.as_object()?.iter().find_map(|(k, x)| {
+                serde_json::from_value::<Load>(x.clone())
+                    .err()
+                    .map(|e| (format!("params.loads.{k}"), e.to_string()))
+            })
+        })
 }
