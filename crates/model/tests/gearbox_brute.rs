@@ -170,11 +170,11 @@ fn every_element_at_once_matches_the_reference() {
         "meshes": [
             {"coordinate": {"th_p": 1.0, "th_i": -1.0, "y_p": 1.0}, "stiffness": 1.0,
              "variation": {"fourier": {"eps": 0.15, "ratios": [1.0, 0.4], "phases": [3.0, 1.0]}},
-             "damping": {"zeta": 0.05, "law": "proportional"},
+             "damping": {"constant": 0.06},
              "te": [{"amplitude": 0.03, "phase": 0.4}, {"amplitude": 0.01}], "backlash": 1.0},
             {"coordinate": {"th_i": 1.2, "th_g": -1.0}, "stiffness": 1.4, "ratio": 1.5,
              "variation": {"contact_ratio": {"ratio": 1.7, "low": 0.7, "high": 1.2, "phase": 0.3}},
-             "damping": {"constant": 0.06}, "backlash": {"drive": 0.5, "coast": 0.3}}
+             "damping": {"zeta": 0.04, "law": "proportional"}, "backlash": {"drive": 0.5, "coast": 0.3}}
         ],
         "clearances": [
             {"coordinate": {"y_p": 1.0}, "stiffness": 2.0, "damping": 0.02, "gap": {"upper": 0.2, "lower": 0.1}}
