@@ -115,7 +115,7 @@ fn same_system(g: &GearboxSystem, p: &GearSystem, what: &str) {
     assert!(e <= 1e-12, "{what}: state after 4 periods differs by {e:e}");
     let (mg, mp) = (ag.monodromy.unwrap(), ap.monodromy.unwrap());
     assert!(
-        rel(&mg, &mp) <= 1e-10,
+        rel(&mg, &mp) <= 1e-12,
         "{what}: monodromy {:e}",
         rel(&mg, &mp)
     );
