@@ -98,6 +98,15 @@ impl Gearbox {
         };
         let mut raw = self.clone();
         raw.units = None;
+        let n = raw.dofs.len();
+        let shaped = match &raw.mass {
+            super::Mass::Diagonal(d) => d.len() == n,
+            super::Mass::Full(r) => r.len() == n && r.iter().all(|row| row.len() == n),
+        };
+        if n == 0 || !shaped {
+            // the field rules name what is wrong
+            return super::validate::fields(&raw).map(|_| (raw, None));
+        }
         let m = super::build::mass_matrix(&raw);
         let m_inv = m.clone().try_inverse().ok_or_else(|| {
             bad(
