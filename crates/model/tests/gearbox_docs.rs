@@ -158,3 +158,33 @@ fn docs_list_every_set_name() {
         }
     }
 }
+
+#[test]
+fn a_gearbox_round_trips_through_json() {
+    // documents carry the params block; reading it back gives the same gearbox
+    for variation in [
+        json!({"fourier": {"eps": 0.1, "ratios": [1.0, 0.5], "phases": [3.0, 3.1]}}),
+        json!({"contact_ratio": {"ratio": 1.6, "low": 0.7, "high": 1.2, "phase": 0.1}}),
+        json!({"table": {"position": [0.0, 0.5], "value": [1.0, 1.2], "phase": 0.1}}),
+    ] {
+        let g = full(variation);
+        let text = serde_json::to_string(&g).unwrap();
+        let back = Gearbox::from_value(&serde_json::from_str(&text).unwrap()).unwrap();
+        assert_eq!(back, g, "{text}");
+    }
+    for name in ["fig04", "fig11", "two-stage", "contact-ratio", "asymmetric"] {
+        let path = format!(
+            "{}/../../data/systems/{name}.json",
+            env!("CARGO_MANIFEST_DIR")
+        );
+        let v: Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+        let g = Gearbox::from_value(&v["params"]).unwrap();
+        let back = Gearbox::from_value(&serde_json::to_value(&g).unwrap()).unwrap();
+        assert_eq!(back, g, "{name}");
+        assert!(
+            v["notes"].as_str().is_some_and(|n| n.len() > 100),
+            "{name}: notes say where the numbers come from"
+        );
+        assert_eq!(v["schema"], "geardyn.case/1");
+    }
+}
