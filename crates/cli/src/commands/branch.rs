@@ -1,12 +1,12 @@
 //! `geardyn branch` and `geardyn jumps`: continuation of periodic orbits.
 
-use super::{done, require_damping, setup, spinner, Solver};
+use super::{done, require_damping, setup, watched, Solver};
 use crate::args::{BranchArgs, CommonArgs, ContArgs, JumpsArgs};
 use crate::error::{CliError, CliResult};
 use crate::output::{DefaultFormat, Emit, Schema};
 use geardyn_analysis::{branch, branch_from_pd, jumps, BranchOptions, Jump, JumpKind, Jumps};
 use geardyn_cont::Stop;
-use geardyn_model::{Case, Model};
+use geardyn_model::{show, Case, Model};
 use serde::Serialize;
 use std::fmt::Write as _;
 
@@ -180,10 +180,11 @@ pub(crate) fn run_branch(a: &BranchArgs) -> CliResult<()> {
             )));
         }
     }
-    let bar = spinner(&format!(
-        "branch: continuation in {} from {from} to {to}",
-        a.param
-    ));
+    let (bar, observer) = watched(
+        &format!("branch: continuation in {} from {from} to {to}", a.param),
+        &a.param,
+    );
+    opts.cont.observer = observer;
     let br = match a.from_pd {
         None => branch(&case.params, &a.param, from, to, &opts),
         Some(near) => branch_from_pd(&case.params, &a.param, near, from, to, &opts),
@@ -228,27 +229,36 @@ fn jumps_for(
 ) -> CliResult<Vec<EpsJumps>> {
     require_damping(case)?;
     let (from, to, opts) = cont_setup(case, solver, c, "omega")?;
-    let eps_values = match (&case.figure, all_eps) {
-        (Some(f), true) => f.eps_values.clone(),
+    // `None`: the case as it is (a case without eps, e.g. a gearbox of two meshes)
+    let eps_values: Vec<Option<f64>> = match (&case.figure, all_eps) {
+        (Some(f), true) => f.eps_values.iter().copied().map(Some).collect(),
         (None, true) => {
             return Err(CliError::BadInput(
                 "--all-eps: the case has no figure.eps_values".into(),
             ))
         }
-        _ => {
-            return Ok(vec![EpsJumps {
-                eps: case.params.get("eps").ok(),
-                jumps: jumps(&case.params, from, to, &opts)?,
-            }])
-        }
+        _ => vec![None],
     };
     let mut out = Vec::new();
-    for eps in eps_values {
-        let p = case.params.with("eps", eps)?;
-        out.push(EpsJumps {
-            eps: Some(eps),
-            jumps: jumps(&p, from, to, &opts)?,
-        });
+    let n = eps_values.len();
+    for (k, eps) in eps_values.into_iter().enumerate() {
+        let p = match eps {
+            Some(e) => case.params.with("eps", e)?,
+            None => case.params.clone(),
+        };
+        let eps = eps.or_else(|| p.get("eps").ok());
+        let of = if n > 1 {
+            format!(" (eps value {} of {n})", k + 1)
+        } else {
+            String::new()
+        };
+        let at = eps.map_or_else(String::new, |e| format!(" at eps = {}", show(e)));
+        let (bar, observer) = watched(&format!("jumps: branch in omega{at}{of}"), "omega");
+        let mut opts = opts.clone();
+        opts.cont.observer = observer;
+        let found = jumps(&p, from, to, &opts);
+        done(bar);
+        out.push(EpsJumps { eps, jumps: found? });
     }
     Ok(out)
 }

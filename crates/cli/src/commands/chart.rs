@@ -4,14 +4,12 @@
 //! `geardyn_analysis::trace_curves`. JSON, and an SVG drawn from the JSON document
 //! (so `geardyn merge --svg` draws the same picture from shards).
 
-use super::{done, progress, require_damping, setup, spinner, tick, Solver};
+use super::{done, progress, require_damping, setup, tick, watched, Solver};
 use crate::args::ChartArgs;
 use crate::error::{CliError, CliResult};
 use crate::output::{DefaultFormat, Emit};
 use crate::shard::{units, DocSchema, Shard};
-use geardyn_analysis::regime::{
-    check_grid_points, regime_rows, GridAxis, RegimeOptions, Row, MAX_GRID_POINTS,
-};
+use geardyn_analysis::regime::{check_grid_points, regime_rows, GridAxis, RegimeOptions, Row};
 use geardyn_analysis::{trace_curves, CurveOptions};
 use geardyn_model::{Model, ModelKind};
 use serde::{Deserialize, Serialize};
@@ -95,60 +93,19 @@ fn curve_options_doc(c: &CurveOptions) -> CliResult<serde_json::Value> {
 /// An axis of `--x` / `--y`: name, range and the point count if given.
 type AxisSpec = (String, f64, f64, Option<usize>);
 
-/// `NAME:FROM:TO:N` (or `NAME:FROM:TO`, the count then from `--grid`) of `--x` / `--y`.
+/// `NAME:FROM:TO:N` (or `NAME:FROM:TO`, the count then from `--grid`) of `--x` / `--y`,
+/// `NAME` a parameter of `--set`.
 fn parse_axis(flag: &str, spec: &str, params: &Model) -> CliResult<AxisSpec> {
-    let bad = |why: String| CliError::BadInput(format!("{flag} {spec:?}: {why}"));
-    let parts: Vec<&str> = spec.split(':').collect();
-    if !(3..=4).contains(&parts.len()) {
-        return Err(bad(
-            "expected NAME:FROM:TO:N or NAME:FROM:TO, e.g. omega:0.2:2:46".into(),
-        ));
-    }
-    let name = parts[0].trim().to_string();
+    let (name, from, to, n) = super::parse_axis_spec(flag, spec, "omega:0.2:2:46")?;
     params
         .get(&name)
         .map_err(|e| CliError::BadInput(format!("{flag}: {e}")))?;
-    let num = |s: &str| -> CliResult<f64> {
-        s.trim()
-            .parse::<f64>()
-            .map_err(|_| bad(format!("{:?} is not a number", s.trim())))
-    };
-    let (from, to) = (num(parts[1])?, num(parts[2])?);
-    if !(from.is_finite() && to.is_finite()) {
-        return Err(bad("FROM and TO must be finite".into()));
-    }
-    if from >= to {
-        return Err(bad(format!("FROM = {from} must be < TO = {to}")));
-    }
-    let n = parts
-        .get(3)
-        .map(|s| count(s, "N").map_err(bad))
-        .transpose()?;
     Ok((name, from, to, n))
-}
-
-/// A grid point count (`which` names it in the message).
-fn count(s: &str, which: &str) -> Result<usize, String> {
-    let v: usize = s
-        .trim()
-        .parse()
-        .map_err(|_| format!("{which} must be a whole number"))?;
-    if !(2..=MAX_GRID_POINTS).contains(&v) {
-        return Err(format!(
-            "{which} = {v} must be between 2 and {MAX_GRID_POINTS}"
-        ));
-    }
-    Ok(v)
 }
 
 /// `NX:NY` of `--grid`.
 fn parse_grid(spec: &str) -> CliResult<(usize, usize)> {
-    let bad = |why: &str| CliError::BadInput(format!("--grid {spec:?}: {why}"));
-    let (a, b) = spec
-        .split_once(':')
-        .ok_or_else(|| bad("expected NX:NY, e.g. 46:26"))?;
-    let n = |s: &str, which: &str| count(s, which).map_err(|why| bad(&why));
-    Ok((n(a, "NX")?, n(b, "NY")?))
+    super::parse_grid_spec(spec, "46:26")
 }
 
 /// The grid counts: from the axes (`NAME:FROM:TO:N`) or `--grid` (not both), else
@@ -170,10 +127,7 @@ fn grid_counts(
 pub(crate) fn run(a: &ChartArgs) -> CliResult<()> {
     let emit = Emit::of(&a.common, DefaultFormat::Json)?;
     let (case, solver, physical) = setup(&a.common, Some(&a.steady))?;
-    if let Some(svg) = &a.svg {
-        crate::output::check_svg(svg, a.common.out.as_deref(), &[&a.common.case])?;
-    }
-    crate::render::check_png(
+    crate::render::check_picture(
         a.svg.as_deref(),
         a.png,
         a.common.out.as_deref(),
@@ -258,12 +212,14 @@ pub(crate) fn run(a: &ChartArgs) -> CliResult<()> {
     let tracer = shard.is_none_or(|s| s.k == 1);
     if let (Some(c), true, None) = (&curve_opts, tracer, &doc.failure) {
         let (x, y) = (&doc.x, &doc.y);
-        let bar = spinner("chart curves: tracing the curves of special points");
+        let (bar, observer) = watched("chart curves", &x.name);
+        let mut c = c.clone();
+        c.branch.cont.observer = observer;
         let traced = trace_curves(
             &doc.params,
             (&x.name, x.from, x.to),
             (&y.name, y.from, y.to),
-            c,
+            &c,
         );
         done(bar);
         match traced {
