@@ -56,7 +56,8 @@ fn full(variation: Value) -> Gearbox {
             "backlash": {"drive": 1.0, "coast": 0.5}
         }],
         "clearances": [{"name": "c", "coordinate": {"b": 1.0}, "stiffness": 2.0, "damping": 0.1, "gap": {"upper": 0.1, "lower": 0.2}}],
-        "loads": {"a": {"constant": 0.1, "harmonics": [{"amplitude": 0.01, "phase": 0.1}]}}
+        "loads": {"a": {"constant": 0.1, "harmonics": [{"amplitude": 0.01, "phase": 0.1}]}},
+        "units": {"system": "si", "length": 1.0}
     });
     Gearbox::from_value(&v).unwrap()
 }
@@ -123,4 +124,67 @@ fn the_example_of_the_docs_is_a_valid_case() {
     let v: Value = serde_json::from_str(&doc[start..end]).unwrap();
     assert_eq!(v["model"], "gearbox");
     Gearbox::from_value(&v["params"]).unwrap();
+}
+
+#[test]
+fn docs_list_every_set_name() {
+    let doc = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../docs/systems.md"
+    ))
+    .unwrap();
+    for g in [full(json!({"fourier": {"eps": 0.1}})), {
+        // one mesh, as above, and a second: the qualified names of every element
+        let mut g = full(json!({"fourier": {"eps": 0.1}}));
+        let mut m = g.meshes[0].clone();
+        m.name = Some("m2".into());
+        m.coordinate = [("b".to_string(), 1.0)].into_iter().collect();
+        g.meshes.push(m);
+        g
+    }] {
+        for name in g.set_names() {
+            // meshK, springK, clearanceK; DOF names as DOF
+            let generic = name
+                .replace("mesh1.", "meshK.")
+                .replace("mesh2.", "meshK.")
+                .replace("spring1.", "springK.")
+                .replace("clearance1.", "clearanceK.")
+                .replace("load.a", "load.DOF")
+                .replace("load.b", "load.DOF");
+            assert!(
+                doc.contains(&format!("`{generic}`")),
+                "--set name {name} ({generic}) not in docs/systems.md"
+            );
+        }
+    }
+}
+
+#[test]
+fn a_gearbox_round_trips_through_json() {
+    // documents carry the params block; reading it back gives the same gearbox
+    for variation in [
+        json!({"fourier": {"eps": 0.1, "ratios": [1.0, 0.5], "phases": [3.0, 3.1]}}),
+        json!({"contact_ratio": {"ratio": 1.6, "low": 0.7, "high": 1.2, "phase": 0.1}}),
+        json!({"table": {"position": [0.0, 0.5], "value": [1.0, 1.2], "phase": 0.1}}),
+    ] {
+        let g = full(variation);
+        let text = serde_json::to_string(&g).unwrap();
+        let back = Gearbox::from_value(&serde_json::from_str(&text).unwrap()).unwrap();
+        assert_eq!(back, g, "{text}");
+    }
+    for name in ["fig04", "fig11", "two-stage", "contact-ratio", "asymmetric"] {
+        let path = format!(
+            "{}/../../data/systems/{name}.json",
+            env!("CARGO_MANIFEST_DIR")
+        );
+        let v: Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+        let g = Gearbox::from_value(&v["params"]).unwrap();
+        let back = Gearbox::from_value(&serde_json::to_value(&g).unwrap()).unwrap();
+        assert_eq!(back, g, "{name}");
+        assert!(
+            v["notes"].as_str().is_some_and(|n| n.len() > 100),
+            "{name}: notes say where the numbers come from"
+        );
+        assert_eq!(v["schema"], "geardyn.case/1");
+    }
 }

@@ -21,12 +21,14 @@
 mod build;
 mod names;
 mod system;
+mod units;
 mod validate;
 mod wave;
 
 pub use names::GEARBOX_MESH_NAMES;
 
 pub use system::GearboxSystem;
+pub use units::{Scales, UnitSystem, Units};
 
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -64,6 +66,10 @@ pub struct Gearbox {
     /// External loads by DOF name: constant plus harmonics of W.
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub loads: BTreeMap<String, Load>,
+    /// Physical units of the numbers (default: dimensionless); see
+    /// [`Gearbox::to_dimensionless`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub units: Option<Units>,
 }
 
 /// The mass matrix, diagonal or full.
@@ -418,9 +424,35 @@ impl Gearbox {
         let g: Gearbox =
             serde_json::from_value(v.clone()).map_err(|e| crate::ModelError::Parse {
                 path: "params".into(),
-                reason: e.to_string(),
+                reason: locate(v).map_or_else(|| e.to_string(), |(at, why)| format!("{at}: {why}")),
             })?;
         g.validate()?;
         Ok(g)
     }
+}
+
+/// The element of `params` that does not parse, and why: serde's message names the
+/// field but not where it is, so each list entry is parsed on its own.
+fn locate(v: &serde_json::Value) -> Option<(String, String)> {
+    fn first<T: serde::de::DeserializeOwned>(
+        v: &serde_json::Value,
+        key: &str,
+    ) -> Option<(String, String)> {
+        let list = v.get(key)?.as_array()?;
+        list.iter().enumerate().find_map(|(i, x)| {
+            serde_json::from_value::<T>(x.clone())
+                .err()
+                .map(|e| (format!("params.{key}[{i}]"), e.to_string()))
+        })
+    }
+    first::<GearMesh>(v, "meshes")
+        .or_else(|| first::<Spring>(v, "springs"))
+        .or_else(|| first::<ClearanceElement>(v, "clearances"))
+        .or_else(|| {
+            v.get("loads")?.as_object()?.iter().find_map(|(k, x)| {
+                serde_json::from_value::<Load>(x.clone())
+                    .err()
+                    .map(|e| (format!("params.loads.{k}"), e.to_string()))
+            })
+        })
 }
