@@ -346,42 +346,6 @@ pub(super) fn chart(doc: &Value) -> Result<String, DocError> {
     Ok(rows.render(&[]))
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use serde_json::json;
-
-    #[test]
-    fn rows_take_the_union_of_their_columns() {
-        let mut r = Rows::default();
-        r.push(vec![("a".into(), "1".into())]);
-        r.push(vec![("b".into(), "x,y".into()), ("a".into(), "2".into())]);
-        assert_eq!(r.render(&[]), "a,b\n1,\n2,x,y\n");
-        assert_eq!(scalar(&json!("x,\"y\"")), "\"x,\"\"y\"\"\"");
-        assert_eq!(Rows::default().render(&["t"]), "t\n");
-    }
-
-    #[test]
-    fn multipliers_become_re_im_abs_columns() {
-        let mut out = Vec::new();
-        flatten(
-            "",
-            &json!({"multipliers": [[3.0, -4.0], [0.5, 0.0]], "y1": {"a": 1}, "state": [1, 2]}),
-            &mut out,
-        );
-        let names: Vec<&str> = out.iter().map(|(n, _)| n.as_str()).collect();
-        assert_eq!(
-            names,
-            [
-                "y1_a", "mu1_re", "mu1_im", "mu1_abs", "mu2_re", "mu2_im", "mu2_abs", "state_1",
-                "state_2"
-            ]
-        );
-        assert_eq!(out[3].1, "5", "|3 - 4i| = 5");
-        assert_eq!(out[2].1, "-4.0");
-    }
-}
-
 /// `basins`: one row per start `(x_i, y_j)`, x fastest: `i`, `j`, the two coordinates
 /// by name, `attractor` (its index in `attractors`; empty on a shard), then where the
 /// start settled (`status`, `period`, `contact`, `p_a`, `p_m`; the orbit stays in the
@@ -417,4 +381,40 @@ pub(super) fn basins(doc: &Value) -> Result<String, DocError> {
         }
     }
     Ok(rows.render(&["i", "j", &x.name, &y.name, "attractor"]))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use serde_json::json;
+
+    #[test]
+    fn rows_take_the_union_of_their_columns() {
+        let mut r = Rows::default();
+        r.push(vec![("a".into(), "1".into())]);
+        r.push(vec![("b".into(), "x,y".into()), ("a".into(), "2".into())]);
+        assert_eq!(r.render(&[]), "a,b\n1,\n2,x,y\n");
+        assert_eq!(scalar(&json!("x,\"y\"")), "\"x,\"\"y\"\"\"");
+        assert_eq!(Rows::default().render(&["t"]), "t\n");
+    }
+
+    #[test]
+    fn multipliers_become_re_im_abs_columns() {
+        let mut out = Vec::new();
+        flatten(
+            "",
+            &json!({"multipliers": [[3.0, -4.0], [0.5, 0.0]], "y1": {"a": 1}, "state": [1, 2]}),
+            &mut out,
+        );
+        let names: Vec<&str> = out.iter().map(|(n, _)| n.as_str()).collect();
+        assert_eq!(
+            names,
+            [
+                "y1_a", "mu1_re", "mu1_im", "mu1_abs", "mu2_re", "mu2_im", "mu2_abs", "state_1",
+                "state_2"
+            ]
+        );
+        assert_eq!(out[3].1, "5", "|3 - 4i| = 5");
+        assert_eq!(out[2].1, "-4.0");
+    }
 }

@@ -428,33 +428,6 @@ pub(super) fn chart(doc: &Value) -> Result<String, DocError> {
     Ok(s)
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use serde_json::json;
-
-    #[test]
-    fn columns_align_numbers_right_and_words_left() {
-        let mut t = Table::new(&["kind", "W"]);
-        t.push(vec!["fold".into(), "0.75".into()]);
-        t.push(vec!["grazing".into(), "10.5".into()]);
-        assert_eq!(
-            t.render(),
-            "kind        W\n-------  ----\nfold     0.75\ngrazing  10.5\n"
-        );
-    }
-
-    #[test]
-    fn numbers_keep_their_decimals_or_go_scientific() {
-        assert_eq!(num(&json!(0.7561953713076924), 10), "0.7561953713");
-        assert_eq!(num(&json!(3), 6), "3");
-        assert_eq!(num(&json!(1.5e-12), 6), "1.500e-12");
-        assert_eq!(num(&json!(null), 6), "-");
-        assert_eq!(change(&json!("a"), &json!("a")), "a");
-        assert_eq!(change(&json!(true), &json!(false)), "true -> false");
-    }
-}
-
 /// `basins`: the attractors with their basin fractions.
 pub(super) fn basins(doc: &Value) -> Result<String, DocError> {
     let (x, y) = (field(doc, "x")?, field(doc, "y")?);
@@ -497,4 +470,31 @@ pub(super) fn basins(doc: &Value) -> Result<String, DocError> {
         ]);
     }
     Ok(s + &t.render())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use serde_json::json;
+
+    #[test]
+    fn columns_align_numbers_right_and_words_left() {
+        let mut t = Table::new(&["kind", "W"]);
+        t.push(vec!["fold".into(), "0.75".into()]);
+        t.push(vec!["grazing".into(), "10.5".into()]);
+        assert_eq!(
+            t.render(),
+            "kind        W\n-------  ----\nfold     0.75\ngrazing  10.5\n"
+        );
+    }
+
+    #[test]
+    fn numbers_keep_their_decimals_or_go_scientific() {
+        assert_eq!(num(&json!(0.7561953713076924), 10), "0.7561953713");
+        assert_eq!(num(&json!(3), 6), "3");
+        assert_eq!(num(&json!(1.5e-12), 6), "1.500e-12");
+        assert_eq!(num(&json!(null), 6), "-");
+        assert_eq!(change(&json!("a"), &json!("a")), "a");
+        assert_eq!(change(&json!(true), &json!(false)), "true -> false");
+    }
 }
