@@ -1,0 +1,146 @@
+//! Two gaps found by cargo-mutants (docs/testing.md): the golden-section refinement of an
+//! extra maximum in `measures::coordinate_stats`, against the closed-form motion of the
+//! dead-zone oscillator, and the lowering of an over-resolving cell-count hint in
+//! `Engine::new_near`, against the count `Engine::new` finds and a fine-cell run.
+
+mod common;
+
+use common::oscillator::DeadZone;
+use geardyn_flow::measures::coordinate_stats;
+use geardyn_flow::{Clearance, Engine, FlowOptions, PwlSystem, Record, Region};
+use nalgebra::{DMatrix, DVector};
+use std::f64::consts::PI;
+
+/// From `x = 0`, `x' = 0.5` in the gap `|x| <= 1` of the undamped unit spring: free flight
+/// to `t = 2`, contact `x = 1 + 0.5 sin(t - 2)` until `t = 2 + pi`, free flight back
+/// `x = 1 - 0.5 (t - 2 - pi)` to `t = 2 pi` (the engine's own crossings are checked in
+/// `dead_zone.rs`).
+#[test]
+fn extremes_means_and_a_refined_extra_maximum_match_the_closed_form() {
+    let sys = DeadZone {
+        k: 1.0,
+        zeta: 0.0,
+        f: 0.0,
+        period: 2.0 * PI,
+        clearances: vec![Clearance::symmetric(0, 1.0)],
+    };
+    let mut engine = Engine::new(&sys, FlowOptions::default()).unwrap();
+    let mut st = engine.state(&[0.0, 0.5], 0).unwrap();
+    let rec = Record {
+        segments: true,
+        monodromy: false,
+    };
+    let adv = engine.advance(&mut st, 1, rec).unwrap();
+    assert!(adv.segments.len() > 3, "{} segments", adv.segments.len());
+    // f = x + t / 10 peaks inside the contact: d/ds (0.5 sin s + s / 10) = 0 at
+    // cos s = -0.2, s = acos(-0.2) after t = 2; no sample of the 17 per segment sits there
+    let f = |t: f64, z: &DVector<f64>| z[0] + 0.1 * t;
+    let (stats, extra) = coordinate_stats(&mut engine, &adv.segments, &[0], Some(&f)).unwrap();
+    let s_star = (-0.2f64).acos();
+    let want = 1.0 + 0.5 * s_star.sin() + 0.1 * (2.0 + s_star);
+    let extra = extra.expect("extra maximum");
+    assert!((extra - want).abs() < 1e-10, "extra max {extra} vs {want}");
+    let st = stats[0];
+    assert!((st.max - 1.5).abs() < 1e-12, "{st:?}");
+    assert!(st.min.abs() < 1e-12, "{st:?}");
+    // means: exact integrals of the three pieces over the period; 5-point Gauss per
+    // segment is exact on the linear pieces and within 1e-12 on the sine (segments of
+    // at most a cell, 2 pi / 24 long)
+    let l = PI - 2.0;
+    let int_x = 1.0 + (PI + 1.0) + (l - 0.25 * l * l);
+    let int_x2 = 2.0 / 3.0 + (PI + 2.0 + 0.25 * PI / 2.0) + (l - 0.5 * l * l + l.powi(3) / 12.0);
+    let (mean, rms) = (int_x / (2.0 * PI), (int_x2 / (2.0 * PI)).sqrt());
+    assert!((st.mean - mean).abs() < 1e-12, "mean {} vs {mean}", st.mean);
+    assert!((st.rms - rms).abs() < 1e-12, "rms {} vs {rms}", st.rms);
+}
+
+/// `x'' + 2 zeta x' + (1 + e cos(w t)) x = f`, augmented `[x, v, 1]`: time-varying, so the
+/// engine chooses its cells by the Richardson estimate.
+struct Parametric {
+    zeta: f64,
+    e: f64,
+    w: f64,
+    f: f64,
+}
+
+impl PwlSystem for Parametric {
+    fn dim(&self) -> usize {
+        3
+    }
+    fn n_phys(&self) -> usize {
+        2
+    }
+    fn period(&self) -> f64 {
+        2.0 * PI / self.w
+    }
+    fn clearances(&self) -> &[Clearance] {
+        &[]
+    }
+    fn matrix(&self, _region: Region, t: f64, a: &mut DMatrix<f64>) {
+        a.fill(0.0);
+        a[(0, 1)] = 1.0;
+        a[(1, 0)] = -(1.0 + self.e * (self.w * t).cos());
+        a[(1, 1)] = -2.0 * self.zeta;
+        a[(1, 2)] = self.f;
+    }
+    fn set_aux(&self, _t: f64, z: &mut DVector<f64>) {
+        z[2] = 1.0;
+    }
+    fn max_frequency(&self) -> f64 {
+        (1.0 + self.e).sqrt()
+    }
+    fn is_time_invariant(&self) -> bool {
+        false
+    }
+}
+
+fn period_map(engine: &mut Engine<'_, Parametric>, x: &[f64]) -> DVector<f64> {
+    let mut st = engine.state(x, 0).unwrap();
+    let rec = Record {
+        segments: false,
+        monodromy: false,
+    };
+    engine.advance(&mut st, 1, rec).unwrap();
+    st.z
+}
+
+#[test]
+fn an_over_resolving_hint_is_lowered_to_a_count_that_meets_the_tolerance() {
+    let sys = Parametric {
+        zeta: 0.05,
+        e: 0.6,
+        w: 1.3,
+        f: 0.1,
+    };
+    let opts = FlowOptions {
+        tol: 1e-10,
+        ..FlowOptions::default()
+    };
+    let n0 = Engine::new(&sys, opts.clone()).unwrap().n_cells();
+    // the oscillation floor, as documented for FlowOptions::cells_per_oscillation
+    let floor = sys.period() * sys.max_frequency() / (2.0 * PI) * opts.cells_per_oscillation as f64;
+    assert!(
+        n0 as f64 > floor + 2.0,
+        "n0 = {n0} must be set by the tolerance, floor {floor}"
+    );
+    // a hint 3x too fine: the estimate at the hint predicts about n0, which verifies
+    let hint = 3 * n0;
+    let mut near = Engine::new_near(&sys, opts.clone(), hint, None).unwrap();
+    let n1 = near.n_cells();
+    assert!(
+        n1 < hint * 9 / 10,
+        "hint {hint} not lowered: {n1} (new: {n0})"
+    );
+    assert!(n1 as f64 >= floor, "{n1} below the floor {floor}");
+    assert!(n1 <= 2 * n0, "{n1} vs {n0}");
+    // the lowered count still meets the tolerance: the period map against 16x the cells
+    let fine_opts = FlowOptions {
+        cells: Some(16 * n0),
+        ..opts.clone()
+    };
+    let mut fine = Engine::new(&sys, fine_opts).unwrap();
+    let x0 = [0.3, -0.2];
+    let (a, b) = (period_map(&mut near, &x0), period_map(&mut fine, &x0));
+    let err = (&a - &b).amax();
+    assert!(err < opts.tol, "period map off by {err:e} at {n1} cells");
+}

@@ -1,0 +1,118 @@
+//! Two gaps found by cargo-mutants (docs/testing.md): `ModelError`'s equality, field by
+//! field, and the stiffness-harmonic ratios of a physical case, against the definition
+//! `eps_r = k_ha_r / k_hm` (Kahraman & Singh 1991, eq. 2).
+
+use geardyn_flow::FlowError;
+use geardyn_model::physical::{PhysicalCase, Printed};
+use geardyn_model::ModelError;
+use std::io::ErrorKind;
+use std::sync::Arc;
+
+fn s(x: &str) -> String {
+    x.to_string()
+}
+
+/// `make(i)` builds a variant whose field `i` (of `fields`) differs from `make(fields)`'s;
+/// every such error is unequal to the base and equal to a copy of itself.
+fn differ_field_by_field(fields: usize, make: impl Fn(usize) -> ModelError) {
+    let base = make(fields);
+    assert_eq!(base, make(fields), "{base:?} equals its copy");
+    for i in 0..fields {
+        let other = make(i);
+        assert_ne!(base, other, "field {i} differs: {other:?}");
+        assert_ne!(other, base, "field {i} differs (reversed): {other:?}");
+        assert_eq!(other, make(i), "{other:?} equals its copy");
+    }
+}
+
+fn pick(i: usize, field: usize, same: &str) -> String {
+    if i == field {
+        format!("{same}-changed")
+    } else {
+        s(same)
+    }
+}
+
+#[test]
+fn model_errors_are_equal_exactly_when_every_field_is() {
+    differ_field_by_field(3, |i| ModelError::InvalidField {
+        field: pick(i, 0, "zeta"),
+        value: pick(i, 1, "-1"),
+        rule: pick(i, 2, "must be >= 0"),
+    });
+    differ_field_by_field(3, |i| ModelError::UnknownParameter {
+        name: pick(i, 0, "kb9"),
+        model: pick(i, 1, "rotor"),
+        known: pick(i, 2, "kb1, kb2"),
+    });
+    differ_field_by_field(2, |i| ModelError::Parse {
+        path: pick(i, 0, "case.json"),
+        reason: pick(i, 1, "expected value at line 1 column 1"),
+    });
+    differ_field_by_field(2, |i| ModelError::InvalidName {
+        name: pick(i, 0, "eps_phase40"),
+        rule: pick(i, 1, "at most 32 harmonics"),
+    });
+    differ_field_by_field(2, |i| ModelError::Flow {
+        omega: if i == 0 { 0.75 } else { 0.5 },
+        source: FlowError::InvalidOption {
+            name: "tol",
+            why: pick(i, 1, "must be > 0"),
+        },
+    });
+    // I/O errors: path, kind and text
+    differ_field_by_field(3, |i| ModelError::Io {
+        path: pick(i, 0, "missing.json"),
+        source: Arc::new(std::io::Error::new(
+            if i == 1 {
+                ErrorKind::PermissionDenied
+            } else {
+                ErrorKind::NotFound
+            },
+            pick(i, 2, "no such file"),
+        )),
+    });
+    // different variants with the same texts
+    let a = ModelError::Parse {
+        path: s("a"),
+        reason: s("b"),
+    };
+    let b = ModelError::InvalidName {
+        name: s("a"),
+        rule: s("b"),
+    };
+    assert_ne!(a, b);
+}
+
+#[test]
+fn physical_stiffness_harmonics_give_eps_and_its_ratios() {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../data/experiments/kubo.json"
+    );
+    let mut case = PhysicalCase::load(path).expect("kubo case");
+    // k_hm = 3.8e8 N/m in the case; eps_r = k_ha_r / k_hm
+    let k_hm = case.k_hm.value;
+    assert_eq!(k_hm, 3.8e8);
+    let k_ha = [0.2 * k_hm, 0.05 * k_hm, 0.03 * k_hm];
+    case.k_ha = k_ha.iter().map(|k| Printed::exact(*k)).collect();
+    let p = case.to_params(1.1).expect("params");
+    let m = &p.mesh;
+    assert_eq!(m.omega, 1.1);
+    assert!((m.eps - 0.2).abs() < 1e-15, "eps = {}", m.eps);
+    let want = [1.0, 0.05 / 0.2, 0.03 / 0.2];
+    assert_eq!(m.eps_ratios.len(), 3, "{:?}", m.eps_ratios);
+    for (r, w) in m.eps_ratios.iter().zip(want) {
+        assert!((r - w).abs() < 1e-15, "{:?} vs {want:?}", m.eps_ratios);
+    }
+    // the harmonic amplitudes the model sees, eps * ratio_r, are k_ha_r / k_hm
+    for (r, k) in m.eps_ratios.iter().zip(k_ha) {
+        assert!((m.eps * r - k / k_hm).abs() < 1e-15);
+    }
+    // a zero first harmonic under a non-zero second one is refused, naming k_ha
+    case.k_ha = vec![Printed::exact(0.0), Printed::exact(0.05 * k_hm)];
+    match case.to_params(1.1) {
+        Err(ModelError::InvalidField { field, .. }) => assert_eq!(field, "k_ha"),
+        other => panic!("expected an invalid k_ha, got {other:?}"),
+    }
+}
