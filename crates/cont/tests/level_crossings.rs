@@ -1,0 +1,67 @@
+//! The level crossings of a traced curve against the closed form (a gap found by
+//! cargo-mutants, docs/testing.md): the fold curve of `phi(x; a, b) = x + a + b x - x^2`
+//! is the parabola `a = -b^2 / 4`, `x = b / 2`, traced from `b = 0.5` both ways to the
+//! sides `b = -1` and `b = 1`; it crosses every level `b = y` in `(-1, 1)` exactly once,
+//! whether the tracer steps over the level or lands on it.
+
+use geardyn_cont::curves::{trace_curve, CurveEnd, CurveKind, TraceOptions};
+use geardyn_cont::{ContError, PlaneProblem};
+use nalgebra::{DMatrix, DVector};
+
+struct Quadratic;
+
+impl PlaneProblem for Quadratic {
+    fn dim(&self) -> usize {
+        1
+    }
+    fn adapt(&mut self, _: [f64; 2]) -> Result<(), ContError> {
+        Ok(())
+    }
+    fn propagate_states(
+        &self,
+        [a, b]: [f64; 2],
+        xs: &[DVector<f64>],
+        monodromy: bool,
+    ) -> Result<Vec<(DVector<f64>, Option<DMatrix<f64>>)>, ContError> {
+        Ok(xs
+            .iter()
+            .map(|x| {
+                let v = x[0];
+                let m = monodromy.then(|| DMatrix::from_element(1, 1, 1.0 + b - 2.0 * v));
+                (DVector::from_element(1, v + a + b * v - v * v), m)
+            })
+            .collect())
+    }
+    fn margins(&self, _: &DVector<f64>) -> Result<Vec<f64>, ContError> {
+        Ok(Vec::new())
+    }
+}
+
+#[test]
+fn every_level_is_crossed_once_where_the_parabola_says() {
+    let (b0, rect) = (0.5, [(-1.0, 0.2), (-1.0, 1.0)]);
+    let u0 = DVector::from_vec(vec![0.25, -0.0625, b0]);
+    // levels on both sides of the seed, stepped over in both tracing directions, the
+    // seed's own level (a curve point lands on it), and one outside the rectangle
+    let levels = [-0.731, -0.2, 0.377, b0, 0.9123, 1.5];
+    let opts = TraceOptions::default();
+    let run = trace_curve::<(), _>(Quadratic, CurveKind::Fold, None, &u0, rect, &levels, &opts);
+    let c = run.outcome.expect("traced").curve;
+    assert_eq!(c.ends, [CurveEnd::Boundary, CurveEnd::Boundary]);
+    for y in levels {
+        let hits: Vec<_> = c.crossings.iter().filter(|l| l.y == y).collect();
+        if y > 1.0 {
+            assert!(hits.is_empty(), "level {y} is outside: {hits:?}");
+            continue;
+        }
+        assert_eq!(hits.len(), 1, "level {y}: {:?}", c.crossings);
+        let l = hits[0];
+        assert!((l.x + y * y / 4.0).abs() < 1e-12, "level {y}: a = {}", l.x);
+        assert!(
+            (l.state[0] - y / 2.0).abs() < 1e-12,
+            "level {y}: x = {:?}",
+            l.state
+        );
+    }
+    assert_eq!(c.crossings.len(), levels.len() - 1, "{:?}", c.crossings);
+}
