@@ -11,7 +11,7 @@
 #
 # Usage: scripts/named_mutants.sh [NAME...]   (default: all four)
 # Prints one line per test and a summary; exits 0 when every mutation is caught, 1 when
-# one is missed, 2 on a usage error or a mutation that no longer applies. The files are
+# one is missed, 2 on a usage error, a build error or a mutation that no longer applies. The files are
 # restored on exit (also on Ctrl-C). Needs a clean tree for the four files.
 # Runs under `nice -n 19` when NICE is unset; CARGO_FLAGS adds cargo options.
 set -euo pipefail
@@ -58,17 +58,17 @@ for path, old, new, count in edits[name]:
 EOF
 }
 
-# the physics tests of each mutation: TEST_BINARY:test_name
+# the physics tests of each mutation (in the root integration binary, tests/main.rs)
 tests_of() {
     case "$1" in
-    saltation) echo "brute_force_rotor:eq12_against_brute_force" \
-        "engine_monodromy:time_varying_damping_monodromy" ;;
-    magnus4) echo "brute_force_rotor:sixth_order_on_impacting_orbits" \
-        "brute_force_rotor:rotor_backlash_against_brute_force" ;;
-    stable101) echo "stability_ref:period_doubling_stability_against_brute_force" \
-        "stability_ref:fold_stability_against_brute_force" ;;
-    bearing) echo "brute_force_rotor:rotor_bearing_clearances_against_brute_force" \
-        "brute_force_rotor:rotor_backlash_and_bearing_clearances_against_brute_force" ;;
+    saltation) echo "brute_force_rotor::eq12_against_brute_force" \
+        "engine_monodromy::time_varying_damping_monodromy" ;;
+    magnus4) echo "brute_force_rotor::sixth_order_on_impacting_orbits" \
+        "brute_force_rotor::rotor_backlash_against_brute_force" ;;
+    stable101) echo "stability_ref::period_doubling_stability_against_brute_force" \
+        "stability_ref::fold_stability_against_brute_force" ;;
+    bearing) echo "brute_force_rotor::rotor_bearing_clearances_against_brute_force" \
+        "brute_force_rotor::rotor_backlash_and_bearing_clearances_against_brute_force" ;;
     *) return 1 ;;
     esac
 }
@@ -82,23 +82,27 @@ done
 log=$(mktemp -t named_mutants.XXXXXX)
 summary=()
 missed=0
+errors=0
 for n in "${names[@]}"; do
     restore
     apply "$n" || exit 2
     echo "== $n: $(git diff --stat -- "${FILES[@]}" | tail -1)"
     caught_by=()
-    for spec in $(tests_of "$n"); do
-        bin=${spec%%:*}
-        t=${spec#*:}
-        if $NICE cargo test --release "${EXTRA[@]}" --test "$bin" -- --exact "$t" >"$log" 2>&1; then
-            echo "   passes: $bin::$t"
+    # shellcheck disable=SC2046
+    $NICE cargo test --release "${EXTRA[@]}" --test integration -- --exact $(tests_of "$n") \
+        >"$log" 2>&1 || true
+    for t in $(tests_of "$n"); do
+        if grep -q "^test $t \.\.\. ok" "$log"; then
+            echo "   passes: $t"
         elif grep -q "^test $t \.\.\. FAILED" "$log"; then
-            why=$(grep -m1 -A2 "panicked at" "$log" | tail -n +2 | head -c 200 | tr '\n' ' ')
-            echo "   FAILS:  $bin::$t ($why)"
-            caught_by+=("$bin::$t")
+            why=$(sed -n "/^---- $t stdout ----/,/^$/p" "$log" | grep -v -e '^----' -e 'panicked at' \
+                -e '^note:' | head -c 240 | tr '\n' ' ')
+            echo "   FAILS:  $t: $why"
+            caught_by+=("$t")
         else
-            echo "   build or run error for $bin::$t (see below); not counted as caught"
+            echo "   no result for $t (build or run error):"
             tail -20 "$log"
+            errors=1
         fi
     done
     if [ ${#caught_by[@]} -gt 0 ]; then
@@ -112,4 +116,5 @@ restore
 rm -f "$log"
 echo "== summary"
 printf '%s\n' "${summary[@]}"
+[ $errors -eq 0 ] || exit 2
 exit $missed
