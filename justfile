@@ -35,5 +35,11 @@ mutants *ARGS:
     cargo install --locked cargo-mutants
     cargo mutants --profile release -p geardyn-flow -p geardyn-cont -p geardyn-model -p geardyn-stability --output target/mutants {{ARGS}}
 
+# The four named mutations of docs/testing.md (saltation sign, Magnus order 6 -> 4,
+# is_stable loosened, bearing offset halved), each against its physics tests; the tree is
+# restored after. Pass names to run some: `just named-mutants bearing`.
+named-mutants *NAMES:
+    bash scripts/named_mutants.sh {{NAMES}}
+
 ci:
     bash .ci/run

@@ -95,8 +95,10 @@ for n in "${names[@]}"; do
         if grep -q "^test $t \.\.\. ok" "$log"; then
             echo "   passes: $t"
         elif grep -q "^test $t \.\.\. FAILED" "$log"; then
-            why=$(sed -n "/^---- $t stdout ----/,/^$/p" "$log" | grep -v -e '^----' -e 'panicked at' \
-                -e '^note:' | head -c 240 | tr '\n' ' ')
+            why=$(awk -v h="---- $t stdout ----" '$0 == h { on = 1; next }
+                on && (/^----/ || /^failures:/) { exit }
+                on && NF && !/panicked at/ && !/^note:/ && !/^stack backtrace/ { print }' "$log" |
+                head -c 240 | tr '\n' ' ')
             echo "   FAILS:  $t: $why"
             caught_by+=("$t")
         else
