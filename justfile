@@ -29,8 +29,9 @@ bench-peer:
     python3 scripts/peer_bench.py
 
 # Mutation testing (cargo-mutants from crates.io) over the four generic and model crates,
-# each mutant tested by its own crate's tests, release profile. The full run is about
-# 8,500 mutants (hours); pass e.g. `--shard 0/400 --sharding round-robin` for a sample.
+# each mutant tested by its own crate's tests, release profile. The full run is 8,782
+# mutants (days on 2 cores); docs/testing.md gives the exact sample commands, e.g.
+# `just mutants --shard 3/150 --sharding round-robin --timeout 300 --exclude-re '...'`.
 mutants *ARGS:
     cargo install --locked cargo-mutants
     cargo mutants --profile release -p geardyn-flow -p geardyn-cont -p geardyn-model -p geardyn-stability --output target/mutants {{ARGS}}
