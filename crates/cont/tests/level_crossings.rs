@@ -65,3 +65,26 @@ fn every_level_is_crossed_once_where_the_parabola_says() {
     }
     assert_eq!(c.crossings.len(), levels.len() - 1, "{:?}", c.crossings);
 }
+
+#[test]
+fn a_seed_on_a_side_traces_inward_only() {
+    // the seed on the side b = -1 (x = -1/2, a = -1/4): one direction leaves at once, the
+    // other runs to the side b = 1
+    let rect = [(-1.0, 0.2), (-1.0, 1.0)];
+    let u0 = DVector::from_vec(vec![-0.5, -0.25, -1.0]);
+    let opts = TraceOptions::default();
+    let run = trace_curve::<(), _>(Quadratic, CurveKind::Fold, None, &u0, rect, &[], &opts);
+    let c = run.outcome.expect("traced").curve;
+    assert_eq!(c.ends, [CurveEnd::Boundary, CurveEnd::Boundary]);
+    let on_lower = c.points.iter().filter(|p| p[1] == -1.0).count();
+    assert_eq!(on_lower, 1, "{:?}", &c.points[..3.min(c.points.len())]);
+    let ys: Vec<f64> = [c.points[0][1], c.points.last().unwrap()[1]].to_vec();
+    assert!(ys.contains(&-1.0), "{ys:?}");
+    assert!(ys.iter().any(|y| (y - 1.0).abs() < 1e-12), "{ys:?}");
+    for w in c.points.windows(2) {
+        assert_ne!(w[0], w[1], "repeated point");
+    }
+    for p in &c.points {
+        assert!((p[0] + p[1] * p[1] / 4.0).abs() < 1e-10, "{p:?}");
+    }
+}
