@@ -1,0 +1,69 @@
+//! The documented ranges of `FlowOptions`, each at its edge (a gap found by cargo-mutants,
+//! docs/testing.md): the engine refuses a bad option before any work, naming it.
+
+mod common;
+
+use common::oscillator::DeadZone;
+use geardyn_flow::{Engine, FlowError, FlowOptions, TOL_MIN};
+
+fn check(f: impl Fn(&mut FlowOptions)) -> Result<(), FlowError> {
+    let mut o = FlowOptions::default();
+    f(&mut o);
+    let sys = DeadZone {
+        k: 1.0,
+        zeta: 0.1,
+        f: 0.0,
+        period: 1.0,
+        clearances: Vec::new(),
+    };
+    o.validate()?;
+    Engine::new(&sys, o).map(|_| ())
+}
+
+fn refused(r: Result<(), FlowError>, option: &str) {
+    match r {
+        Err(FlowError::InvalidOption { name, .. }) => assert_eq!(name, option),
+        other => panic!("expected `{option}` refused, got {other:?}"),
+    }
+}
+
+#[test]
+fn flow_options_at_the_edges_of_their_ranges() {
+    assert!(check(|_| ()).is_ok());
+    assert!(check(|o| o.tol = TOL_MIN).is_ok());
+    refused(check(|o| o.tol = TOL_MIN / 2.0), "tol");
+    refused(check(|o| o.tol = 0.0), "tol");
+    refused(check(|o| o.tol = f64::NAN), "tol");
+    assert!(check(|o| o.cells = Some(1)).is_ok());
+    refused(check(|o| o.cells = Some(0)), "cells");
+    refused(check(|o| o.cells = Some(o.max_cells + 1)), "cells");
+    assert!(check(|o| o.cells_per_oscillation = 4).is_ok());
+    refused(
+        check(|o| o.cells_per_oscillation = 3),
+        "cells_per_oscillation",
+    );
+    assert!(check(|o| o.max_crossings_per_period = 1).is_ok());
+    refused(
+        check(|o| o.max_crossings_per_period = 0),
+        "max_crossings_per_period",
+    );
+    refused(check(|o| o.time_tol = 0.0), "time_tol");
+    refused(check(|o| o.time_tol = f64::INFINITY), "time_tol");
+    // Engine::new checks them itself
+    let sys = DeadZone {
+        k: 1.0,
+        zeta: 0.1,
+        f: 0.0,
+        period: 1.0,
+        clearances: Vec::new(),
+    };
+    let bad = FlowOptions {
+        tol: -1.0,
+        ..FlowOptions::default()
+    };
+    match Engine::new(&sys, bad) {
+        Err(FlowError::InvalidOption { name, .. }) => assert_eq!(name, "tol"),
+        Err(e) => panic!("expected tol refused, got {e:?}"),
+        Ok(_) => panic!("expected tol refused, got an engine"),
+    }
+}
