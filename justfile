@@ -22,11 +22,21 @@ sweep:
 bench:
     cargo bench --workspace -- --warm-up-time 1 --measurement-time 3
 
-# geardyn against scipy solve_ivp (DOP853) on the same fixed-period sweep.
-bench-peer:
-    python3 -m pip install --quiet numpy scipy
-    cargo build --release
-    python3 scripts/peer_bench.py
+# geardyn's fixed_sweep against a compiled peer (numba DOP853 with exact events) on the
+# same fixed-period sweep (Fig. 4, eps = 0.2, up + down, 301 periods per point), in one
+# run; prints the ratio, the accuracy of both against a tight reference, and `uptime`.
+# The venv under /tmp keeps numba out of the system Python.
+bench-peer venv="/tmp/geardyn-peer-venv":
+    test -x {{venv}}/bin/python || python3 -m venv {{venv}}
+    {{venv}}/bin/python -m pip install --quiet numpy scipy numba
+    {{venv}}/bin/python scripts/peer_numba.py
+    uptime
+
+# geardyn against scipy solve_ivp (DOP853) on the same fixed-period sweep (slow: a subset).
+bench-peer-scipy venv="/tmp/geardyn-peer-venv":
+    test -x {{venv}}/bin/python || python3 -m venv {{venv}}
+    {{venv}}/bin/python -m pip install --quiet numpy scipy
+    {{venv}}/bin/python scripts/peer_bench.py
 
 # Mutation testing (cargo-mutants from crates.io) over the four generic and model crates,
 # each mutant tested by its own crate's tests, release profile. The full run is about
