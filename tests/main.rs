@@ -20,6 +20,7 @@ mod hostile;
 mod lyapunov;
 mod paper;
 mod period_k;
+mod period_map;
 mod physical;
 mod props;
 mod reference;

@@ -12,23 +12,11 @@
 //! (exact extrema on the recorded segments). Up then down. Prints JSON: every point's
 //! `omega`, `p_a`, `p_m`, start and end states, and the wall time of the sweeps alone.
 
-use geardyn_flow::measures::coordinate_stats;
-use geardyn_flow::{Engine, FlowOptions, PwlSystem, Record};
+use geardyn_analysis::sweep::{fixed_periods, FixedPoint};
+use geardyn_flow::FlowOptions;
 use geardyn_model::{Case, GearSystem};
 use serde::Serialize;
 use std::time::Instant;
-
-#[derive(Serialize)]
-struct Point {
-    omega: f64,
-    p_a: f64,
-    p_m: f64,
-    crossings_last_period: usize,
-    /// Crossings over all the periods of the point.
-    crossings: usize,
-    start: Vec<f64>,
-    end: Vec<f64>,
-}
 
 #[derive(Serialize)]
 struct Out {
@@ -38,8 +26,8 @@ struct Out {
     wall_time_s: f64,
     /// Of which engine construction (cell count choice, propagator fill).
     setup_time_s: f64,
-    up: Vec<Point>,
-    down: Vec<Point>,
+    up: Vec<FixedPoint>,
+    down: Vec<FixedPoint>,
 }
 
 fn value<'a>(args: &'a [String], i: &mut usize, flag: &str) -> &'a str {
@@ -79,64 +67,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let ws = geardyn_analysis::sweep::grid(from, to, step)?;
     let flow = FlowOptions::default();
 
+    let mut first = case.params.clone();
+    first.mesh.omega = ws[0];
+    let first_cells = geardyn_flow::Engine::new(&GearSystem::new(&first)?, flow.clone())?.n_cells();
     let start = Instant::now();
-    let mut x: Option<Vec<f64>> = None;
-    let mut first_cells = 0;
-    let mut setup = 0.0;
-    let mut branches: Vec<Vec<Point>> = Vec::new();
-    for up in [true, false] {
-        let order: Vec<f64> = if up {
-            ws.clone()
-        } else {
-            ws.iter().rev().copied().collect()
-        };
-        let mut points = Vec::with_capacity(order.len());
-        for &w in &order {
-            let mut p = case.params.clone();
-            p.mesh.omega = w;
-            let sys = GearSystem::new(&p)?;
-            let t_setup = Instant::now();
-            let mut eng = Engine::new(&sys, flow.clone())?;
-            setup += t_setup.elapsed().as_secs_f64();
-            if first_cells == 0 {
-                first_cells = eng.n_cells();
-            }
-            let x0 = x.clone().unwrap_or_else(|| sys.static_state());
-            let mut st = eng.state(&x0, 0)?;
-            let mut crossings = 0;
-            if periods > 1 {
-                crossings += eng
-                    .advance(&mut st, periods - 1, Record::default())?
-                    .crossings
-                    .len();
-            }
-            let last = eng.advance(
-                &mut st,
-                1,
-                Record {
-                    segments: true,
-                    monodromy: false,
-                },
-            )?;
-            let mesh = sys.mesh_coord();
-            let (stats, _) = coordinate_stats(&mut eng, &last.segments, &[mesh], None)?;
-            let end = st.z.as_slice()[..sys.n_phys()].to_vec();
-            points.push(Point {
-                omega: w,
-                p_a: stats[0].amplitude(),
-                p_m: stats[0].mean,
-                crossings_last_period: last.crossings.len(),
-                crossings: crossings + last.crossings.len(),
-                start: x0,
-                end: end.clone(),
-            });
-            x = Some(end);
-        }
-        branches.push(points);
-    }
+    let up = fixed_periods(&case.params, &ws, None, periods, &flow)?;
+    let down_ws: Vec<f64> = ws.iter().rev().copied().collect();
+    let x_down = up.points.last().map(|p| p.end.as_slice());
+    let down = fixed_periods(&case.params, &down_ws, x_down, periods, &flow)?;
+    let setup = up.setup_time_s + down.setup_time_s;
+    let (up, down) = (up.points, down.points);
     let wall = start.elapsed().as_secs_f64();
-    let down = branches.pop().unwrap_or_default();
-    let up = branches.pop().unwrap_or_default();
     let out = Out {
         case: case.name,
         periods_per_point: periods,

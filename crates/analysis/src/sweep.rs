@@ -166,3 +166,98 @@ pub fn sweep_skipping(s: &SweepSpec<'_>, values: &[f64]) -> (Vec<Response>, Vec<
     }
     (points, failures)
 }
+
+/// One point of a fixed-period sweep ([`fixed_periods`]).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct FixedPoint {
+    /// The mesh frequency W.
+    pub omega: f64,
+    /// `(max p - min p) / 2` over the last period (exact extrema on its segments).
+    pub p_a: f64,
+    /// `(max p + min p) / 2` over the last period.
+    pub p_m: f64,
+    /// Crossings in the last period.
+    pub crossings_last_period: usize,
+    /// Crossings over all the periods of the point.
+    pub crossings: usize,
+    /// The physical state the point started from.
+    pub start: Vec<f64>,
+    /// The physical state after its last period.
+    pub end: Vec<f64>,
+}
+
+/// A fixed-period sweep: its points and the time spent building engines.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FixedSweep {
+    /// One per value, in order.
+    pub points: Vec<FixedPoint>,
+    /// Seconds spent in engine construction (cell count choice, propagators).
+    pub setup_time_s: f64,
+}
+
+/// The fixed-period protocol of a reference integrator (no steady-state test): over
+/// `omegas` in order, each point started from the previous point's final state (the first
+/// from `x_start`, else the static state), `periods` periods from `t = 0`, `p_a` and `p_m`
+/// of the mesh coordinate over the last one. `fixed_sweep` (example) and the sweep
+/// benches run it.
+///
+/// # Errors
+/// `periods == 0`, invalid parameters at a point, an engine failure.
+pub fn fixed_periods(
+    params: &Params,
+    omegas: &[f64],
+    x_start: Option<&[f64]>,
+    periods: usize,
+    flow: &FlowOptions,
+) -> Result<FixedSweep, AnalysisError> {
+    use geardyn_flow::measures::coordinate_stats;
+    use geardyn_flow::{Engine, PwlSystem, Record};
+    if periods == 0 {
+        return Err(field("periods", 0.0, "must be >= 1").into());
+    }
+    let mut x = x_start.map(<[f64]>::to_vec);
+    let mut setup = 0.0;
+    let mut points = Vec::with_capacity(omegas.len());
+    for &w in omegas {
+        let mut p = params.clone();
+        p.set("omega", w)?;
+        p.validate()?;
+        let sys = GearSystem::new(&p)?;
+        let t_setup = std::time::Instant::now();
+        let mut eng = Engine::new(&sys, flow.clone())?;
+        setup += t_setup.elapsed().as_secs_f64();
+        let x0 = x.take().unwrap_or_else(|| sys.static_state());
+        let mut st = eng.state(&x0, 0)?;
+        let mut crossings = 0;
+        if periods > 1 {
+            crossings += eng
+                .advance(&mut st, periods - 1, Record::default())?
+                .crossings
+                .len();
+        }
+        let last = eng.advance(
+            &mut st,
+            1,
+            Record {
+                segments: true,
+                monodromy: false,
+            },
+        )?;
+        let (stats, _) = coordinate_stats(&mut eng, &last.segments, &[sys.mesh_coord()], None)?;
+        let end = st.z.as_slice()[..sys.n_phys()].to_vec();
+        points.push(FixedPoint {
+            omega: w,
+            p_a: stats[0].amplitude(),
+            p_m: stats[0].mean,
+            crossings_last_period: last.crossings.len(),
+            crossings: crossings + last.crossings.len(),
+            start: x0,
+            end: end.clone(),
+        });
+        x = Some(end);
+    }
+    Ok(FixedSweep {
+        points,
+        setup_time_s: setup,
+    })
+}

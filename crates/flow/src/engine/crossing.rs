@@ -47,30 +47,7 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
         z0: &DVector<f64>,
     ) -> bool {
         let margin = 4.0 * tau.powi(4) / 384.0 * self.a_max.powi(4) * z0.amax().max(1.0);
-        // H(s) = d0 + v0 s + c2 s^2 + c3 s^3 on [0, tau]
-        let c2 = (3.0 * (d1 - d0) / tau - 2.0 * v0 - v1) / tau;
-        let c3 = (v0 + v1 - 2.0 * (d1 - d0) / tau) / (tau * tau);
-        let h = |s: f64| d0 + s * (v0 + s * (c2 + s * c3));
-        let mut lowest = d0.min(d1);
-        let mut consider = |s: f64| {
-            if s > 0.0 && s < tau {
-                lowest = lowest.min(h(s));
-            }
-        };
-        // critical points of H: v0 + 2 c2 s + 3 c3 s^2 = 0
-        let (qa, qb, qc) = (3.0 * c3, 2.0 * c2, v0);
-        if qa.abs() < 1e-300 {
-            if qb != 0.0 {
-                consider(-qc / qb);
-            }
-        } else {
-            let disc = qb * qb - 4.0 * qa * qc;
-            if disc >= 0.0 {
-                let r = disc.sqrt();
-                consider((-qb + r) / (2.0 * qa));
-                consider((-qb - r) / (2.0 * qa));
-            }
-        }
+        let lowest = period_map::hermite_lowest(tau, (d0, d1), (v0, v1));
         lowest.is_nan() || lowest <= margin
     }
 

@@ -4,6 +4,7 @@
 
 mod cells;
 mod crossing;
+mod period_map;
 mod saltation;
 
 use crate::count::{ceil_count, ceil_count_capped};
@@ -162,6 +163,8 @@ pub struct Engine<'s, S: PwlSystem + ?Sized> {
     cell: DMatrix<f64>,
     prod: DMatrix<f64>,
     salt: Salt,
+    /// The affine period maps of the regions ([`period_map`]).
+    pmaps: period_map::PeriodMaps,
 }
 
 /// Scratch of the saltation: a region matrix (then the saltation matrix) and the two
@@ -294,6 +297,7 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
                 f_from: DVector::zeros(m),
                 jump: DVector::zeros(m),
             },
+            pmaps: period_map::PeriodMaps::default(),
         };
         e.kernels = (0..sys.n_regions()).map(|r| e.region_kernel(r)).collect();
         e.a_max = e.matrix_bound();
@@ -376,6 +380,9 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
         let mut z1 = DVector::zeros(m);
         let mut zc = DVector::zeros(m);
         for _ in 0..periods {
+            if !rec.segments && self.period_by_map(st, out.monodromy.as_mut())? {
+                continue;
+            }
             let base = st.period_index as f64 * self.period;
             let crossings_at_start = out.crossings.len();
             for k in 0..self.n_cells {
