@@ -37,7 +37,7 @@
 //!
 //! let case = Case::load(concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/paper/fig04.json"))?;
 //! let params = case.params.with("eps", 0.0)?.with("fm", 1.0)?;
-//! let (zeta, fah) = (params.mesh.zeta, params.mesh.fah[0]);
+//! let (zeta, fah) = (params.get("zeta")?, params.get("fah")?);
 //! let amplitude = |w: f64| fah * w * w / ((1.0 - w * w).powi(2) + (2.0 * zeta * w).powi(2)).sqrt();
 //! let (flow, steady) = (FlowOptions::default(), SteadyOptions::default());
 //!

@@ -18,19 +18,19 @@
 //! Steady responses, sweeps and regime grids of these models live in `geardyn-analysis`.
 //!
 //! A case file of the paper, a parameter changed through the one checked entry point
-//! ([`Params::with`]), and a bad value refused with the field named:
+//! ([`Model::with`]), and a bad value refused with the field named:
 //!
 //! ```
 //! use geardyn_model::{Case, GearSystem, ModelKind};
 //!
 //! let case = Case::load(concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/paper/fig04.json"))?;
 //! assert_eq!(case.model, ModelKind::GearPair);
-//! let m = &case.params.mesh;
-//! assert_eq!((m.eps, m.fm, m.zeta, m.b), (0.2, 0.1, 0.05, 1.0));
+//! let get = |name| case.params.get(name);
+//! assert_eq!((get("eps")?, get("fm")?, get("zeta")?, get("b")?), (0.2, 0.1, 0.05, 1.0));
 //!
 //! let p = case.params.with("eps", 0.1)?;
-//! assert_eq!(p.mesh.eps, 0.1);
-//! assert_eq!(case.params.mesh.eps, 0.2); // `with` returns a copy
+//! assert_eq!(p.get("eps")?, 0.1);
+//! assert_eq!(case.params.get("eps")?, 0.2); // `with` returns a copy
 //!
 //! let err = case.params.with("zeta", -1.0).unwrap_err();
 //! assert!(err.is_bad_input() && err.to_string().contains("zeta"), "{err}");
