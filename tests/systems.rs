@@ -171,7 +171,7 @@ fn every_subcommand_runs_on_every_shipped_system() {
             "{name}: sweep"
         );
         let branch = run_json(&["branch", f, "--from", w0, "--to", w1]);
-        assert_eq!(branch["status"], "ok", "{name}: branch");
+        assert_eq!(branch["status"], "completed", "{name}: branch");
         let jumps = run_json(&["jumps", f, "--from", w0, "--to", w1]);
         assert!(jumps["jumps"].is_array(), "{name}: jumps");
         let map = run_json(&["floquet-map", f, "--x", "omega:0.4:2:3", "--y", my]);
