@@ -143,8 +143,8 @@ fn tmp(name: &str) -> PathBuf {
 }
 
 /// Every subcommand on every shipped system, on small work: exit 0 and a document
-/// whose status is ok. The two-stage train's period is 8 mesh periods (ratio 5/8), so its
-/// ranges are the shortest.
+/// whose status is ok. The two-stage train (period 2 base periods, four DOFs, two varying
+/// meshes: the general Magnus path) gets the shortest ranges.
 #[test]
 fn every_subcommand_runs_on_every_shipped_system() {
     let cases = [
@@ -166,10 +166,7 @@ fn every_subcommand_runs_on_every_shipped_system() {
         let sim = run_json(&["simulate", f]);
         assert!(num(&sim["steady"]["p_a"]).is_finite(), "{name}: simulate");
         let sweep = run_json(&["sweep", f, "--from", w0, "--to", w1, "--step", "0.02"]);
-        assert!(
-            !sweep["up"].as_array().unwrap().is_empty(),
-            "{name}: sweep"
-        );
+        assert!(!sweep["up"].as_array().unwrap().is_empty(), "{name}: sweep");
         let branch = run_json(&["branch", f, "--from", w0, "--to", w1]);
         assert_eq!(branch["status"], "completed", "{name}: branch");
         let jumps = run_json(&["jumps", f, "--from", w0, "--to", w1]);
@@ -180,7 +177,7 @@ fn every_subcommand_runs_on_every_shipped_system() {
             "--x",
             &format!("omega:{w0}:{w1}:2"),
             "--y",
-            &my,
+            my,
             "--no-curves",
         ];
         let mut chart = vec!["chart", f];
@@ -222,5 +219,70 @@ fn every_subcommand_runs_on_every_shipped_system() {
             &format!("d{coord}:-0.5:0.5:2"),
         ]);
         assert!(basins["attractors"].is_array(), "{name}: basins");
+    }
+}
+
+/// The folds `(kind, W)` of `jumps` on the two-stage train over `[from, to]`, with
+/// `--set`s.
+fn two_stage_jumps(from: &str, to: &str, sets: &[&str]) -> Vec<(String, f64)> {
+    let f = case("systems", "two-stage");
+    let mut args = vec!["jumps", f.as_str(), "--from", from, "--to", to];
+    for s in sets {
+        args.extend(["--set", s]);
+    }
+    let doc = run_json(&args);
+    doc["jumps"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|j| (j["kind"].as_str().unwrap().to_string(), num(&j["omega"])))
+        .collect()
+}
+
+/// `jumps` on the two-stage train reports the primary resonances of both meshes: each
+/// pair of folds is found again with only that mesh excited (the other's stiffness
+/// variation and transmission error off), within the shift the coupling through the
+/// other mesh's variation makes, and is absent with only the other mesh excited. Each
+/// pair sits below the linear resonance it softens: stage 1 (at W) on the third mode,
+/// stage 2 (at W / 2) on the first, so its W is near twice that mode's frequency.
+#[test]
+fn two_stage_jumps_are_both_meshes_primary_resonances() {
+    let only1 = ["mesh2.eps=0", "mesh2.te=0"];
+    let only2 = ["mesh1.eps=0", "mesh1.te=0"];
+    let sys = geardyn_model::GearSystem::new(
+        &geardyn_model::Case::load(case("systems", "two-stage"))
+            .unwrap()
+            .params,
+    )
+    .unwrap();
+    let modes = sys.natural_frequencies();
+    for (from, to, excited, other, linear) in [
+        ("0.95", "1.2", &only1, &only2, modes[2]),
+        ("0.28", "0.42", &only2, &only1, 2.0 * modes[0]),
+    ] {
+        let full = two_stage_jumps(from, to, &[]);
+        let alone = two_stage_jumps(from, to, excited);
+        assert_eq!(full.len(), 2, "[{from}, {to}]: {full:?}");
+        assert_eq!(alone.len(), 2, "[{from}, {to}] one mesh excited: {alone:?}");
+        for ((kind, w), (kind1, w1)) in full.iter().zip(&alone) {
+            assert_eq!(kind, kind1);
+            assert!((w - w1).abs() < 2e-3, "{kind}: {w} (both) vs {w1} (alone)");
+            // a softening jump: below the linear resonance, within 25 %
+            assert!(
+                *w < linear && *w > 0.75 * linear,
+                "{kind} at {w}, mode at {linear}"
+            );
+        }
+        let up = full.iter().find(|j| j.0 == "up_sweep").unwrap().1;
+        let down = full.iter().find(|j| j.0 == "down_sweep").unwrap().1;
+        assert!(
+            down < up,
+            "the hysteresis: jump down {down} below jump up {up}"
+        );
+        let none = two_stage_jumps(from, to, other);
+        assert!(
+            none.is_empty(),
+            "[{from}, {to}] other mesh excited: {none:?}"
+        );
     }
 }

@@ -146,12 +146,12 @@ pub fn simulate(
     merge(head("geardyn.simulate", &case, &solver)?, &rest)
 }
 
-/// A bound given, or the figure's W range.
+/// A bound given, or the case's W range.
 fn bound(case: &Case, v: Option<f64>, i: usize, name: &str) -> Result<f64, Failure> {
-    v.or(case.figure.as_ref().map(|f| f.omega_range[i]))
+    v.or(case.default_omega_range().map(|r| r[i]))
         .ok_or_else(|| {
             input(format!(
-                "{name} is required: the case has no figure.omega_range"
+                "{name} is required: the case has no omega_range (or figure.omega_range)"
             ))
         })
 }
@@ -220,19 +220,15 @@ fn cont_setup(
     param: &str,
     period: usize,
 ) -> Result<(f64, f64, BranchOptions), Failure> {
-    let range = case
-        .figure
-        .as_ref()
-        .map(|f| f.omega_range)
-        .filter(|_| param == "omega");
+    let range = case.default_omega_range().filter(|_| param == "omega");
     let from = from.or(range.map(|r| r[0])).ok_or_else(|| {
         input(format!(
-            "from_ is required for param {param} (no figure range applies)"
+            "from_ is required for param {param} (the case has no W range that applies)"
         ))
     })?;
     let to = to.or(range.map(|r| r[1])).ok_or_else(|| {
         input(format!(
-            "to is required for param {param} (no figure range applies)"
+            "to is required for param {param} (the case has no W range that applies)"
         ))
     })?;
     if !(from.is_finite() && to.is_finite()) || from == to {

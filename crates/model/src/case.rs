@@ -56,6 +56,10 @@ pub struct Case {
     /// The figure it reproduces, if any.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub figure: Option<Figure>,
+    /// The W range the case is meant for, `[from, to]`, when it has no figure: the
+    /// default `--from`/`--to` of branch, jumps and sweep.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub omega_range: Option<[f64; 2]>,
     /// Free text: sources and assumptions.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub notes: Option<String>,
@@ -76,6 +80,8 @@ struct CaseFile<P> {
     #[serde(default)]
     figure: Option<Figure>,
     #[serde(default)]
+    omega_range: Option<[f64; 2]>,
+    #[serde(default)]
     notes: Option<String>,
 }
 
@@ -94,6 +100,7 @@ impl<P> CaseFile<P> {
             model: self.model,
             params: params(self.params),
             figure: self.figure,
+            omega_range: self.omega_range,
             notes: self.notes,
         }
     }
@@ -169,6 +176,30 @@ impl Case {
                 });
             }
         }
+        let ranges = [
+            (
+                "figure.omega_range",
+                self.figure.as_ref().map(|f| f.omega_range),
+            ),
+            ("omega_range", self.omega_range),
+        ];
+        for (field, range) in ranges {
+            let Some([a, b]) = range else { continue };
+            if !(a.is_finite() && b.is_finite() && 0.0 < a && a < b) {
+                return Err(ModelError::InvalidField {
+                    field: field.into(),
+                    value: format!("[{}, {}]", crate::error::show(a), crate::error::show(b)),
+                    rule: "must be [from, to] with 0 < from < to".into(),
+                });
+            }
+        }
+        if self.figure.is_some() && self.omega_range.is_some() {
+            return Err(ModelError::InvalidField {
+                field: "omega_range".into(),
+                value: "present".into(),
+                rule: "a case with a figure takes its range from figure.omega_range".into(),
+            });
+        }
         let paper = match (&self.params, self.model) {
             (Model::Paper(p), ModelKind::GearPair | ModelKind::RotorBearing) => p,
             (Model::Gearbox(g), ModelKind::Gearbox) => {
@@ -206,16 +237,6 @@ impl Case {
             }
             _ => {}
         }
-        if let Some(f) = &self.figure {
-            let [a, b] = f.omega_range;
-            if !(a.is_finite() && b.is_finite() && 0.0 < a && a < b) {
-                return Err(ModelError::InvalidField {
-                    field: "figure.omega_range".into(),
-                    value: format!("[{}, {}]", crate::error::show(a), crate::error::show(b)),
-                    rule: "must be [from, to] with 0 < from < to".into(),
-                });
-            }
-        }
         self.params.validate()?;
         // with valid parameters, only the eps rules can fail at another eps
         for (i, e) in self
@@ -234,6 +255,14 @@ impl Case {
             }
         }
         Ok(())
+    }
+
+    /// The W range of the case: its figure's, else its `omega_range`.
+    pub fn default_omega_range(&self) -> Option<[f64; 2]> {
+        self.figure
+            .as_ref()
+            .map(|f| f.omega_range)
+            .or(self.omega_range)
     }
 
     /// Apply `--set NAME=VALUE` overrides, then validate again.

@@ -800,6 +800,7 @@ impl PhysicalCase {
             model: self.model(),
             params: crate::Model::Paper(self.to_params(w)?),
             figure: None,
+            omega_range: None,
             notes: Some(format!(
                 "converted from physical units ({}) by eq. (2c-e), (3b-3o)",
                 self.source

@@ -85,8 +85,8 @@ fn two_uncoupled_pairs_move_as_each_pair_alone() {
 /// case's fields: what the trace of the engine's matrix must be in each region.
 fn damping_trace(g: &Gearbox, t: f64, contact: &[bool]) -> f64 {
     let m = [1.0, 2.0, 0.8, 3.0];
-    // springs: shaft (0.5, -0.8) c = 0.02, output (0.4) c = 0.05
-    let mut tr = -(0.02 * (0.25 / m[1] + 0.64 / m[2]) + 0.05 * 0.16 / m[3]);
+    // springs: shaft (0.5, -1) c = 0.02, output (0.5) c = 0.05
+    let mut tr = -(0.02 * (0.25 / m[1] + 1.0 / m[2]) + 0.05 * 0.25 / m[3]);
     for (k, mesh) in g.meshes.iter().enumerate() {
         let (i, j) = (2 * k, 2 * k + 1);
         let inv = 1.0 / m[i] + 1.0 / m[j]; // c^T M^-1 c for c = e_i - e_j
@@ -279,10 +279,10 @@ fn statics_and_frequencies_of_the_two_stage_train() {
     assert_eq!(sys.n_meshes(), 2);
     // the input force 0.1 through stage 1; torque 0.1 r2 through the shaft to stage 2
     assert!((sys.mean_mesh_force(0) - 0.1).abs() < 1e-14);
-    assert!((sys.mean_mesh_force(1) - 0.16).abs() < 1e-14);
+    assert!((sys.mean_mesh_force(1) - 0.2).abs() < 1e-14);
     let x = sys.static_state();
     assert!((x[sys.mesh_coord(0)] - (1.0 + 0.1)).abs() < 1e-14);
-    assert!((x[sys.mesh_coord(1)] - (1.0 + 0.16 / 1.5)).abs() < 1e-14);
+    assert!((x[sys.mesh_coord(1)] - (1.0 + 0.2 / 1.5)).abs() < 1e-14);
     // at rest in the static state nothing moves: the engine's acceleration is zero
     let mut z = DVector::zeros(sys.dim());
     z.rows_mut(0, x.len()).copy_from_slice(&x);
@@ -290,7 +290,7 @@ fn statics_and_frequencies_of_the_two_stage_train() {
     let mut a = DMatrix::zeros(sys.dim(), sys.dim());
     let region = sys.region_of(&x);
     // at mean stiffness (kappa = 1 where cos(theta) = 0) and without the TE forcing
-    let t = 0.5 * PI; // mesh 1 at pi/2; mesh 2 at 0.625 pi/2: not mean, so use the split
+    let t = 0.5 * PI; // mesh 1 at pi/2; mesh 2 at pi/4: not mean, so use the split
     sys.matrix(region, t, &mut a);
     let mut g0 = g.clone();
     for m in &mut g0.meshes {
@@ -311,8 +311,8 @@ fn statics_and_frequencies_of_the_two_stage_train() {
     for (c, s) in [
         ([1.0, -1.0, 0.0, 0.0], 1.0),
         ([0.0, 0.0, 1.0, -1.0], 1.5),
-        ([0.0, 0.5, -0.8, 0.0], 2.0),
-        ([0.0, 0.0, 0.0, 0.4], 5.0),
+        ([0.0, 0.5, -1.0, 0.0], 2.0),
+        ([0.0, 0.0, 0.0, 0.5], 5.0),
     ] {
         let v = DVector::from_column_slice(&c);
         k += &v * v.transpose() * s;
@@ -326,8 +326,8 @@ fn statics_and_frequencies_of_the_two_stage_train() {
     for (a, b) in sys.natural_frequencies().iter().zip(&w) {
         assert!((a - b).abs() < 1e-12 * b, "{a} vs {b}");
     }
-    // the period: stage 2 at 5/8 W, so 8 base periods
-    assert!((sys.period() - 16.0 * PI).abs() < 1e-13);
+    // the period: stage 2 at W / 2, so 2 base periods
+    assert!((sys.period() - 4.0 * PI).abs() < 1e-13);
     assert!(
         !sys.affine_parts(0, &mut a.clone(), &mut a.clone()),
         "two varying meshes"

@@ -171,9 +171,9 @@ pub(crate) fn run(a: &BasinsArgs) -> CliResult<()> {
             let names = sys.state_names();
             // the mesh coordinate p and its velocity dp
             let (ix, iy) = (sys.mesh_coord(), sys.dof() + sys.mesh_coord());
-            let range = case.figure.as_ref().map(|f| f.omega_range).ok_or_else(|| {
+            let range = case.default_omega_range().ok_or_else(|| {
                 CliError::BadInput(
-                    "--x and --y are required: the case has no figure.omega_range for the branch that picks the window"
+                    "--x and --y are required: the case has no omega_range (or figure.omega_range) for the branch that picks the window"
                         .into(),
                 )
             })?;

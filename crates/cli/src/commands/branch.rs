@@ -17,19 +17,15 @@ fn cont_setup(
     c: &ContArgs,
     param: &str,
 ) -> CliResult<(f64, f64, BranchOptions)> {
-    let range = case
-        .figure
-        .as_ref()
-        .map(|f| f.omega_range)
-        .filter(|_| param == "omega");
+    let range = case.default_omega_range().filter(|_| param == "omega");
     let from = c.from.or(range.map(|r| r[0])).ok_or_else(|| {
         CliError::BadInput(format!(
-            "--from is required for --param {param} (no figure range applies)"
+            "--from is required for --param {param} (the case has no W range that applies)"
         ))
     })?;
     let to = c.to.or(range.map(|r| r[1])).ok_or_else(|| {
         CliError::BadInput(format!(
-            "--to is required for --param {param} (no figure range applies)"
+            "--to is required for --param {param} (the case has no W range that applies)"
         ))
     })?;
     if !(from.is_finite() && to.is_finite()) || from == to {

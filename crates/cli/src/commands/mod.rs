@@ -177,12 +177,16 @@ impl RunConfig {
         to: Option<f64>,
         step: f64,
     ) -> CliResult<OmegaAxis> {
-        let range = self.case.figure.as_ref().map(|f| f.omega_range);
+        let range = self.case.default_omega_range();
         let from = from.or(range.map(|r| r[0])).ok_or_else(|| {
-            CliError::BadInput("--from is required: the case has no figure.omega_range".into())
+            CliError::BadInput(
+                "--from is required: the case has no omega_range (or figure.omega_range)".into(),
+            )
         })?;
         let to = to.or(range.map(|r| r[1])).ok_or_else(|| {
-            CliError::BadInput("--to is required: the case has no figure.omega_range".into())
+            CliError::BadInput(
+                "--to is required: the case has no omega_range (or figure.omega_range)".into(),
+            )
         })?;
         let values = grid(from, to, step)?;
         // every value lies between the two ends: the ends obey the omega rule, so all do

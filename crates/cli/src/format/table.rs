@@ -108,15 +108,42 @@ fn change(a: &Value, b: &Value) -> String {
 
 /// The first line: the document, its case and the parameters that matter.
 fn header(doc: &Value, what: &str) -> String {
-    let mesh = &doc["params"]["mesh"];
+    let params = &doc["params"];
+    let about = match params["meshes"].as_array() {
+        // a gearbox: its DOFs and its meshes with their frequencies
+        Some(meshes) => {
+            let dofs = params["dofs"].as_array().map_or(0, Vec::len);
+            let names: Vec<String> = meshes
+                .iter()
+                .enumerate()
+                .map(|(k, m)| {
+                    let name = m["name"]
+                        .as_str()
+                        .map_or_else(|| format!("mesh{}", k + 1), str::to_string);
+                    match m["ratio"].as_f64() {
+                        Some(r) if r != 1.0 => format!("{name} at {} W", plain(&m["ratio"])),
+                        _ => format!("{name} at W"),
+                    }
+                })
+                .collect();
+            let plural = if dofs == 1 { "" } else { "s" };
+            format!("{dofs} DOF{plural}, meshes {}", names.join(", "))
+        }
+        None => {
+            let mesh = &params["mesh"];
+            format!(
+                "eps = {}, zeta = {}, fm = {}",
+                plain(&mesh["eps"]),
+                plain(&mesh["zeta"]),
+                plain(&mesh["fm"])
+            )
+        }
+    };
     format!(
-        "{}: {what}; case {}, {} model, eps = {}, zeta = {}, fm = {}\n",
+        "{}: {what}; case {}, {} model, {about}\n",
         doc["schema"]["name"].as_str().unwrap_or("?"),
         text(&doc["case"]),
         text(&doc["model"]),
-        plain(&mesh["eps"]),
-        plain(&mesh["zeta"]),
-        plain(&mesh["fm"])
     )
 }
 
