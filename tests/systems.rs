@@ -286,3 +286,69 @@ fn two_stage_jumps_are_both_meshes_primary_resonances() {
         );
     }
 }
+
+/// The Floquet map of the two-stage train (integrated by the engine) labels its tongues
+/// in the system frequency W / 2 and gives each `center` in W: the label's resonance
+/// from the document's natural frequencies times 2, and the traced curve comes near it;
+/// principal and combination tongues both appear.
+#[test]
+fn two_stage_floquet_map_labels_its_tongues_in_w() {
+    let f = case("systems", "two-stage");
+    let doc = run_json(&[
+        "floquet-map",
+        &f,
+        "--x",
+        "omega:1.8:2.8:24",
+        "--y",
+        "mesh1.eps:0:0.6:8",
+        "--set",
+        "mesh2.eps=0.3",
+    ]);
+    let w: Vec<f64> = doc["natural_frequencies"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(num)
+        .collect();
+    let bounds = doc["boundaries"].as_array().unwrap();
+    assert!(!bounds.is_empty(), "no tongue traced");
+    let mut principal = 0;
+    for b in bounds {
+        let modes: Vec<usize> = b["modes"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|m| m.as_u64().unwrap() as usize - 1)
+            .collect();
+        let k = num(&b["order"]);
+        let sum: f64 = if modes.len() == 1 {
+            2.0 * w[modes[0]]
+        } else {
+            modes.iter().map(|&m| w[m]).sum()
+        };
+        let center = num(&b["center"]);
+        assert!(
+            (center - 2.0 * sum / k).abs() < 1e-12 * center,
+            "{}: center {center}, the label's W {}",
+            b["tongue"],
+            2.0 * sum / k
+        );
+        let nearest = b["points"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|p| (num(&p[0]) / center).ln().abs())
+            .fold(f64::INFINITY, f64::min);
+        assert!(
+            nearest < 0.05,
+            "{}: curve {nearest} from its center",
+            b["tongue"]
+        );
+        principal += usize::from(b["kind"] == "principal");
+    }
+    assert!(principal > 0, "the tongue of 2 w4 / 4 (W = w4) is traced");
+    assert!(
+        principal < bounds.len(),
+        "combination resonances ((w2+w4)/3, (w2+w3)/2) are traced"
+    );
+}

@@ -293,7 +293,21 @@ pub fn floquet_map(
     opts: &MapOptions,
 ) -> Result<FloquetMap, AnalysisError> {
     let family = GearFamily::new(params, &x.name, &y.name, opts.region)?;
-    Ok(geardyn_stability::floquet_map(&family, x, y, opts)?)
+    centers_in_w(params, geardyn_stability::floquet_map(&family, x, y, opts)?)
+}
+
+/// A gearbox's tongues are labelled in its system frequency `2 pi / T = W / q` (`q` the
+/// common denominator of the mesh ratios: every mesh and load runs at a multiple of
+/// it); their `center` is given in `W`, the map's own frequency.
+fn centers_in_w(params: &Model, mut map: FloquetMap) -> Result<FloquetMap, AnalysisError> {
+    if params.gearbox().is_some() {
+        let sys = GearSystem::new(params)?;
+        let q = params.omega() * sys.period() / (2.0 * std::f64::consts::PI);
+        for b in &mut map.boundaries {
+            b.center *= q;
+        }
+    }
+    Ok(map)
 }
 
 /// The grid lines `lines` of [`floquet_map`] ([`geardyn_stability::floquet_map_lines`]).
@@ -325,9 +339,8 @@ pub fn floquet_map_from_lines(
     lines: Vec<MapLine>,
 ) -> Result<FloquetMap, AnalysisError> {
     let family = GearFamily::new(params, &x.name, &y.name, opts.region)?;
-    Ok(geardyn_stability::floquet_map_from_lines(
-        &family, x, y, opts, lines,
-    )?)
+    let map = geardyn_stability::floquet_map_from_lines(&family, x, y, opts, lines)?;
+    centers_in_w(params, map)
 }
 
 /// The monodromy over one mesh period of the homogeneous system of `region` at `params`,

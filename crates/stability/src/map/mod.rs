@@ -116,7 +116,8 @@ pub struct Boundary {
     pub modes: Vec<usize>,
     /// The order k.
     pub order: usize,
-    /// The resonance W of the label at the base parameters.
+    /// The resonance frequency of the label at the base parameters, in the family's
+    /// [`Excitation::omega`](crate::Excitation).
     pub center: f64,
     /// The test function whose zero set this is.
     pub test: BoundaryTest,
