@@ -373,3 +373,42 @@ def test_basins_equals_the_cli_and_finds_the_two_stable_orbits(cli, tmp_path):
 def test_basins_bad_coordinate_is_a_value_error():
     with pytest.raises(ValueError, match="nosuch"):
         geardyn.basins("fig04", x="nosuch:0:1:5", y="dp:0:1:5", omega=0.7)
+
+
+# user-defined systems (data/systems/, "model": "gearbox")
+
+SYSTEMS = REPO / "data" / "systems"
+
+
+def test_the_general_fig04_gives_the_paper_models_jumps():
+    # the paper's gear pair written as a gearbox: the same folds to 1e-12
+    general = geardyn.jumps(str(SYSTEMS / "fig04.json"), eps=0.2)
+    paper = geardyn.jumps("fig04", eps=0.2)
+    assert [j["kind"] for j in general] == [j["kind"] for j in paper]
+    for g, p in zip(general, paper):
+        assert abs(g["omega"] - p["omega"]) < 1e-12
+        assert abs(g["p_a_before"] - p["p_a_before"]) < 1e-10
+
+
+def test_two_stage_jumps_equal_the_cli_and_take_qualified_names(cli):
+    path = str(SYSTEMS / "two-stage.json")
+    py = geardyn.jumps(path, from_=0.95, to=1.2)
+    out = subprocess.run(
+        [cli, "jumps", path, "--from", "0.95", "--to", "1.2", "--format", "json"],
+        check=True, capture_output=True, text=True,
+    ).stdout
+    assert py == json.loads(out)["jumps"]
+    assert sorted(j["kind"] for j in py) == ["down_sweep", "up_sweep"]
+    # stage 1 alone excited: the same pair within the coupling's shift
+    alone = geardyn.jumps(path, from_=0.95, to=1.2, **{"mesh2.eps": 0.0, "mesh2.te": 0.0})
+    for a, b in zip(py, alone):
+        assert a["kind"] == b["kind"] and abs(a["omega"] - b["omega"]) < 2e-3
+
+
+def test_gearbox_bad_input_is_a_value_error_naming_the_field():
+    with pytest.raises(ValueError) as e:
+        geardyn.simulate(str(SYSTEMS / "asymmetric.json"), **{"mesh1.coast": -1.0})
+    assert "coast" in str(e.value)
+    with pytest.raises(ValueError) as e:
+        geardyn.simulate(str(SYSTEMS / "two-stage.json"), **{"mesh3.eps": 0.1})
+    assert "mesh3" in str(e.value)
