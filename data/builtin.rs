@@ -1,6 +1,7 @@
 // The shipped cases, `(name, JSON text)`, for `include!` by the front ends that build
 // them in (the `geardyn` binary); the paths are relative to this file. Every file of
-// data/paper and data/experiments is listed (tests/cli_ux.rs checks it).
+// data/paper, data/experiments and data/systems is listed (tests/cli_ux.rs checks it); a
+// short name (`fig04`) is the first entry it matches, so the paper's cases come first.
 [
     ("paper/fig03", include_str!("paper/fig03.json")),
     ("paper/fig04", include_str!("paper/fig04.json")),
@@ -20,4 +21,9 @@
     ("experiments/munro-50", include_str!("experiments/munro-50.json")),
     ("experiments/munro-75", include_str!("experiments/munro-75.json")),
     ("experiments/munro-100", include_str!("experiments/munro-100.json")),
+    ("systems/asymmetric", include_str!("systems/asymmetric.json")),
+    ("systems/contact-ratio", include_str!("systems/contact-ratio.json")),
+    ("systems/fig04", include_str!("systems/fig04.json")),
+    ("systems/fig11", include_str!("systems/fig11.json")),
+    ("systems/two-stage", include_str!("systems/two-stage.json")),
 ]

@@ -38,7 +38,8 @@ fn elsewhere(name: &str) -> PathBuf {
     dir
 }
 
-/// Every case file under `data/paper` and `data/experiments`, as `paper/fig04`.
+/// Every case file under `data/paper`, `data/experiments` and `data/systems`, as
+/// `paper/fig04`.
 fn shipped_names() -> Vec<String> {
     fn walk(dir: &Path, base: &Path, out: &mut Vec<String>) {
         for e in std::fs::read_dir(dir).expect("data folder") {
@@ -54,7 +55,7 @@ fn shipped_names() -> Vec<String> {
     }
     let base = root().join("data");
     let mut names = Vec::new();
-    for sub in ["paper", "experiments"] {
+    for sub in ["paper", "experiments", "systems"] {
         walk(&base.join(sub), &base, &mut names);
     }
     names.sort();
