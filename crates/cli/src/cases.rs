@@ -1,6 +1,6 @@
 //! The shipped cases (every file of `data/paper`, `data/experiments` and
-//! `data/systems`), built into the binary so that `geardyn paper 4` and `geardyn simulate fig04` work from any folder,
-//! and the resolution of a case argument: a file if one exists at that path, else a
+//! `data/systems`), built into the binary so that `geardyn paper 4` and
+//! `geardyn simulate fig04` work from any folder, and the resolution of a case argument: a file if one exists at that path, else a
 //! built-in name. Physical-unit cases are converted to dimensionless ones here, as
 //! `paper` does (`geardyn_model::physical`).
 
