@@ -1,8 +1,9 @@
 //! The shipped cases (every file of `data/paper`, `data/experiments` and
 //! `data/systems`), built into the binary so that `geardyn paper 4` and
-//! `geardyn simulate fig04` work from any folder, and the resolution of a case argument: a file if one exists at that path, else a
-//! built-in name. Physical-unit cases are converted to dimensionless ones here, as
-//! `paper` does (`geardyn_model::physical`).
+//! `geardyn simulate fig04` work from any folder, and the resolution of a case
+//! argument: a file if one exists at that path, else a built-in name. Physical-unit
+//! cases are converted to dimensionless ones here, as `paper` does
+//! (`geardyn_model::physical`).
 
 use crate::error::{CliError, CliResult};
 use geardyn_model::physical::{Conversion, PhysicalCase};
