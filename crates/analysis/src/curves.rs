@@ -533,6 +533,8 @@ fn regime_at(
         Stop::Completed => "completed".to_string(),
         Stop::MaxSteps => "max_steps".to_string(),
         Stop::Unbounded { last_param, .. } => format!("unbounded at {last_param}"),
+        Stop::PeriodReduced { last_param, .. } => format!("period_reduced at {last_param}"),
+        Stop::Closed { last_param } => format!("closed at {last_param}"),
         Stop::Failed { last_param, .. } => format!("failed at {last_param}"),
     };
     Ok(Regime {

@@ -89,6 +89,7 @@
 
 pub mod basins;
 pub mod branch;
+pub mod cascade;
 pub mod curves;
 mod error;
 pub mod floquet_map;
@@ -108,6 +109,7 @@ pub use branch::{
     branch, branch_from_pd, core_branch, multipliers_at, period_doubling_branch, start_orbit,
     to_branch, Branch, BranchOptions, BranchPoint, SpecialPoint,
 };
+pub use cascade::{cascade, switched_branch, Cascade, CascadeBranch, Doubling, MAX_CASCADE_DEPTH};
 pub use curves::{test_function, trace_curves, CurveOptions, CurveSet, CurveStats, Regime};
 pub use error::{chain_message, AnalysisError, AxisValueError};
 pub use jumps::{jumps, jumps_of, Jump, JumpKind, Jumps};

@@ -218,6 +218,21 @@ pub struct BranchArgs {
     /// even; default 2 with this flag).
     #[arg(long, value_name = "VALUE", allow_hyphen_values = true)]
     pub from_pd: Option<f64>,
+    /// The period-doubling cascade to depth N (1 to 5; 3: periods 1, 2, 4): the
+    /// period-k branch, at each of its period doublings the period-2k branch switched
+    /// there and continued both ways within --from..--to while it stays period 2k, at
+    /// theirs period 4k, ...; writes a geardyn.cascade document.
+    #[arg(long, value_name = "N", num_args = 0..=1, default_missing_value = "3")]
+    pub cascade: Option<usize>,
+    /// With --cascade: also write a picture of p_a against the parameter (stable solid,
+    /// unstable dashed, one colour per period, special points marked); SVG, or PNG for
+    /// a path ending in .png.
+    #[arg(long, value_name = "FILE")]
+    pub svg: Option<std::path::PathBuf>,
+    /// Also write a PNG beside the picture (the --svg path with `.png`); an --svg path
+    /// ending in `.png` writes the PNG alone.
+    #[arg(long)]
+    pub png: bool,
 }
 
 /// `geardyn jumps`.

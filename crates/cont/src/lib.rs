@@ -82,8 +82,8 @@ pub mod switching;
 pub use curves::PlaneProblem;
 pub use error::{ContError, ProblemError};
 pub use palc::{
-    continuation, ContOptions, ContStats, CoreBranch, Observer, Point, Progress, Special,
-    SpecialKind, Stop,
+    continuation, continuation_until, ContOptions, ContStats, CoreBranch, Observer, Point,
+    Progress, Special, SpecialKind, Stop, StopCheck,
 };
 pub use problem::{OrbitInfo, PeriodicProblem, Propagation};
 pub use shooting::{NewtonOptions, Solution};

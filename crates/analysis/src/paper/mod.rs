@@ -395,7 +395,10 @@ fn add_branch(c: &mut Curve, res: Result<(Branch, Vec<Jump>), String>, max_steps
                     ),
                 }),
                 // reported in the branch's status, not a failure
-                Stop::Completed | Stop::Unbounded { .. } => {}
+                Stop::Completed
+                | Stop::Unbounded { .. }
+                | Stop::PeriodReduced { .. }
+                | Stop::Closed { .. } => {}
             }
             c.branch = Some(b);
             c.jumps = jumps;

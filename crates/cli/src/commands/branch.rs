@@ -4,7 +4,9 @@ use super::{done, require_damping, setup, watched, Solver};
 use crate::args::{BranchArgs, CommonArgs, ContArgs, JumpsArgs};
 use crate::error::{CliError, CliResult};
 use crate::output::{DefaultFormat, Emit, Schema};
-use geardyn_analysis::{branch, branch_from_pd, jumps, BranchOptions, Jump, JumpKind, Jumps};
+use geardyn_analysis::{
+    branch, branch_from_pd, cascade, jumps, BranchOptions, Jump, JumpKind, Jumps, MAX_CASCADE_DEPTH,
+};
 use geardyn_cont::Stop;
 use geardyn_model::{show, Case, Model};
 use serde::Serialize;
@@ -98,7 +100,8 @@ fn incomplete(br: &geardyn_analysis::Branch, opts: &BranchOptions) -> Option<Str
     let last = br.points.last().map_or(br.from, |p| p.value);
     let name = &br.param;
     match &br.status {
-        Stop::Completed => None,
+        // a switched branch that merged back or closed ended where it should
+        Stop::Completed | Stop::PeriodReduced { .. } | Stop::Closed { .. } => None,
         Stop::Failed { .. } => failed(&br.status),
         Stop::MaxSteps => Some(format!(
             "the step budget (--max-steps {}) ran out at {name} = {last} before {name} = {} \
@@ -176,6 +179,14 @@ pub(crate) fn run_branch(a: &BranchArgs) -> CliResult<()> {
             )));
         }
     }
+    if a.cascade.is_none() && (a.svg.is_some() || a.png) {
+        return Err(CliError::BadInput(
+            "--svg/--png draw a cascade: give --cascade N too".into(),
+        ));
+    }
+    if let Some(depth) = a.cascade {
+        return run_cascade(a, &case, &solver, physical.as_ref(), from, to, opts, depth);
+    }
     let (bar, observer) = watched(
         &format!("branch: continuation in {} from {from} to {to}", a.param),
         &a.param,
@@ -204,6 +215,81 @@ pub(crate) fn run_branch(a: &BranchArgs) -> CliResult<()> {
     emit.write(&doc)?;
     match fail {
         Some(reason) => Err(CliError::SolverFailure(format!("branch: {reason}"))),
+        None => Ok(()),
+    }
+}
+
+/// `geardyn branch --cascade N`: the checks, the cascade, its document and picture.
+#[allow(clippy::too_many_arguments)]
+fn run_cascade(
+    a: &BranchArgs,
+    case: &Case,
+    solver: &Solver,
+    physical: Option<&crate::cases::Physical>,
+    from: f64,
+    to: f64,
+    mut opts: BranchOptions,
+    depth: usize,
+) -> CliResult<()> {
+    if depth == 0 || depth > MAX_CASCADE_DEPTH {
+        return Err(CliError::BadInput(format!(
+            "--cascade {depth}: must be between 1 and {MAX_CASCADE_DEPTH} (too deep: \
+             periods up to 16 times --period)"
+        )));
+    }
+    if a.from_pd.is_some() {
+        return Err(CliError::BadInput(
+            "--cascade with --from-pd: the cascade switches at every period doubling itself; \
+             give one of them"
+                .into(),
+        ));
+    }
+    let top = opts.period << (depth - 1);
+    if top > 16 {
+        return Err(CliError::BadInput(format!(
+            "--cascade {depth} with --period {}: the deepest branches would have period {top} \
+             (at most 16)",
+            opts.period
+        )));
+    }
+    crate::render::check_picture(a.svg.as_deref(), a.png, a.common.out.as_deref(), &[])?;
+    let (bar, observer) = watched(
+        &format!(
+            "branch --cascade {depth}: continuation in {} from {from} to {to}",
+            a.param
+        ),
+        &a.param,
+    );
+    opts.cont.observer = observer;
+    let found = cascade(&case.params, &a.param, from, to, depth, &opts);
+    done(bar);
+    let c = found?;
+    let fail = c
+        .branches
+        .iter()
+        .find_map(|b| incomplete(&b.branch, &opts).map(|r| (b.index, r)));
+    if let Some(path) = &a.svg {
+        let fig = crate::render::cascade::figure(&c, &case.name);
+        crate::render::write(&fig, path, a.png)?;
+    }
+    let doc = BranchDoc {
+        schema: Schema {
+            name: "geardyn.cascade",
+            version: 1,
+        },
+        case: &case.name,
+        model: case.model,
+        params: &case.params,
+        solver,
+        options: options_doc(&opts)?,
+        result: c,
+        physical,
+    };
+    Emit::of(&a.common, DefaultFormat::TableOnTerminal)?.write(&doc)?;
+    match fail {
+        Some((i, reason)) => Err(CliError::SolverFailure(format!(
+            "branch --cascade: branch {i}: {reason}"
+        ))),
         None => Ok(()),
     }
 }

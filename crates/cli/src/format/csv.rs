@@ -241,6 +241,25 @@ pub(super) fn branch(doc: &Value) -> Result<String, DocError> {
     Ok(rows.render(&[param]))
 }
 
+/// `cascade`: one row per point of every branch, the branch's index and period first.
+pub(super) fn cascade(doc: &Value) -> Result<String, DocError> {
+    let param = field(doc, "param")?.as_str().ok_or(DocError("param"))?;
+    let mut rows = Rows::default();
+    for b in items(doc, "branches")? {
+        for p in items(b, "points")? {
+            let value = p.get(param).ok_or(DocError("points[].<param>"))?;
+            let mut cells = vec![
+                cell("branch", field(b, "index")?),
+                cell("period", field(b, "period")?),
+                cell(param, value),
+            ];
+            cells.extend(cells_of(p, &[param]));
+            rows.push(cells);
+        }
+    }
+    Ok(rows.render(&["branch", "period", param]))
+}
+
 /// `jumps`: one row per jump, with the eps it belongs to.
 pub(super) fn jumps(doc: &Value) -> Result<String, DocError> {
     let mut rows = Rows::default();

@@ -273,6 +273,78 @@ pub(super) fn branch(doc: &Value) -> Result<String, DocError> {
     Ok(s + &t.render())
 }
 
+/// `cascade`: one row per branch (its period, where it was switched, its extent and
+/// status), then one per period doubling and what became of it.
+pub(super) fn cascade(doc: &Value) -> Result<String, DocError> {
+    let param = field(doc, "param")?.as_str().ok_or(DocError("param"))?;
+    let branches = items(doc, "branches")?;
+    let mut s = header(
+        doc,
+        &format!(
+            "period-doubling cascade in {param} from {} to {}, depth {}: {} branches",
+            plain(&doc["from"]),
+            plain(&doc["to"]),
+            text(&doc["depth"]),
+            branches.len()
+        ),
+    );
+    let mut t = Table::new(&[
+        "branch",
+        "period",
+        "parent",
+        "switched at",
+        "points",
+        "stable",
+        &format!("{param} min"),
+        &format!("{param} max"),
+        "status",
+    ]);
+    for b in branches {
+        let points = items(b, "points")?;
+        let stable = points.iter().filter(|p| p["stable"] == true).count();
+        let values: Vec<f64> = points.iter().filter_map(|p| p[param].as_f64()).collect();
+        let lo = values.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        t.push(vec![
+            text(&b["index"]),
+            text(&b["period"]),
+            if b["parent"].is_null() {
+                "-".into()
+            } else {
+                text(&b["parent"])
+            },
+            if b["switched_from"].is_null() {
+                "-".into()
+            } else {
+                num(&b["switched_from"][param], 10)
+            },
+            points.len().to_string(),
+            stable.to_string(),
+            format!("{lo:.6}"),
+            format!("{hi:.6}"),
+            text(&b["status"]),
+        ]);
+    }
+    s += &t.render();
+    let mut d = Table::new(&["doubling on", param, "period", "became"]);
+    for x in items(doc, "doublings")? {
+        let became = if !x["child"].is_null() {
+            format!("branch {}", text(&x["child"]))
+        } else if !x["reached_by"].is_null() {
+            format!("end of branch {}", text(&x["reached_by"]))
+        } else {
+            text(&x["skipped"])
+        };
+        d.push(vec![
+            text(&x["branch"]),
+            num(&x["value"], 10),
+            text(&x["period"]),
+            became,
+        ]);
+    }
+    Ok(s + "\n" + &d.render())
+}
+
 pub(super) fn jumps(doc: &Value) -> Result<String, DocError> {
     let mut t = Table::new(&[
         "eps",

@@ -8,6 +8,7 @@
 //! layout on every machine and a PNG needs no system font.
 
 pub(crate) mod basins;
+pub(crate) mod cascade;
 pub(crate) mod chart;
 pub(crate) mod floquet_map;
 pub(crate) mod grid;

@@ -52,7 +52,7 @@ fn axis_label(q: &str) -> String {
 }
 
 /// The label of a special point in a picture.
-fn short_name(kind: SpecialKind) -> &'static str {
+pub(crate) fn short_name(kind: SpecialKind) -> &'static str {
     match kind {
         SpecialKind::Fold => "fold",
         SpecialKind::PeriodDoubling => "PD",
@@ -63,7 +63,7 @@ fn short_name(kind: SpecialKind) -> &'static str {
 
 /// Split a branch into runs of equal stability, each run sharing its end point with the
 /// next so the drawn curve is continuous.
-fn stability_runs(b: &Branch, q: &str) -> Vec<(bool, Vec<(f64, f64)>)> {
+pub(crate) fn stability_runs(b: &Branch, q: &str) -> Vec<(bool, Vec<(f64, f64)>)> {
     let mut runs: Vec<(bool, Vec<(f64, f64)>)> = Vec::new();
     for pt in &b.points {
         let Some(v) = of_branch(pt, q) else { continue };

@@ -238,6 +238,23 @@ pub enum Stop {
         /// Parameter value of the last accepted point.
         last_param: f64,
     },
+    /// The orbit became one of a proper divisor `period` of the branch's period (a
+    /// switched branch that merged back into the branch it doubled from; the last point
+    /// is the first one within `defect` of it; [`continuation_until`]).
+    PeriodReduced {
+        /// The smaller period reached.
+        period: usize,
+        /// `|phi_period(x) - x|_inf` at the last point.
+        defect: f64,
+        /// Parameter value of the last accepted point.
+        last_param: f64,
+    },
+    /// The branch came back to its first orbit (a closed loop; the last point is the
+    /// first one back within a step of it; [`continuation_until`]).
+    Closed {
+        /// Parameter value of the last accepted point.
+        last_param: f64,
+    },
     /// The continuation could not proceed.
     Failed {
         /// What went wrong (shared: a branch is cloned into its serialisable forms).
@@ -269,6 +286,19 @@ impl PartialEq for Stop {
                 },
             ) => norm == n2 && last_param == l2,
             (
+                Stop::PeriodReduced {
+                    period,
+                    defect,
+                    last_param,
+                },
+                Stop::PeriodReduced {
+                    period: p2,
+                    defect: d2,
+                    last_param: l2,
+                },
+            ) => period == p2 && defect == d2 && last_param == l2,
+            (Stop::Closed { last_param }, Stop::Closed { last_param: l2 }) => last_param == l2,
+            (
                 Stop::Failed { error, last_param },
                 Stop::Failed {
                     error: e2,
@@ -292,6 +322,16 @@ enum StopDoc {
         last_param: f64,
         reason: String,
     },
+    PeriodReduced {
+        reduced_to: usize,
+        defect: f64,
+        last_param: f64,
+        reason: String,
+    },
+    Closed {
+        last_param: f64,
+        reason: &'static str,
+    },
     Failed {
         reason: String,
         last_param: f64,
@@ -313,6 +353,24 @@ impl Serialize for Stop {
                      {last_param}: the branch climbs towards infinite amplitude there and \
                      cannot be continued past it"
                 ),
+            },
+            &Stop::PeriodReduced {
+                period,
+                defect,
+                last_param,
+            } => StopDoc::PeriodReduced {
+                reduced_to: period,
+                defect,
+                last_param,
+                reason: format!(
+                    "the orbit became period-{period} (|phi_{period}(x) - x| = {defect:.1e}) \
+                     at the parameter {last_param}: the branch merged into the period-{period} \
+                     branch there"
+                ),
+            },
+            &Stop::Closed { last_param } => StopDoc::Closed {
+                last_param,
+                reason: "the branch came back to its first orbit: a closed loop",
             },
             Stop::Failed { error, last_param } => StopDoc::Failed {
                 reason: error.to_string(),
@@ -414,6 +472,27 @@ pub fn continuation<P: PeriodicProblem + ?Sized>(
     bounds: (f64, f64),
     m: usize,
     opts: &ContOptions,
+) -> CoreBranch<P::Summary> {
+    continuation_until(p, start, guide, bounds, m, opts, &mut |_, _| Ok(None))
+}
+
+/// A check of every accepted point of [`continuation_until`] (after the first): `Some`
+/// ends the branch there with that status.
+pub type StopCheck<'a, P> = dyn FnMut(&mut P, &Point<<P as PeriodicProblem>::Summary>) -> Result<Option<Stop>, ContError>
+    + 'a;
+
+/// [`continuation`] that also ends the branch when `check` says so at an accepted point
+/// (the point is kept as the last one): a switched branch that merged back
+/// ([`Stop::PeriodReduced`]) or closed ([`Stop::Closed`]). With a check that never
+/// stops it computes the same branch as [`continuation`].
+pub fn continuation_until<P: PeriodicProblem + ?Sized>(
+    p: &mut P,
+    start: Solution,
+    guide: &DVector<f64>,
+    bounds: (f64, f64),
+    m: usize,
+    opts: &ContOptions,
+    check: &mut StopCheck<'_, P>,
 ) -> CoreBranch<P::Summary> {
     let mut br = CoreBranch {
         period: m,
@@ -563,6 +642,17 @@ pub fn continuation<P: PeriodicProblem + ?Sized>(
         if opts.max_norm.is_some_and(|m| norm > m) {
             br.stop = Stop::Unbounded { norm, last_param };
             return br;
+        }
+        match check(p, br.points.last().expect("pushed")) {
+            Ok(Some(stop)) => {
+                br.stop = stop;
+                return br;
+            }
+            Ok(None) => {}
+            Err(e) => {
+                fail(&mut br, e, last_param);
+                return br;
+            }
         }
         if let Err(e) = p.set_param(sol.param).and_then(|()| p.adapt()) {
             fail(&mut br, e, sol.param);
