@@ -3,6 +3,7 @@
 mod basins;
 mod brute_force_rotor;
 mod brute_ref;
+mod cascade;
 mod chaos_ref;
 mod chart;
 mod cli;
