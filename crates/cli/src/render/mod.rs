@@ -104,6 +104,10 @@ pub(crate) fn png(d: &impl Drawing) -> CliResult<Vec<u8>> {
         let mut enc = png::Encoder::new(&mut bytes, w, h);
         enc.set_color(png::ColorType::Rgb);
         enc.set_depth(png::BitDepth::Eight);
+        // line art on white: unfiltered rows at the best deflate level are about a
+        // tenth of the default's size (a 900 x 536 cascade: 39 KB instead of 367 KB)
+        enc.set_compression(png::Compression::Best);
+        enc.set_filter(png::FilterType::NoFilter);
         let encode = |e: png::EncodingError| CliError::Draw(format!("encoding the PNG: {e}"));
         let mut writer = enc.write_header().map_err(encode)?;
         writer.write_image_data(&pixels).map_err(encode)?;
