@@ -172,6 +172,9 @@ fn cascade_document_matches_its_schema() {
                 v["branches"][1]["status"] = json!("merged")
             }),
             ("a depth of 9", &|v| v["depth"] = json!(9)),
+            ("a jump without its branch", &|v| {
+                v["jumps"][0].as_object_mut().unwrap().remove("branch");
+            }),
         ],
     );
 }
@@ -195,4 +198,69 @@ fn cascade_bad_input_exits_2_naming_the_flag() {
         assert_eq!(out.status.code(), Some(2), "{extra:?}: {err}");
         assert!(err.contains(want), "{extra:?}: {err}");
     }
+}
+
+/// The cascade's jumps: those of the period-1 branch are `geardyn jumps`' (number for
+/// number); the down-sweep jump off the period-2 branch at its fold W = 0.8481 lands on
+/// the period-1 orbit that the reference finds by marching from the fold orbit at the
+/// landing W (coarse RK4 steps) and polishing by its own Newton: same `p_a`, stable.
+#[test]
+fn cascade_jumps_onto_and_off_period_two() {
+    let doc = cascade_doc();
+    let c = case("fig04.json");
+    let plain = json_of(&[
+        "jumps", &c, "--set", "eps=0.4", "--from", "0.2", "--to", "2.0",
+    ]);
+    let jumps = doc["jumps"].as_array().unwrap();
+    let of = |b: u64| -> Vec<Value> {
+        jumps
+            .iter()
+            .filter(|j| j["branch"] == b)
+            .map(|j| {
+                let mut j = j.clone();
+                let o = j.as_object_mut().unwrap();
+                o.remove("branch");
+                o.remove("period");
+                j
+            })
+            .collect()
+    };
+    assert_eq!(of(0), *plain["jumps"].as_array().unwrap());
+    let branches = doc["branches"].as_array().unwrap();
+    let mut landed = 0;
+    for j in jumps.iter().filter(|j| j["period"] == 2) {
+        let b = &branches[j["branch"].as_u64().unwrap() as usize];
+        let fold = b["special_points"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|s| s["kind"] == "fold" && s["omega"] == j["omega"])
+            .expect("the jump's fold");
+        assert_ne!(fold["data"]["stable_before"], fold["data"]["stable_after"]);
+        let Some(k) = j["period_after"].as_u64() else {
+            continue;
+        };
+        let w = j["omega_after"].as_f64().unwrap();
+        let m = Model::of(&case_params(
+            "paper/fig04.json",
+            &[("eps", 0.4), ("omega", w)],
+        ));
+        let x0 = floats(&fold["data"]["state"]);
+        let marched = m.run(&x0, 3000, 400).end;
+        let (xr, mono) = m.fixed_point(&marched, k as usize, STEPS);
+        let amp = m.run(&xr, k as usize, STEPS).amp(0);
+        let p_a = j["p_a_after"].as_f64().unwrap();
+        assert!(
+            (amp - p_a).abs() < 1e-6,
+            "jump at W {}: lands at p_a {p_a}, the reference at {amp}",
+            j["omega"]
+        );
+        let mu = crate::brute_ref::eigenvalues(&mono)
+            .iter()
+            .map(|c| c.norm())
+            .fold(0.0, f64::max);
+        assert!(mu < 1.0, "the reference's landing orbit is unstable: {mu}");
+        landed += 1;
+    }
+    assert!(landed >= 1, "{}", doc["jumps"]);
 }

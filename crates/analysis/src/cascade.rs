@@ -5,6 +5,7 @@
 //! at each of their doublings period `4k`, ... down to a depth.
 
 use crate::branch::{branch, to_branch, Branch, BranchOptions, SpecialPoint};
+use crate::jumps::{jumps_of_branch, Jump};
 use crate::problem::GearProblem;
 use crate::AnalysisError;
 use geardyn_cont::switching::switch_period_doubling;
@@ -80,6 +81,21 @@ pub struct Cascade {
     pub branches: Vec<CascadeBranch>,
     /// Every period doubling on them, in the order of `branches`.
     pub doublings: Vec<Doubling>,
+    /// The jumps of every branch in W (folds that end a stable segment, onto and off
+    /// the period-k branches, with where they land; none for another parameter).
+    pub jumps: Vec<CascadeJump>,
+}
+
+/// A jump of a branch of a [`Cascade`] ([`jumps_of_branch`]).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CascadeJump {
+    /// The branch whose fold it is.
+    pub branch: usize,
+    /// That branch's period.
+    pub period: usize,
+    /// The jump.
+    #[serde(flatten)]
+    pub jump: Jump,
 }
 
 fn invalid(name: &'static str, why: String) -> AnalysisError {
@@ -147,6 +163,7 @@ pub fn cascade(
             branch: first,
         }],
         doublings: Vec::new(),
+        jumps: Vec::new(),
     };
     let tol = opts.switch_delta;
     let mut i = 0;
@@ -201,6 +218,15 @@ pub fn cascade(
             out.doublings.push(d);
         }
         i += 1;
+    }
+    for b in &out.branches {
+        for jump in jumps_of_branch(params, &b.branch, opts)? {
+            out.jumps.push(CascadeJump {
+                branch: b.index,
+                period: b.branch.period,
+                jump,
+            });
+        }
     }
     Ok(out)
 }

@@ -104,6 +104,63 @@ pub fn jumps_of(
     Ok(out)
 }
 
+/// The jumps of a serialisable W branch of any period ([`jumps_of`] on a
+/// [`Branch`](crate::Branch), e.g. a switched branch of a cascade): every fold whose
+/// neighbouring branch points differ in stability ends a stable segment; the landing is
+/// simulated from the fold orbit at `jump_offset` past the fold in the direction the
+/// branch arrives at it (`dparam_ds` of the point before it).
+///
+/// # Errors
+/// Model or engine failures of the landing simulation.
+pub fn jumps_of_branch(
+    params: &Model,
+    br: &crate::Branch,
+    opts: &BranchOptions,
+) -> Result<Vec<Jump>, AnalysisError> {
+    let mut out = Vec::new();
+    if br.param != "omega" {
+        return Ok(out);
+    }
+    for sp in br
+        .special_points
+        .iter()
+        .filter(|s| s.kind == SpecialKind::Fold)
+    {
+        if sp.stable_before == sp.stable_after {
+            continue;
+        }
+        let Some(a) = br.points.get(sp.after_point) else {
+            continue;
+        };
+        let dir = a.dparam_ds.signum();
+        let omega = sp.data.value;
+        let omega_after = omega + dir * opts.jump_offset;
+        let mut p = params.clone();
+        let model_err = |e| ContError::model(omega_after, e);
+        p.set("omega", omega_after).map_err(model_err)?;
+        let sys = GearSystem::new(&p).map_err(model_err)?;
+        let (_, periodicity, after) = land(&sys, &sp.data.state, opts)?;
+        out.push(Jump {
+            kind: if dir > 0.0 {
+                JumpKind::UpSweep
+            } else {
+                JumpKind::DownSweep
+            },
+            omega,
+            p_a_before: sp.data.p_a,
+            p_a_after: after.p_a,
+            omega_after,
+            period_after: match periodicity {
+                geardyn_flow::Periodicity::Periodic { period } => Some(period),
+                geardyn_flow::Periodicity::NotPeriodic => None,
+            },
+            contact_before: sp.data.contact,
+            contact_after: after.contact,
+        });
+    }
+    Ok(out)
+}
+
 /// The jump-up and jump-down frequencies of W in `[from, to]`: the W branch from the
 /// attractor at `from`, its folds that end a stable branch, and the attractor each jump
 /// lands on.

@@ -109,10 +109,12 @@ pub use branch::{
     branch, branch_from_pd, core_branch, multipliers_at, period_doubling_branch, start_orbit,
     to_branch, Branch, BranchOptions, BranchPoint, SpecialPoint,
 };
-pub use cascade::{cascade, switched_branch, Cascade, CascadeBranch, Doubling, MAX_CASCADE_DEPTH};
+pub use cascade::{
+    cascade, switched_branch, Cascade, CascadeBranch, CascadeJump, Doubling, MAX_CASCADE_DEPTH,
+};
 pub use curves::{test_function, trace_curves, CurveOptions, CurveSet, CurveStats, Regime};
 pub use error::{chain_message, AnalysisError, AxisValueError};
-pub use jumps::{jumps, jumps_of, Jump, JumpKind, Jumps};
+pub use jumps::{jumps, jumps_of, jumps_of_branch, Jump, JumpKind, Jumps};
 pub use plane::Plane;
 pub use problem::{GearProblem, GearSummary, RECHOOSE};
 pub use response::{Measures, Response};

@@ -342,7 +342,38 @@ pub(super) fn cascade(doc: &Value) -> Result<String, DocError> {
             became,
         ]);
     }
-    Ok(s + "\n" + &d.render())
+    s += "\n";
+    s += &d.render();
+    let jumps = items(doc, "jumps")?;
+    if !jumps.is_empty() {
+        let mut j = Table::new(&[
+            "jump off",
+            "period",
+            "jump",
+            "W",
+            "p_a before",
+            "p_a after",
+            "period after",
+        ]);
+        for x in jumps {
+            j.push(vec![
+                text(&x["branch"]),
+                text(&x["period"]),
+                text(&x["kind"]),
+                num(&x["omega"], 10),
+                num(&x["p_a_before"], 6),
+                num(&x["p_a_after"], 6),
+                if x["period_after"].is_null() {
+                    "none".into()
+                } else {
+                    text(&x["period_after"])
+                },
+            ]);
+        }
+        s += "\n";
+        s += &j.render();
+    }
+    Ok(s)
 }
 
 pub(super) fn jumps(doc: &Value) -> Result<String, DocError> {
