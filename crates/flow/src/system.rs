@@ -118,6 +118,15 @@ pub trait PwlSystem: Sync {
         0.0
     }
 
+    /// The scaled Taylor coefficients of `c` = [`PwlSystem::affine_coefficient`] at `t`:
+    /// `out[j] = c^(j)(t) h^j / j!` for every `j < out.len()`, so that
+    /// `c(t + u h) = sum_j out[j] u^j`. Return false when `c` has no such closed form
+    /// (the default): measures then evaluate the flow by one Magnus step per point.
+    fn affine_coefficient_taylor(&self, t: f64, h: f64, out: &mut [f64]) -> bool {
+        let _ = (t, h, out);
+        false
+    }
+
     /// Number of regions: `3^(number of clearances)`.
     fn n_regions(&self) -> usize {
         3usize.pow(self.clearances().len() as u32)

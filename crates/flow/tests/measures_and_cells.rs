@@ -144,3 +144,109 @@ fn an_over_resolving_hint_is_lowered_to_a_count_that_meets_the_tolerance() {
     let err = (&a - &b).amax();
     assert!(err < opts.tol, "period map off by {err:e} at {n1} cells");
 }
+
+/// [`Parametric`] with its affine split `A0 + c(t) A1`, `c = cos(w t)`, and, when
+/// `taylor`, the closed-form Taylor coefficients of `c` (the measures' series path).
+struct Affine {
+    p: Parametric,
+    taylor: bool,
+}
+
+impl PwlSystem for Affine {
+    fn dim(&self) -> usize {
+        3
+    }
+    fn n_phys(&self) -> usize {
+        2
+    }
+    fn period(&self) -> f64 {
+        self.p.period()
+    }
+    fn clearances(&self) -> &[Clearance] {
+        &[]
+    }
+    fn matrix(&self, region: Region, t: f64, a: &mut DMatrix<f64>) {
+        self.p.matrix(region, t, a)
+    }
+    fn set_aux(&self, t: f64, z: &mut DVector<f64>) {
+        self.p.set_aux(t, z)
+    }
+    fn max_frequency(&self) -> f64 {
+        self.p.max_frequency()
+    }
+    fn is_time_invariant(&self) -> bool {
+        false
+    }
+    fn affine_parts(&self, region: Region, a0: &mut DMatrix<f64>, a1: &mut DMatrix<f64>) -> bool {
+        self.p.matrix(region, PI / (2.0 * self.p.w), a0); // c = 0 there
+        a1.fill(0.0);
+        a1[(1, 0)] = -self.p.e;
+        true
+    }
+    fn affine_coefficient(&self, t: f64) -> f64 {
+        (self.p.w * t).cos()
+    }
+    fn affine_coefficient_taylor(&self, t: f64, h: f64, out: &mut [f64]) -> bool {
+        let (s, c) = (self.p.w * t).sin_cos();
+        let mut scale = 1.0;
+        for (j, o) in out.iter_mut().enumerate() {
+            *o = scale * [c, -s, -c, s][j % 4];
+            scale *= self.p.w * h / (j + 1) as f64;
+        }
+        self.taylor
+    }
+}
+
+/// The measures' Taylor series of a segment's flow (one series for all of a segment's
+/// Gauss nodes and samples) against one Magnus step per point, the path a system
+/// without closed-form coefficients takes: the same statistics and extra maximum to
+/// 1e-12, with far fewer in-cell exponentials.
+#[test]
+fn the_series_of_a_segment_matches_a_magnus_step_per_point() {
+    let run = |taylor: bool| {
+        let sys = Affine {
+            p: Parametric {
+                zeta: 0.05,
+                e: 0.4,
+                w: 1.3,
+                f: 0.7,
+            },
+            taylor,
+        };
+        let mut engine = Engine::new(&sys, FlowOptions::default()).unwrap();
+        let mut st = engine.state(&[0.3, -0.2], 0).unwrap();
+        let rec = Record {
+            segments: true,
+            monodromy: false,
+        };
+        let adv = engine.advance(&mut st, 2, rec).unwrap();
+        let before = engine.stats().in_cell_evals;
+        // an extra function with a maximum inside a segment: x v + x^2
+        let f = |_t: f64, z: &DVector<f64>| z[0] * z[1] + z[0] * z[0];
+        let (stats, extra) = coordinate_stats(&mut engine, &adv.segments, &[0], Some(&f)).unwrap();
+        (
+            stats[0],
+            extra.unwrap(),
+            engine.stats().in_cell_evals - before,
+        )
+    };
+    let (a, ea, na) = run(true);
+    let (b, eb, nb) = run(false);
+    for (x, y, what) in [
+        (a.max, b.max, "max"),
+        (a.min, b.min, "min"),
+        (a.mean, b.mean, "mean"),
+        (a.rms, b.rms, "rms"),
+        (ea, eb, "extra"),
+    ] {
+        assert!(
+            (x - y).abs() < 1e-12 * (1.0 + y.abs()),
+            "{what}: {x} vs {y}"
+        );
+    }
+    assert!(a.max > a.min + 0.1, "{a:?}");
+    assert!(
+        5 * na < nb,
+        "series path {na} in-cell evaluations, Magnus path {nb}"
+    );
+}

@@ -320,6 +320,26 @@ impl PwlSystem for PaperSystem {
     fn affine_coefficient(&self, t: f64) -> f64 {
         self.kappa(t)
     }
+    fn affine_coefficient_taylor(&self, t: f64, h: f64, out: &mut [f64]) -> bool {
+        // kappa = 1 + sum_r e_r cos(r W t + ph_r): the j-th derivative of a cosine is the
+        // cosine advanced by j quarter turns
+        let w = self.params.mesh.omega;
+        out.fill(0.0);
+        if let Some(o) = out.first_mut() {
+            *o = 1.0;
+        }
+        for (i, (e, ph)) in self.stiff.iter().enumerate() {
+            let f = (i + 1) as f64 * w;
+            let (sn, cs) = (f * t + ph).sin_cos();
+            let quarter = [cs, -sn, -cs, sn];
+            let mut scale = *e;
+            for (j, o) in out.iter_mut().enumerate() {
+                *o += scale * quarter[j % 4];
+                scale *= f * h / (j + 1) as f64;
+            }
+        }
+        true
+    }
     fn set_aux(&self, t: f64, z: &mut DVector<f64>) {
         let n = self.n;
         z[2 * n] = 1.0;

@@ -199,6 +199,9 @@ impl PwlSystem for GearSystem {
     fn affine_coefficient(&self, t: f64) -> f64 {
         each!(self, s => s.affine_coefficient(t))
     }
+    fn affine_coefficient_taylor(&self, t: f64, h: f64, out: &mut [f64]) -> bool {
+        each!(self, s => s.affine_coefficient_taylor(t, h, out))
+    }
     fn n_regions(&self) -> usize {
         each!(self, s => s.n_regions())
     }

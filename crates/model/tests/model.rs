@@ -104,3 +104,42 @@ fn case_files_are_read_with_care() {
     let e = Case::from_json(&extra).unwrap_err();
     assert!(e.to_string().contains("no_such_field"), "{e}");
 }
+
+/// `affine_coefficient_taylor` is the Taylor series of `kappa` (two stiffness
+/// harmonics): its sum at `u` is `kappa(t + u h)`, and its terms are the derivatives
+/// (first two against central differences of `kappa`).
+#[test]
+fn the_taylor_coefficients_of_kappa_sum_to_kappa() {
+    let p = case("fig04.json")
+        .params
+        .with("eps", 0.3)
+        .unwrap()
+        .with("eps2", 0.5)
+        .unwrap()
+        .with("omega", 1.7)
+        .unwrap();
+    let sys = GearSystem::new(&p).unwrap();
+    let h = 0.21;
+    let mut g = [0.0; 30];
+    for k in 0..7 {
+        let t = 0.9 * f64::from(k);
+        assert!(sys.affine_coefficient_taylor(t, h, &mut g));
+        for u in [0.0, 0.3, 0.77, 1.0] {
+            let sum: f64 = g.iter().rev().fold(0.0, |acc, x| acc * u + x);
+            let want = sys.kappa(t + u * h);
+            assert!(
+                (sum - want).abs() <= 1e-14,
+                "t = {t}, u = {u}: {sum} vs {want}"
+            );
+        }
+        let d = 1e-4;
+        let d1 = (sys.kappa(t + d) - sys.kappa(t - d)) / (2.0 * d);
+        let d2 = (sys.kappa(t + d) - 2.0 * sys.kappa(t) + sys.kappa(t - d)) / (d * d);
+        assert!(
+            (g[1] / h - d1).abs() < 1e-7,
+            "t = {t}: {} vs {d1}",
+            g[1] / h
+        );
+        assert!((2.0 * g[2] / (h * h) - d2).abs() < 1e-5, "t = {t}");
+    }
+}

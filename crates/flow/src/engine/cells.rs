@@ -335,6 +335,12 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
         }))
     }
 
+    /// Whether `region` runs on a fixed-size affine kernel (its matrix is
+    /// `A0 + c(t) A1` with the system's checked [`PwlSystem::affine_parts`]).
+    pub fn is_affine(&self, region: Region) -> bool {
+        self.kernels[region].is_some()
+    }
+
     /// `z(phase0 + tau)` from `z0` at `phase0`, staying in `region` (one Magnus step).
     ///
     /// # Errors
