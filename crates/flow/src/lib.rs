@@ -91,6 +91,7 @@ pub mod magnus;
 pub mod measures;
 mod options;
 pub mod root;
+mod series;
 pub mod steady;
 pub mod sweep;
 mod system;

@@ -4,6 +4,7 @@
 
 use crate::engine::{Engine, Segment};
 use crate::root::{self, Method, Settings};
+use crate::series::{FlowSeries, SERIES_MAX};
 use crate::system::PwlSystem;
 use crate::FlowError;
 use nalgebra::DVector;
@@ -67,7 +68,7 @@ pub fn coordinate_stats<S: PwlSystem + ?Sized>(
     let mut z = DVector::zeros(m);
     let mut z1 = DVector::zeros(m);
     let mut extra_best: Option<(usize, usize, f64)> = None;
-    let mut series = SegmentSeries::new(engine);
+    let mut series = FlowSeries::new(engine.system(), |r| engine.is_affine(r));
     let powers = node_powers();
     for (iseg, seg) in segments.iter().enumerate() {
         // the segment's end is where the next one starts (the engine's own end state);
@@ -92,7 +93,7 @@ pub fn coordinate_stats<S: PwlSystem + ?Sized>(
                 st.min = st.min.min(z[*c]);
             }
         }
-        let fast = series.build(engine, seg);
+        let fast = series.build(engine.system(), seg.region, seg.phase0, seg.tau, &seg.z0);
         for (ig, &(x, w)) in GAUSS5.iter().enumerate() {
             let s = 0.5 * seg.tau * (1.0 + x);
             if fast {
@@ -151,134 +152,6 @@ pub fn coordinate_stats<S: PwlSystem + ?Sized>(
         _ => None,
     };
     Ok((stats, extra_max))
-}
-
-/// Longest Taylor series of a segment's flow; a segment whose terms have not fallen
-/// below [`SERIES_TOL`] by then is evaluated by Magnus steps.
-const SERIES_MAX: usize = 40;
-/// Relative size of the last two terms that ends a series (far below rounding).
-const SERIES_TOL: f64 = 1e-18;
-
-/// The flow of one segment of an affine region as a Taylor series in `u = s / tau`,
-/// `z(u) = sum_k b_k u^k`: with `c(u) = sum_j g_j u^j` from
-/// [`PwlSystem::affine_coefficient_taylor`] the equation `dz/du = tau (A0 + c A1) z`
-/// gives `(k + 1) b_(k+1) = tau (A0 b_k + A1 sum_j g_j b_(k-j))`. One series serves all
-/// the quadrature nodes and samples of the segment (one exponential each before); its
-/// terms are summed until far below rounding, so it is the exact flow to rounding, and
-/// differs from the engine's Magnus step by that step's own error (within `tol`).
-struct SegmentSeries {
-    /// `A0`, `A1` of each region (column-major), `None` when the region has no kernel.
-    parts: Vec<Option<(Vec<f64>, Vec<f64>)>>,
-    dim: usize,
-    g: Vec<f64>,
-    b: Vec<f64>,
-    conv: Vec<f64>,
-    len: usize,
-}
-
-impl SegmentSeries {
-    fn new<S: PwlSystem + ?Sized>(engine: &Engine<'_, S>) -> Self {
-        let sys = engine.system();
-        let dim = sys.dim();
-        let mut a0 = nalgebra::DMatrix::zeros(dim, dim);
-        let mut a1 = nalgebra::DMatrix::zeros(dim, dim);
-        let mut probe = [0.0; 2];
-        let taylor = sys.affine_coefficient_taylor(0.0, 1.0, &mut probe);
-        let parts = (0..sys.n_regions())
-            .map(|r| {
-                (taylor && engine.is_affine(r) && sys.affine_parts(r, &mut a0, &mut a1))
-                    .then(|| (a0.as_slice().to_vec(), a1.as_slice().to_vec()))
-            })
-            .collect();
-        Self {
-            parts,
-            dim,
-            g: vec![0.0; SERIES_MAX + 1],
-            b: vec![0.0; (SERIES_MAX + 1) * dim],
-            conv: vec![0.0; dim],
-            len: 0,
-        }
-    }
-
-    /// Builds the series of `seg`; false when the region has no closed-form
-    /// coefficient or the series does not converge within [`SERIES_MAX`] terms.
-    fn build<S: PwlSystem + ?Sized>(&mut self, engine: &Engine<'_, S>, seg: &Segment) -> bool {
-        let Some(Some((a0, a1))) = self.parts.get(seg.region) else {
-            return false;
-        };
-        let d = self.dim;
-        if !engine
-            .system()
-            .affine_coefficient_taylor(seg.phase0, seg.tau, &mut self.g)
-        {
-            return false;
-        }
-        // the coefficient's terms past those below rounding of its size add nothing
-        let gmax = self.g.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-        let glen = self
-            .g
-            .iter()
-            .rposition(|x| x.abs() > 1e-20 * gmax)
-            .map_or(0, |j| j + 1);
-        self.b[..d].copy_from_slice(seg.z0.as_slice());
-        let scale = seg.z0.amax().max(f64::MIN_POSITIVE);
-        let mut small = 0;
-        for k in 0..SERIES_MAX {
-            // conv = sum_j g_j b_(k-j)
-            self.conv.fill(0.0);
-            for j in 0..=k.min(glen.saturating_sub(1)) {
-                let gj = self.g[j];
-                if gj != 0.0 {
-                    let bk = &self.b[(k - j) * d..(k - j + 1) * d];
-                    for (c, x) in self.conv.iter_mut().zip(bk) {
-                        *c += gj * x;
-                    }
-                }
-            }
-            let f = seg.tau / (k + 1) as f64;
-            let (head, tail) = self.b.split_at_mut((k + 1) * d);
-            let bk = &head[k * d..];
-            let next = &mut tail[..d];
-            next.fill(0.0);
-            for col in 0..d {
-                let (x, c) = (bk[col], self.conv[col]);
-                if x == 0.0 && c == 0.0 {
-                    continue;
-                }
-                let (p0, p1) = (&a0[col * d..(col + 1) * d], &a1[col * d..(col + 1) * d]);
-                for i in 0..d {
-                    next[i] += p0[i] * x + p1[i] * c;
-                }
-            }
-            let mut size = 0.0f64;
-            for v in next.iter_mut() {
-                *v *= f;
-                size = size.max(v.abs());
-            }
-            small = if size <= SERIES_TOL * scale {
-                small + 1
-            } else {
-                0
-            };
-            if small == 2 {
-                self.len = k + 2;
-                return true;
-            }
-        }
-        false
-    }
-
-    /// `out = z(u) = sum_k b_k u^k`, given the powers `pw[k] = u^k` (independent
-    /// products instead of Horner's chain of dependent ones).
-    fn at(&self, pw: &[f64], out: &mut DVector<f64>) {
-        let d = self.dim;
-        out.fill(0.0);
-        for (bk, p) in self.b[..self.len * d].chunks_exact(d).zip(pw) {
-            for (o, x) in out.iter_mut().zip(bk) {
-                *o += p * x;
-            }
-        }
-    }
 }
 
 /// The powers `u^k`, `k <= SERIES_MAX`, of the fixed points of a segment where the
