@@ -6,11 +6,14 @@
 //!
 //! Each iteration advances the steady state by `PERIODS` periods with the cell
 //! propagators already cached (the cost every period of a sweep or a march pays); the
-//! one-time engine setup is measured separately in `setup`.
+//! one-time engine setup is measured separately in `setup`, and the measures of one
+//! recorded steady period (`measures`: extrema, means by Gauss quadrature and the dynamic
+//! factor's 17 samples per segment, from each segment's Taylor series) in `measures`.
 //!
 //! Run: `cargo bench --bench engine -- --warm-up-time 1 --measurement-time 3`.
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+use geardyn_flow::measures::coordinate_stats;
 use geardyn_flow::{march_to_steady, Engine, FlowOptions, Record, SteadyOptions};
 use geardyn_model::{Case, GearSystem, Params};
 use std::hint::black_box;
@@ -79,5 +82,33 @@ fn setup(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, steady_periods, setup);
+fn measures(c: &mut Criterion) {
+    let mut group = c.benchmark_group("measures");
+    for (name, case, w) in [("fig04_1dof", "fig04", 0.9), ("fig11_3dof", "fig11", 1.3)] {
+        let p = params(case, &[("eps", 0.2), ("omega", w)]);
+        let sys = GearSystem::new(&p.clone().into()).expect("valid system");
+        let mut eng = Engine::new(&sys, FlowOptions::default()).expect("engine");
+        let st = eng.state(&sys.static_state(), 0).expect("state");
+        let steady = march_to_steady(&mut eng, st, &SteadyOptions::default()).expect("steady");
+        let mut st = steady.state.clone();
+        let rec = Record {
+            segments: true,
+            monodromy: false,
+        };
+        let adv = eng.advance(&mut st, 1, rec).expect("advance");
+        let mesh = sys.mesh_coord();
+        let force = |t: f64, z: &nalgebra::DVector<f64>| sys.mesh_force(t, z);
+        group.bench_function(name, |b| {
+            b.iter(|| {
+                let out =
+                    coordinate_stats(&mut eng, black_box(&adv.segments), &[mesh], Some(&force))
+                        .expect("measures");
+                black_box(out)
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, steady_periods, setup, measures);
 criterion_main!(benches);
