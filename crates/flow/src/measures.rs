@@ -4,6 +4,7 @@
 
 use crate::engine::{Engine, Segment};
 use crate::root::{self, Method, Settings};
+use crate::series::{FlowSeries, SERIES_MAX};
 use crate::system::PwlSystem;
 use crate::FlowError;
 use nalgebra::DVector;
@@ -67,6 +68,8 @@ pub fn coordinate_stats<S: PwlSystem + ?Sized>(
     let mut z = DVector::zeros(m);
     let mut z1 = DVector::zeros(m);
     let mut extra_best: Option<(usize, usize, f64)> = None;
+    let mut series = FlowSeries::new(engine.system(), |r| engine.is_affine(r));
+    let powers = node_powers();
     for (iseg, seg) in segments.iter().enumerate() {
         // the segment's end is where the next one starts (the engine's own end state);
         // only the last is propagated here
@@ -90,9 +93,14 @@ pub fn coordinate_stats<S: PwlSystem + ?Sized>(
                 st.min = st.min.min(z[*c]);
             }
         }
-        for &(x, w) in &GAUSS5 {
+        let fast = series.build(engine.system(), seg.region, seg.phase0, seg.tau, &seg.z0);
+        for (ig, &(x, w)) in GAUSS5.iter().enumerate() {
             let s = 0.5 * seg.tau * (1.0 + x);
-            engine.eval(seg.region, seg.phase0, s, &seg.z0, &mut z)?;
+            if fast {
+                series.at(&powers[ig], &mut z);
+            } else {
+                engine.eval(seg.region, seg.phase0, s, &seg.z0, &mut z)?;
+            }
             for (c, st) in coords.iter().zip(stats.iter_mut()) {
                 st.mean += 0.5 * seg.tau * w * z[*c];
                 st.rms += 0.5 * seg.tau * w * z[*c] * z[*c];
@@ -102,7 +110,15 @@ pub fn coordinate_stats<S: PwlSystem + ?Sized>(
         if let Some(f) = extra {
             for i in 0..=EXTRA_SAMPLES {
                 let s = seg.tau * i as f64 / EXTRA_SAMPLES as f64;
-                engine.eval(seg.region, seg.phase0, s, &seg.z0, &mut z)?;
+                if i == 0 {
+                    z.copy_from(&seg.z0);
+                } else if i == EXTRA_SAMPLES {
+                    z.copy_from(&z1);
+                } else if fast {
+                    series.at(&powers[GAUSS5.len() + i - 1], &mut z);
+                } else {
+                    engine.eval(seg.region, seg.phase0, s, &seg.z0, &mut z)?;
+                }
                 let v = f(seg.t0 + s, &z);
                 if extra_best.is_none_or(|(_, _, b)| v > b) {
                     extra_best = Some((iseg, i, v));
@@ -136,6 +152,23 @@ pub fn coordinate_stats<S: PwlSystem + ?Sized>(
         _ => None,
     };
     Ok((stats, extra_max))
+}
+
+/// The powers `u^k`, `k <= SERIES_MAX`, of the fixed points of a segment where the
+/// measures evaluate the flow: the Gauss nodes, then the interior samples of `extra`.
+fn node_powers() -> Vec<[f64; SERIES_MAX + 1]> {
+    let gauss = GAUSS5.iter().map(|&(x, _)| 0.5 * (1.0 + x));
+    let samples = (1..EXTRA_SAMPLES).map(|i| i as f64 / EXTRA_SAMPLES as f64);
+    gauss
+        .chain(samples)
+        .map(|u| {
+            let mut pw = [1.0; SERIES_MAX + 1];
+            for k in 1..=SERIES_MAX {
+                pw[k] = pw[k - 1] * u;
+            }
+            pw
+        })
+        .collect()
 }
 
 /// Root in `[0, seg.tau]` of `g(z(s))` on the exact in-segment flow, given the end
