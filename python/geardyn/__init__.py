@@ -35,7 +35,9 @@ __all__ = [
 
 
 def case_names():
-    """Names of the shipped paper cases (``'fig03'`` ... ``'fig14'``)."""
+    """Names of the shipped cases: the paper's (``'fig03'`` ... ``'fig14'``,
+    ``'kappa-quarter/fig10'``, ...) and the user-defined systems of ``data/systems``
+    (``'two-stage'``, ``'systems/fig04'``, ...)."""
     return list(_native.case_names())
 
 

@@ -1,22 +1,32 @@
-//! The shipped paper cases, embedded so that `load_case("fig04")` works outside the
+//! The shipped cases, embedded so that `load_case("fig04")` works outside the
 //! checkout, and the resolution of a case argument (name, path or JSON text).
 
 use geardyn_model::{Case, ModelError};
 
-/// `(name, JSON text)` of every case in `data/paper`.
-pub const CASES: &[(&str, &str)] = &[
-    ("fig03", include_str!("../../data/paper/fig03.json")),
-    ("fig04", include_str!("../../data/paper/fig04.json")),
-    ("fig05", include_str!("../../data/paper/fig05.json")),
-    ("fig06", include_str!("../../data/paper/fig06.json")),
-    ("fig07", include_str!("../../data/paper/fig07.json")),
-    ("fig09", include_str!("../../data/paper/fig09.json")),
-    ("fig10", include_str!("../../data/paper/fig10.json")),
-    ("fig11", include_str!("../../data/paper/fig11.json")),
-    ("fig12", include_str!("../../data/paper/fig12.json")),
-    ("fig13", include_str!("../../data/paper/fig13.json")),
-    ("fig14", include_str!("../../data/paper/fig14.json")),
-];
+/// `(full name, JSON text)` of every shipped case: the list the binary builds in
+/// (`paper/fig04`, `systems/two-stage`, ...).
+const BUILTIN: &[(&str, &str)] = &include!("../../data/builtin.rs");
+
+/// The shipped cases Python reads, `(name, JSON text)`: the paper's and the user-defined
+/// systems (the physical-unit experiments are converted by the CLI only). A name is the
+/// short form (`fig04`, `two-stage`), or the full one where two folders share it
+/// (`systems/fig04`; the short name is the paper's).
+pub fn cases() -> Vec<(&'static str, &'static str)> {
+    let kept = BUILTIN
+        .iter()
+        .filter(|(full, _)| full.starts_with("paper/") || full.starts_with("systems/"));
+    let mut out: Vec<(&'static str, &'static str)> = Vec::new();
+    for (full, text) in kept {
+        let short = full.split_once('/').map_or(*full, |(_, s)| s);
+        let name = if out.iter().any(|(n, _)| *n == short) {
+            *full
+        } else {
+            short
+        };
+        out.push((name, text));
+    }
+    out
+}
 
 /// The case named, read from a path, or parsed from JSON text (starts with `{`), with
 /// `sets` applied and validated (the CLI's `--set`).
@@ -24,10 +34,10 @@ pub fn resolve(arg: &str, sets: &[(String, f64)]) -> Result<Case, ModelError> {
     let stem = arg.strip_suffix(".json").unwrap_or(arg);
     let mut case = if arg.trim_start().starts_with('{') {
         Case::from_json(arg)?
-    } else if let Some((name, text)) = CASES.iter().find(|(n, _)| *n == stem) {
+    } else if let Some((name, text)) = cases().into_iter().find(|(n, _)| *n == stem) {
         Case::from_json(text).map_err(|e| match e {
             ModelError::Parse { reason, .. } => ModelError::Parse {
-                path: (*name).into(),
+                path: name.into(),
                 reason,
             },
             other => other,

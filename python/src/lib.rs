@@ -34,7 +34,7 @@ where
 /// Names of the shipped cases.
 #[pyfunction]
 fn case_names() -> Vec<&'static str> {
-    cases::CASES.iter().map(|(n, _)| *n).collect()
+    cases::cases().into_iter().map(|(n, _)| n).collect()
 }
 
 /// The case (name, path or JSON text) with `sets` applied, as JSON text.

@@ -32,7 +32,17 @@ def linear_case():
 
 
 def test_case_names_and_embedded_case_equal_the_file():
-    assert "fig04" in geardyn.case_names() and len(geardyn.case_names()) == 11
+    names = geardyn.case_names()
+    shipped = sorted(
+        str(f.relative_to(REPO / "data" / d).with_suffix(""))
+        for d in ("paper", "systems")
+        for f in (REPO / "data" / d).rglob("*.json")
+    )
+    assert len(names) == len(shipped) == 18
+    assert "fig04" in names and "two-stage" in names and "systems/fig04" in names
+    # the short name two folders share is the paper's
+    assert geardyn.load_case("fig04")["model"] == "gear_pair"
+    assert geardyn.load_case("systems/fig04")["model"] == "gearbox"
     embedded = geardyn.load_case("fig04")
     from_file = geardyn.load_case(str(REPO / "data" / "paper" / "fig04.json"))
     assert embedded == from_file
