@@ -75,33 +75,51 @@ pub fn jumps_of(
             continue;
         }
         let n = a.x.len();
-        let dir = a.tangent[n].signum();
-        let omega = sp.point.param;
-        let omega_after = omega + dir * opts.jump_offset;
-        let mut p = params.clone();
-        let model_err = |e| ContError::model(omega_after, e);
-        p.set("omega", omega_after).map_err(model_err)?;
-        let sys = GearSystem::new(&p).map_err(model_err)?;
-        let (_, periodicity, after) = land(&sys, sp.point.x.as_slice(), opts)?;
-        out.push(Jump {
-            kind: if dir > 0.0 {
-                JumpKind::UpSweep
-            } else {
-                JumpKind::DownSweep
-            },
-            omega,
-            p_a_before: sp.point.info.summary.p_a,
-            p_a_after: after.p_a,
-            omega_after,
-            period_after: match periodicity {
-                geardyn_flow::Periodicity::Periodic { period } => Some(period),
-                geardyn_flow::Periodicity::NotPeriodic => None,
-            },
-            contact_before: sp.point.info.summary.contact,
-            contact_after: after.contact,
-        });
+        let summary = &sp.point.info.summary;
+        out.push(jump_at(
+            params,
+            (sp.point.param, a.tangent[n].signum()),
+            sp.point.x.as_slice(),
+            (summary.p_a, summary.contact),
+            opts,
+        )?);
     }
     Ok(out)
+}
+
+/// The jump at the fold `omega` reached sweeping in direction `dir` (the sign of W's
+/// change), from the fold orbit `state` with its `(p_a, contact)`: the landing simulated
+/// at `jump_offset` past the fold.
+fn jump_at(
+    params: &Model,
+    (omega, dir): (f64, f64),
+    state: &[f64],
+    (p_a_before, contact_before): (f64, Contact),
+    opts: &BranchOptions,
+) -> Result<Jump, AnalysisError> {
+    let omega_after = omega + dir * opts.jump_offset;
+    let mut p = params.clone();
+    let model_err = |e| ContError::model(omega_after, e);
+    p.set("omega", omega_after).map_err(model_err)?;
+    let sys = GearSystem::new(&p).map_err(model_err)?;
+    let (_, periodicity, after) = land(&sys, state, opts)?;
+    Ok(Jump {
+        kind: if dir > 0.0 {
+            JumpKind::UpSweep
+        } else {
+            JumpKind::DownSweep
+        },
+        omega,
+        p_a_before,
+        p_a_after: after.p_a,
+        omega_after,
+        period_after: match periodicity {
+            geardyn_flow::Periodicity::Periodic { period } => Some(period),
+            geardyn_flow::Periodicity::NotPeriodic => None,
+        },
+        contact_before,
+        contact_after: after.contact,
+    })
 }
 
 /// The jumps of a serialisable W branch of any period ([`jumps_of`] on a
@@ -132,31 +150,13 @@ pub fn jumps_of_branch(
         let Some(a) = br.points.get(sp.after_point) else {
             continue;
         };
-        let dir = a.dparam_ds.signum();
-        let omega = sp.data.value;
-        let omega_after = omega + dir * opts.jump_offset;
-        let mut p = params.clone();
-        let model_err = |e| ContError::model(omega_after, e);
-        p.set("omega", omega_after).map_err(model_err)?;
-        let sys = GearSystem::new(&p).map_err(model_err)?;
-        let (_, periodicity, after) = land(&sys, &sp.data.state, opts)?;
-        out.push(Jump {
-            kind: if dir > 0.0 {
-                JumpKind::UpSweep
-            } else {
-                JumpKind::DownSweep
-            },
-            omega,
-            p_a_before: sp.data.p_a,
-            p_a_after: after.p_a,
-            omega_after,
-            period_after: match periodicity {
-                geardyn_flow::Periodicity::Periodic { period } => Some(period),
-                geardyn_flow::Periodicity::NotPeriodic => None,
-            },
-            contact_before: sp.data.contact,
-            contact_after: after.contact,
-        });
+        out.push(jump_at(
+            params,
+            (sp.data.value, a.dparam_ds.signum()),
+            &sp.data.state,
+            (sp.data.p_a, sp.data.contact),
+            opts,
+        )?);
     }
     Ok(out)
 }
