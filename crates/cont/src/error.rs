@@ -53,6 +53,19 @@ pub enum ContError {
         /// The rule it breaks.
         why: String,
     },
+    /// The continuation step was halved below `ds_min` without an acceptable point: a
+    /// failure of the computation (the branch turns faster than the step can follow, or
+    /// the corrector leaves the predictor), not of the input.
+    #[error(
+        "continuation step fell below ds_min = {ds_min} at parameter {param}: the tangent \
+         turns too fast or the corrector leaves the predictor"
+    )]
+    StepTooSmall {
+        /// Parameter value of the last accepted point.
+        param: f64,
+        /// The smallest step allowed.
+        ds_min: f64,
+    },
     /// No periodic orbit of the requested period was found at the start.
     #[error("no period-{period} orbit found at parameter {param}: {why}")]
     NoStart {

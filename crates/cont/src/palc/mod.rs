@@ -563,11 +563,9 @@ pub fn continuation_until<P: PeriodicProblem + ?Sized>(
             if ds < opts.ds_min {
                 let reason = match trial {
                     Err(e) => e,
-                    Ok(_) => ContError::InvalidOption {
-                        name: "ds_min",
-                        why: "step fell below ds_min: the tangent turns too fast or the \
-                              corrector leaves the predictor"
-                            .into(),
+                    Ok(_) => ContError::StepTooSmall {
+                        param: a.param,
+                        ds_min: opts.ds_min,
                     },
                 };
                 fail(&mut br, reason, a.param);
