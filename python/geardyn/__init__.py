@@ -27,6 +27,7 @@ __all__ = [
     "simulate",
     "sweep",
     "branch",
+    "cascade",
     "jumps",
     "floquet_map",
     "chart",
@@ -83,8 +84,13 @@ def _fail(doc, message):
 
 
 def _stop_reason(doc):
-    if doc.get("status") == "failed":
+    """Why a branch did not reach its end (``None`` when it did, or when a switched
+    branch merged back, ``period_reduced``, or closed): the CLI exits 1 on these."""
+    status = doc.get("status")
+    if status in ("failed", "unbounded"):
         return f"{doc.get('reason')} (last point at {doc.get('last_param')})"
+    if status == "max_steps":
+        return f"{doc.get('reason')}"
     return None
 
 
@@ -165,23 +171,62 @@ def branch(case, from_=None, to=None, param="omega", period=1, **sets):
     doc = json.loads(
         _native.branch(_case_arg(case), _sets(sets), opts, from_, to, str(param), int(period))
     )
-    pts = doc.pop("points")
-    name = doc["param"]
+    _branch_arrays(doc, doc["param"])
+    reason = _stop_reason(doc)
+    if reason is not None:
+        _fail(doc, f"branch: {reason}")
+    return doc
+
+
+def _branch_arrays(br, name):
+    """A branch's points as numpy columns (``points``; the records stay in
+    ``point_records``) and its special points flattened, in place."""
+    pts = br.pop("points")
     cols = _columns(pts, ("p_a", "p_m", "p_max", "p_min", "residual"))
     cols["value"] = np.asarray([p[name] for p in pts], dtype=float)
     cols["stable"] = np.asarray([p["stable"] for p in pts], dtype=bool)
     cols["multipliers"] = np.asarray(_multipliers(pts), dtype=complex).reshape(len(pts), -1)
-    doc["points"] = cols
-    doc["point_records"] = pts
+    br["points"] = cols
+    br["point_records"] = pts
     specials = []
-    for sp in doc["special_points"]:
+    for sp in br["special_points"]:
         flat = dict(sp.get("data", {}), kind=sp["kind"], value=sp[name])
         flat["multipliers"] = np.asarray([complex(re, im) for re, im in flat.get("multipliers", [])], dtype=complex)
         specials.append(flat)
-    doc["special_points"] = specials
-    reason = _stop_reason(doc)
-    if reason is not None:
-        _fail(doc, f"branch: {reason}")
+    br["special_points"] = specials
+
+
+def cascade(case, depth=3, from_=None, to=None, param="omega", period=1, **sets):
+    """The period-doubling cascade (the CLI's ``branch --cascade DEPTH``): the
+    ``period`` branch over ``[from_, to]`` (the case's W range by default), at each of its
+    period doublings the doubled branch switched there and continued both ways until it
+    merges back or closes, and so on down to ``depth`` levels (1 to 5).
+
+    Returns a dict: ``branches`` (each as :func:`branch` returns it, plus ``index``,
+    ``level``, ``parent``, ``period`` and ``backward_points``), ``doublings`` (each
+    doubling and the branch switched there, ``child``, or why not) and ``jumps`` (folds
+    that end a stable segment of any branch, with where they land), the same as the
+    CLI's ``geardyn.cascade`` JSON. A branch that did not end where it should raises
+    :class:`SolverError` with the whole document as ``partial``.
+    """
+    opts = _opts(sets)
+    if isinstance(depth, bool) or not isinstance(depth, (int, np.integer)):
+        raise ValueError(f"depth: {depth!r} is not an integer")
+    doc = json.loads(
+        _native.cascade(
+            _case_arg(case), _sets(sets), opts, from_, to, str(param), int(period), int(depth)
+        )
+    )
+    name = doc["param"]
+    for br in doc["branches"]:
+        _branch_arrays(br, name)
+    for br in doc["branches"]:
+        reason = _stop_reason(br)
+        back = br.get("backward_status")
+        if reason is None and back is not None and _stop_reason(back) is not None:
+            reason = f"backward leg: {_stop_reason(back)}"
+        if reason is not None:
+            _fail(doc, f"cascade: branch {br['index']}: {reason}")
     return doc
 
 

@@ -95,6 +95,25 @@ fn branch(
     })
 }
 
+/// The period-doubling cascade in `param` over `[from, to]` down to `depth` levels.
+#[pyfunction]
+#[allow(clippy::too_many_arguments)]
+fn cascade(
+    py: Python<'_>,
+    case: String,
+    sets: Sets,
+    opts: Opts,
+    from: Option<f64>,
+    to: Option<f64>,
+    param: String,
+    period: usize,
+    depth: usize,
+) -> PyResult<String> {
+    detached(py, || {
+        runs::cascade(&case, &sets, opts, from, to, &param, period, depth)
+    })
+}
+
 /// The jumps of the W range (the figure's range by default).
 #[pyfunction]
 fn jumps(
@@ -162,6 +181,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_function(wrap_pyfunction!(sweep, m)?)?;
     m.add_function(wrap_pyfunction!(branch, m)?)?;
+    m.add_function(wrap_pyfunction!(cascade, m)?)?;
     m.add_function(wrap_pyfunction!(jumps, m)?)?;
     m.add_function(wrap_pyfunction!(floquet_map, m)?)?;
     m.add_function(wrap_pyfunction!(chart, m)?)?;

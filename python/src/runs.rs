@@ -7,7 +7,10 @@ use crate::errors::Failure;
 use crate::{to_json, Opts, Sets};
 use geardyn_analysis::simulation::{simulate as run_simulation, HistorySpec};
 use geardyn_analysis::sweep::{grid, sweep as run_sweep, SweepFailure, SweepSpec};
-use geardyn_analysis::{branch as run_branch, jumps as run_jumps, BranchOptions, Solver};
+use geardyn_analysis::{
+    branch as run_branch, cascade as run_cascade, jumps as run_jumps, BranchOptions, Solver,
+    MAX_CASCADE_DEPTH,
+};
 use geardyn_flow::{FlowOptions, SteadyOptions};
 use geardyn_model::{Case, GearSystem};
 use serde_json::{json, Value};
@@ -272,6 +275,42 @@ pub fn branch(
     let br = run_branch(&case.params, param, from, to, &opts)?;
     let doc = cont_head("geardyn.branch", &case, &solver, &opts)?;
     merge(doc, &br)
+}
+
+/// The period-doubling cascade (the CLI's `branch --cascade DEPTH`): its checks, then
+/// the cascade, in the layout of the `geardyn.cascade` document.
+pub fn cascade(
+    case: &str,
+    sets: &Sets,
+    opts: Opts,
+    from: Option<f64>,
+    to: Option<f64>,
+    param: &str,
+    period: usize,
+    depth: usize,
+) -> Result<String, Failure> {
+    let case = steady_case(case, sets)?;
+    case.params
+        .get(param)
+        .map_err(|e| input(format!("param: {e}")))?;
+    if depth == 0 || depth > MAX_CASCADE_DEPTH {
+        return Err(input(format!(
+            "depth {depth}: must be between 1 and {MAX_CASCADE_DEPTH}"
+        )));
+    }
+    let solver = solver(opts)?;
+    let (from, to, opts) = cont_setup(&case, &solver, from, to, param, period)?;
+    let top = period << (depth - 1);
+    if top > 16 {
+        return Err(input(format!(
+            "depth {depth} with period {period}: the deepest branches would have period \
+             {top} (at most 16)"
+        )));
+    }
+    let c = run_cascade(&case.params, param, from, to, depth, &opts)?;
+    let mut doc = cont_head("geardyn.cascade", &case, &solver, &opts)?;
+    doc.insert("schema".into(), json!({"name": "geardyn.cascade", "version": 1}));
+    merge(doc, &c)
 }
 
 pub fn jumps(

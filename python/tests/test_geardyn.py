@@ -422,3 +422,50 @@ def test_gearbox_bad_input_is_a_value_error_naming_the_field():
     with pytest.raises(ValueError) as e:
         geardyn.simulate(str(SYSTEMS / "two-stage.json"), **{"mesh3.eps": 0.1})
     assert "mesh3" in str(e.value)
+
+
+def test_cascade_equals_the_cli_and_doubles_its_periods(cli):
+    c = geardyn.cascade("fig04", depth=3, eps=0.4)
+    out = subprocess.run(
+        [cli, "branch", str(REPO / "data" / "paper" / "fig04.json"), "--set", "eps=0.4",
+         "--cascade", "3"],
+        check=True, capture_output=True, text=True,
+    ).stdout
+    doc = json.loads(out)
+    assert doc["schema"] == {"name": "geardyn.cascade", "version": 1}
+    assert [b["period"] for b in c["branches"]] == [b["period"] for b in doc["branches"]]
+    assert [b["period"] for b in c["branches"]] == [1, 2, 2, 4]
+    zeta = c["params"]["mesh"]["zeta"]
+    for br, ref in zip(c["branches"], doc["branches"]):
+        pts = br["points"]
+        np.testing.assert_array_equal(pts["value"], [p[c["param"]] for p in ref["points"]])
+        # Liouville over k forcing periods: det = exp(-2 zeta k T), T = 2 pi / W
+        expect = np.exp(-2 * zeta * br["period"] * 2 * np.pi / pts["value"])
+        np.testing.assert_allclose(np.prod(pts["multipliers"], axis=1), expect, rtol=1e-7, atol=1e-12)
+        if br["parent"] is not None:
+            # switched at a period doubling of its parent, which has half its period
+            parent = c["branches"][br["parent"]]
+            assert br["period"] == 2 * parent["period"]
+            assert parent["special_points"][br["parent_special"]]["kind"] == "period_doubling"
+    # the period-1 branch's jumps are the ones `jumps` finds
+    ones = [{k: v for k, v in j.items() if k not in ("branch", "period")}
+            for j in c["jumps"] if j["period"] == 1]
+    assert sorted(ones, key=lambda j: j["omega"]) == sorted(
+        geardyn.jumps("fig04", eps=0.4), key=lambda j: j["omega"])
+
+
+@pytest.mark.parametrize("kw", [dict(depth=0), dict(depth=6), dict(depth=5, period=2),
+                                dict(depth=2.5)])
+def test_cascade_bad_depth_is_a_value_error(kw):
+    with pytest.raises(ValueError, match="depth") as e:
+        geardyn.cascade("fig04", eps=0.4, **kw)
+    assert not isinstance(e.value, geardyn.SolverError)
+
+
+def test_a_cascade_branch_that_fails_raises_with_the_partial_document():
+    # eps = 0.2: the period-2 bubble near W = 2 is affine (teeth in mesh), its leg fails
+    with pytest.raises(geardyn.SolverError) as e:
+        geardyn.cascade("fig04", depth=3, eps=0.2)
+    assert "cascade: branch" in str(e.value)
+    assert e.value.partial["schema"]["name"] == "geardyn.cascade"
+    assert len(e.value.partial["branches"]) >= 2

@@ -138,6 +138,19 @@ fn incomplete(br: &geardyn_analysis::Branch, opts: &BranchOptions) -> Option<Str
     }
 }
 
+/// Why a backward leg of a switched branch did not end where it should (merged back,
+/// closed, or at the end of the interval): its failure, step budget or bound.
+fn leg_incomplete(stop: &Stop) -> Option<String> {
+    match stop {
+        Stop::Completed | Stop::PeriodReduced { .. } | Stop::Closed { .. } => None,
+        Stop::Failed { .. } => failed(stop),
+        Stop::MaxSteps => Some("the step budget (--max-steps) ran out".into()),
+        Stop::Unbounded { norm, last_param } => Some(format!(
+            "the orbit grew beyond --max-norm (largest component {norm} at {last_param})"
+        )),
+    }
+}
+
 fn failed(stop: &Stop) -> Option<String> {
     match stop {
         Stop::Failed { error, last_param } => Some(format!("{error} (last point at {last_param})")),
@@ -264,10 +277,17 @@ fn run_cascade(
     let found = cascade(&case.params, &a.param, from, to, depth, &opts);
     done(bar);
     let c = found?;
-    let fail = c
-        .branches
-        .iter()
-        .find_map(|b| incomplete(&b.branch, &opts).map(|r| (b.index, r)));
+    // a branch that ended early, or a switched branch whose backward leg failed
+    let fail = c.branches.iter().find_map(|b| {
+        incomplete(&b.branch, &opts)
+            .or_else(|| {
+                b.backward_status
+                    .as_ref()
+                    .and_then(leg_incomplete)
+                    .map(|r| format!("backward leg: {r}"))
+            })
+            .map(|r| (b.index, r))
+    });
     if let Some(path) = &a.svg {
         let fig = crate::render::cascade::figure(&c, &case.name);
         crate::render::write(&fig, path, a.png)?;
