@@ -44,7 +44,7 @@ bench-peer-scipy venv="/tmp/geardyn-peer-venv":
 # `just mutants --shard 3/150 --sharding round-robin --timeout 300 --exclude-re '...'`.
 mutants *ARGS:
     cargo install --locked cargo-mutants
-    cargo mutants --profile release -p geardyn-flow -p geardyn-cont -p geardyn-model -p geardyn-stability --output target/mutants {{ARGS}}
+    cargo mutants -p geardyn-flow -p geardyn-cont -p geardyn-model -p geardyn-stability --output target/mutants {{ARGS}}
 
 # The four named mutations of docs/testing.md (saltation sign, Magnus order 6 -> 4,
 # is_stable loosened, bearing offset halved), each against its physics tests; the tree is

@@ -127,3 +127,59 @@ fn the_observer_is_told_of_each_curve_point_and_changes_nothing() {
     // both directions end on the boundary: every point but the shared start was told
     assert_eq!(counts.len() + 1, watched.points.len(), "{counts:?}");
 }
+
+/// The quadratic map with one margin depending on the state and a parameter,
+/// `h(u) = x - 0.3 + 0.1 a`: its grazing curve is `x = 0.3 - 0.1 a` on the fixed points
+/// `a + b x - x^2 = 0`.
+struct Grazing;
+
+impl PlaneProblem for Grazing {
+    fn dim(&self) -> usize {
+        1
+    }
+    fn adapt(&mut self, _: [f64; 2]) -> Result<(), ContError> {
+        Ok(())
+    }
+    fn propagate_states(
+        &self,
+        ab: [f64; 2],
+        xs: &[DVector<f64>],
+        monodromy: bool,
+    ) -> Result<Vec<(DVector<f64>, Option<DMatrix<f64>>)>, ContError> {
+        Quadratic.propagate_states(ab, xs, monodromy)
+    }
+    fn margins(&self, u: &DVector<f64>) -> Result<Vec<f64>, ContError> {
+        Ok(vec![u[0] - 0.3 + 0.1 * u[1]])
+    }
+}
+
+#[test]
+fn grazing_test_function_gradient_and_curve_in_closed_form() {
+    let opts = TraceOptions::default();
+    let u = [0.25, -0.1, 0.2];
+    let tf = test_function(Grazing, &u, CurveKind::Grazing, Some(0), None, &opts).unwrap();
+    assert!(
+        (tf.value - (0.25 - 0.3 - 0.01)).abs() < 1e-15,
+        "{}",
+        tf.value
+    );
+    for (g, want) in tf.gradient.iter().zip([1.0, 0.1, 0.0]) {
+        assert!((g - want).abs() < 1e-9, "{:?}", tf.gradient);
+    }
+    // the curve: x = 0.3 - 0.1 a and a + b x - x^2 = 0
+    let u0 = DVector::from_vec(vec![0.29, 0.0, 0.3]);
+    let rect = [(-1.0, 1.0), (-1.0, 1.0)];
+    let run = trace_curve::<(), _>(Grazing, CurveKind::Grazing, Some(0), &u0, rect, &[], &opts);
+    let c = run.outcome.expect("traced").curve;
+    assert!(c.points.len() > 10, "{} points", c.points.len());
+    for (p, x) in c.points.iter().zip(&c.states) {
+        let [a, b] = *p;
+        assert!(
+            (x[0] - (0.3 - 0.1 * a)).abs() < 1e-10,
+            "x = {} at a = {a}",
+            x[0]
+        );
+        assert!((a + b * x[0] - x[0] * x[0]).abs() < 1e-10, "({a}, {b})");
+    }
+    assert_eq!(c.ends, [CurveEnd::Boundary, CurveEnd::Boundary]);
+}

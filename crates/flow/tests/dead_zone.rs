@@ -74,3 +74,33 @@ fn linear_damped_oscillator_multipliers_have_modulus_exp_minus_zeta_t() {
     assert!((mu.spectral_radius() - (-zeta * s).exp()).abs() < 1e-13);
     assert!(mu.is_stable());
 }
+
+#[test]
+fn at_rest_on_the_boundary_it_goes_where_the_force_pushes() {
+    // x = b = 1, x' = 0: a force -0.2 pulls it into the gap (free flight
+    // x = 1 - 0.1 t^2), a force 0.2 pushes it into contact (x - 1 = 0.2 (1 - cos t)); no
+    // spurious crossing at t = 0 from whichever side the state is put in
+    let t: f64 = 2.0;
+    for (f, region, x, v) in [
+        (-0.2, FREE, 1.0 - 0.1 * t * t, -0.2 * t),
+        (0.2, DRIVE, 1.0 + 0.2 * (1.0 - t.cos()), 0.2 * t.sin()),
+    ] {
+        let sys = DeadZone {
+            k: 1.0,
+            zeta: 0.0,
+            f,
+            period: t,
+            clearances: vec![Clearance::symmetric(0, 1.0)],
+        };
+        let mut engine = Engine::new(&sys, FlowOptions::default()).unwrap();
+        let mut st = engine.state(&[1.0, 0.0], 0).unwrap();
+        let adv = engine.advance(&mut st, 1, record()).unwrap();
+        assert!(adv.crossings.len() <= 1, "f = {f}: {:?}", adv.crossings);
+        for c in &adv.crossings {
+            assert!(c.t.abs() < 1e-12 && c.to == region, "f = {f}: {c:?}");
+        }
+        assert_eq!(geardyn_flow::state_of(st.region, 0), region, "f = {f}");
+        assert!((st.z[0] - x).abs() < 1e-12, "f = {f}: {} vs {x}", st.z[0]);
+        assert!((st.z[1] - v).abs() < 1e-12, "f = {f}: {} vs {v}", st.z[1]);
+    }
+}

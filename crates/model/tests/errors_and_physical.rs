@@ -45,6 +45,11 @@ fn model_errors_are_equal_exactly_when_every_field_is() {
         model: pick(i, 1, "rotor"),
         known: pick(i, 2, "kb1, kb2"),
     });
+    differ_field_by_field(3, |i| ModelError::NotForModel {
+        what: pick(i, 0, "paper 13"),
+        model: pick(i, 1, "gearbox"),
+        why: pick(i, 2, "the paper's figures are of the built-in models"),
+    });
     differ_field_by_field(2, |i| ModelError::Parse {
         path: pick(i, 0, "case.json"),
         reason: pick(i, 1, "expected value at line 1 column 1"),

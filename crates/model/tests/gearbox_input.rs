@@ -479,3 +479,38 @@ fn a_te_table_is_refused_with_the_reason() {
     let g = parse(&v).unwrap();
     assert_eq!(g.meshes[0].te[1].phase, 0.0);
 }
+
+#[test]
+fn meshes_with_backlash_and_gapped_clearances_count_together_towards_the_limit() {
+    // the base has two meshes with backlash and one clearance: 3 gaps; the engine takes 8
+    let with = |extra: usize, mesh_backlash: Option<f64>| {
+        let mut v = base();
+        for _ in 0..extra {
+            v["clearances"]
+                .as_array_mut()
+                .unwrap()
+                .push(json!({"coordinate": {"y_p": 1.0}, "stiffness": 2.0, "gap": 0.2}));
+        }
+        if let Some(b) = mesh_backlash {
+            v["meshes"][0]["backlash"] = json!(b);
+            v["meshes"][1]["backlash"] = json!(b);
+        }
+        v
+    };
+    assert!(
+        parse(&with(5, None)).is_ok(),
+        "2 meshes + 6 clearances = 8 gaps"
+    );
+    let e = parse(&with(6, None)).expect_err("2 meshes + 7 clearances = 9 gaps");
+    assert!(e.is_bad_input(), "{e}");
+    assert!(e.to_string().contains("9 clearances"), "{e}");
+    // a mesh without backlash has no gap: 8 clearances alone are allowed, 9 are not
+    assert!(
+        parse(&with(7, Some(0.0))).is_ok(),
+        "8 clearances, no backlash"
+    );
+    assert!(
+        parse(&with(8, Some(0.0))).is_err(),
+        "9 clearances, no backlash"
+    );
+}

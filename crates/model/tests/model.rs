@@ -143,3 +143,27 @@ fn the_taylor_coefficients_of_kappa_sum_to_kappa() {
         assert!((2.0 * g[2] / (h * h) - d2).abs() < 1e-5, "t = {t}");
     }
 }
+
+#[test]
+fn max_frequency_bounds_the_stiffest_free_motion_and_the_forcing() {
+    // the bound keeps cells short against the fastest oscillation: it must reach the
+    // frequency at the stiffest point of the mesh cycle, sqrt(1 + eps) for the gear
+    // pair, the forcing W, and the natural frequencies of the 3-DOF system
+    for (eps, w) in [(0.2, 0.8), (0.4, 1.5), (0.0, 2.5)] {
+        let p = case("fig04.json")
+            .params
+            .with("eps", eps)
+            .and_then(|p| p.with("omega", w))
+            .unwrap();
+        let f = GearSystem::new(&p).unwrap().max_frequency();
+        assert!(f >= (1.0 + eps).sqrt() - 1e-15, "eps {eps}: {f}");
+        assert!(f >= w, "W {w}: {f}");
+    }
+    for eps in [0.0, 0.2] {
+        let p = case("fig11.json").params.with("eps", eps).unwrap();
+        let sys = GearSystem::new(&p).unwrap();
+        let top = sys.natural_frequencies().into_iter().fold(0.0, f64::max);
+        let f = sys.max_frequency();
+        assert!(top > 1.0 && f >= top, "eps {eps}: {f} < {top}");
+    }
+}

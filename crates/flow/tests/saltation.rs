@@ -1,0 +1,143 @@
+//! The saltation matrix where the vector field jumps: a dead-zone oscillator whose
+//! dashpot acts only in contact, `x'' + 2 zeta_c s(x) x' + g(x) = 0`. Its monodromy
+//! against central differences of the engine's own period map (which carry no
+//! saltation term), and its determinant against Liouville's formula with the
+//! saltations' determinants (1 here: the clearance coordinate's velocity is continuous):
+//! `det M = exp(-2 zeta_c * time in contact)`.
+
+use geardyn_flow::{state_of, Clearance, Engine, FlowOptions, PwlSystem, Record, Region, FREE};
+use nalgebra::{DMatrix, DVector, Matrix2};
+use std::f64::consts::PI;
+
+struct ContactDashpot {
+    zeta_c: f64,
+    force: f64,
+    clearances: Vec<Clearance>,
+}
+
+impl PwlSystem for ContactDashpot {
+    fn dim(&self) -> usize {
+        3
+    }
+    fn n_phys(&self) -> usize {
+        2
+    }
+    fn period(&self) -> f64 {
+        2.0 * PI
+    }
+    fn clearances(&self) -> &[Clearance] {
+        &self.clearances
+    }
+    fn matrix(&self, region: Region, _t: f64, a: &mut DMatrix<f64>) {
+        a.fill(0.0);
+        a[(0, 1)] = 1.0;
+        a[(1, 2)] = self.force;
+        let s = state_of(region, 0);
+        if s != FREE {
+            a[(1, 0)] = -1.0;
+            a[(1, 1)] = -2.0 * self.zeta_c;
+            a[(1, 2)] += self.clearances[0].half_gap * f64::from(s);
+        }
+    }
+    fn set_aux(&self, _t: f64, z: &mut DVector<f64>) {
+        z[2] = 1.0;
+    }
+    fn max_frequency(&self) -> f64 {
+        1.0
+    }
+    fn is_time_invariant(&self) -> bool {
+        true
+    }
+}
+
+/// The state after one period from `x0` and, when asked, the monodromy's physical
+/// block and the crossings.
+fn period_map(
+    engine: &mut Engine<'_, ContactDashpot>,
+    x0: [f64; 2],
+) -> ([f64; 2], DMatrix<f64>, Vec<geardyn_flow::Crossing>) {
+    let rec = Record {
+        segments: false,
+        monodromy: true,
+    };
+    let mut st = engine.state(&x0, 0).unwrap();
+    let adv = engine.advance(&mut st, 1, rec).unwrap();
+    let m = adv.monodromy.unwrap().view((0, 0), (2, 2)).into_owned();
+    ([st.z[0], st.z[1]], m, adv.crossings)
+}
+
+#[test]
+fn a_jumping_vector_field_gets_the_saltation_the_period_map_has() {
+    // without a force the contact lasts pi / wd whatever the entry velocity and the two
+    // saltations cancel; the preload (force 0.3) makes the contact time depend on the
+    // state, so the saltations matter
+    for force in [0.0, 0.3] {
+        let sys = ContactDashpot {
+            zeta_c: 0.1,
+            force,
+            clearances: vec![Clearance::symmetric(0, 1.0)],
+        };
+        let mut engine = Engine::new(&sys, FlowOptions::default()).unwrap();
+        let x0 = [0.0, 0.5];
+        let (_, m, c) = period_map(&mut engine, x0);
+        if force == 0.0 {
+            // free flight to x = 1 (t = 2), a damped half oscillation, release
+            let wd = (1.0 - 0.01f64).sqrt();
+            assert_eq!(c.len(), 2, "{c:?}");
+            assert!((c[0].t - 2.0).abs() < 1e-12, "{c:?}");
+            assert!((c[1].t - (2.0 + PI / wd)).abs() < 1e-11, "{c:?}");
+        }
+        assert!(c.len() >= 2, "{c:?}");
+        // the regions' pieces in time order: (contact?, duration)
+        let mut pieces = Vec::new();
+        let (mut t, mut inside) = (0.0, false);
+        for x in &c {
+            pieces.push((inside, x.t - t));
+            (t, inside) = (x.t, x.to != FREE);
+        }
+        pieces.push((inside, 2.0 * PI - t));
+        // Liouville: only the contact phase contracts volume (the saltations have
+        // determinant 1: the clearance coordinate's velocity is continuous)
+        let contact: f64 = pieces.iter().filter(|p| p.0).map(|p| p.1).sum();
+        let det = (-2.0 * sys.zeta_c * contact).exp();
+        assert!(
+            (m.determinant() - det).abs() < 1e-12,
+            "{} vs {det}",
+            m.determinant()
+        );
+        // central differences of the period map
+        let h = 1e-6;
+        let mut fd = DMatrix::zeros(2, 2);
+        for j in 0..2 {
+            let (mut up, mut down) = (x0, x0);
+            up[j] += h;
+            down[j] -= h;
+            let (up, down) = (
+                period_map(&mut engine, up).0,
+                period_map(&mut engine, down).0,
+            );
+            for i in 0..2 {
+                fd[(i, j)] = (up[i] - down[i]) / (2.0 * h);
+            }
+        }
+        let err = (&m - &fd).amax();
+        assert!(
+            err < 1e-7,
+            "force {force}: monodromy {m} vs finite differences {fd}: {err:e}"
+        );
+        // the product of the pieces' exponentials alone (no saltation)
+        let free = Matrix2::new(0.0, 1.0, 0.0, 0.0);
+        let inner = Matrix2::new(0.0, 1.0, -1.0, -2.0 * sys.zeta_c);
+        let bare = pieces
+            .iter()
+            .fold(Matrix2::identity(), |acc, &(inside, tau)| {
+                (if inside { inner } else { free } * tau).exp() * acc
+            });
+        let bare_err = (bare - Matrix2::from_iterator(fd.iter().copied())).amax();
+        if force == 0.0 {
+            assert!(bare_err < 1e-7, "the saltations cancel: {bare_err:e}");
+        } else {
+            assert!(bare_err > 1e-2, "the saltations matter: {bare_err:e}");
+        }
+    }
+}
