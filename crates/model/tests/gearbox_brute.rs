@@ -157,7 +157,8 @@ fn the_reference_converges_at_its_step() {
 fn every_element_at_once_matches_the_reference() {
     // a full mass matrix, a clearance element on a DOF that a mesh coordinate shares,
     // two varying meshes (one stepped, at 3/2 W) with asymmetric backlash, TE with
-    // phases, load harmonics, a constant damping matrix, eq. (12) damping
+    // phases, three load harmonics (the first two at the TE's frequencies, sharing their
+    // oscillators), a constant damping matrix, eq. (12) damping
     let v = serde_json::json!({
         "omega": 0.8,
         "dofs": ["th_p", "th_i", "th_g", "y_p"],
@@ -179,7 +180,8 @@ fn every_element_at_once_matches_the_reference() {
         "clearances": [
             {"coordinate": {"y_p": 1.0}, "stiffness": 2.0, "damping": 0.02, "gap": {"upper": 0.2, "lower": 0.1}}
         ],
-        "loads": {"th_p": {"constant": 0.1, "harmonics": [{"amplitude": 0.02, "phase": 0.5}]},
+        "loads": {"th_p": {"constant": 0.1, "harmonics": [{"amplitude": 0.02, "phase": 0.5},
+                                                          {"amplitude": 0.015}, {"amplitude": 0.01, "phase": 1.2}]},
                   "y_p": {"constant": -0.05}}
     });
     let g = Gearbox::from_value(&v).unwrap();

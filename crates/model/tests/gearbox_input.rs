@@ -482,35 +482,36 @@ fn a_te_table_is_refused_with_the_reason() {
 
 #[test]
 fn meshes_with_backlash_and_gapped_clearances_count_together_towards_the_limit() {
-    // the base has two meshes with backlash and one clearance: 3 gaps; the engine takes 8
-    let with = |extra: usize, mesh_backlash: Option<f64>| {
-        let mut v = base();
-        for _ in 0..extra {
-            v["clearances"]
-                .as_array_mut()
-                .unwrap()
-                .push(json!({"coordinate": {"y_p": 1.0}, "stiffness": 2.0, "gap": 0.2}));
-        }
-        if let Some(b) = mesh_backlash {
-            v["meshes"][0]["backlash"] = json!(b);
-            v["meshes"][1]["backlash"] = json!(b);
-        }
-        v
+    // 12 DOFs on springs; two meshes (d0 - d1, d1 - d2) and `k` clearances on d3, d4, ...:
+    // every coordinate independent. The engine takes 8 gaps (meshes with backlash and
+    // clearances with a gap, counted together)
+    let case = |k: usize, backlash: f64| {
+        let dofs: Vec<String> = (0..12).map(|i| format!("d{i}")).collect();
+        let springs: Vec<Value> = dofs
+            .iter()
+            .map(|d| json!({"coordinate": {d.as_str(): 1.0}, "stiffness": 1.0}))
+            .collect();
+        let clearances: Vec<Value> = (0..k)
+            .map(|i| json!({"coordinate": {format!("d{}", 3 + i): 1.0}, "stiffness": 2.0, "gap": 0.2}))
+            .collect();
+        json!({
+            "omega": 1.0,
+            "dofs": dofs,
+            "mass": vec![1.0; 12],
+            "springs": springs,
+            "meshes": [
+                {"coordinate": {"d0": 1.0, "d1": -1.0}, "stiffness": 1.0, "backlash": backlash},
+                {"coordinate": {"d1": 1.0, "d2": -1.0}, "stiffness": 1.0, "backlash": backlash}
+            ],
+            "clearances": clearances
+        })
     };
-    assert!(
-        parse(&with(5, None)).is_ok(),
-        "2 meshes + 6 clearances = 8 gaps"
-    );
-    let e = parse(&with(6, None)).expect_err("2 meshes + 7 clearances = 9 gaps");
+    parse(&case(6, 1.0)).expect("2 meshes + 6 clearances = 8 gaps");
+    let e = parse(&case(7, 1.0)).expect_err("2 meshes + 7 clearances = 9 gaps");
     assert!(e.is_bad_input(), "{e}");
     assert!(e.to_string().contains("9 clearances"), "{e}");
     // a mesh without backlash has no gap: 8 clearances alone are allowed, 9 are not
-    assert!(
-        parse(&with(7, Some(0.0))).is_ok(),
-        "8 clearances, no backlash"
-    );
-    assert!(
-        parse(&with(8, Some(0.0))).is_err(),
-        "9 clearances, no backlash"
-    );
+    parse(&case(8, 0.0)).expect("8 clearances, no backlash");
+    let e = parse(&case(9, 0.0)).expect_err("9 clearances, no backlash");
+    assert!(e.to_string().contains("9 clearances"), "{e}");
 }
