@@ -121,3 +121,33 @@ fn physical_stiffness_harmonics_give_eps_and_its_ratios() {
         other => panic!("expected an invalid k_ha, got {other:?}"),
     }
 }
+
+#[test]
+fn physical_inertias_diameters_and_stiffness_must_be_finite_and_positive() {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../data/experiments/kubo.json"
+    );
+    let case = PhysicalCase::load(path).expect("kubo case");
+    case.validate().expect("the shipped case is valid");
+    type Field = fn(&mut PhysicalCase) -> &mut Printed;
+    let fields: [(&str, Field); 5] = [
+        ("i_g1", |c| &mut c.i_g1),
+        ("i_g2", |c| &mut c.i_g2),
+        ("d_g1", |c| &mut c.d_g1),
+        ("d_g2", |c| &mut c.d_g2),
+        ("k_hm", |c| &mut c.k_hm),
+    ];
+    for (name, field) in fields {
+        for bad in [-1.0, 0.0, f64::INFINITY, f64::NAN] {
+            let mut c = case.clone();
+            *field(&mut c) = Printed::exact(bad);
+            match c.validate() {
+                Err(ModelError::InvalidField { field, .. }) => {
+                    assert_eq!(field, name, "{name} = {bad}")
+                }
+                other => panic!("{name} = {bad}: {other:?}"),
+            }
+        }
+    }
+}
