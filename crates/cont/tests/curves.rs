@@ -183,3 +183,62 @@ fn grazing_test_function_gradient_and_curve_in_closed_form() {
     }
     assert_eq!(c.ends, [CurveEnd::Boundary, CurveEnd::Boundary]);
 }
+
+/// `phi(x; a, b) = x + x^2 + a^2 + b^2 - 1`: fixed points `x^2 = 1 - a^2 - b^2`, the
+/// fold (`phi_x = 1 + 2 x = 1`) at `x = 0` on the unit circle `a^2 + b^2 = 1`.
+struct Circle;
+
+impl PlaneProblem for Circle {
+    fn dim(&self) -> usize {
+        1
+    }
+    fn adapt(&mut self, _: [f64; 2]) -> Result<(), ContError> {
+        Ok(())
+    }
+    fn propagate_states(
+        &self,
+        [a, b]: [f64; 2],
+        xs: &[DVector<f64>],
+        monodromy: bool,
+    ) -> Result<Vec<(DVector<f64>, Option<DMatrix<f64>>)>, ContError> {
+        Ok(xs
+            .iter()
+            .map(|x| {
+                let v = x[0];
+                let m = monodromy.then(|| DMatrix::from_element(1, 1, 1.0 + 2.0 * v));
+                (DVector::from_element(1, v + v * v + a * a + b * b - 1.0), m)
+            })
+            .collect())
+    }
+    fn margins(&self, _: &DVector<f64>) -> Result<Vec<f64>, ContError> {
+        Ok(Vec::new())
+    }
+}
+
+#[test]
+fn a_fold_curve_that_is_a_circle_closes() {
+    let u0 = DVector::from_vec(vec![0.01, 0.99, 0.1]);
+    let rect = [(-2.0, 2.0), (-2.0, 2.0)];
+    let opts = TraceOptions::default();
+    let run = trace_curve::<(), _>(Circle, CurveKind::Fold, None, &u0, rect, &[], &opts);
+    let c = run.outcome.expect("traced").curve;
+    assert_eq!(
+        c.ends,
+        [CurveEnd::Closed, CurveEnd::Closed],
+        "{} points",
+        c.points.len()
+    );
+    for (p, x) in c.points.iter().zip(&c.states) {
+        assert!((p[0].hypot(p[1]) - 1.0).abs() < 1e-10, "{p:?}");
+        assert!(x[0].abs() < 1e-10, "x = {}", x[0]);
+    }
+    // once round: the polar angle covers the circle, the first point repeated last
+    assert_eq!(c.points.first(), c.points.last());
+    let mut angles: Vec<f64> = c.points.iter().map(|p| p[1].atan2(p[0])).collect();
+    angles.sort_by(f64::total_cmp);
+    let gap = angles.windows(2).map(|w| w[1] - w[0]).fold(
+        angles[0] + 2.0 * std::f64::consts::PI - angles[angles.len() - 1],
+        f64::max,
+    );
+    assert!(gap < 0.5, "a gap of {gap} rad in the circle");
+}

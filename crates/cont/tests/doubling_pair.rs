@@ -137,6 +137,22 @@ fn a_pair_of_grazings_inside_one_step_is_found() {
             .map(|s| s.point.param)
             .collect();
         got.sort_by(f64::total_cmp);
+        // a straight branch (x* = 2): only the dip cuts are rejected trials, and the
+        // arclength of each point is the distance along it, to the end point at `to`
+        assert!(br.stats.dips >= 1, "{:?}", br.stats);
+        assert_eq!(br.stats.rejected, br.stats.dips, "{:?}", br.stats);
+        let last = br.points.last().unwrap();
+        assert_eq!(last.param, to);
+        for w in br.points.windows(2) {
+            let ds = w[1].s - w[0].s;
+            let dist = (w[1].param - w[0].param).hypot(w[1].x[0] - w[0].x[0]);
+            assert!(
+                (ds - dist).abs() <= 1e-9 * (1.0 + dist),
+                "{} -> {}: s {ds} vs {dist}",
+                w[0].param,
+                w[1].param
+            );
+        }
         let want = [r0 - delta.sqrt(), r0 + delta.sqrt()];
         assert_eq!(
             got.len(),
@@ -148,4 +164,32 @@ fn a_pair_of_grazings_inside_one_step_is_found() {
             assert!((g - w).abs() <= 1e-9, "{from} -> {to}: {g} vs {w}");
         }
     }
+}
+
+#[test]
+fn stops_are_equal_exactly_when_every_field_is() {
+    let reduced = |period, defect, last_param| Stop::PeriodReduced {
+        period,
+        defect,
+        last_param,
+    };
+    let base = reduced(1, 1e-9, 0.5);
+    assert_eq!(base, reduced(1, 1e-9, 0.5));
+    for other in [
+        reduced(2, 1e-9, 0.5),
+        reduced(1, 2e-9, 0.5),
+        reduced(1, 1e-9, 0.6),
+    ] {
+        assert_ne!(base, other);
+        assert_ne!(other, base);
+    }
+    let unbounded = |norm, last_param| Stop::Unbounded { norm, last_param };
+    assert_eq!(unbounded(40.0, 0.9), unbounded(40.0, 0.9));
+    assert_ne!(unbounded(40.0, 0.9), unbounded(41.0, 0.9));
+    assert_ne!(unbounded(40.0, 0.9), unbounded(40.0, 0.8));
+    let closed = |last_param| Stop::Closed { last_param };
+    assert_eq!(closed(0.3), closed(0.3));
+    assert_ne!(closed(0.3), closed(0.4));
+    assert_ne!(Stop::Completed, Stop::MaxSteps);
+    assert_ne!(closed(0.5), reduced(1, 0.0, 0.5));
 }

@@ -132,6 +132,10 @@ mod tests {
         let g = |s: f64| (s - 1.0).powi(2) - 0.01;
         let h = dip((0.0, g(0.0)), (0.5, g(0.5)), (1.6, g(1.6))).unwrap();
         assert!((h - 0.5).abs() < 1e-12, "{h}");
+        // both ends barely above zero, the dip far below it (|q| = 0.01 > half of
+        // min(g_a, g_b) = 0.0048): deep because of its sign alone
+        let h = dip((0.5, g(0.5)), (0.85, g(0.85)), (1.14, g(1.14))).unwrap();
+        assert!((h - 0.15).abs() < 1e-12, "{h}");
         // the same samples shifted up: a dip that stays far from zero is left alone
         let far = |s: f64| (s - 1.0).powi(2) + 1.0;
         assert_eq!(dip((0.0, far(0.0)), (0.5, far(0.5)), (1.6, far(1.6))), None);
