@@ -1,0 +1,88 @@
+//! Convergence order of the Magnus cell propagators on a damped Mathieu equation,
+//! `x'' + 0.1 x' + (1 + 0.3 cos W t) x = 0` (no clearance): at fixed cell counts the
+//! error against a much finer order-6 run falls by 2^4 (order 4) and 2^6 (order 6)
+//! per halving of the cells.
+
+use geardyn_flow::{Clearance, Engine, FlowOptions, MagnusOrder, PwlSystem, Region};
+use nalgebra::{DMatrix, DVector};
+use std::f64::consts::PI;
+
+const W: f64 = 1.7;
+
+struct Mathieu;
+
+impl PwlSystem for Mathieu {
+    fn dim(&self) -> usize {
+        3
+    }
+    fn n_phys(&self) -> usize {
+        2
+    }
+    fn period(&self) -> f64 {
+        2.0 * PI / W
+    }
+    fn clearances(&self) -> &[Clearance] {
+        &[]
+    }
+    fn matrix(&self, _: Region, t: f64, a: &mut DMatrix<f64>) {
+        a.fill(0.0);
+        a[(0, 1)] = 1.0;
+        a[(1, 0)] = -(1.0 + 0.3 * (W * t).cos());
+        a[(1, 1)] = -0.1;
+    }
+    fn set_aux(&self, _: f64, z: &mut DVector<f64>) {
+        z[2] = 1.0;
+    }
+    fn max_frequency(&self) -> f64 {
+        1.3f64.sqrt().max(W)
+    }
+    fn is_time_invariant(&self) -> bool {
+        false
+    }
+}
+
+/// The one-period propagator from `cells` fixed cells.
+fn period_map(order: MagnusOrder, cells: usize) -> DMatrix<f64> {
+    let opts = FlowOptions {
+        order,
+        cells: Some(cells),
+        ..FlowOptions::default()
+    };
+    let mut e = Engine::new(&Mathieu, opts).unwrap();
+    e.cell_propagators(0)
+        .unwrap()
+        .iter()
+        .fold(DMatrix::identity(3, 3), |acc, p| p * acc)
+}
+
+#[test]
+fn magnus_four_and_six_converge_at_their_orders() {
+    let reference = period_map(MagnusOrder::Six, 4096);
+    // Liouville: det = exp(-0.1 T) (the constant's row is zero: take the physical block)
+    let det = reference.view((0, 0), (2, 2)).determinant();
+    assert!(
+        (det - (-0.1 * Mathieu.period()).exp()).abs() < 1e-13,
+        "{det}"
+    );
+    for (order, cells, expect) in [
+        (MagnusOrder::Four, [8, 16, 32, 64], 16.0),
+        (MagnusOrder::Six, [4, 8, 16, 32], 64.0),
+    ] {
+        let errs: Vec<f64> = cells
+            .iter()
+            .map(|&n| (period_map(order, n) - &reference).amax())
+            .collect();
+        assert!(
+            errs[errs.len() - 1] > 1e-12,
+            "{order:?}: {errs:?} too small to measure"
+        );
+        // the last two ratios in the asymptotic range, within 15 %
+        for w in errs[1..].windows(2) {
+            let r = w[0] / w[1];
+            assert!(
+                (r / expect - 1.0).abs() < 0.15,
+                "{order:?}: errors {errs:?}, ratio {r} (expected {expect})"
+            );
+        }
+    }
+}
