@@ -250,3 +250,109 @@ fn the_series_of_a_segment_matches_a_magnus_step_per_point() {
         "series path {na} in-cell evaluations, Magnus path {nb}"
     );
 }
+
+/// Two uncoupled undamped oscillators, `x1'' + x1 = 0`, `x2'' + 4 x2 = 4`, augmented
+/// `[x1, x2, v1, v2, 1]`: the extremes of the second coordinate come from its own
+/// velocity's zeros, between the segments' ends (both of them at `x2 > 0`).
+struct TwoOscillators;
+
+impl PwlSystem for TwoOscillators {
+    fn dim(&self) -> usize {
+        5
+    }
+    fn n_phys(&self) -> usize {
+        4
+    }
+    fn period(&self) -> f64 {
+        2.0 * PI
+    }
+    fn clearances(&self) -> &[Clearance] {
+        &[]
+    }
+    fn matrix(&self, _: Region, _: f64, a: &mut DMatrix<f64>) {
+        a.fill(0.0);
+        a[(0, 2)] = 1.0;
+        a[(1, 3)] = 1.0;
+        a[(2, 0)] = -1.0;
+        a[(3, 1)] = -4.0;
+        a[(3, 4)] = 4.0;
+    }
+    fn set_aux(&self, _: f64, z: &mut DVector<f64>) {
+        z[4] = 1.0;
+    }
+    fn max_frequency(&self) -> f64 {
+        2.0
+    }
+    fn is_time_invariant(&self) -> bool {
+        true
+    }
+}
+
+#[test]
+fn each_coordinate_has_the_extremes_and_means_of_its_own_motion() {
+    // x1 = 0.3 cos t, x2 = 1 + 0.7 cos(2 t + 0.4): extremes 0.3 (t = 0), -0.3 (t = pi),
+    // 1.7 (t = pi - 0.2), 0.3; means 0 and 1, mean squares 0.3^2 / 2 and 1 + 0.7^2 / 2
+    let (a1, a2, phi) = (0.3, 0.7, 0.4f64);
+    let mut engine = Engine::new(&TwoOscillators, FlowOptions::default()).unwrap();
+    let x0 = [a1, 1.0 + a2 * phi.cos(), 0.0, -2.0 * a2 * phi.sin()];
+    let mut st = engine.state(&x0, 0).unwrap();
+    let rec = Record {
+        segments: true,
+        monodromy: false,
+    };
+    let adv = engine.advance(&mut st, 1, rec).unwrap();
+    let (stats, _) = coordinate_stats(&mut engine, &adv.segments, &[0, 1], None).unwrap();
+    let want = [
+        (a1, -a1, 0.0, a1 * a1 / 2.0),
+        (1.0 + a2, 1.0 - a2, 1.0, 1.0 + a2 * a2 / 2.0),
+    ];
+    for (s, (max, min, mean, ms)) in stats.iter().zip(want) {
+        assert!((s.max - max).abs() < 1e-12, "{s:?}: max {max}");
+        assert!((s.min - min).abs() < 1e-12, "{s:?}: min {min}");
+        assert!((s.mean - mean).abs() < 1e-12, "{s:?}: mean {mean}");
+        assert!(
+            (s.rms - ms.sqrt()).abs() < 1e-12,
+            "{s:?}: rms {}",
+            ms.sqrt()
+        );
+    }
+}
+
+#[test]
+fn samples_between_crossings_follow_the_closed_form() {
+    // the motion of the first test: free flight x = 0.5 t to t = 2, contact
+    // x = 1 + 0.5 sin(t - 2) to t = 2 + pi, free flight x = 1 - 0.5 (t - 2 - pi)
+    let sys = DeadZone {
+        k: 1.0,
+        zeta: 0.0,
+        f: 0.0,
+        period: 2.0 * PI,
+        clearances: vec![Clearance::symmetric(0, 1.0)],
+    };
+    let mut engine = Engine::new(&sys, FlowOptions::default()).unwrap();
+    let mut st = engine.state(&[0.0, 0.5], 0).unwrap();
+    let rec = Record {
+        segments: true,
+        monodromy: false,
+    };
+    let adv = engine.advance(&mut st, 1, rec).unwrap();
+    let x = |t: f64| {
+        if t <= 2.0 {
+            0.5 * t
+        } else if t <= 2.0 + PI {
+            1.0 + 0.5 * (t - 2.0).sin()
+        } else {
+            1.0 - 0.5 * (t - 2.0 - PI)
+        }
+    };
+    let times = [0.0, 0.7, 1.999, 2.0, 2.5, 3.9, 5.1, 5.5, 6.0, 2.0 * PI];
+    let z = geardyn_flow::measures::sample(&mut engine, &adv.segments, &times).unwrap();
+    for (t, z) in times.iter().zip(&z) {
+        assert!(
+            (z[0] - x(*t)).abs() < 1e-12,
+            "t = {t}: {} vs {}",
+            z[0],
+            x(*t)
+        );
+    }
+}
