@@ -20,6 +20,8 @@ struct Stepped {
     clearances: Vec<Clearance>,
     /// Declare the switch as a breakpoint (the engine's contract).
     declare: bool,
+    /// Declare the period's start too (it is one anyway: the breakpoints are cyclic).
+    declare_start: bool,
     /// Offer the affine split (the fixed-size kernel) or not (the general Magnus path).
     affine: bool,
 }
@@ -91,8 +93,10 @@ impl PwlSystem for Stepped {
         self.k1 == self.k2
     }
     fn breakpoints(&self) -> Vec<f64> {
-        if self.declare {
+        if self.declare && self.declare_start {
             vec![0.0, self.switch * self.period]
+        } else if self.declare {
+            vec![self.switch * self.period]
         } else {
             Vec::new()
         }
@@ -109,6 +113,7 @@ fn stepped(declare: bool, affine: bool) -> Stepped {
         period: 2.0 * std::f64::consts::PI / 1.3,
         clearances: Vec::new(),
         declare,
+        declare_start: true,
         affine,
     }
 }
@@ -137,6 +142,19 @@ fn a_stepped_stiffness_is_exact_when_its_switch_is_a_cell_boundary() {
         let sys = stepped(true, affine);
         let err = (monodromy(&sys) - exact(&sys)).amax();
         assert!(err < 1e-12, "affine {affine}: |engine - exact| = {err:e}");
+    }
+    // the start of the period need not be declared: the pieces are cyclic, so the
+    // switch alone makes the same two pieces
+    for affine in [true, false] {
+        let sys = Stepped {
+            declare_start: false,
+            ..stepped(true, affine)
+        };
+        let err = (monodromy(&sys) - exact(&sys)).amax();
+        assert!(
+            err < 1e-12,
+            "affine {affine}, switch only: |engine - exact| = {err:e}"
+        );
     }
     // the same system without its breakpoints: Magnus steps straddle the jump
     let undeclared = stepped(false, true);

@@ -104,3 +104,33 @@ fn at_rest_on_the_boundary_it_goes_where_the_force_pushes() {
         assert!((st.z[1] - v).abs() < 1e-12, "f = {f}: {} vs {v}", st.z[1]);
     }
 }
+
+#[test]
+fn a_state_on_a_boundary_is_in_the_region_its_velocity_enters() {
+    // on x = +-1: the side the velocity points to; at rest, the gap
+    let sys = DeadZone {
+        k: 1.0,
+        zeta: 0.0,
+        f: 0.0,
+        period: 1.0,
+        clearances: vec![Clearance::symmetric(0, 1.0)],
+    };
+    let engine = Engine::new(&sys, FlowOptions::default()).unwrap();
+    for (x, v, want) in [
+        (1.0, 0.1, DRIVE),
+        (1.0, 0.0, FREE),
+        (1.0, -0.1, FREE),
+        (-1.0, -0.1, BACK),
+        (-1.0, 0.0, FREE),
+        (-1.0, 0.1, FREE),
+        (1.5, -0.1, DRIVE),
+        (-1.5, 0.1, BACK),
+    ] {
+        let st = engine.state(&[x, v], 0).unwrap();
+        assert_eq!(
+            geardyn_flow::state_of(st.region, 0),
+            want,
+            "x = {x}, v = {v}"
+        );
+    }
+}
