@@ -86,3 +86,18 @@ fn magnus_four_and_six_converge_at_their_orders() {
         }
     }
 }
+
+#[test]
+fn each_cell_propagator_is_computed_once_and_counted() {
+    // time-varying: every one of the 48 cells has its own propagator, cached after use
+    let opts = FlowOptions {
+        cells: Some(48),
+        ..FlowOptions::default()
+    };
+    let mut e = Engine::new(&Mathieu, opts).unwrap();
+    let before = e.stats().propagators;
+    assert_eq!(e.cell_propagators(0).unwrap().len(), 48);
+    assert_eq!(e.stats().propagators - before, 48);
+    e.cell_propagators(0).unwrap();
+    assert_eq!(e.stats().propagators - before, 48, "the second call reuses the cache");
+}
