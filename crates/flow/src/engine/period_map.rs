@@ -305,3 +305,28 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
         Ok(proved)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::hermite_lowest;
+
+    /// End values and slopes of `d` on `[0, tau]`.
+    fn ends(d: impl Fn(f64) -> f64, v: impl Fn(f64) -> f64, tau: f64) -> ((f64, f64), (f64, f64)) {
+        ((d(0.0), d(tau)), (v(0.0), v(tau)))
+    }
+
+    #[test]
+    fn the_lowest_value_of_a_cubic_is_its_interior_minimum() {
+        // a cubic is its own Hermite interpolant: s^3 - s on [0, 1.5] has its minimum
+        // -2 / (3 sqrt 3) at s = 1 / sqrt 3
+        let (d, v) = ends(|s| s * s * s - s, |s| 3.0 * s * s - 1.0, 1.5);
+        let want = -2.0 / (3.0 * 3f64.sqrt());
+        assert!((hermite_lowest(1.5, d, v) - want).abs() < 1e-14);
+        // a parabola dipping below zero inside [0, 0.8]: (s - 0.4)^2 - 0.01
+        let (d, v) = ends(|s| (s - 0.4).powi(2) - 0.01, |s| 2.0 * (s - 0.4), 0.8);
+        assert!((hermite_lowest(0.8, d, v) + 0.01).abs() < 1e-14);
+        // monotone: the lower end
+        let (d, v) = ends(|s| 2.0 - s * s, |s| -2.0 * s, 1.2);
+        assert!((hermite_lowest(1.2, d, v) - (2.0 - 1.44)).abs() < 1e-14);
+    }
+}
