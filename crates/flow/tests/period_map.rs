@@ -1,0 +1,145 @@
+//! The period-map fast path (a period proved crossing-free is one mat-vec) on a
+//! dead-zone oscillator in contact, forced near resonance from rest: its beat grows
+//! until the motion leaves contact after many clean periods. The first crossing time
+//! against the closed-form motion in contact (the fast path must neither miss nor move
+//! it), the path used before it.
+
+use geardyn_flow::{state_of, Clearance, Engine, FlowOptions, PwlSystem, Record, Region, FREE};
+use nalgebra::{Complex, DMatrix, DVector};
+use std::f64::consts::PI;
+
+const ZETA: f64 = 0.002;
+const F0: f64 = 0.5;
+const F: f64 = 0.015;
+const W: f64 = 0.98;
+
+/// `x'' + 2 zeta x' + g(x) = F0 + F cos(W t)`, `g` the dead zone of half gap 1;
+/// state `[x, v, 1, cos W t, sin W t]`.
+struct ForcedDeadZone {
+    clearances: Vec<Clearance>,
+}
+
+impl PwlSystem for ForcedDeadZone {
+    fn dim(&self) -> usize {
+        5
+    }
+    fn n_phys(&self) -> usize {
+        2
+    }
+    fn period(&self) -> f64 {
+        2.0 * PI / W
+    }
+    fn clearances(&self) -> &[Clearance] {
+        &self.clearances
+    }
+    fn matrix(&self, region: Region, _: f64, a: &mut DMatrix<f64>) {
+        a.fill(0.0);
+        a[(0, 1)] = 1.0;
+        a[(1, 1)] = -2.0 * ZETA;
+        a[(1, 2)] = F0;
+        a[(1, 3)] = F;
+        a[(3, 4)] = -W;
+        a[(4, 3)] = W;
+        let s = state_of(region, 0);
+        if s != FREE {
+            a[(1, 0)] = -1.0;
+            a[(1, 2)] += f64::from(s);
+        }
+    }
+    fn set_aux(&self, t: f64, z: &mut DVector<f64>) {
+        z[2] = 1.0;
+        z[3] = (W * t).cos();
+        z[4] = (W * t).sin();
+    }
+    fn max_frequency(&self) -> f64 {
+        1.0
+    }
+    fn is_time_invariant(&self) -> bool {
+        true
+    }
+}
+
+/// The motion in contact from rest at the static deflection `x = 1 + F0`:
+/// `x = 1 + F0 + Re(H e^{i W t}) + e^{-zeta t} (a cos wd t + b sin wd t)`.
+fn in_contact(t: f64) -> f64 {
+    let h = Complex::new(F, 0.0) / Complex::new(1.0 - W * W, 2.0 * ZETA * W);
+    let wd = (1.0 - ZETA * ZETA).sqrt();
+    // x(0) = 1 + F0, x'(0) = 0
+    let a = -h.re;
+    let b = (-(h * Complex::new(0.0, W)).re + ZETA * a) / wd;
+    1.0 + F0
+        + (h * Complex::new(0.0, W * t).exp()).re
+        + (-ZETA * t).exp() * (a * (wd * t).cos() + b * (wd * t).sin())
+}
+
+/// Short cells: the bound's cell margin grows as `tau^4` (the load row makes the matrix
+/// bound 2.5), and at the default 24 cells it exceeds the distance to the boundary.
+fn opts() -> FlowOptions {
+    FlowOptions {
+        cells: Some(128),
+        ..FlowOptions::default()
+    }
+}
+
+#[test]
+fn the_first_release_after_clean_periods_is_the_closed_forms() {
+    // the closed form's first return to x = 1: scan, then bisect
+    let mut t = 0.0;
+    while in_contact(t + 0.01) > 1.0 {
+        t += 0.01;
+    }
+    let (mut lo, mut hi) = (t, t + 0.01);
+    for _ in 0..80 {
+        let mid = 0.5 * (lo + hi);
+        if in_contact(mid) > 1.0 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    let release = 0.5 * (lo + hi);
+    let period = 2.0 * PI / W;
+    assert!(
+        release > 10.0 * period,
+        "the beat takes {} periods",
+        release / period
+    );
+    let sys = ForcedDeadZone {
+        clearances: vec![Clearance::symmetric(0, 1.0)],
+    };
+    let mut engine = Engine::new(&sys, opts()).unwrap();
+    let mut st = engine.state(&[1.0 + F0, 0.0], 0).unwrap();
+    let mut first = None;
+    let mut mapped_before = 0;
+    for _ in 0..200 {
+        let mapped = engine.mapped_periods();
+        let adv = engine.advance(&mut st, 1, Record::default()).unwrap();
+        if let Some(c) = adv.crossings.first() {
+            first = Some(c.t);
+            mapped_before = mapped;
+            break;
+        }
+        // the map is built only after two clean periods (an impacting march never pays
+        // for it)
+        if st.period_index <= 2 {
+            assert_eq!(engine.mapped_periods(), 0, "period {}", st.period_index);
+        }
+        // in contact the state is the closed form's at the section
+        let t = st.period_index as f64 * period;
+        assert!(
+            (st.z[0] - in_contact(t)).abs() < 1e-10,
+            "t = {t}: {} vs {}",
+            st.z[0],
+            in_contact(t)
+        );
+    }
+    let first = first.expect("the motion leaves contact");
+    assert!(
+        (first - release).abs() < 1e-9,
+        "first crossing at {first}, closed form {release}"
+    );
+    assert!(
+        mapped_before > 0,
+        "no period was marched by the map before the release"
+    );
+}
