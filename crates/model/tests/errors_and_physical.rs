@@ -151,3 +151,73 @@ fn physical_inertias_diameters_and_stiffness_must_be_finite_and_positive() {
         }
     }
 }
+
+fn experiment(name: &str) -> PhysicalCase {
+    let path = format!(
+        "{}/../../data/experiments/{name}.json",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    PhysicalCase::load(path).expect("shipped case")
+}
+
+#[test]
+fn the_conversion_is_eq_2_written_out() {
+    // Munro at design load: bearings with a preload and a clearance added, so every
+    // bearing quantity is exercised; eq. (2c) m_c1, omega_n = sqrt(k_hm / m_c1),
+    // fm = F_m / (k_hm b_c), fah = e / b_c, fb_i = F_bi / (m_gi b_c omega_n^2),
+    // bb_i = b_bi / b_c, kappa_i3 = m_c1 / m_gi, zeta_i3 = zeta33 m_c1 / m_gi
+    let mut case = experiment("munro-100");
+    let br = case.bearings.as_mut().expect("bearings");
+    br.f_b1 = Some(Printed::exact(120.0));
+    br.f_b2 = Some(Printed::exact(80.0));
+    br.b_b1 = Some(Printed::exact(2e-5));
+    br.b_b2 = Some(Printed::exact(3e-5));
+    let c = case.convert().unwrap();
+    let (i, d): (f64, f64) = (0.136, 0.2);
+    let m_c1 = 1.0 / (2.0 * d * d / (4.0 * i));
+    let k_hm = 3.44e8;
+    let omega_n = (k_hm / m_c1).sqrt();
+    let b_c = 0.00006;
+    let m_g = 31.1;
+    let want = [
+        ("m_c1", m_c1),
+        ("omega_n", omega_n),
+        ("b_c", b_c),
+        ("fm", 3782.0 / (k_hm * b_c)),
+        ("fah", 3.5e-7 / b_c),
+        ("fm/fah", (3782.0 / (k_hm * b_c)) / (3.5e-7 / b_c)),
+        ("b", 0.06e-3 / b_c),
+        ("kappa13", m_c1 / m_g),
+        ("zeta13", 0.015 * m_c1 / m_g),
+        ("fb1", 120.0 / (m_g * b_c * omega_n * omega_n)),
+        ("fb2", 80.0 / (m_g * b_c * omega_n * omega_n)),
+        ("bb1", 2e-5 / b_c),
+        ("bb2", 3e-5 / b_c),
+    ];
+    for (name, v) in want {
+        let got = c.value(name).unwrap_or_else(|| panic!("no {name}"));
+        assert!((got - v).abs() <= 1e-13 * v.abs(), "{name}: {got} vs {v}");
+    }
+    // rpm and Hz: mesh frequency = teeth rpm / 60 = W omega_n / 2 pi
+    for w in [0.3, 1.0, 1.7] {
+        let hz = w * omega_n / (2.0 * std::f64::consts::PI);
+        assert!((c.mesh_frequency_hz(w) - hz).abs() <= 1e-12 * hz);
+        let rpm = 60.0 * hz / 32.0;
+        assert!((c.speed_rpm(w) - rpm).abs() <= 1e-12 * rpm);
+        assert!((c.omega_from_rpm(rpm) - w).abs() <= 1e-13, "{w}");
+        assert!((c.omega_from_hz(hz) - w).abs() <= 1e-13, "{w}");
+    }
+}
+
+#[test]
+fn a_negative_backlash_is_refused_and_zero_is_allowed() {
+    let mut case = experiment("kubo");
+    case.b_h.value = Printed::exact(-1e-4);
+    match case.validate() {
+        Err(ModelError::InvalidField { field, .. }) => assert_eq!(field, "b_h.value"),
+        other => panic!("{other:?}"),
+    }
+    // no backlash with an explicit b_c is a valid case (a gear pair always in mesh)
+    case.b_h.value = Printed::exact(0.0);
+    case.validate().expect("b_h = 0 with b_c given");
+}

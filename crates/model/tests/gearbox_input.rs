@@ -57,6 +57,18 @@ fn the_base_case_is_valid() {
         ["th_p", "clearance1", "mesh2", "mesh1"]
     );
     assert_eq!(geardyn_flow::PwlSystem::clearances(&sys).len(), 3);
+    // a mesh without backlash has no clearance; one with a gap on one flank only has one
+    let mut v = base();
+    v["meshes"][0]["backlash"] = json!(0.0);
+    v["meshes"][1]["backlash"] = json!({"drive": 0.0, "coast": 0.0});
+    let sys = GearboxSystem::new(&parse(&v).unwrap()).unwrap();
+    assert_eq!(geardyn_flow::PwlSystem::clearances(&sys).len(), 1);
+    v["meshes"][1]["backlash"] = json!({"drive": 0.4, "coast": 0.0});
+    let sys = GearboxSystem::new(&parse(&v).unwrap()).unwrap();
+    assert_eq!(geardyn_flow::PwlSystem::clearances(&sys).len(), 2);
+    v["meshes"][1]["backlash"] = json!({"drive": 0.0, "coast": 0.4});
+    let sys = GearboxSystem::new(&parse(&v).unwrap()).unwrap();
+    assert_eq!(geardyn_flow::PwlSystem::clearances(&sys).len(), 2);
 }
 
 #[test]
@@ -514,4 +526,26 @@ fn meshes_with_backlash_and_gapped_clearances_count_together_towards_the_limit()
     parse(&case(8, 0.0)).expect("8 clearances, no backlash");
     let e = parse(&case(9, 0.0)).expect_err("9 clearances, no backlash");
     assert!(e.to_string().contains("9 clearances"), "{e}");
+}
+
+#[test]
+fn a_gearbox_written_out_reads_back_the_same() {
+    // backlash on one flank only survives the round trip; none is left out
+    let mut v = base();
+    v["meshes"][0]["backlash"] = json!(0.0);
+    v["meshes"][1]["backlash"] = json!({"drive": 0.4, "coast": 0.0});
+    let g = parse(&v).unwrap();
+    let text = serde_json::to_value(&g).unwrap();
+    assert!(
+        text["meshes"][0].get("backlash").is_none(),
+        "{}",
+        text["meshes"][0]
+    );
+    assert_eq!(
+        text["meshes"][1]["backlash"]["drive"],
+        json!(0.4),
+        "{}",
+        text["meshes"][1]
+    );
+    assert_eq!(parse(&text).unwrap(), g);
 }

@@ -103,6 +103,11 @@ fn case_files_are_read_with_care() {
     let extra = text.replacen('{', "{\"no_such_field\": 1,", 1);
     let e = Case::from_json(&extra).unwrap_err();
     assert!(e.to_string().contains("no_such_field"), "{e}");
+    // a value of the wrong type is named by its path in the file
+    let bad = text.replacen("\"zeta\": 0.05", "\"zeta\": \"x\"", 1);
+    assert_ne!(bad, text);
+    let e = Case::from_json(&bad).unwrap_err().to_string();
+    assert!(e.contains("field `params.mesh.zeta`"), "{e}");
 }
 
 /// `affine_coefficient_taylor` is the Taylor series of `kappa` (two stiffness
@@ -165,5 +170,26 @@ fn max_frequency_bounds_the_stiffest_free_motion_and_the_forcing() {
         let top = sys.natural_frequencies().into_iter().fold(0.0, f64::max);
         let f = sys.max_frequency();
         assert!(top > 1.0 && f >= top, "eps {eps}: {f} < {top}");
+    }
+}
+
+#[test]
+fn the_system_runs_at_the_w_it_was_given_and_every_3dof_name_sets() {
+    for (name, w) in [("fig04.json", 0.83), ("fig11.json", 1.37)] {
+        let p = case(name).params.with("omega", w).unwrap();
+        let sys = GearSystem::new(&p).unwrap();
+        assert_eq!(sys.omega(), w, "{name}");
+        assert!((sys.period() - 2.0 * std::f64::consts::PI / w).abs() < 1e-15);
+    }
+    // every parameter name of the 3-DOF model sets the value it names
+    // (fat needs a nonzero omega_t)
+    let p = case("fig11.json").params.with("omega_t", 0.7).unwrap();
+    for name in [
+        "kappa11", "kappa22", "kappa13", "kappa23", "fb1", "fb2", "bb1", "bb2", "omega_t", "fat",
+    ] {
+        let q = p
+            .with(name, 0.123)
+            .unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert_eq!(q.get(name).unwrap(), 0.123, "{name}");
     }
 }
