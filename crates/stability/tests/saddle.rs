@@ -10,10 +10,12 @@ use geardyn_stability::{
 };
 use nalgebra::DMatrix;
 
-/// Half the grid step (10 points on [-1, 1]: the cell around 0 is [-h, h]).
+/// Half the grid step (10 points on [-1, 1] in x: the cell around 0 is [-h, h]; on
+/// [-0.4, 1.6] in y: the cell around 0.6 is [0.6 - h, 0.6 + h]).
 const H: f64 = 1.0 / 9.0;
+const CY: f64 = 0.6;
 const X0: f64 = 0.3 * H;
-const Y0: f64 = 0.3 * H;
+const Y0: f64 = CY + 0.3 * H;
 const C: f64 = 0.2 * H * H;
 
 struct Hyperbola;
@@ -43,15 +45,15 @@ impl LtvFamily for Hyperbola {
 
 #[test]
 fn curves_through_a_saddle_cell_stay_on_their_branch() {
-    // the corners of the cell [-h, h]^2 and its centre: the centre's value is negative
-    // as on the corners (h, -h) and (-h, h), so those connect through the cell
+    // the corners of the cell [-h, h] x [cy - h, cy + h] and its centre: the centre's
+    // value is negative as on the corners (h, cy - h) and (-h, cy + h), so those connect
+    // through the cell; points off the centre (an edge, a wrong average) do not decide so
     let g = |x: f64, y: f64| (x - X0) * (y - Y0) - C;
-    assert!(g(H, H) > 0.0 && g(-H, -H) > 0.0 && g(H, -H) < 0.0 && g(-H, H) < 0.0);
-    assert!(
-        g(0.0, 0.0) < 0.0 && g(-H, 0.0) > 0.0,
-        "the cell's centre decides"
-    );
-    let (x, y) = (Axis::new("x", -1.0, 1.0, 10), Axis::new("y", -1.0, 1.0, 10));
+    assert!(g(H, CY + H) > 0.0 && g(-H, CY - H) > 0.0);
+    assert!(g(H, CY - H) < 0.0 && g(-H, CY + H) < 0.0);
+    assert!(g(0.0, CY) < 0.0, "the cell's centre decides");
+    assert!(g(-H, CY) > 0.0 && g(0.0, CY - H) > 0.0);
+    let (x, y) = (Axis::new("x", -1.0, 1.0, 10), Axis::new("y", -0.4, 1.6, 10));
     let map = floquet_map(&Hyperbola, &x, &y, &MapOptions::default()).unwrap();
     let curves: Vec<_> = map
         .boundaries

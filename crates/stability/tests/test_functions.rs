@@ -59,3 +59,40 @@ fn the_excitation_period_is_two_pi_over_w() {
         assert!((ex.period() - 2.0 * PI / w).abs() <= 1e-15 * ex.period());
     }
 }
+
+#[test]
+fn mathieu_characteristic_values_match_the_tables() {
+    // Abramowitz & Stegun, Table 20.1 (8 decimals), at q = 5 and q = 25 (where the
+    // Hill matrices need about 30 terms)
+    use geardyn_stability::hill::{mathieu_a, mathieu_b};
+    for (q, a0, a1, b1, b2) in [
+        (5.0, -5.80004602, 1.85818754, -5.79008060, 2.09946045),
+        (25.0, -40.25677955, -21.31489969, -40.25677898, -21.31486062),
+    ] {
+        for (got, want, name) in [
+            (mathieu_a(0, q), a0, "a0"),
+            (mathieu_a(1, q), a1, "a1"),
+            (mathieu_b(1, q), b1, "b1"),
+            (mathieu_b(2, q), b2, "b2"),
+        ] {
+            assert!(
+                (got - want).abs() < 6e-9,
+                "{name}({q}) = {got}, table {want}"
+            );
+        }
+    }
+}
+
+#[test]
+fn the_stiffness_bounds_are_one_minus_and_plus_the_swing() {
+    let ex = Excitation {
+        omega: 1.0,
+        e: vec![0.2, -0.05, 0.01],
+        phases: vec![0.0, 1.0, 2.0],
+    };
+    let (lo, hi) = ex.kappa_bounds();
+    assert!(
+        (lo - 0.74).abs() < 1e-15 && (hi - 1.26).abs() < 1e-15,
+        "({lo}, {hi})"
+    );
+}
