@@ -253,6 +253,12 @@ pub struct JumpsArgs {
     /// More case files for the same table (with --markdown).
     #[arg(long = "and", value_name = "CASE")]
     pub more: Vec<std::path::PathBuf>,
+    /// Also the jumps onto and off the period-doubled branches: the cascade of `branch
+    /// --cascade N` (1 to 5; 1: the period-1 branch alone, as without the flag) over the
+    /// same W range and options; each jump gains its branch's `branch` index and
+    /// `period`. With --all-eps: a cascade per eps; not with --markdown.
+    #[arg(long, value_name = "N")]
+    pub cascade: Option<usize>,
 }
 
 /// `geardyn floquet-map`.

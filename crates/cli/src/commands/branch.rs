@@ -5,7 +5,8 @@ use crate::args::{BranchArgs, CommonArgs, ContArgs, JumpsArgs};
 use crate::error::{CliError, CliResult};
 use crate::output::{DefaultFormat, Emit, Schema};
 use geardyn_analysis::{
-    branch, branch_from_pd, cascade, jumps, BranchOptions, Jump, JumpKind, Jumps, MAX_CASCADE_DEPTH,
+    branch, branch_from_pd, cascade, jumps, BranchOptions, Cascade, CascadeJump, Jump, JumpKind,
+    MAX_CASCADE_DEPTH,
 };
 use geardyn_cont::Stop;
 use geardyn_model::{show, Case, Model};
@@ -232,6 +233,46 @@ pub(crate) fn run_branch(a: &BranchArgs) -> CliResult<()> {
     }
 }
 
+/// The checks of `--cascade N` (with `--period`; `from_pd`: `branch --from-pd` given).
+fn check_cascade(depth: usize, period: usize, from_pd: bool) -> CliResult<()> {
+    if depth == 0 || depth > MAX_CASCADE_DEPTH {
+        return Err(CliError::BadInput(format!(
+            "--cascade {depth}: must be between 1 and {MAX_CASCADE_DEPTH} (too deep: \
+             periods up to 16 times --period)"
+        )));
+    }
+    if from_pd {
+        return Err(CliError::BadInput(
+            "--cascade with --from-pd: the cascade switches at every period doubling itself; \
+             give one of them"
+                .into(),
+        ));
+    }
+    let top = period << (depth - 1);
+    if top > 16 {
+        return Err(CliError::BadInput(format!(
+            "--cascade {depth} with --period {period}: the deepest branches would have period \
+             {top} (at most 16)"
+        )));
+    }
+    Ok(())
+}
+
+/// The first branch of a cascade that ended early, or whose backward leg did: its index
+/// and why.
+fn cascade_incomplete(c: &Cascade, opts: &BranchOptions) -> Option<(usize, String)> {
+    c.branches.iter().find_map(|b| {
+        incomplete(&b.branch, opts)
+            .or_else(|| {
+                b.backward_status
+                    .as_ref()
+                    .and_then(leg_incomplete)
+                    .map(|r| format!("backward leg: {r}"))
+            })
+            .map(|r| (b.index, r))
+    })
+}
+
 /// `geardyn branch --cascade N`: the checks, the cascade, its document and picture.
 #[allow(clippy::too_many_arguments)]
 fn run_cascade(
@@ -244,27 +285,7 @@ fn run_cascade(
     mut opts: BranchOptions,
     depth: usize,
 ) -> CliResult<()> {
-    if depth == 0 || depth > MAX_CASCADE_DEPTH {
-        return Err(CliError::BadInput(format!(
-            "--cascade {depth}: must be between 1 and {MAX_CASCADE_DEPTH} (too deep: \
-             periods up to 16 times --period)"
-        )));
-    }
-    if a.from_pd.is_some() {
-        return Err(CliError::BadInput(
-            "--cascade with --from-pd: the cascade switches at every period doubling itself; \
-             give one of them"
-                .into(),
-        ));
-    }
-    let top = opts.period << (depth - 1);
-    if top > 16 {
-        return Err(CliError::BadInput(format!(
-            "--cascade {depth} with --period {}: the deepest branches would have period {top} \
-             (at most 16)",
-            opts.period
-        )));
-    }
+    check_cascade(depth, opts.period, a.from_pd.is_some())?;
     crate::render::check_picture(a.svg.as_deref(), a.png, a.common.out.as_deref(), &[])?;
     let (bar, observer) = watched(
         &format!(
@@ -277,17 +298,7 @@ fn run_cascade(
     let found = cascade(&case.params, &a.param, from, to, depth, &opts);
     done(bar);
     let c = found?;
-    // a branch that ended early, or a switched branch whose backward leg failed
-    let fail = c.branches.iter().find_map(|b| {
-        incomplete(&b.branch, &opts)
-            .or_else(|| {
-                b.backward_status
-                    .as_ref()
-                    .and_then(leg_incomplete)
-                    .map(|r| format!("backward leg: {r}"))
-            })
-            .map(|r| (b.index, r))
-    });
+    let fail = cascade_incomplete(&c, &opts);
     if let Some(path) = &a.svg {
         let fig = crate::render::cascade::figure(&c, &case.name);
         crate::render::write(&fig, path, a.png)?;
@@ -314,23 +325,53 @@ fn run_cascade(
     }
 }
 
+/// A jump of `geardyn jumps`: of the period-1 branch alone, or with `--cascade N` of a
+/// branch of the cascade (with its `branch` and `period`).
+#[derive(Serialize)]
+#[serde(untagged)]
+enum JumpRow {
+    Plain(Jump),
+    Cascade(CascadeJump),
+}
+
+impl JumpRow {
+    fn jump(&self) -> &Jump {
+        match self {
+            JumpRow::Plain(j) => j,
+            JumpRow::Cascade(c) => &c.jump,
+        }
+    }
+}
+
 #[derive(Serialize)]
 struct EpsJumps {
     /// The eps of the run (absent for a case without one, e.g. a gearbox of two meshes).
     #[serde(skip_serializing_if = "Option::is_none")]
     eps: Option<f64>,
+    jumps: Vec<JumpRow>,
+    from: f64,
+    to: f64,
+    /// Status of the first branch (the period-1 branch of `jumps`).
     #[serde(flatten)]
-    jumps: Jumps,
+    status: Stop,
+    /// Why the run exits 1 after writing the document.
+    #[serde(skip)]
+    fail: Option<String>,
 }
 
+/// The jumps of `case` for each eps (one run without `all_eps`); with a `depth` above 1
+/// those of every branch of the cascade to that depth.
 fn jumps_for(
     case: &Case,
     solver: &Solver,
     c: &ContArgs,
     all_eps: bool,
+    depth: Option<usize>,
 ) -> CliResult<Vec<EpsJumps>> {
     require_damping(case)?;
     let (from, to, opts) = cont_setup(case, solver, c, "omega")?;
+    // `--cascade 1` is the period-1 branch alone: the plain jumps
+    let depth = depth.filter(|&d| d > 1);
     // `None`: the case as it is (a case without eps, e.g. a gearbox of two meshes)
     let eps_values: Vec<Option<f64>> = match (&case.figure, all_eps) {
         (Some(f), true) => f.eps_values.iter().copied().map(Some).collect(),
@@ -355,12 +396,39 @@ fn jumps_for(
             String::new()
         };
         let at = eps.map_or_else(String::new, |e| format!(" at eps = {}", show(e)));
-        let (bar, observer) = watched(&format!("jumps: branch in omega{at}{of}"), "omega");
+        let what = match depth {
+            Some(d) => format!("jumps --cascade {d}: cascade in omega{at}{of}"),
+            None => format!("jumps: branch in omega{at}{of}"),
+        };
+        let (bar, observer) = watched(&what, "omega");
         let mut opts = opts.clone();
         opts.cont.observer = observer;
-        let found = jumps(&p, from, to, &opts);
+        let entry = match depth {
+            None => jumps(&p, from, to, &opts).map(|j| EpsJumps {
+                eps,
+                fail: failed(&j.status).map(|r| format!("jumps: {r}")),
+                jumps: j.jumps.into_iter().map(JumpRow::Plain).collect(),
+                from: j.from,
+                to: j.to,
+                status: j.status,
+            }),
+            Some(d) => cascade(&p, "omega", from, to, d, &opts).map(|c| {
+                let fail = cascade_incomplete(&c, &opts)
+                    .map(|(i, r)| format!("jumps --cascade{at}: branch {i}: {r}"));
+                let first = c.branches.into_iter().next().map(|b| b.branch.status);
+                EpsJumps {
+                    eps,
+                    fail,
+                    jumps: c.jumps.into_iter().map(JumpRow::Cascade).collect(),
+                    from: c.from,
+                    to: c.to,
+                    // a cascade always has its first branch
+                    status: first.unwrap_or(Stop::Completed),
+                }
+            }),
+        };
         done(bar);
-        out.push(EpsJumps { eps, jumps: found? });
+        out.push(entry?);
     }
     Ok(out)
 }
@@ -370,7 +438,12 @@ fn markdown(rows: &[(String, Vec<EpsJumps>)]) -> String {
     for (name, list) in rows {
         for ej in list {
             let cell = |kind: JumpKind| {
-                let js: Vec<_> = ej.jumps.jumps.iter().filter(|j| j.kind == kind).collect();
+                let js: Vec<_> = ej
+                    .jumps
+                    .iter()
+                    .map(JumpRow::jump)
+                    .filter(|j| j.kind == kind)
+                    .collect();
                 if js.is_empty() {
                     return ("none".to_string(), String::new());
                 }
@@ -393,7 +466,7 @@ fn markdown(rows: &[(String, Vec<EpsJumps>)]) -> String {
             };
             let (uw, up) = cell(JumpKind::UpSweep);
             let (dw, dp) = cell(JumpKind::DownSweep);
-            let status = match failed(&ej.jumps.status) {
+            let status = match failed(&ej.status) {
                 Some(r) => format!(" (branch failed: {r})"),
                 None => String::new(),
             };
@@ -419,6 +492,15 @@ pub(crate) fn run_jumps(a: &JumpsArgs) -> CliResult<()> {
             "--markdown with --format or --compact: choose one output format".into(),
         ));
     }
+    if let Some(depth) = a.cascade {
+        check_cascade(depth, a.cont.period, false)?;
+        if a.markdown && depth > 1 {
+            return Err(CliError::BadInput(format!(
+                "--markdown with --cascade {depth}: the Markdown table holds the period-1 \
+                 jumps only; --format table or csv lists the jumps of every branch"
+            )));
+        }
+    }
     let emit = Emit::of(&a.common, DefaultFormat::TableOnTerminal)?;
     let (case, solver, physical) = setup(&a.common, Some(&a.steady))?;
     if !a.more.is_empty() && !a.markdown {
@@ -428,7 +510,7 @@ pub(crate) fn run_jumps(a: &JumpsArgs) -> CliResult<()> {
     }
     let mut rows = vec![(
         case.name.clone(),
-        jumps_for(&case, &solver, &a.cont, a.all_eps)?,
+        jumps_for(&case, &solver, &a.cont, a.all_eps, a.cascade)?,
     )];
     for path in &a.more {
         let c = CommonArgs {
@@ -438,7 +520,7 @@ pub(crate) fn run_jumps(a: &JumpsArgs) -> CliResult<()> {
         let (case, solver, _) = setup(&c, Some(&a.steady))?;
         rows.push((
             case.name.clone(),
-            jumps_for(&case, &solver, &a.cont, a.all_eps)?,
+            jumps_for(&case, &solver, &a.cont, a.all_eps, a.cascade)?,
         ));
     }
     if a.markdown {
@@ -449,16 +531,16 @@ pub(crate) fn run_jumps(a: &JumpsArgs) -> CliResult<()> {
         };
     }
     let (_, list) = rows.remove(0);
-    let fail = list.iter().find_map(|e| failed(&e.jumps.status));
+    let fail = list.iter().find_map(|e| e.fail.clone());
     #[derive(Serialize)]
     struct Result {
-        jumps: Vec<Jump>,
+        jumps: Vec<JumpRow>,
         from: f64,
         to: f64,
         #[serde(skip_serializing_if = "Vec::is_empty")]
         by_eps: Vec<EpsJumps>,
     }
-    let (from, to) = (list[0].jumps.from, list[0].jumps.to);
+    let (from, to) = (list[0].from, list[0].to);
     let result = if a.all_eps {
         Result {
             jumps: Vec::new(),
@@ -470,7 +552,7 @@ pub(crate) fn run_jumps(a: &JumpsArgs) -> CliResult<()> {
         let mut list = list;
         let only = list.remove(0);
         Result {
-            jumps: only.jumps.jumps,
+            jumps: only.jumps,
             from,
             to,
             by_eps: Vec::new(),
@@ -491,7 +573,7 @@ pub(crate) fn run_jumps(a: &JumpsArgs) -> CliResult<()> {
     };
     emit.write(&doc)?;
     match fail {
-        Some(reason) => Err(CliError::SolverFailure(format!("jumps: {reason}"))),
+        Some(reason) => Err(CliError::SolverFailure(reason)),
         None => Ok(()),
     }
 }
