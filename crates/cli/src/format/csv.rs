@@ -266,7 +266,12 @@ pub(super) fn jumps(doc: &Value) -> Result<String, DocError> {
     let mut add = |eps: &Value, list: &[Value]| {
         for j in list {
             let mut cells = vec![cell("eps", eps)];
-            cells.extend(cells_of(j, &[]));
+            // a jump of `--cascade N`: its branch and period first
+            if j.get("branch").is_some() {
+                cells.push(cell("branch", &j["branch"]));
+                cells.push(cell("period", &j["period"]));
+            }
+            cells.extend(cells_of(j, &["branch", "period"]));
             rows.push(cells);
         }
     };

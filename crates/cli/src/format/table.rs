@@ -377,8 +377,22 @@ pub(super) fn cascade(doc: &Value) -> Result<String, DocError> {
 }
 
 pub(super) fn jumps(doc: &Value) -> Result<String, DocError> {
-    let mut t = Table::new(&[
-        "eps",
+    let by_eps = match doc.get("by_eps") {
+        Some(by_eps) => Some(by_eps.as_array().ok_or(DocError("by_eps"))?),
+        None => None,
+    };
+    // the jumps of `--cascade N` have their branch and period: two more columns
+    let cascade = match by_eps {
+        Some(list) => list
+            .iter()
+            .any(|e| e["jumps"].as_array().is_some_and(|js| has_branch(js))),
+        None => has_branch(items(doc, "jumps")?),
+    };
+    let mut head = vec!["eps"];
+    if cascade {
+        head.extend(["branch", "period"]);
+    }
+    head.extend([
         "jump",
         "W",
         "p_a before",
@@ -387,14 +401,23 @@ pub(super) fn jumps(doc: &Value) -> Result<String, DocError> {
         "period after",
         "contact",
     ]);
+    let mut t = Table::new(&head);
     let mut notes = String::new();
     let mut add = |eps: &Value, list: &[Value], status: Option<&Value>| {
         if list.is_empty() {
-            t.push(vec![plain(eps), "none".into()]);
+            let mut row = vec![plain(eps)];
+            if cascade {
+                row.extend([String::new(), String::new()]);
+            }
+            row.push("none".into());
+            t.push(row);
         }
         for j in list {
-            t.push(vec![
-                plain(eps),
+            let mut row = vec![plain(eps)];
+            if cascade {
+                row.extend([text(&j["branch"]), text(&j["period"])]);
+            }
+            row.extend([
                 text(&j["kind"]),
                 num(&j["omega"], 10),
                 num(&j["p_a_before"], 6),
@@ -403,14 +426,15 @@ pub(super) fn jumps(doc: &Value) -> Result<String, DocError> {
                 text(&j["period_after"]),
                 change(&j["contact_before"], &j["contact_after"]),
             ]);
+            t.push(row);
         }
         if let Some(e) = status.filter(|e| e["status"] != "completed") {
             let _ = writeln!(notes, "eps = {}: {}", plain(eps), stop(e));
         }
     };
-    match doc.get("by_eps") {
-        Some(by_eps) => {
-            for e in by_eps.as_array().ok_or(DocError("by_eps"))? {
+    match by_eps {
+        Some(list) => {
+            for e in list {
                 add(&e["eps"], items(e, "jumps")?, Some(e));
             }
         }
@@ -422,6 +446,11 @@ pub(super) fn jumps(doc: &Value) -> Result<String, DocError> {
         plain(&doc["to"])
     );
     Ok(header(doc, &what) + &t.render() + &notes)
+}
+
+/// Whether jumps are those of a cascade (they name their branch).
+fn has_branch(jumps: &[Value]) -> bool {
+    jumps.iter().any(|j| j.get("branch").is_some())
 }
 
 pub(super) fn floquet_map(doc: &Value) -> Result<String, DocError> {
