@@ -19,6 +19,7 @@ mod formats;
 mod formats_figures;
 mod fuzz;
 mod hostile;
+mod jumps_cascade;
 mod lyapunov;
 mod paper;
 mod period_k;
