@@ -40,6 +40,7 @@ Examples:
 pub(crate) const JUMPS: &str = "\
 Examples:
   geardyn jumps fig04 --set eps=0.2
+  geardyn jumps fig04 --set eps=0.4 --from 0.2 --to 2.0 --cascade 3   (also period 2, 4)
   geardyn jumps fig04 --all-eps --markdown --and fig06 --and fig09";
 
 /// `geardyn floquet-map`.
