@@ -415,15 +415,14 @@ fn jumps_for(
             Some(d) => cascade(&p, "omega", from, to, d, &opts).map(|c| {
                 let fail = cascade_incomplete(&c, &opts)
                     .map(|(i, r)| format!("jumps --cascade{at}: branch {i}: {r}"));
-                let first = c.branches.into_iter().next().map(|b| b.branch.status);
                 EpsJumps {
                     eps,
                     fail,
+                    // `cascade` always returns its first branch
+                    status: c.branches[0].branch.status.clone(),
                     jumps: c.jumps.into_iter().map(JumpRow::Cascade).collect(),
                     from: c.from,
                     to: c.to,
-                    // a cascade always has its first branch
-                    status: first.unwrap_or(Stop::Completed),
                 }
             }),
         };
