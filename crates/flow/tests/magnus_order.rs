@@ -99,5 +99,9 @@ fn each_cell_propagator_is_computed_once_and_counted() {
     assert_eq!(e.cell_propagators(0).unwrap().len(), 48);
     assert_eq!(e.stats().propagators - before, 48);
     e.cell_propagators(0).unwrap();
-    assert_eq!(e.stats().propagators - before, 48, "the second call reuses the cache");
+    assert_eq!(
+        e.stats().propagators - before,
+        48,
+        "the second call reuses the cache"
+    );
 }
