@@ -166,3 +166,42 @@ fn bad_grids_and_systems_are_errors_naming_the_input() {
     .to_string();
     assert!(msg.contains("only 2 x 2"), "{msg}");
 }
+
+/// The Mathieu family with its axes swapped: `(x, y) = (eps, W)`.
+struct Swapped(Mathieu);
+
+impl LtvFamily for Swapped {
+    fn matrices(&self, x: f64, y: f64) -> Result<LtvMatrices, StabilityError> {
+        self.0.matrices(y, x)
+    }
+    fn excitation(&self, x: f64, y: f64) -> Result<Excitation, StabilityError> {
+        self.0.excitation(y, x)
+    }
+    fn base(&self) -> Result<LtvMatrices, StabilityError> {
+        self.0.base()
+    }
+    fn fixed_matrices(&self) -> bool {
+        self.0.fixed_matrices()
+    }
+}
+
+#[test]
+fn a_map_with_omega_on_the_vertical_axis_is_the_transposed_map() {
+    // on a line of the swapped map the points differ in W (no shared cell table) but
+    // not in their phases; the pair has one DOF, so only det(M -+ I) are traced
+    let (w, e) = (
+        Axis::new("omega", 0.8, 2.2, 15),
+        Axis::new("eps", 0.0, 0.6, 7),
+    );
+    let o = MapOptions::default();
+    let a = floquet_map(&Mathieu { zeta: 0.02 }, &w, &e, &o).unwrap();
+    let b = floquet_map(&Swapped(Mathieu { zeta: 0.02 }), &e, &w, &o).unwrap();
+    assert_eq!(a.tests, [BoundaryTest::PlusOne, BoundaryTest::MinusOne]);
+    assert_eq!(b.tests, a.tests);
+    for (j, row) in a.spectral_radius.iter().enumerate() {
+        for (i, r) in row.iter().enumerate() {
+            let t = b.spectral_radius[i][j];
+            assert!((r - t).abs() <= 1e-9 * r.max(1.0), "({i}, {j}): {r} vs {t}");
+        }
+    }
+}
