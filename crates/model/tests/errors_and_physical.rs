@@ -221,3 +221,46 @@ fn a_negative_backlash_is_refused_and_zero_is_allowed() {
     case.b_h.value = Printed::exact(0.0);
     case.validate().expect("b_h = 0 with b_c given");
 }
+
+#[test]
+fn a_listed_value_is_within_input_rounding_up_to_half_its_unit_outside_the_range() {
+    // Kubo's fm: computed v over the range [lo, hi] its printed inputs allow; a listed
+    // value with half unit u agrees within u of v, is within the inputs' rounding up to u
+    // outside [lo, hi] on either side, and a mismatch beyond
+    use geardyn_model::physical::Agreement;
+    let case = experiment("kubo");
+    let q = case.convert().unwrap().quantity("fm").unwrap().clone();
+    let (lo, hi) = (q.range[0], q.range[1]);
+    assert!(lo < q.value && q.value < hi, "{q:?}");
+    let u = 0.05 * (hi - lo);
+    let agreement = |listed: f64| {
+        let mut c = case.clone();
+        c.listed = [(
+            "fm".to_string(),
+            Printed {
+                value: listed,
+                text: None,
+                half_unit: u,
+                digits: Some(3),
+            },
+        )]
+        .into_iter()
+        .collect();
+        c.compare().unwrap().rows[0].agreement
+    };
+    assert_eq!(agreement(q.value + 0.5 * u), Agreement::Agrees);
+    for listed in [hi + 0.5 * u, lo - 0.5 * u, hi, lo] {
+        assert_eq!(
+            agreement(listed),
+            Agreement::WithinInputRounding,
+            "{listed} in [{lo}, {hi}]"
+        );
+    }
+    for listed in [hi + 2.0 * u, lo - 2.0 * u] {
+        assert_eq!(
+            agreement(listed),
+            Agreement::Mismatch,
+            "{listed} in [{lo}, {hi}]"
+        );
+    }
+}

@@ -549,3 +549,18 @@ fn a_gearbox_written_out_reads_back_the_same() {
     );
     assert_eq!(parse(&text).unwrap(), g);
 }
+
+#[test]
+fn a_load_takes_32_harmonics_and_not_33() {
+    let with = |n: usize| {
+        let mut v = base();
+        let list: Vec<Value> = (0..n).map(|_| json!({"amplitude": 0.001})).collect();
+        v["loads"]["th_p"]["harmonics"] = json!(list);
+        parse(&v)
+    };
+    with(32).expect("32 harmonics");
+    let e = with(33).expect_err("33 harmonics");
+    assert!(e.is_bad_input(), "{e}");
+    assert!(e.to_string().contains("params.loads.th_p.harmonics"), "{e}");
+    assert!(e.to_string().contains("at most 32"), "{e}");
+}
