@@ -3,41 +3,29 @@
 //! error against a much finer order-6 run falls by 2^4 (order 4) and 2^6 (order 6)
 //! per halving of the cells.
 
-use geardyn_flow::{Clearance, Engine, FlowOptions, MagnusOrder, PwlSystem, Region};
-use nalgebra::{DMatrix, DVector};
+mod common;
+
+use common::linear::Linear;
+use geardyn_flow::{Engine, FlowOptions, MagnusOrder, PwlSystem};
+use nalgebra::DMatrix;
 use std::f64::consts::PI;
 
 const W: f64 = 1.7;
 
-struct Mathieu;
-
-impl PwlSystem for Mathieu {
-    fn dim(&self) -> usize {
-        3
-    }
-    fn n_phys(&self) -> usize {
-        2
-    }
-    fn period(&self) -> f64 {
-        2.0 * PI / W
-    }
-    fn clearances(&self) -> &[Clearance] {
-        &[]
-    }
-    fn matrix(&self, _: Region, t: f64, a: &mut DMatrix<f64>) {
-        a.fill(0.0);
-        a[(0, 1)] = 1.0;
-        a[(1, 0)] = -(1.0 + 0.3 * (W * t).cos());
-        a[(1, 1)] = -0.1;
-    }
-    fn set_aux(&self, _: f64, z: &mut DVector<f64>) {
-        z[2] = 1.0;
-    }
-    fn max_frequency(&self) -> f64 {
-        1.3f64.sqrt().max(W)
-    }
-    fn is_time_invariant(&self) -> bool {
-        false
+/// State `[x, v, 1]`.
+fn mathieu() -> Linear {
+    Linear {
+        n_phys: 2,
+        forcing: None,
+        period: 2.0 * PI / W,
+        clearances: Vec::new(),
+        max_frequency: 1.3f64.sqrt().max(W),
+        time_invariant: false,
+        rows: Box::new(|_, t, a| {
+            a[(0, 1)] = 1.0;
+            a[(1, 0)] = -(1.0 + 0.3 * (W * t).cos());
+            a[(1, 1)] = -0.1;
+        }),
     }
 }
 
@@ -48,7 +36,8 @@ fn period_map(order: MagnusOrder, cells: usize) -> DMatrix<f64> {
         cells: Some(cells),
         ..FlowOptions::default()
     };
-    let mut e = Engine::new(&Mathieu, opts).unwrap();
+    let sys = mathieu();
+    let mut e = Engine::new(&sys, opts).unwrap();
     e.cell_propagators(0)
         .unwrap()
         .iter()
@@ -61,7 +50,7 @@ fn magnus_four_and_six_converge_at_their_orders() {
     // Liouville: det = exp(-0.1 T) (the constant's row is zero: take the physical block)
     let det = reference.view((0, 0), (2, 2)).determinant();
     assert!(
-        (det - (-0.1 * Mathieu.period()).exp()).abs() < 1e-13,
+        (det - (-0.1 * mathieu().period()).exp()).abs() < 1e-13,
         "{det}"
     );
     for (order, cells, expect) in [
@@ -94,7 +83,8 @@ fn each_cell_propagator_is_computed_once_and_counted() {
         cells: Some(48),
         ..FlowOptions::default()
     };
-    let mut e = Engine::new(&Mathieu, opts).unwrap();
+    let sys = mathieu();
+    let mut e = Engine::new(&sys, opts).unwrap();
     let before = e.stats().propagators;
     assert_eq!(e.cell_propagators(0).unwrap().len(), 48);
     assert_eq!(e.stats().propagators - before, 48);

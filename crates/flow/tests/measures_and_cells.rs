@@ -5,6 +5,7 @@
 
 mod common;
 
+use common::linear::Linear;
 use common::oscillator::DeadZone;
 use geardyn_flow::measures::coordinate_stats;
 use geardyn_flow::{Clearance, Engine, FlowOptions, PwlSystem, Record, Region};
@@ -251,40 +252,24 @@ fn the_series_of_a_segment_matches_a_magnus_step_per_point() {
     );
 }
 
-/// Two uncoupled undamped oscillators, `x1'' + x1 = 0`, `x2'' + 4 x2 = 4`, augmented
+/// Two uncoupled undamped oscillators, `x1'' + x1 = 0`, `x2'' + 4 x2 = 4`, state
 /// `[x1, x2, v1, v2, 1]`: the extremes of the second coordinate come from its own
 /// velocity's zeros, between the segments' ends (both of them at `x2 > 0`).
-struct TwoOscillators;
-
-impl PwlSystem for TwoOscillators {
-    fn dim(&self) -> usize {
-        5
-    }
-    fn n_phys(&self) -> usize {
-        4
-    }
-    fn period(&self) -> f64 {
-        2.0 * PI
-    }
-    fn clearances(&self) -> &[Clearance] {
-        &[]
-    }
-    fn matrix(&self, _: Region, _: f64, a: &mut DMatrix<f64>) {
-        a.fill(0.0);
-        a[(0, 2)] = 1.0;
-        a[(1, 3)] = 1.0;
-        a[(2, 0)] = -1.0;
-        a[(3, 1)] = -4.0;
-        a[(3, 4)] = 4.0;
-    }
-    fn set_aux(&self, _: f64, z: &mut DVector<f64>) {
-        z[4] = 1.0;
-    }
-    fn max_frequency(&self) -> f64 {
-        2.0
-    }
-    fn is_time_invariant(&self) -> bool {
-        true
+fn two_oscillators() -> Linear {
+    Linear {
+        n_phys: 4,
+        forcing: None,
+        period: 2.0 * PI,
+        clearances: Vec::new(),
+        max_frequency: 2.0,
+        time_invariant: true,
+        rows: Box::new(|_, _, a| {
+            a[(0, 2)] = 1.0;
+            a[(1, 3)] = 1.0;
+            a[(2, 0)] = -1.0;
+            a[(3, 1)] = -4.0;
+            a[(3, 4)] = 4.0;
+        }),
     }
 }
 
@@ -293,7 +278,8 @@ fn each_coordinate_has_the_extremes_and_means_of_its_own_motion() {
     // x1 = 0.3 cos t, x2 = 1 + 0.7 cos(2 t + 0.4): extremes 0.3 (t = 0), -0.3 (t = pi),
     // 1.7 (t = pi - 0.2), 0.3; means 0 and 1, mean squares 0.3^2 / 2 and 1 + 0.7^2 / 2
     let (a1, a2, phi) = (0.3, 0.7, 0.4f64);
-    let mut engine = Engine::new(&TwoOscillators, FlowOptions::default()).unwrap();
+    let sys = two_oscillators();
+    let mut engine = Engine::new(&sys, FlowOptions::default()).unwrap();
     let x0 = [a1, 1.0 + a2 * phi.cos(), 0.0, -2.0 * a2 * phi.sin()];
     let mut st = engine.state(&x0, 0).unwrap();
     let rec = Record {

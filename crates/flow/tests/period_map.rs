@@ -4,8 +4,11 @@
 //! against the closed-form motion in contact (the fast path must neither miss nor move
 //! it), the path used before it.
 
-use geardyn_flow::{state_of, Clearance, Engine, FlowOptions, PwlSystem, Record, Region, FREE};
-use nalgebra::{Complex, DMatrix, DVector};
+mod common;
+
+use common::linear::Linear;
+use geardyn_flow::{Clearance, Engine, FlowOptions, Record, FREE};
+use nalgebra::Complex;
 use std::f64::consts::PI;
 
 const ZETA: f64 = 0.002;
@@ -15,47 +18,24 @@ const W: f64 = 0.98;
 
 /// `x'' + 2 zeta x' + g(x) = F0 + F cos(W t)`, `g` the dead zone of half gap 1;
 /// state `[x, v, 1, cos W t, sin W t]`.
-struct ForcedDeadZone {
-    clearances: Vec<Clearance>,
-}
-
-impl PwlSystem for ForcedDeadZone {
-    fn dim(&self) -> usize {
-        5
-    }
-    fn n_phys(&self) -> usize {
-        2
-    }
-    fn period(&self) -> f64 {
-        2.0 * PI / W
-    }
-    fn clearances(&self) -> &[Clearance] {
-        &self.clearances
-    }
-    fn matrix(&self, region: Region, _: f64, a: &mut DMatrix<f64>) {
-        a.fill(0.0);
-        a[(0, 1)] = 1.0;
-        a[(1, 1)] = -2.0 * ZETA;
-        a[(1, 2)] = F0;
-        a[(1, 3)] = F;
-        a[(3, 4)] = -W;
-        a[(4, 3)] = W;
-        let s = state_of(region, 0);
-        if s != FREE {
-            a[(1, 0)] = -1.0;
-            a[(1, 2)] += f64::from(s);
-        }
-    }
-    fn set_aux(&self, t: f64, z: &mut DVector<f64>) {
-        z[2] = 1.0;
-        z[3] = (W * t).cos();
-        z[4] = (W * t).sin();
-    }
-    fn max_frequency(&self) -> f64 {
-        1.0
-    }
-    fn is_time_invariant(&self) -> bool {
-        true
+fn forced_dead_zone() -> Linear {
+    Linear {
+        n_phys: 2,
+        forcing: Some(W),
+        period: 2.0 * PI / W,
+        clearances: vec![Clearance::symmetric(0, 1.0)],
+        max_frequency: 1.0,
+        time_invariant: true,
+        rows: Box::new(|s, _, a| {
+            a[(0, 1)] = 1.0;
+            a[(1, 1)] = -2.0 * ZETA;
+            a[(1, 2)] = F0;
+            a[(1, 3)] = F;
+            if s != FREE {
+                a[(1, 0)] = -1.0;
+                a[(1, 2)] += f64::from(s);
+            }
+        }),
     }
 }
 
@@ -104,9 +84,7 @@ fn the_first_release_after_clean_periods_is_the_closed_forms() {
         "the beat takes {} periods",
         release / period
     );
-    let sys = ForcedDeadZone {
-        clearances: vec![Clearance::symmetric(0, 1.0)],
-    };
+    let sys = forced_dead_zone();
     let mut engine = Engine::new(&sys, opts()).unwrap();
     let mut st = engine.state(&[1.0 + F0, 0.0], 0).unwrap();
     let mut first = None;

@@ -1,59 +1,44 @@
 //! The saltation matrix where the vector field jumps: a dead-zone oscillator whose
-//! dashpot acts only in contact, `x'' + 2 zeta_c s(x) x' + g(x) = 0`. Its monodromy
+//! dashpot acts only in contact, `x'' + 2 zeta_c s(x) x' + g(x) = force`. Its monodromy
 //! against central differences of the engine's own period map (which carry no
 //! saltation term), and its determinant against Liouville's formula with the
 //! saltations' determinants (1 here: the clearance coordinate's velocity is continuous):
 //! `det M = exp(-2 zeta_c * time in contact)`.
 
-use geardyn_flow::{state_of, Clearance, Engine, FlowOptions, PwlSystem, Record, Region, FREE};
-use nalgebra::{DMatrix, DVector, Matrix2};
+mod common;
+
+use common::linear::Linear;
+use geardyn_flow::{Clearance, Engine, FlowOptions, Record, FREE};
+use nalgebra::{DMatrix, Matrix2};
 use std::f64::consts::PI;
 
-struct ContactDashpot {
-    zeta_c: f64,
-    force: f64,
-    clearances: Vec<Clearance>,
-}
+const ZETA_C: f64 = 0.1;
 
-impl PwlSystem for ContactDashpot {
-    fn dim(&self) -> usize {
-        3
-    }
-    fn n_phys(&self) -> usize {
-        2
-    }
-    fn period(&self) -> f64 {
-        2.0 * PI
-    }
-    fn clearances(&self) -> &[Clearance] {
-        &self.clearances
-    }
-    fn matrix(&self, region: Region, _t: f64, a: &mut DMatrix<f64>) {
-        a.fill(0.0);
-        a[(0, 1)] = 1.0;
-        a[(1, 2)] = self.force;
-        let s = state_of(region, 0);
-        if s != FREE {
-            a[(1, 0)] = -1.0;
-            a[(1, 1)] = -2.0 * self.zeta_c;
-            a[(1, 2)] += self.clearances[0].half_gap * f64::from(s);
-        }
-    }
-    fn set_aux(&self, _t: f64, z: &mut DVector<f64>) {
-        z[2] = 1.0;
-    }
-    fn max_frequency(&self) -> f64 {
-        1.0
-    }
-    fn is_time_invariant(&self) -> bool {
-        true
+/// State `[x, v, 1]`, half gap 1.
+fn contact_dashpot(force: f64) -> Linear {
+    Linear {
+        n_phys: 2,
+        forcing: None,
+        period: 2.0 * PI,
+        clearances: vec![Clearance::symmetric(0, 1.0)],
+        max_frequency: 1.0,
+        time_invariant: true,
+        rows: Box::new(move |s, _, a| {
+            a[(0, 1)] = 1.0;
+            a[(1, 2)] = force;
+            if s != FREE {
+                a[(1, 0)] = -1.0;
+                a[(1, 1)] = -2.0 * ZETA_C;
+                a[(1, 2)] += f64::from(s);
+            }
+        }),
     }
 }
 
-/// The state after one period from `x0` and, when asked, the monodromy's physical
-/// block and the crossings.
+/// The state after one period from `x0`, the monodromy's physical block and the
+/// crossings.
 fn period_map(
-    engine: &mut Engine<'_, ContactDashpot>,
+    engine: &mut Engine<'_, Linear>,
     x0: [f64; 2],
 ) -> ([f64; 2], DMatrix<f64>, Vec<geardyn_flow::Crossing>) {
     let rec = Record {
@@ -72,11 +57,7 @@ fn a_jumping_vector_field_gets_the_saltation_the_period_map_has() {
     // saltations cancel; the preload (force 0.3) makes the contact time depend on the
     // state, so the saltations matter
     for force in [0.0, 0.3] {
-        let sys = ContactDashpot {
-            zeta_c: 0.1,
-            force,
-            clearances: vec![Clearance::symmetric(0, 1.0)],
-        };
+        let sys = contact_dashpot(force);
         let mut engine = Engine::new(&sys, FlowOptions::default()).unwrap();
         let x0 = [0.0, 0.5];
         let (_, m, c) = period_map(&mut engine, x0);
@@ -99,7 +80,7 @@ fn a_jumping_vector_field_gets_the_saltation_the_period_map_has() {
         // Liouville: only the contact phase contracts volume (the saltations have
         // determinant 1: the clearance coordinate's velocity is continuous)
         let contact: f64 = pieces.iter().filter(|p| p.0).map(|p| p.1).sum();
-        let det = (-2.0 * sys.zeta_c * contact).exp();
+        let det = (-2.0 * ZETA_C * contact).exp();
         assert!(
             (m.determinant() - det).abs() < 1e-12,
             "{} vs {det}",
@@ -127,7 +108,7 @@ fn a_jumping_vector_field_gets_the_saltation_the_period_map_has() {
         );
         // the product of the pieces' exponentials alone (no saltation)
         let free = Matrix2::new(0.0, 1.0, 0.0, 0.0);
-        let inner = Matrix2::new(0.0, 1.0, -1.0, -2.0 * sys.zeta_c);
+        let inner = Matrix2::new(0.0, 1.0, -1.0, -2.0 * ZETA_C);
         let bare = pieces
             .iter()
             .fold(Matrix2::identity(), |acc, &(inside, tau)| {

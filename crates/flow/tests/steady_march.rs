@@ -4,57 +4,39 @@
 //! (not fewer), and at the section it is the closed form
 //! `x = Re(F e^{i W t} / (1 - W^2 + 2 i zeta W))`.
 
-use geardyn_flow::{
-    march_to_steady, Clearance, Engine, FlowOptions, Periodicity, PwlSystem, Region, SteadyOptions,
-};
-use nalgebra::{Complex, DMatrix, DVector};
+mod common;
+
+use common::linear::Linear;
+use geardyn_flow::{march_to_steady, Engine, FlowOptions, Periodicity, SteadyOptions};
+use nalgebra::Complex;
 use std::f64::consts::PI;
 
 const ZETA: f64 = 0.2;
 const F: f64 = 0.5;
 
-struct Forced {
-    w: f64,
-}
-
-impl PwlSystem for Forced {
-    fn dim(&self) -> usize {
-        4
-    }
-    fn n_phys(&self) -> usize {
-        2
-    }
-    fn period(&self) -> f64 {
-        2.0 * PI
-    }
-    fn clearances(&self) -> &[Clearance] {
-        &[]
-    }
-    fn matrix(&self, _: Region, _: f64, a: &mut DMatrix<f64>) {
-        a.fill(0.0);
-        a[(0, 1)] = 1.0;
-        a[(1, 0)] = -1.0;
-        a[(1, 1)] = -2.0 * ZETA;
-        a[(1, 2)] = F;
-        a[(2, 3)] = -self.w;
-        a[(3, 2)] = self.w;
-    }
-    fn set_aux(&self, t: f64, z: &mut DVector<f64>) {
-        z[2] = (self.w * t).cos();
-        z[3] = (self.w * t).sin();
-    }
-    fn max_frequency(&self) -> f64 {
-        1.0
-    }
-    fn is_time_invariant(&self) -> bool {
-        true
+/// State `[x, v, 1, cos w t, sin w t]`.
+fn forced(w: f64) -> Linear {
+    Linear {
+        n_phys: 2,
+        forcing: Some(w),
+        period: 2.0 * PI,
+        clearances: Vec::new(),
+        max_frequency: 1.0,
+        time_invariant: true,
+        rows: Box::new(|_, _, a| {
+            a[(0, 1)] = 1.0;
+            a[(1, 0)] = -1.0;
+            a[(1, 1)] = -2.0 * ZETA;
+            a[(1, 3)] = F;
+        }),
     }
 }
 
 #[test]
 fn the_march_finds_the_forcing_period_and_the_closed_form_orbit() {
     for k in [1usize, 2, 3, 5] {
-        let sys = Forced { w: 1.0 / k as f64 };
+        let w = 1.0 / k as f64;
+        let sys = forced(w);
         let mut engine = Engine::new(&sys, FlowOptions::default()).unwrap();
         let st = engine.state(&[0.0, 0.0], 0).unwrap();
         let s = march_to_steady(&mut engine, st, &SteadyOptions::default()).unwrap();
@@ -66,9 +48,9 @@ fn the_march_finds_the_forcing_period_and_the_closed_form_orbit() {
         assert!(s.periods < 100, "k = {k}: {} periods", s.periods);
         // the closed form at t = periods * T
         let t = s.state.period_index as f64 * 2.0 * PI;
-        let h = Complex::new(F, 0.0) / Complex::new(1.0 - sys.w * sys.w, 2.0 * ZETA * sys.w);
-        let e = Complex::new(0.0, sys.w * t).exp();
-        let (x, v) = ((h * e).re, (h * e * Complex::new(0.0, sys.w)).re);
+        let h = Complex::new(F, 0.0) / Complex::new(1.0 - w * w, 2.0 * ZETA * w);
+        let e = Complex::new(0.0, w * t).exp();
+        let (x, v) = ((h * e).re, (h * e * Complex::new(0.0, w)).re);
         assert!(
             (s.state.z[0] - x).abs() < 1e-9,
             "k = {k}: x {} vs {x}",
