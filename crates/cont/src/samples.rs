@@ -217,3 +217,65 @@ impl PeriodicProblem for DoublingPair {
         })
     }
 }
+
+/// A scalar function of the parameter (`c` and the margin of [`ScalarAffine`]).
+pub type ScalarFn = Box<dyn Fn(f64) -> f64 + Send + Sync>;
+
+/// `x -> mu x + c(r)`: one state, the multiplier `mu` at every `r`, the fixed point
+/// `x* = c(r) / (1 - mu)`; with a margin `m(r)`, the orbit crosses a boundary twice per
+/// period where `m < 0` (a grazing wherever `m` changes sign).
+pub struct ScalarAffine {
+    /// The parameter `r`.
+    pub r: f64,
+    /// The multiplier.
+    pub mu: f64,
+    /// The constant term `c(r)`.
+    pub c: ScalarFn,
+    /// The grazing margin `m(r)`, if any.
+    pub margin: Option<ScalarFn>,
+}
+
+impl PeriodicProblem for ScalarAffine {
+    type Summary = ();
+    fn dim(&self) -> usize {
+        1
+    }
+    fn param(&self) -> f64 {
+        self.r
+    }
+    fn set_param(&mut self, value: f64) -> Result<(), ContError> {
+        self.r = value;
+        Ok(())
+    }
+    fn period(&self) -> f64 {
+        1.0
+    }
+    fn propagate(
+        &mut self,
+        x: &DVector<f64>,
+        periods: usize,
+        monodromy: bool,
+    ) -> Result<Propagation, ContError> {
+        let (c, mut y, mut d) = ((self.c)(self.r), x[0], 1.0);
+        for _ in 0..periods {
+            y = self.mu * y + c;
+            d *= self.mu;
+        }
+        let dips = self.margin.as_ref().is_some_and(|m| m(self.r) < 0.0);
+        Ok(Propagation {
+            x: DVector::from_element(1, y),
+            monodromy: monodromy.then(|| DMatrix::from_element(1, 1, d)),
+            crossings: if dips { 2 * periods } else { 0 },
+        })
+    }
+    fn orbit_info(
+        &mut self,
+        _x: &DVector<f64>,
+        _periods: usize,
+    ) -> Result<OrbitInfo<()>, ContError> {
+        Ok(OrbitInfo {
+            margins: self.margin.iter().map(|m| m(self.r)).collect(),
+            summary: (),
+        })
+    }
+}

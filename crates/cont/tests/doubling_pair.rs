@@ -3,7 +3,7 @@
 //! branch's steps are up to 0.08 long.
 
 use geardyn_cont::palc::branch_from;
-use geardyn_cont::samples::DoublingPair;
+use geardyn_cont::samples::{DoublingPair, ScalarAffine};
 use geardyn_cont::{ContOptions, SpecialKind, Stop};
 use nalgebra::DVector;
 
@@ -61,72 +61,19 @@ fn a_dip_that_stays_above_minus_one_gives_no_doubling() {
     assert!(pd.is_empty(), "{pd:?}");
 }
 
-/// `x -> x / 2 + 1` (multiplier 0.5 everywhere: no multiplier to approach) with one
-/// grazing margin `(r - r0)^2 - delta`: two grazings `2 sqrt(delta)` apart, found only
-/// if a step ends inside the dip.
-struct GrazingPair {
-    r: f64,
-    r0: f64,
-    delta: f64,
-}
-
-impl GrazingPair {
-    fn margin(&self) -> f64 {
-        (self.r - self.r0).powi(2) - self.delta
-    }
-}
-
-impl geardyn_cont::PeriodicProblem for GrazingPair {
-    type Summary = ();
-    fn dim(&self) -> usize {
-        1
-    }
-    fn param(&self) -> f64 {
-        self.r
-    }
-    fn set_param(&mut self, value: f64) -> Result<(), geardyn_cont::ContError> {
-        self.r = value;
-        Ok(())
-    }
-    fn period(&self) -> f64 {
-        1.0
-    }
-    fn propagate(
-        &mut self,
-        x: &DVector<f64>,
-        periods: usize,
-        monodromy: bool,
-    ) -> Result<geardyn_cont::Propagation, geardyn_cont::ContError> {
-        let mut y = x[0];
-        for _ in 0..periods {
-            y = 0.5 * y + 1.0;
-        }
-        Ok(geardyn_cont::Propagation {
-            x: DVector::from_element(1, y),
-            monodromy: monodromy
-                .then(|| nalgebra::DMatrix::from_element(1, 1, 0.5f64.powi(periods as i32))),
-            // inside the dip the orbit reaches over the boundary and back
-            crossings: if self.margin() < 0.0 { 2 * periods } else { 0 },
-        })
-    }
-    fn orbit_info(
-        &mut self,
-        _x: &DVector<f64>,
-        _periods: usize,
-    ) -> Result<geardyn_cont::OrbitInfo<()>, geardyn_cont::ContError> {
-        Ok(geardyn_cont::OrbitInfo {
-            margins: vec![self.margin()],
-            summary: (),
-        })
-    }
-}
-
 #[test]
 fn a_pair_of_grazings_inside_one_step_is_found() {
     // the step control watches multipliers only: the dip check alone finds this pair
     for (from, to, r0) in [(0.0, 2.0, 1.0), (2.0, 0.0, 1.0), (0.0, 2.0, 0.731)] {
         let delta = 1e-6;
-        let mut p = GrazingPair { r: from, r0, delta };
+        // x -> x / 2 + 1 (multiplier 0.5 everywhere: no multiplier to approach) with
+        // the margin (r - r0)^2 - delta: two grazings 2 sqrt(delta) apart
+        let mut p = ScalarAffine {
+            r: from,
+            mu: 0.5,
+            c: Box::new(|_| 1.0),
+            margin: Some(Box::new(move |r| (r - r0).powi(2) - delta)),
+        };
         let x0 = DVector::from_element(1, 2.0);
         let br = branch_from(&mut p, &x0, to, 1, &ContOptions::default()).unwrap();
         assert_eq!(br.stop, Stop::Completed);

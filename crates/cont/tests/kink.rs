@@ -4,59 +4,18 @@
 //! input.
 
 use geardyn_cont::palc::branch_from;
-use geardyn_cont::{ContError, ContOptions, OrbitInfo, PeriodicProblem, Propagation, Stop};
-use nalgebra::{DMatrix, DVector};
-
-struct Corner {
-    r: f64,
-}
-
-impl PeriodicProblem for Corner {
-    type Summary = ();
-    fn dim(&self) -> usize {
-        1
-    }
-    fn param(&self) -> f64 {
-        self.r
-    }
-    fn set_param(&mut self, value: f64) -> Result<(), ContError> {
-        self.r = value;
-        Ok(())
-    }
-    fn period(&self) -> f64 {
-        1.0
-    }
-    fn propagate(
-        &mut self,
-        x: &DVector<f64>,
-        periods: usize,
-        monodromy: bool,
-    ) -> Result<Propagation, ContError> {
-        let mut y = x[0];
-        for _ in 0..periods {
-            y = 0.5 * y + 0.5 * self.r.abs();
-        }
-        Ok(Propagation {
-            x: DVector::from_element(1, y),
-            monodromy: monodromy.then(|| DMatrix::from_element(1, 1, 0.5f64.powi(periods as i32))),
-            crossings: 0,
-        })
-    }
-    fn orbit_info(
-        &mut self,
-        _x: &DVector<f64>,
-        _periods: usize,
-    ) -> Result<OrbitInfo<()>, ContError> {
-        Ok(OrbitInfo {
-            margins: Vec::new(),
-            summary: (),
-        })
-    }
-}
+use geardyn_cont::samples::ScalarAffine;
+use geardyn_cont::{ContError, ContOptions, Stop};
+use nalgebra::DVector;
 
 #[test]
 fn a_corner_ends_the_branch_as_a_step_too_small_failure() {
-    let mut p = Corner { r: -1.0 };
+    let mut p = ScalarAffine {
+        r: -1.0,
+        mu: 0.5,
+        c: Box::new(|r| 0.5 * r.abs()),
+        margin: None,
+    };
     let x0 = DVector::from_element(1, 1.0);
     let opts = ContOptions::default();
     let br = branch_from(&mut p, &x0, 1.0, 1, &opts).unwrap();

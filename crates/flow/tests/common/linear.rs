@@ -7,6 +7,9 @@
 use geardyn_flow::{state_of, Clearance, PwlSystem, Region};
 use nalgebra::{DMatrix, DVector};
 
+/// Writes the physical rows of `A` for a contact state and a time.
+pub type Rows = Box<dyn Fn(i8, f64, &mut DMatrix<f64>) + Send + Sync>;
+
 pub struct Linear {
     pub n_phys: usize,
     /// The forcing pair's angular frequency.
@@ -15,7 +18,7 @@ pub struct Linear {
     pub clearances: Vec<Clearance>,
     pub max_frequency: f64,
     pub time_invariant: bool,
-    pub rows: Box<dyn Fn(i8, f64, &mut DMatrix<f64>) + Send + Sync>,
+    pub rows: Rows,
 }
 
 impl Linear {
