@@ -3,6 +3,7 @@
 //! `cargo run --release -p geardyn-flow --example dead_zone`.
 
 #[path = "../tests/common/oscillator.rs"]
+#[allow(dead_code)] // the tests' helpers
 mod oscillator;
 
 use geardyn_flow::floquet::Multipliers;

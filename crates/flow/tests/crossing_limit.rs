@@ -6,17 +6,11 @@
 mod common;
 
 use common::oscillator::DeadZone;
-use geardyn_flow::{Clearance, Engine, FlowError, FlowOptions, Record};
+use geardyn_flow::{Engine, FlowError, FlowOptions, Record};
 use std::f64::consts::PI;
 
 fn first_period(max: usize) -> Result<usize, FlowError> {
-    let sys = DeadZone {
-        k: 1.0,
-        zeta: 0.0,
-        f: 0.0,
-        period: 2.0 * PI,
-        clearances: vec![Clearance::symmetric(0, 1.0)],
-    };
+    let sys = DeadZone::unit_gap(0.0, 2.0 * PI);
     let opts = FlowOptions {
         max_crossings_per_period: max,
         ..FlowOptions::default()

@@ -19,13 +19,7 @@ fn record() -> Record {
 fn free_flight_contact_and_release_match_the_closed_form() {
     // x' = 0.5 from x = 0 in the gap |x| <= 1: contact at t = 2, a half oscillation of
     // the unit spring (pi), release at x = 1 with x' = -0.5, then free flight
-    let sys = DeadZone {
-        k: 1.0,
-        zeta: 0.0,
-        f: 0.0,
-        period: 2.0 * PI,
-        clearances: vec![Clearance::symmetric(0, 1.0)],
-    };
+    let sys = DeadZone::unit_gap(0.0, 2.0 * PI);
     let mut engine = Engine::new(&sys, FlowOptions::default()).unwrap();
     let mut st = engine.state(&[0.0, 0.5], 0).unwrap();
     let adv = engine.advance(&mut st, 1, record()).unwrap();
@@ -108,13 +102,7 @@ fn at_rest_on_the_boundary_it_goes_where_the_force_pushes() {
 #[test]
 fn a_state_on_a_boundary_is_in_the_region_its_velocity_enters() {
     // on x = +-1: the side the velocity points to; at rest, the gap
-    let sys = DeadZone {
-        k: 1.0,
-        zeta: 0.0,
-        f: 0.0,
-        period: 1.0,
-        clearances: vec![Clearance::symmetric(0, 1.0)],
-    };
+    let sys = DeadZone::unit_gap(0.0, 1.0);
     let engine = Engine::new(&sys, FlowOptions::default()).unwrap();
     for (x, v, want) in [
         (1.0, 0.1, DRIVE),

@@ -18,13 +18,7 @@ use std::f64::consts::PI;
 /// `dead_zone.rs`).
 #[test]
 fn extremes_means_and_a_refined_extra_maximum_match_the_closed_form() {
-    let sys = DeadZone {
-        k: 1.0,
-        zeta: 0.0,
-        f: 0.0,
-        period: 2.0 * PI,
-        clearances: vec![Clearance::symmetric(0, 1.0)],
-    };
+    let sys = DeadZone::unit_gap(0.0, 2.0 * PI);
     let mut engine = Engine::new(&sys, FlowOptions::default()).unwrap();
     let mut st = engine.state(&[0.0, 0.5], 0).unwrap();
     let rec = Record {
@@ -308,13 +302,7 @@ fn each_coordinate_has_the_extremes_and_means_of_its_own_motion() {
 fn samples_between_crossings_follow_the_closed_form() {
     // the motion of the first test: free flight x = 0.5 t to t = 2, contact
     // x = 1 + 0.5 sin(t - 2) to t = 2 + pi, free flight x = 1 - 0.5 (t - 2 - pi)
-    let sys = DeadZone {
-        k: 1.0,
-        zeta: 0.0,
-        f: 0.0,
-        period: 2.0 * PI,
-        clearances: vec![Clearance::symmetric(0, 1.0)],
-    };
+    let sys = DeadZone::unit_gap(0.0, 2.0 * PI);
     let mut engine = Engine::new(&sys, FlowOptions::default()).unwrap();
     let mut st = engine.state(&[0.0, 0.5], 0).unwrap();
     let rec = Record {

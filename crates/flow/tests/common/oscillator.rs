@@ -19,6 +19,19 @@ pub struct DeadZone {
     pub clearances: Vec<Clearance>,
 }
 
+impl DeadZone {
+    /// The undamped unit spring (`k = 1`) with the gap `|x| <= 1`, force `f`.
+    pub fn unit_gap(f: f64, period: f64) -> Self {
+        Self {
+            k: 1.0,
+            zeta: 0.0,
+            f,
+            period,
+            clearances: vec![Clearance::symmetric(0, 1.0)],
+        }
+    }
+}
+
 impl PwlSystem for DeadZone {
     fn dim(&self) -> usize {
         3
