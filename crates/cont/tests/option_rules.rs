@@ -131,3 +131,16 @@ fn continuation_options_at_the_edges_of_their_ranges() {
         "natural_min NaN",
     );
 }
+
+#[test]
+fn newton_fd_step_lies_in_its_open_interval() {
+    let t = |step: f64| {
+        let mut o = ContOptions::default();
+        o.newton.fd_step = step;
+        o.validate()
+    };
+    accepted(t(0.05), "newton.fd_step = 0.05");
+    for bad in [-1e-6, 0.0, 0.1, 0.2, f64::NAN] {
+        refused(t(bad), "newton.fd_step", &format!("newton.fd_step = {bad}"));
+    }
+}

@@ -264,3 +264,17 @@ fn a_listed_value_is_within_input_rounding_up_to_half_its_unit_outside_the_range
         );
     }
 }
+
+#[test]
+fn a_printed_value_ranges_over_half_its_last_unit() {
+    let case = experiment("kubo");
+    // "0.00115": half a unit of the fifth decimal
+    let i = &case.i_g1;
+    assert_eq!(i.value, 0.00115);
+    assert!((i.half_unit - 0.000005).abs() < 1e-18, "{i:?}");
+    let [lo, hi] = i.range();
+    assert!(
+        (lo - 0.001145).abs() < 1e-18 && (hi - 0.001155).abs() < 1e-18,
+        "[{lo}, {hi}]"
+    );
+}

@@ -193,3 +193,23 @@ fn the_system_runs_at_the_w_it_was_given_and_every_3dof_name_sets() {
         assert_eq!(q.get(name).unwrap(), 0.123, "{name}");
     }
 }
+
+#[test]
+fn kappa_with_phased_harmonics_is_eq_3m() {
+    // kappa(t) = 1 + eps sum_r ratio_r cos(r W t + phase_r)
+    let mut p = case("fig04.json").params.into_paper().unwrap();
+    p.mesh.eps = 0.2;
+    p.mesh.omega = 1.3;
+    p.mesh.eps_ratios = vec![1.0, 0.4];
+    p.mesh.eps_phases = vec![0.3, 1.1];
+    let sys = GearSystem::paper(&p).unwrap();
+    for k in 0..12 {
+        let t = 0.41 * f64::from(k);
+        let want = 1.0 + 0.2 * ((1.3 * t + 0.3).cos() + 0.4 * (2.6 * t + 1.1).cos());
+        assert!(
+            (sys.kappa(t) - want).abs() < 1e-15,
+            "t = {t}: {} vs {want}",
+            sys.kappa(t)
+        );
+    }
+}
