@@ -39,9 +39,10 @@ bench-peer-scipy venv="/tmp/geardyn-peer-venv":
     {{venv}}/bin/python scripts/peer_bench.py
 
 # Mutation testing (cargo-mutants from crates.io) over the four generic and model crates,
-# each mutant tested by its own crate's tests, release profile. The full run is 8,782
-# mutants (days on 2 cores); docs/testing.md gives the exact sample commands, e.g.
-# `just mutants --shard 3/150 --sharding round-robin --timeout 300 --exclude-re '...'`.
+# each mutant tested by its own crate's tests; settings in .cargo/mutants.toml (the
+# incremental release profile `mutants`, unviable nalgebra replacements left out). The
+# full run is 6,412 mutants (about a day on 2 cores); docs/testing.md gives the sample
+# commands, e.g. `just mutants --shard 7/40 --sharding round-robin --in-place --baseline skip`.
 mutants *ARGS:
     cargo install --locked cargo-mutants
     cargo mutants -p geardyn-flow -p geardyn-cont -p geardyn-model -p geardyn-stability --output target/mutants {{ARGS}}
