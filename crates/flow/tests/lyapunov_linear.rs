@@ -49,3 +49,31 @@ fn exponent_of_the_damped_linear_oscillator_is_minus_zeta() {
     assert_eq!(ly.periods, 400);
     assert!((ly.period - 2.0 * PI / 1.3).abs() < 1e-15);
 }
+
+#[test]
+fn an_exponent_is_classed_against_three_errors_and_the_zero_tolerance() {
+    use geardyn_flow::lyapunov::{class_of, Classification, Lyapunov};
+    let l = |exponent: f64, error: f64| Lyapunov {
+        exponent,
+        error,
+        mean_rate: exponent,
+        periods: 100,
+        period: 1.0,
+        growth: Vec::new(),
+    };
+    // margin = 3 error + zero_tol = 0.004
+    assert_eq!(class_of(&l(0.05, 0.001), 1e-3), Classification::Chaotic);
+    assert_eq!(
+        class_of(&l(0.0035, 0.001), 1e-3),
+        Classification::QuasiPeriodic
+    );
+    assert_eq!(
+        class_of(&l(-0.0035, 0.001), 1e-3),
+        Classification::QuasiPeriodic
+    );
+    assert_ne!(
+        class_of(&l(-0.05, 0.001), 1e-3),
+        Classification::QuasiPeriodic
+    );
+    assert_ne!(class_of(&l(-0.05, 0.001), 1e-3), Classification::Chaotic);
+}

@@ -67,3 +67,20 @@ fn flow_options_at_the_edges_of_their_ranges() {
         Ok(_) => panic!("expected tol refused, got an engine"),
     }
 }
+
+#[test]
+fn steady_options_at_the_edges_of_their_ranges() {
+    use geardyn_flow::SteadyOptions;
+    let t = |f: &dyn Fn(&mut SteadyOptions)| {
+        let mut o = SteadyOptions::default();
+        f(&mut o);
+        o.validate()
+    };
+    assert!(t(&|o| o.max_periods = 10_000_000).is_ok());
+    refused(t(&|o| o.max_periods = 10_000_001), "steady.max_periods");
+    refused(t(&|o| o.max_periods = 0), "steady.max_periods");
+    assert!(t(&|o| o.max_subharmonic = 64).is_ok());
+    refused(t(&|o| o.max_subharmonic = 65), "steady.max_subharmonic");
+    refused(t(&|o| o.max_subharmonic = 0), "steady.max_subharmonic");
+    refused(t(&|o| o.tol = 0.0), "steady.tol");
+}
