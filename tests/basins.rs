@@ -161,7 +161,8 @@ fn bad_basins_input_exits_2_naming_the_flag() {
 }
 
 /// A march that fails is an error naming the grid point (exit 1), after the document
-/// with `"status": "failed"` is written.
+/// with `"status": "failed"` is written: from `p = dp = 1.7e308` the first cell's
+/// propagation overflows (a state near 1e300 alone is marched down to an attractor).
 #[test]
 fn a_failing_grid_point_is_named() {
     let case = fig04();
@@ -172,9 +173,9 @@ fn a_failing_grid_point_is_named() {
         "--omega",
         "0.7",
         "--x",
-        "p:0:1e300",
+        "p:0:1.7e308",
         "--y",
-        "dp:0:1",
+        "dp:0:1.7e308",
         "--grid",
         "2:2",
         "--out",
@@ -183,7 +184,8 @@ fn a_failing_grid_point_is_named() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(1), "{err}");
     assert!(
-        err.contains("grid point (i = 1, j = 0) at p = 1e300"),
+        err.contains("grid point (i = 1, j = 1) at p = 1.7e308, dp = 1.7e308")
+            && err.contains("non-finite state"),
         "{err}"
     );
     let v: Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();

@@ -76,25 +76,98 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
         out
     }
 
-    /// Root of `g(s)` on `[a, b]` (`g(a)`, `g(b)` of opposite signs or zero), with `g`
-    /// evaluated on the exact in-cell propagation.
+    /// `d''` of boundary `bd` at state `z`, phase `phase` in `region`: the slope of
+    /// the rate `d'` that the extremum search drives to zero.
+    pub(super) fn rate_slope(
+        &mut self,
+        region: Region,
+        phase: f64,
+        bd: &Boundary,
+        z: &DVector<f64>,
+    ) -> f64 {
+        self.sys.matrix(region, phase, &mut self.slope_a);
+        let row = self.slope_a.row(bd.vel);
+        bd.sign * row.iter().zip(z.iter()).map(|(a, x)| a * x).sum::<f64>()
+    }
+
+    /// Root on `[a, b]` of the boundary distance `d` or its rate `d'` (`root`) along the
+    /// exact in-cell propagation from `z0`, given the end values (of opposite signs, or
+    /// zero) and slopes. Newton steps from the root of the ends' cubic Hermite
+    /// interpolant (each evaluation gives the value and its slope: `d'` is a state
+    /// component, `d''` a row of the region matrix), stopped when a step is below
+    /// `time_tol`; where a step leaves the bracket, `roots`' regula falsi on what is
+    /// left of it. The state at the root is kept in `located` when it was evaluated.
     #[allow(clippy::too_many_arguments)]
     pub(super) fn locate(
         &mut self,
         region: Region,
         phase0: f64,
         z0: &DVector<f64>,
-        (a, ga): (f64, f64),
-        (b, gb): (f64, f64),
-        g: impl Fn(&DVector<f64>) -> f64,
-        clearance: usize,
+        (a, ga, sa): (f64, f64, f64),
+        (b, gb, sb): (f64, f64, f64),
+        bd: &Boundary,
+        root: Root,
         t_abs: f64,
     ) -> Result<f64, FlowError> {
+        self.located_at = None;
         if ga == 0.0 {
             return Ok(a);
         }
         if gb == 0.0 {
             return Ok(b);
+        }
+        let value = |z: &DVector<f64>| match root {
+            Root::Distance => bd.d(z),
+            Root::Rate => bd.dd(z),
+        };
+        let ((mut left, mut gl), (mut right, mut gr)) = ((a, ga), (b, gb));
+        let mut s = hermite_root((a, ga, sa), (b, gb, sb));
+        let mut zs = std::mem::take(&mut self.located);
+        let mut found = None;
+        for _ in 0..NEWTON_STEPS {
+            if let Err(e) = self.eval(region, phase0, s, z0, &mut zs) {
+                self.located = zs;
+                return Err(e);
+            }
+            let g = value(&zs);
+            if g == 0.0 {
+                found = Some(s);
+                break;
+            }
+            let slope = match root {
+                Root::Distance => bd.dd(&zs),
+                Root::Rate => self.rate_slope(region, phase0 + s, bd, &zs),
+            };
+            if (g < 0.0) == (gl < 0.0) {
+                (left, gl) = (s, g);
+            } else {
+                (right, gr) = (s, g);
+            }
+            let step = -g / slope;
+            let next = s + step;
+            if step.abs() <= self.opts.time_tol {
+                // the last step, taken on the state to first order (`z' = A z`; the
+                // error is `step^2`): the root then moves smoothly with `z0`, whatever
+                // the number of steps that found it
+                if next > left && next < right {
+                    self.sys.matrix(region, phase0 + s, &mut self.slope_a);
+                    self.at_step.copy_from(&zs);
+                    zs.gemv(step, &self.slope_a, &self.at_step, 1.0);
+                    s = next;
+                }
+                found = Some(s);
+                break;
+            }
+            // also false for a step that is not finite (a zero slope)
+            if !(next > left && next < right) {
+                break;
+            }
+            s = next;
+        }
+        self.located = zs;
+        if let Some(s) = found {
+            self.located_at = Some(s);
+            return Ok(s);
         }
         let mut zs = z0.clone();
         let mut err = None;
@@ -102,20 +175,18 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
             x_tol: self.opts.time_tol,
             max_iter: 200,
         };
-        // the `roots` crate's regula falsi, not [`crate::root`]: the crossing times of
-        // every output were computed with it, and its iterates differ from Illinois'
         let found = roots::find_root_regula_falsi(
-            a,
-            b,
+            left,
+            right,
             |s: f64| {
-                if s == a {
-                    return ga;
+                if s == left {
+                    return gl;
                 }
-                if s == b {
-                    return gb;
+                if s == right {
+                    return gr;
                 }
                 match self.eval(region, phase0, s, z0, &mut zs) {
-                    Ok(()) => g(&zs),
+                    Ok(()) => value(&zs),
                     Err(e) => {
                         err = Some(e);
                         0.0
@@ -128,7 +199,7 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
             return Err(e);
         }
         found.map_err(|_| FlowError::CrossingNotLocated {
-            clearance,
+            clearance: bd.clearance,
             t_lo: t_abs + a,
             t_hi: t_abs + b,
         })
@@ -148,6 +219,7 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
         just_crossed: Option<(usize, f64)>,
     ) -> Result<Option<(f64, Boundary)>, FlowError> {
         let mut best: Option<(f64, Boundary)> = None;
+        self.hit_at = None;
         let mut zt = std::mem::take(&mut self.scratch);
         let result = self.earliest_into(
             region,
@@ -184,20 +256,21 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
             let (d0, d1) = (if on_start { 0.0 } else { bd.d(z0) }, bd.d(z1));
             let (v0, v1) = (bd.dd(z0), bd.dd(z1));
             let limit = best.map_or(tau, |(s, _)| s);
-            const NOW: Option<((f64, f64), (f64, f64))> = Some(((0.0, 0.0), (0.0, 0.0)));
+            type Ends = ((f64, f64, f64), (f64, f64, f64));
+            const NOW: Option<Ends> = Some(((0.0, 0.0, 0.0), (0.0, 0.0, 0.0)));
             // The cells are short against the fastest oscillation, so d has at most one
             // interior extremum in a cell; where the end velocities say it has one, it is
             // located on the exact flow and its value decides (no shallow excursion is lost).
-            let bracket = if on_start {
+            let bracket: Option<Ends> = if on_start {
                 // d(0) = 0 and the motion should head inside (v0 > 0)
                 if d1 < 0.0 {
-                    match self.extremum(region, phase0, t_abs, tau, z0, &bd, v0, v1, zt)? {
-                        Some((s, de)) if v0 > 0.0 && de > 0.0 => Some(((s, de), (tau, d1))),
+                    match self.extremum(region, phase0, t_abs, tau, (z0, z1), &bd, v0, v1, zt)? {
+                        Some(e) if v0 > 0.0 && e.1 > 0.0 => Some((e, (tau, d1, v1))),
                         _ => NOW, // tangential touch: undo the switch
                     }
                 } else if v0 < 0.0 && v1 > 0.0 {
-                    match self.extremum(region, phase0, t_abs, tau, z0, &bd, v0, v1, zt)? {
-                        Some((_, de)) if de < 0.0 => NOW,
+                    match self.extremum(region, phase0, t_abs, tau, (z0, z1), &bd, v0, v1, zt)? {
+                        Some((_, de, _)) if de < 0.0 => NOW,
                         _ => None,
                     }
                 } else {
@@ -207,50 +280,48 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
                 NOW // starts outside, or on the boundary heading out
             } else if d1 < 0.0 {
                 if d0 > 0.0 {
-                    Some(((0.0, d0), (tau, d1)))
+                    Some(((0.0, d0, v0), (tau, d1, v1)))
                 } else {
-                    match self.extremum(region, phase0, t_abs, tau, z0, &bd, v0, v1, zt)? {
-                        Some((s, de)) if de > 0.0 => Some(((s, de), (tau, d1))),
+                    match self.extremum(region, phase0, t_abs, tau, (z0, z1), &bd, v0, v1, zt)? {
+                        Some(e) if e.1 > 0.0 => Some((e, (tau, d1, v1))),
                         _ => NOW,
                     }
                 }
             } else if v0 < 0.0 && v1 > 0.0 && self.may_dip(tau, (d0, d1), (v0, v1), z0) {
-                match self.extremum(region, phase0, t_abs, tau, z0, &bd, v0, v1, zt)? {
-                    Some((s, de)) if de < 0.0 => Some(((0.0, d0), (s, de))),
+                match self.extremum(region, phase0, t_abs, tau, (z0, z1), &bd, v0, v1, zt)? {
+                    Some(e) if e.1 < 0.0 => Some(((0.0, d0, v0), e)),
                     _ => None,
                 }
             } else {
                 None
             };
-            let Some(((a, ga), (b, gb))) = bracket else {
+            let Some((lo, hi)) = bracket else {
                 continue;
             };
-            if a >= limit {
+            if lo.0 >= limit {
                 continue;
             }
-            let s = if b == 0.0 {
+            let s = if hi.0 == 0.0 {
+                self.located_at = None;
                 0.0
             } else {
-                self.locate(
-                    region,
-                    phase0,
-                    z0,
-                    (a, ga),
-                    (b, gb),
-                    |z| bd.d(z),
-                    bd.clearance,
-                    t_abs,
-                )?
+                self.locate(region, phase0, z0, lo, hi, &bd, Root::Distance, t_abs)?
             };
             if s < limit || best.is_none() {
                 *best = Some((s, bd));
+                // the crossing state, when the search evaluated it
+                self.hit_at = self.located_at.filter(|&at| at == s);
+                if self.hit_at.is_some() {
+                    self.hit.copy_from(&self.located);
+                }
             }
         }
         Ok(())
     }
 
-    /// The interior extremum of `d` where `d'` changes sign between the cell ends:
-    /// `(s, d(s))`, or `None` when the end velocities do not bracket one.
+    /// The interior extremum of `d` where `d'` changes sign between the cell ends
+    /// (states `z0`, `z1`): `(s, d(s), d'(s))`, or `None` when the end velocities do not
+    /// bracket one.
     #[allow(clippy::too_many_arguments)]
     pub(super) fn extremum(
         &mut self,
@@ -258,26 +329,82 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
         phase0: f64,
         t_abs: f64,
         tau: f64,
-        z0: &DVector<f64>,
+        (z0, z1): (&DVector<f64>, &DVector<f64>),
         bd: &Boundary,
         v0: f64,
         v1: f64,
         zt: &mut DVector<f64>,
-    ) -> Result<Option<(f64, f64)>, FlowError> {
+    ) -> Result<Option<(f64, f64, f64)>, FlowError> {
         if v0 * v1 >= 0.0 {
             return Ok(None);
         }
+        let (a0, a1) = (
+            self.rate_slope(region, phase0, bd, z0),
+            self.rate_slope(region, phase0 + tau, bd, z1),
+        );
         let s = self.locate(
             region,
             phase0,
             z0,
-            (0.0, v0),
-            (tau, v1),
-            |z| bd.dd(z),
-            bd.clearance,
+            (0.0, v0, a0),
+            (tau, v1, a1),
+            bd,
+            Root::Rate,
             t_abs,
         )?;
-        self.eval(region, phase0, s, z0, zt)?;
-        Ok(Some((s, bd.d(zt))))
+        if self.located_at == Some(s) {
+            zt.copy_from(&self.located);
+        } else {
+            self.eval(region, phase0, s, z0, zt)?;
+        }
+        Ok(Some((s, bd.d(zt), bd.dd(zt))))
+    }
+}
+
+/// What [`Engine::locate`] finds the root of.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum Root {
+    /// The distance `d` to the boundary: a crossing.
+    Distance,
+    /// Its rate `d'`: an interior extremum.
+    Rate,
+}
+
+/// Newton steps of [`Engine::locate`] before its regula falsi takes over (the Hermite
+/// start is within about `1e-4` of the root in a cell; three steps reach rounding).
+const NEWTON_STEPS: usize = 8;
+
+/// The root in `[a, b]` of the cubic Hermite interpolant of the end values `ga`, `gb`
+/// (opposite signs) and slopes `sa`, `sb`: Newton on the cubic from the secant root,
+/// which is also the answer where the cubic's Newton leaves the bracket.
+fn hermite_root((a, ga, sa): (f64, f64, f64), (b, gb, sb): (f64, f64, f64)) -> f64 {
+    let h = b - a;
+    let secant = ga / (ga - gb);
+    let mut u = secant;
+    for _ in 0..8 {
+        let (u2, u3) = (u * u, u * u * u);
+        let p = (2.0 * u3 - 3.0 * u2 + 1.0) * ga
+            + (u3 - 2.0 * u2 + u) * h * sa
+            + (-2.0 * u3 + 3.0 * u2) * gb
+            + (u3 - u2) * h * sb;
+        let dp = (6.0 * u2 - 6.0 * u) * (ga - gb)
+            + (3.0 * u2 - 4.0 * u + 1.0) * h * sa
+            + (3.0 * u2 - 2.0 * u) * h * sb;
+        let next = u - p / dp;
+        if !(next > 0.0 && next < 1.0) {
+            u = secant;
+            break;
+        }
+        let done = (next - u).abs() <= 1e-15;
+        u = next;
+        if done {
+            break;
+        }
+    }
+    let s = a + u * h;
+    if s > a && s < b {
+        s
+    } else {
+        0.5 * (a + b)
     }
 }

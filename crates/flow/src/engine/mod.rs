@@ -1,5 +1,6 @@
 //! The event-driven engine: per-region cell propagators reused every period, boundary
-//! crossings detected with an interior-extremum guard and located with `roots`, region
+//! crossings detected with an interior-extremum guard and located by Newton steps on the
+//! exact in-cell flow (`roots`' regula falsi where they leave the bracket), region
 //! switches, saltation, and the monodromy matrix.
 
 mod cells;
@@ -163,6 +164,19 @@ pub struct Engine<'s, S: PwlSystem + ?Sized> {
     bounds: Vec<Vec<Boundary>>,
     /// Scratch state for the crossing search.
     scratch: DVector<f64>,
+    /// The state at the last point where [`Self::locate`] evaluated the flow, and that
+    /// point (`None` when the root returned was not evaluated).
+    located: DVector<f64>,
+    located_at: Option<f64>,
+    /// The state at the earliest crossing of the last [`Self::earliest_crossing`], when
+    /// its search evaluated it (`None` otherwise): the crossing state is not computed twice.
+    hit: DVector<f64>,
+    hit_at: Option<f64>,
+    /// A region matrix, for the slope of a velocity (the extremum search's Newton steps)
+    /// and the first-order last step of a search.
+    slope_a: DMatrix<f64>,
+    /// The state before that last step.
+    at_step: DVector<f64>,
     /// Fixed-size one-commutator kernels of the regions of an affine system (order 6).
     kernels: Vec<Option<Box<dyn CellKernel>>>,
     /// Scratch matrices: a cell exponential and a monodromy product.
@@ -194,9 +208,13 @@ struct Boundary {
 }
 
 impl Boundary {
+    // evaluated for every boundary of every cell: inlined (6% of a 3-DOF sweep's time
+    // was in their calls)
+    #[inline]
     fn d(&self, z: &DVector<f64>) -> f64 {
         self.sign * (z[self.pos] - self.level)
     }
+    #[inline]
     fn dd(&self, z: &DVector<f64>) -> f64 {
         self.sign * z[self.vel]
     }
@@ -311,6 +329,12 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
             a_max: 0.0,
             bounds: Vec::new(),
             scratch: DVector::zeros(m),
+            located: DVector::zeros(m),
+            located_at: None,
+            hit: DVector::zeros(m),
+            hit_at: None,
+            slope_a: DMatrix::zeros(m, m),
+            at_step: DVector::zeros(m),
             kernels: Vec::new(),
             cell: DMatrix::zeros(m, m),
             prod: DMatrix::zeros(m, m),
@@ -505,8 +529,12 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
                         std::mem::swap(&mut st.z, &mut z1);
                         break;
                     };
-                    // move to the crossing
-                    self.eval(st.region, phase, s, &st.z, &mut zc)?;
+                    // move to the crossing (the search's own evaluation there, if it made one)
+                    if self.hit_at == Some(s) {
+                        zc.copy_from(&self.hit);
+                    } else {
+                        self.eval(st.region, phase, s, &st.z, &mut zc)?;
+                    }
                     if let Some(mono) = out.monodromy.as_mut() {
                         if s > 0.0 {
                             self.step_exp(st.region, phase, s)?;
