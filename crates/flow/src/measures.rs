@@ -80,6 +80,7 @@ pub fn coordinate_stats<S: PwlSystem + ?Sized>(
             }
             _ => engine.eval(seg.region, seg.phase0, seg.tau, &seg.z0, &mut z1)?,
         }
+        let fast = series.build(engine.system(), seg.region, seg.phase0, seg.tau, &seg.z0);
         for (c, st) in coords.iter().zip(stats.iter_mut()) {
             for zz in [&seg.z0, &z1] {
                 st.max = st.max.max(zz[*c]);
@@ -87,13 +88,17 @@ pub fn coordinate_stats<S: PwlSystem + ?Sized>(
             }
             let (v0, v1) = (seg.z0[n + c], z1[n + c]);
             if v0 * v1 < 0.0 {
-                let s = segment_root(engine, seg, |z| z[n + c], v0, v1)?;
-                engine.eval(seg.region, seg.phase0, s, &seg.z0, &mut z)?;
+                if fast {
+                    let u = series_root(&series, n + c, v0, v1, &mut z)?;
+                    series.at_u(u, &mut z);
+                } else {
+                    let s = segment_root(engine, seg, |z| z[n + c], v0, v1)?;
+                    engine.eval(seg.region, seg.phase0, s, &seg.z0, &mut z)?;
+                }
                 st.max = st.max.max(z[*c]);
                 st.min = st.min.min(z[*c]);
             }
         }
-        let fast = series.build(engine.system(), seg.region, seg.phase0, seg.tau, &seg.z0);
         for (ig, &(x, w)) in GAUSS5.iter().enumerate() {
             let s = 0.5 * seg.tau * (1.0 + x);
             if fast {
@@ -203,6 +208,33 @@ pub fn segment_root<S: PwlSystem + ?Sized>(
     Ok(br.midpoint())
 }
 
+/// Root in `u` in `[0, 1]` of component `i` of a segment's series, given its end values
+/// `g0`, `g1` of opposite signs (as [`segment_root`], to a bracket of `1e-15` in `u`);
+/// `z` is scratch.
+fn series_root(
+    series: &FlowSeries,
+    i: usize,
+    g0: f64,
+    g1: f64,
+    z: &mut DVector<f64>,
+) -> Result<f64, FlowError> {
+    let settings = Settings {
+        method: Method::IllinoisSymmetric,
+        max_iter: 200,
+    };
+    let br = root::find(
+        |u| {
+            series.at_u(u, z);
+            Ok::<_, FlowError>(z[i])
+        },
+        (0.0, g0),
+        (1.0, g1),
+        &settings,
+        |b| b.width() <= 1e-15,
+    )?;
+    Ok(br.midpoint())
+}
+
 const EXTRA_SAMPLES: usize = 16;
 
 /// Golden-section refinement of a sampled maximum of `f` around sample `i` of `seg`.
@@ -245,7 +277,9 @@ fn refine_max<S: PwlSystem + ?Sized>(
     Ok(sampled.max(fc).max(fd))
 }
 
-/// The augmented state at each of `times` (absolute, ascending, inside the segments).
+/// The augmented state at each of `times` (absolute, ascending, inside the segments),
+/// from one Taylor series per segment of an affine region (as the measures'
+/// quadrature nodes), else one Magnus step per sample.
 ///
 /// # Errors
 /// A failed in-cell evaluation.
@@ -257,6 +291,9 @@ pub fn sample<S: PwlSystem + ?Sized>(
     let mut out = Vec::with_capacity(times.len());
     let mut i = 0;
     let m = engine.system().dim();
+    let mut series = FlowSeries::new(engine.system(), |r| engine.is_affine(r));
+    // the segment whose series is built, and whether it could be
+    let mut built: Option<(usize, bool)> = None;
     for &t in times {
         while i + 1 < segments.len() && t > segments[i].t0 + segments[i].tau {
             i += 1;
@@ -264,7 +301,20 @@ pub fn sample<S: PwlSystem + ?Sized>(
         let seg = &segments[i];
         let s = (t - seg.t0).clamp(0.0, seg.tau);
         let mut z = DVector::zeros(m);
-        engine.eval(seg.region, seg.phase0, s, &seg.z0, &mut z)?;
+        let fast = match built {
+            Some((j, fast)) if j == i => fast,
+            _ => {
+                let fast = seg.tau > 0.0
+                    && series.build(engine.system(), seg.region, seg.phase0, seg.tau, &seg.z0);
+                built = Some((i, fast));
+                fast
+            }
+        };
+        if fast {
+            series.at_u(s / seg.tau, &mut z);
+        } else {
+            engine.eval(seg.region, seg.phase0, s, &seg.z0, &mut z)?;
+        }
         out.push(z);
     }
     Ok(out)

@@ -1,5 +1,6 @@
 //! The flow of an affine region over part of a cell as one Taylor series: the measures'
-//! quadrature nodes and samples evaluate it instead of one Magnus exponential each.
+//! quadrature nodes and samples, and the sampled time histories, evaluate it instead of
+//! one Magnus exponential each.
 //! (The crossing search keeps its Magnus evaluations: a crossing time moved by rounding
 //! moves every Newton-converged orbit downstream by up to its tolerance.)
 
@@ -141,7 +142,6 @@ impl FlowSeries {
     }
 
     /// `out = z(u)` at any `u` in `[0, 1]`, by Horner's rule.
-    #[cfg(test)]
     pub(crate) fn at_u(&self, u: f64, out: &mut DVector<f64>) {
         let d = self.dim;
         out.copy_from_slice(&self.b[(self.len - 1) * d..self.len * d]);
