@@ -408,3 +408,27 @@ fn hermite_root((a, ga, sa): (f64, f64, f64), (b, gb, sb): (f64, f64, f64)) -> f
         0.5 * (a + b)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::hermite_root;
+
+    /// The Hermite interpolant of a cubic's end values and slopes is the cubic: its root
+    /// is the cubic's, to rounding; a bracket whose cubic leaves it falls back inside.
+    #[test]
+    fn hermite_root_of_a_cubic_is_its_root() {
+        // g(s) = (s - 0.3)(s^2 + 1) on [0, 1]: one real root, 0.3
+        let g = |s: f64| (s - 0.3) * (s * s + 1.0);
+        let dg = |s: f64| 3.0 * s * s - 0.6 * s + 1.0;
+        let r = hermite_root((0.0, g(0.0), dg(0.0)), (1.0, g(1.0), dg(1.0)));
+        assert!((r - 0.3).abs() < 1e-15, "{r}");
+        // shifted and scaled bracket [2, 2.5], root 2.4
+        let g = |s: f64| 8.0 * (s - 2.4) * ((s - 2.0).powi(2) + 0.5);
+        let dg = |s: f64| 8.0 * ((s - 2.0).powi(2) + 0.5) + 16.0 * (s - 2.4) * (s - 2.0);
+        let r = hermite_root((2.0, g(2.0), dg(2.0)), (2.5, g(2.5), dg(2.5)));
+        assert!((r - 2.4).abs() < 1e-14, "{r}");
+        // slopes that send the cubic's Newton out of the bracket: still inside it
+        let r = hermite_root((0.0, 1.0, 1e6), (1.0, -1.0, 1e6));
+        assert!(r > 0.0 && r < 1.0, "{r}");
+    }
+}
