@@ -59,14 +59,14 @@ fn write_figure<T: Serialize>(
 }
 
 /// Compute figure `number` from `case` with sweeps in W steps of `step` and branches of
-/// at most `max_steps`, and write `figNN.json` and `figNN.svg` into `out` (`of` follows
-/// the figure's name on its progress bar).
+/// at most `max_steps`, and write `figNN.json` and `figNN.svg` into `out` (with a
+/// progress bar when `bars`).
 fn figure(
     case: &Case,
     solver: &Solver,
     (step, max_steps): (f64, usize),
     out: &Path,
-    of: &str,
+    bars: bool,
 ) -> CliResult<usize> {
     let fig = case
         .figure
@@ -86,11 +86,9 @@ fn figure(
     } else {
         "sweeps (up, down)"
     };
-    let bar = progress(
-        &format!("fig{:02}{of}", fig.number),
-        job.jobs() as u64,
-        unit,
-    );
+    let bar = bars
+        .then(|| progress(&format!("fig{:02}", fig.number), job.jobs() as u64, unit))
+        .flatten();
     let data = job.run_with(&|| {
         if let Some(b) = &bar {
             b.inc(1);
@@ -179,52 +177,71 @@ pub(crate) fn run(a: &PaperArgs) -> CliResult<()> {
     }
     std::fs::create_dir_all(&a.out)
         .map_err(|e| CliError::BadInput(format!("--out {}: {e}", a.out.display())))?;
-    let total = numbers.len();
-    for (i, n) in numbers.into_iter().enumerate() {
+    if let [n] = numbers[..] {
         let t = Instant::now();
-        // with `all`, which figure of how many (each figure has its own bar)
-        let of = if total > 1 {
-            format!(" (figure {} of {total})", i + 1)
-        } else {
-            String::new()
-        };
-        if let Some((_, stem)) = PHYSICAL_FIGURES.iter().find(|(f, _)| *f == n) {
-            let file = format!("{stem}.json");
-            let c = common(a, case_path(a.experiments.as_deref(), "experiments", &file));
-            let solver = solver_of(&c, Some(&a.steady))?;
-            let pc = crate::cases::load_physical(&c.case)?;
-            let bar = progress(
-                &format!("fig{n:02}{of}: {stem}"),
-                0,
-                "sweeps (up, down) done",
-            );
-            let failures = physical::physical(n, &pc, &solver, a.step, &a.out, &|k, of| {
-                counted(&bar, k, of)
-            });
-            done(bar);
-            report(&format!("fig{n:02}"), t, failures?, &a.out);
-            continue;
-        }
-        let file = format!("fig{n:02}.json");
-        let c = common(a, case_path(a.data.as_deref(), "paper", &file));
-        if let Some(spec) = &a.bifurcation {
-            let RunConfig { case, solver, .. } = RunConfig::load(&c, Some(&a.steady))?;
-            let bar = progress(
-                &format!("fig{n:02}{of}: bifurcation diagrams"),
-                0,
-                "(eps, start, W) points",
-            );
-            let failures =
-                bifurcation::diagrams(&case, &solver, spec, &a.out, &|k, of| counted(&bar, k, of));
-            done(bar);
-            report(&format!("fig{n:02}-bifurcation"), t, failures?, &a.out);
-            continue;
-        }
-        let RunConfig { case, solver, .. } = RunConfig::steady(&c, &a.steady)?;
-        let failures = figure(&case, &solver, (a.step, a.max_steps), &a.out, &of)?;
-        report(&format!("fig{n:02}"), t, failures, &a.out);
+        let (stem, failures) = one_figure(a, n, true)?;
+        eprintln!("{}", report(&stem, t, failures, &a.out));
+        return Ok(());
     }
-    Ok(())
+    // several figures run side by side (each also runs its sweeps in parallel): one bar
+    // counts the figures, and each figure's line is printed when it is done
+    use rayon::prelude::*;
+    let bar = progress("paper", numbers.len() as u64, "figures");
+    let results: Vec<CliResult<()>> = numbers
+        .par_iter()
+        .map(|&n| {
+            let t = Instant::now();
+            let r = one_figure(a, n, false);
+            if let Ok((stem, failures)) = &r {
+                let line = report(stem, t, *failures, &a.out);
+                match &bar {
+                    Some(b) => b.println(line),
+                    None => eprintln!("{line}"),
+                }
+            }
+            if let Some(b) = &bar {
+                b.inc(1);
+            }
+            r.map(|_| ())
+        })
+        .collect();
+    done(bar);
+    // the first failure in figure order; the other figures are written
+    results.into_iter().collect()
+}
+
+/// Compute and write figure `n` (with its own progress bar when `bars`): the stem of its
+/// files and its failed computations.
+fn one_figure(a: &PaperArgs, n: u32, bars: bool) -> CliResult<(String, usize)> {
+    let bar_of = |phase: &str, unit: &str| bars.then(|| progress(phase, 0, unit)).flatten();
+    if let Some((_, stem)) = PHYSICAL_FIGURES.iter().find(|(f, _)| *f == n) {
+        let file = format!("{stem}.json");
+        let c = common(a, case_path(a.experiments.as_deref(), "experiments", &file));
+        let solver = solver_of(&c, Some(&a.steady))?;
+        let pc = crate::cases::load_physical(&c.case)?;
+        let bar = bar_of(&format!("fig{n:02}: {stem}"), "sweeps (up, down) done");
+        let failures = physical::physical(n, &pc, &solver, a.step, &a.out, &|k, of| {
+            counted(&bar, k, of)
+        });
+        done(bar);
+        return Ok((format!("fig{n:02}"), failures?));
+    }
+    let file = format!("fig{n:02}.json");
+    let c = common(a, case_path(a.data.as_deref(), "paper", &file));
+    if let Some(spec) = &a.bifurcation {
+        let RunConfig { case, solver, .. } = RunConfig::load(&c, Some(&a.steady))?;
+        let bar = bar_of(
+            &format!("fig{n:02}: bifurcation diagrams"),
+            "(eps, start, W) points",
+        );
+        let failures =
+            bifurcation::diagrams(&case, &solver, spec, &a.out, &|k, of| counted(&bar, k, of));
+        done(bar);
+        return Ok((format!("fig{n:02}-bifurcation"), failures?));
+    }
+    let RunConfig { case, solver, .. } = RunConfig::steady(&c, &a.steady)?;
+    let failures = figure(&case, &solver, (a.step, a.max_steps), &a.out, bars)?;
+    Ok((format!("fig{n:02}"), failures))
 }
 
 /// Set a bar (if any) to `k` of `of`.
@@ -235,15 +252,15 @@ fn counted(bar: &Option<indicatif::ProgressBar>, k: usize, of: usize) {
     }
 }
 
-fn report(stem: &str, t: Instant, failures: usize, out: &Path) {
+fn report(stem: &str, t: Instant, failures: usize, out: &Path) -> String {
     let note = if failures > 0 {
         format!(" ({failures} failed computations recorded in the JSON)")
     } else {
         String::new()
     };
-    eprintln!(
+    format!(
         "{stem}: {:.1} s -> {}{note}",
         t.elapsed().as_secs_f64(),
         out.join(format!("{stem}.{{json,svg}}")).display()
-    );
+    )
 }
