@@ -97,7 +97,7 @@ fn measures(c: &mut Criterion) {
         };
         let adv = eng.advance(&mut st, 1, rec).expect("advance");
         let mesh = sys.mesh_coord();
-        let force = |t: f64, z: &nalgebra::DVector<f64>| sys.mesh_force(t, z);
+        let force = |t: f64, q: &[f64]| sys.mesh_force(t, q);
         group.bench_function(name, |b| {
             b.iter(|| {
                 let out =

@@ -102,7 +102,7 @@ pub fn measure_orbit(
     )?;
     let coords: Vec<usize> = (0..sys.dof()).collect();
     let fm = sys.mean_mesh_force();
-    let force = |t: f64, z: &nalgebra::DVector<f64>| sys.mesh_force(t, z);
+    let force = |t: f64, q: &[f64]| sys.mesh_force(t, q);
     let (stats, fmax) = coordinate_stats(engine, &adv.segments, &coords, Some(&force))?;
     let contact = contact_of(sys, adv.segments.iter().map(|s| s.region));
     Ok(Orbit {

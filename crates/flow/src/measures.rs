@@ -30,8 +30,10 @@ impl CoordStats {
     }
 }
 
-/// A scalar function of time and augmented state whose maximum is wanted.
-pub type Scalar<'a> = &'a dyn Fn(f64, &DVector<f64>) -> f64;
+/// A scalar function of time and the coordinates `q` (the first `n_phys / 2` state
+/// components) whose maximum is wanted (a mesh force: the measures then evaluate the
+/// coordinates only).
+pub type Scalar<'a> = &'a dyn Fn(f64, &[f64]) -> f64;
 
 const GAUSS5: [(f64, f64); 5] = [
     (-0.906_179_845_938_664, 0.236_926_885_056_189_1),
@@ -42,7 +44,7 @@ const GAUSS5: [(f64, f64); 5] = [
 ];
 
 /// Statistics of the position coordinates `coords` over the segments, plus the maximum
-/// of `extra(t, z)` when given (sampled at 17 points per segment, the best sample then
+/// of `extra(t, q)` when given (sampled at 17 points per segment, the best sample then
 /// refined by golden section).
 ///
 /// # Errors
@@ -67,6 +69,7 @@ pub fn coordinate_stats<S: PwlSystem + ?Sized>(
     let mut total = 0.0;
     let mut z = DVector::zeros(m);
     let mut z1 = DVector::zeros(m);
+    let mut q = vec![0.0; n];
     let mut extra_best: Option<(usize, usize, f64)> = None;
     let mut series = FlowSeries::new(engine.system(), |r| engine.is_affine(r));
     let powers = node_powers();
@@ -89,7 +92,7 @@ pub fn coordinate_stats<S: PwlSystem + ?Sized>(
             let (v0, v1) = (seg.z0[n + c], z1[n + c]);
             if v0 * v1 < 0.0 {
                 if fast {
-                    let u = series_root(&series, n + c, v0, v1, &mut z)?;
+                    let u = series_root(&series, n + c, v0, v1)?;
                     series.at_u(u, &mut z);
                 } else {
                     let s = segment_root(engine, seg, |z| z[n + c], v0, v1)?;
@@ -102,13 +105,14 @@ pub fn coordinate_stats<S: PwlSystem + ?Sized>(
         for (ig, &(x, w)) in GAUSS5.iter().enumerate() {
             let s = 0.5 * seg.tau * (1.0 + x);
             if fast {
-                series.at(&powers[ig], &mut z);
+                series.head_at(&powers[ig], &mut q);
             } else {
                 engine.eval(seg.region, seg.phase0, s, &seg.z0, &mut z)?;
+                q.copy_from_slice(&z.as_slice()[..n]);
             }
             for (c, st) in coords.iter().zip(stats.iter_mut()) {
-                st.mean += 0.5 * seg.tau * w * z[*c];
-                st.rms += 0.5 * seg.tau * w * z[*c] * z[*c];
+                st.mean += 0.5 * seg.tau * w * q[*c];
+                st.rms += 0.5 * seg.tau * w * q[*c] * q[*c];
             }
         }
         total += seg.tau;
@@ -116,15 +120,16 @@ pub fn coordinate_stats<S: PwlSystem + ?Sized>(
             for i in 0..=EXTRA_SAMPLES {
                 let s = seg.tau * i as f64 / EXTRA_SAMPLES as f64;
                 if i == 0 {
-                    z.copy_from(&seg.z0);
+                    q.copy_from_slice(&seg.z0.as_slice()[..n]);
                 } else if i == EXTRA_SAMPLES {
-                    z.copy_from(&z1);
+                    q.copy_from_slice(&z1.as_slice()[..n]);
                 } else if fast {
-                    series.at(&powers[GAUSS5.len() + i - 1], &mut z);
+                    series.head_at(&powers[GAUSS5.len() + i - 1], &mut q);
                 } else {
                     engine.eval(seg.region, seg.phase0, s, &seg.z0, &mut z)?;
+                    q.copy_from_slice(&z.as_slice()[..n]);
                 }
-                let v = f(seg.t0 + s, &z);
+                let v = f(seg.t0 + s, &q);
                 if extra_best.is_none_or(|(_, _, b)| v > b) {
                     extra_best = Some((iseg, i, v));
                 }
@@ -209,24 +214,14 @@ pub fn segment_root<S: PwlSystem + ?Sized>(
 }
 
 /// Root in `u` in `[0, 1]` of component `i` of a segment's series, given its end values
-/// `g0`, `g1` of opposite signs (as [`segment_root`], to a bracket of `1e-15` in `u`);
-/// `z` is scratch.
-fn series_root(
-    series: &FlowSeries,
-    i: usize,
-    g0: f64,
-    g1: f64,
-    z: &mut DVector<f64>,
-) -> Result<f64, FlowError> {
+/// `g0`, `g1` of opposite signs (as [`segment_root`], to a bracket of `1e-15` in `u`).
+fn series_root(series: &FlowSeries, i: usize, g0: f64, g1: f64) -> Result<f64, FlowError> {
     let settings = Settings {
         method: Method::IllinoisSymmetric,
         max_iter: 200,
     };
     let br = root::find(
-        |u| {
-            series.at_u(u, z);
-            Ok::<_, FlowError>(z[i])
-        },
+        |u| Ok::<_, FlowError>(series.component_at_u(u, i)),
         (0.0, g0),
         (1.0, g1),
         &settings,
@@ -246,10 +241,11 @@ fn refine_max<S: PwlSystem + ?Sized>(
     f: Scalar<'_>,
 ) -> Result<f64, FlowError> {
     const N: usize = EXTRA_SAMPLES;
+    let n = engine.system().n_phys() / 2;
     let mut z = seg.z0.clone();
     let mut eval = |engine: &mut Engine<'_, S>, s: f64| -> Result<f64, FlowError> {
         engine.eval(seg.region, seg.phase0, s, &seg.z0, &mut z)?;
-        Ok(f(seg.t0 + s, &z))
+        Ok(f(seg.t0 + s, &z.as_slice()[..n]))
     };
     let h = seg.tau / N as f64;
     let (mut a, mut b) = (

@@ -129,9 +129,10 @@ impl FlowSeries {
         false
     }
 
-    /// `out = z(u) = sum_k b_k u^k`, given the powers `pw[k] = u^k` (independent
-    /// products instead of Horner's chain of dependent ones).
-    pub(crate) fn at(&self, pw: &[f64], out: &mut DVector<f64>) {
+    /// The first `out.len()` components of `z(u) = sum_k b_k u^k` (the coordinates, for
+    /// the measures), given the powers `pw[k] = u^k` (independent products instead of
+    /// Horner's chain of dependent ones).
+    pub(crate) fn head_at(&self, pw: &[f64], out: &mut [f64]) {
         let d = self.dim;
         out.fill(0.0);
         for (bk, p) in self.b[..self.len * d].chunks_exact(d).zip(pw) {
@@ -139,6 +140,15 @@ impl FlowSeries {
                 *o += p * x;
             }
         }
+    }
+
+    /// Component `i` of `z(u)` at any `u` in `[0, 1]`, by Horner's rule.
+    pub(crate) fn component_at_u(&self, u: f64, i: usize) -> f64 {
+        let d = self.dim;
+        self.b[..self.len * d]
+            .chunks_exact(d)
+            .rev()
+            .fold(0.0, |acc, bk| acc * u + bk[i])
     }
 
     /// `out = z(u)` at any `u` in `[0, 1]`, by Horner's rule.
@@ -247,8 +257,8 @@ mod tests {
                 for k in 1..=SERIES_MAX {
                     pw[k] = pw[k - 1] * u;
                 }
-                let mut out2 = DVector::zeros(3);
-                series.at(&pw, &mut out2);
+                let mut out2 = [0.0; 3];
+                series.head_at(&pw, &mut out2);
                 for j in 0..2 {
                     assert!(
                         (out[j] - x[j]).abs() < 1e-13,
@@ -257,6 +267,7 @@ mod tests {
                         x[j]
                     );
                     assert!((out2[j] - out[j]).abs() < 1e-15, "u = {u}");
+                    assert_eq!(series.component_at_u(u, j), out[j], "u = {u}");
                 }
                 assert_eq!(out[2], 1.0);
             }

@@ -29,7 +29,7 @@ fn extremes_means_and_a_refined_extra_maximum_match_the_closed_form() {
     assert!(adv.segments.len() > 3, "{} segments", adv.segments.len());
     // f = x + t / 10 peaks inside the contact: d/ds (0.5 sin s + s / 10) = 0 at
     // cos s = -0.2, s = acos(-0.2) after t = 2; no sample of the 17 per segment sits there
-    let f = |t: f64, z: &DVector<f64>| z[0] + 0.1 * t;
+    let f = |t: f64, q: &[f64]| q[0] + 0.1 * t;
     let (stats, extra) = coordinate_stats(&mut engine, &adv.segments, &[0], Some(&f)).unwrap();
     let s_star = (-0.2f64).acos();
     let want = 1.0 + 0.5 * s_star.sin() + 0.1 * (2.0 + s_star);
@@ -216,8 +216,8 @@ fn the_series_of_a_segment_matches_a_magnus_step_per_point() {
         };
         let adv = engine.advance(&mut st, 2, rec).unwrap();
         let before = engine.stats().in_cell_evals;
-        // an extra function with a maximum inside a segment: x v + x^2
-        let f = |_t: f64, z: &DVector<f64>| z[0] * z[1] + z[0] * z[0];
+        // an extra function with a maximum inside a segment: x (1 + 0.3 cos 2t) + x^2
+        let f = |t: f64, q: &[f64]| q[0] * (1.0 + 0.3 * (2.0 * t).cos()) + q[0] * q[0];
         let (stats, extra) = coordinate_stats(&mut engine, &adv.segments, &[0], Some(&f)).unwrap();
         (
             stats[0],

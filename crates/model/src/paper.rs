@@ -189,8 +189,8 @@ impl PaperSystem {
     }
 
     /// Elastic mesh force `kappa(t) f_h(p)` (the dynamic factor is its maximum over F_m).
-    pub fn mesh_force(&self, t: f64, z: &DVector<f64>) -> f64 {
-        self.kappa(t) * self.mesh_deflection(z[self.mesh])
+    pub fn mesh_force(&self, t: f64, q: &[f64]) -> f64 {
+        self.kappa(t) * self.mesh_deflection(q[self.mesh])
     }
 
     /// Static equilibrium at mean stiffness, all clearances closed on the loaded side,

@@ -90,11 +90,12 @@ impl GearSystem {
         }
     }
 
-    /// Elastic force of the mesh at `(t, z)` (the dynamic factor's numerator).
-    pub fn mesh_force(&self, t: f64, z: &DVector<f64>) -> f64 {
+    /// Elastic force of the mesh at time `t` and coordinates `q` (the state's first
+    /// `dof` components; the dynamic factor's numerator).
+    pub fn mesh_force(&self, t: f64, q: &[f64]) -> f64 {
         match &self.inner {
-            Inner::Paper(s) => s.mesh_force(t, z),
-            Inner::Gearbox(s) => s.mesh_force(0, t, z),
+            Inner::Paper(s) => s.mesh_force(t, q),
+            Inner::Gearbox(s) => s.mesh_force(0, t, q),
         }
     }
 

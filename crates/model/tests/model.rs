@@ -47,7 +47,10 @@ fn mesh_stiffness_and_force_are_eq_5() {
             let mut z = DVector::zeros(sys.dim());
             z[sys.mesh_coord()] = p_mesh;
             let f = kappa * dead_zone(p_mesh, b);
-            assert!((sys.mesh_force(t, &z) - f).abs() <= 1e-15, "p = {p_mesh}");
+            assert!(
+                (sys.mesh_force(t, z.as_slice()) - f).abs() <= 1e-15,
+                "p = {p_mesh}"
+            );
         }
     }
 }

@@ -176,9 +176,9 @@ impl GearboxSystem {
     }
 
     /// Elastic force `k_k kappa_k(t) f(p_k)` of mesh `k` (the dynamic factor numerator).
-    pub fn mesh_force(&self, k: usize, t: f64, z: &DVector<f64>) -> f64 {
+    pub fn mesh_force(&self, k: usize, t: f64, q: &[f64]) -> f64 {
         let mp = &self.b.meshes[k];
-        mp.k * self.kappa(k, t) * self.mesh_deflection(k, z[mp.idx])
+        mp.k * self.kappa(k, t) * self.mesh_deflection(k, q[mp.idx])
     }
 
     /// The static elastic deflections of every mesh and clearance coordinate (loaded
