@@ -145,21 +145,31 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
             }
             let step = -g / slope;
             let next = s + step;
-            if step.abs() <= self.opts.time_tol {
-                // the last step, taken on the state to first order (`z' = A z`; the
-                // error is `step^2`): the root then moves smoothly with `z0`, whatever
-                // the number of steps that found it
-                if next > left && next < right {
-                    self.sys.matrix(region, phase0 + s, &mut self.slope_a);
-                    self.at_step.copy_from(&zs);
-                    zs.gemv(step, &self.slope_a, &self.at_step, 1.0);
-                    s = next;
+            // also false for a step that is not finite (a zero slope)
+            let inside = next > left && next < right;
+            let small = step.abs() <= self.opts.time_tol;
+            // The last step is taken on the state to first order (`z' = A z`): the root
+            // then moves smoothly with `z0`, whatever the number of steps that found it.
+            // A crossing's step may be last before it is below `time_tol`: when its
+            // first-order state is exact to rounding (`|A| |step| <= 1e-8`, error
+            // `step^2 |z''| / 2`) and Newton's next error `|d''| step^2 / (2 |d'|)` is
+            // below `time_tol` (one evaluation fewer per crossing).
+            let near =
+                !small && root == Root::Distance && inside && self.a_max * step.abs() <= 1e-8;
+            if (small || near) && inside {
+                self.sys.matrix(region, phase0 + s, &mut self.slope_a);
+                self.at_step.gemv(1.0, &self.slope_a, &zs, 0.0);
+                let next_error = (bd.sign * self.at_step[bd.vel]).abs() * step * step;
+                if small || next_error <= 2.0 * slope.abs() * self.opts.time_tol {
+                    zs.axpy(step, &self.at_step, 1.0);
+                    found = Some(next);
+                    break;
                 }
+            } else if small {
                 found = Some(s);
                 break;
             }
-            // also false for a step that is not finite (a zero slope)
-            if !(next > left && next < right) {
+            if !inside {
                 break;
             }
             s = next;
