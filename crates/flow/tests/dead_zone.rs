@@ -122,3 +122,44 @@ fn a_state_on_a_boundary_is_in_the_region_its_velocity_enters() {
         );
     }
 }
+
+/// Impacts on both sides at several speeds, against the closed form: from `x = 0` with
+/// `x' = v`, contact at `t1 = 1 / v`, a half oscillation of the unit spring (`pi`), free
+/// flight across the gap (`2 / v`), the other side's half oscillation, ...; every crossing
+/// at speed `v`, each time to rounding of `t` (measured: at most 1.1e-13 at `t` up to 40,
+/// velocities to 8e-15 relative).
+#[test]
+fn impacts_on_both_sides_are_exact_to_rounding() {
+    for v in [0.3, 0.5, 0.9, 1.7] {
+        let sys = DeadZone::unit_gap(0.0, 40.0);
+        let mut engine = Engine::new(&sys, FlowOptions::default()).unwrap();
+        let mut st = engine.state(&[0.0, v], 0).unwrap();
+        let adv = engine.advance(&mut st, 1, record()).unwrap();
+        // v t covers 2 per flight and the contacts add pi each: 8 at the slowest speed
+        assert!(adv.crossings.len() >= 8, "v = {v}: {:?}", adv.crossings);
+        let mut t = 1.0 / v;
+        for (i, c) in adv.crossings.iter().enumerate() {
+            // the drive side at crossings 0, 1, the back side at 2, 3, ...; in, then out
+            let side = if (i / 2) % 2 == 0 { DRIVE } else { BACK };
+            let (from, to) = if i % 2 == 0 {
+                (FREE, side)
+            } else {
+                (side, FREE)
+            };
+            let want_v =
+                if (i / 2) % 2 == 0 { v } else { -v } * if i % 2 == 0 { 1.0 } else { -1.0 };
+            assert_eq!((c.from, c.to), (from, to), "v = {v}, crossing {i}");
+            assert!(
+                (c.t - t).abs() <= 4e-15 * (1.0 + t),
+                "v = {v}, crossing {i}: {} vs {t}",
+                c.t
+            );
+            assert!(
+                (c.velocity - want_v).abs() <= 2e-14 * v,
+                "v = {v}, crossing {i}: {} vs {want_v}",
+                c.velocity
+            );
+            t += if i % 2 == 0 { PI } else { 2.0 / v };
+        }
+    }
+}
