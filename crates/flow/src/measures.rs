@@ -44,7 +44,7 @@ const GAUSS5: [(f64, f64); 5] = [
 ];
 
 /// Statistics of the position coordinates `coords` over the segments, plus the maximum
-/// of `extra(t, q)` when given (sampled at 17 points per segment, the best sample then
+/// of `extra(t, q)` when given (sampled at 5 points per segment, the best sample then
 /// refined by golden section).
 ///
 /// # Errors
@@ -230,7 +230,7 @@ fn series_root(series: &FlowSeries, i: usize, g0: f64, g1: f64) -> Result<f64, F
     Ok(br.midpoint())
 }
 
-const EXTRA_SAMPLES: usize = 16;
+const EXTRA_SAMPLES: usize = 4;
 
 /// Golden-section refinement of a sampled maximum of `f` around sample `i` of `seg`.
 fn refine_max<S: PwlSystem + ?Sized>(
