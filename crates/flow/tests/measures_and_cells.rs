@@ -28,7 +28,7 @@ fn extremes_means_and_a_refined_extra_maximum_match_the_closed_form() {
     let adv = engine.advance(&mut st, 1, rec).unwrap();
     assert!(adv.segments.len() > 3, "{} segments", adv.segments.len());
     // f = x + t / 10 peaks inside the contact: d/ds (0.5 sin s + s / 10) = 0 at
-    // cos s = -0.2, s = acos(-0.2) after t = 2; no sample of the 17 per segment sits there
+    // cos s = -0.2, s = acos(-0.2) after t = 2; no sample of the 5 per segment sits there
     let f = |t: f64, q: &[f64]| q[0] + 0.1 * t;
     let (stats, extra) = coordinate_stats(&mut engine, &adv.segments, &[0], Some(&f)).unwrap();
     let s_star = (-0.2f64).acos();
