@@ -380,8 +380,9 @@ pub(super) enum Root {
     Rate,
 }
 
-/// Newton steps of [`Engine::locate`] before its regula falsi takes over (the Hermite
-/// start is within about `1e-4` of the root in a cell; three steps reach rounding).
+/// Newton steps of [`Engine::locate`] before its regula falsi takes over (from the
+/// Hermite start two or three reach `time_tol`: 375 evaluations for 135 crossings on
+/// Fig. 4 at W = 0.9, partial cells included).
 const NEWTON_STEPS: usize = 8;
 
 /// The root in `[a, b]` of the cubic Hermite interpolant of the end values `ga`, `gb`
