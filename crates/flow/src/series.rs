@@ -22,12 +22,21 @@ const SERIES_TOL: f64 = 1e-18;
 /// differs from the engine's Magnus step by that step's own error (within `tol`).
 pub(crate) struct FlowSeries {
     /// `A0`, `A1` of each region (column-major), `None` when the region has no kernel.
-    parts: Vec<Option<(Vec<f64>, Vec<f64>)>>,
+    parts: Vec<Option<Parts>>,
     dim: usize,
     g: Vec<f64>,
     b: Vec<f64>,
     conv: Vec<f64>,
     len: usize,
+}
+
+/// One region's `A0`, `A1` (column-major) and the columns where `A1` has an entry: the
+/// convolution `sum_j g_j b_(k-j)` is needed in those components only (the gear pair's
+/// `A1` is the stiffness variation: one column), the rest multiplies zeros.
+struct Parts {
+    a0: Vec<f64>,
+    a1: Vec<f64>,
+    a1_cols: Vec<bool>,
 }
 
 impl FlowSeries {
@@ -41,8 +50,13 @@ impl FlowSeries {
         let taylor = sys.affine_coefficient_taylor(0.0, 1.0, &mut probe);
         let parts = (0..sys.n_regions())
             .map(|r| {
-                (taylor && affine(r) && sys.affine_parts(r, &mut a0, &mut a1))
-                    .then(|| (a0.as_slice().to_vec(), a1.as_slice().to_vec()))
+                (taylor && affine(r) && sys.affine_parts(r, &mut a0, &mut a1)).then(|| Parts {
+                    a0: a0.as_slice().to_vec(),
+                    a1: a1.as_slice().to_vec(),
+                    a1_cols: (0..dim)
+                        .map(|c| a1.column(c).iter().any(|&x| x != 0.0))
+                        .collect(),
+                })
             })
             .collect();
         Self {
@@ -67,7 +81,7 @@ impl FlowSeries {
         z0: &DVector<f64>,
     ) -> bool {
         self.len = 0;
-        let Some(Some((a0, a1))) = self.parts.get(region) else {
+        let Some(Some(Parts { a0, a1, a1_cols })) = self.parts.get(region) else {
             return false;
         };
         let d = self.dim;
@@ -85,16 +99,20 @@ impl FlowSeries {
         let scale = z0.amax().max(f64::MIN_POSITIVE);
         let mut small = 0;
         for k in 0..SERIES_MAX {
-            // conv = sum_j g_j b_(k-j)
-            self.conv.fill(0.0);
-            for j in 0..=k.min(glen.saturating_sub(1)) {
-                let gj = self.g[j];
-                if gj != 0.0 {
-                    let bk = &self.b[(k - j) * d..(k - j + 1) * d];
-                    for (c, x) in self.conv.iter_mut().zip(bk) {
-                        *c += gj * x;
+            // conv = sum_j g_j b_(k-j), in the columns of A1 (the others stay zero)
+            let jmax = k.min(glen.saturating_sub(1));
+            for (col, c) in self.conv.iter_mut().enumerate() {
+                if !a1_cols[col] {
+                    continue;
+                }
+                let mut acc = 0.0;
+                for j in 0..=jmax {
+                    let gj = self.g[j];
+                    if gj != 0.0 {
+                        acc += gj * self.b[(k - j) * d + col];
                     }
                 }
+                *c = acc;
             }
             let f = tau / (k + 1) as f64;
             let (head, tail) = self.b.split_at_mut((k + 1) * d);
@@ -106,9 +124,16 @@ impl FlowSeries {
                 if x == 0.0 && c == 0.0 {
                     continue;
                 }
-                let (p0, p1) = (&a0[col * d..(col + 1) * d], &a1[col * d..(col + 1) * d]);
-                for i in 0..d {
-                    next[i] += p0[i] * x + p1[i] * c;
+                let p0 = &a0[col * d..(col + 1) * d];
+                if a1_cols[col] {
+                    let p1 = &a1[col * d..(col + 1) * d];
+                    for i in 0..d {
+                        next[i] += p0[i] * x + p1[i] * c;
+                    }
+                } else {
+                    for i in 0..d {
+                        next[i] += p0[i] * x;
+                    }
                 }
             }
             let mut size = 0.0f64;
