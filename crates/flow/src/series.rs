@@ -97,61 +97,30 @@ impl FlowSeries {
             .map_or(0, |j| j + 1);
         self.b[..d].copy_from_slice(z0.as_slice());
         let scale = z0.amax().max(f64::MIN_POSITIVE);
-        let mut small = 0;
-        for k in 0..SERIES_MAX {
-            // conv = sum_j g_j b_(k-j), in the columns of A1 (the others stay zero)
-            let jmax = k.min(glen.saturating_sub(1));
-            for (col, c) in self.conv.iter_mut().enumerate() {
-                if !a1_cols[col] {
-                    continue;
-                }
-                let mut acc = 0.0;
-                for j in 0..=jmax {
-                    let gj = self.g[j];
-                    if gj != 0.0 {
-                        acc += gj * self.b[(k - j) * d + col];
-                    }
-                }
-                *c = acc;
+        let rec = Recurrence {
+            a0,
+            a1,
+            a1_cols,
+            g: &self.g[..],
+            glen,
+            tau,
+            scale,
+        };
+        // the common state sizes get their own copy of the loops (sizes known to the
+        // compiler: no bounds checks, unrolled rows); the same arithmetic in the same order
+        let len = match d {
+            5 => rec.terms(5, &mut self.b, &mut self.conv),
+            7 => rec.terms(7, &mut self.b, &mut self.conv),
+            9 => rec.terms(9, &mut self.b, &mut self.conv),
+            _ => rec.terms(d, &mut self.b, &mut self.conv),
+        };
+        match len {
+            Some(len) => {
+                self.len = len;
+                true
             }
-            let f = tau / (k + 1) as f64;
-            let (head, tail) = self.b.split_at_mut((k + 1) * d);
-            let bk = &head[k * d..];
-            let next = &mut tail[..d];
-            next.fill(0.0);
-            for col in 0..d {
-                let (x, c) = (bk[col], self.conv[col]);
-                if x == 0.0 && c == 0.0 {
-                    continue;
-                }
-                let p0 = &a0[col * d..(col + 1) * d];
-                if a1_cols[col] {
-                    let p1 = &a1[col * d..(col + 1) * d];
-                    for i in 0..d {
-                        next[i] += p0[i] * x + p1[i] * c;
-                    }
-                } else {
-                    for i in 0..d {
-                        next[i] += p0[i] * x;
-                    }
-                }
-            }
-            let mut size = 0.0f64;
-            for v in next.iter_mut() {
-                *v *= f;
-                size = size.max(v.abs());
-            }
-            small = if size <= SERIES_TOL * scale {
-                small + 1
-            } else {
-                0
-            };
-            if small == 2 {
-                self.len = k + 2;
-                return true;
-            }
+            None => false,
         }
-        false
     }
 
     /// The first `out.len()` components of `z(u) = sum_k b_k u^k` (the coordinates, for
@@ -185,6 +154,80 @@ impl FlowSeries {
                 *o = *o * u + x;
             }
         }
+    }
+}
+
+/// The Taylor recurrence of one segment ([`FlowSeries::build`]).
+struct Recurrence<'a> {
+    a0: &'a [f64],
+    a1: &'a [f64],
+    a1_cols: &'a [bool],
+    g: &'a [f64],
+    glen: usize,
+    tau: f64,
+    scale: f64,
+}
+
+impl Recurrence<'_> {
+    /// The terms `b_1, b_2, ...` into `b` (`b_0` given) until two in a row are below
+    /// [`SERIES_TOL`] of the state: their count, or `None` past [`SERIES_MAX`]. Inlined
+    /// into each call so that a constant `d` specializes the loops.
+    #[inline(always)]
+    fn terms(&self, d: usize, b: &mut [f64], conv: &mut [f64]) -> Option<usize> {
+        let mut small = 0;
+        for k in 0..SERIES_MAX {
+            // conv = sum_j g_j b_(k-j), in the columns of A1 (the others stay zero)
+            let jmax = k.min(self.glen.saturating_sub(1));
+            for (col, c) in conv.iter_mut().enumerate() {
+                if !self.a1_cols[col] {
+                    continue;
+                }
+                let mut acc = 0.0;
+                for j in 0..=jmax {
+                    let gj = self.g[j];
+                    if gj != 0.0 {
+                        acc += gj * b[(k - j) * d + col];
+                    }
+                }
+                *c = acc;
+            }
+            let f = self.tau / (k + 1) as f64;
+            let (head, tail) = b.split_at_mut((k + 1) * d);
+            let bk = &head[k * d..];
+            let next = &mut tail[..d];
+            next.fill(0.0);
+            for col in 0..d {
+                let (x, c) = (bk[col], conv[col]);
+                if x == 0.0 && c == 0.0 {
+                    continue;
+                }
+                let p0 = &self.a0[col * d..(col + 1) * d];
+                if self.a1_cols[col] {
+                    let p1 = &self.a1[col * d..(col + 1) * d];
+                    for i in 0..d {
+                        next[i] += p0[i] * x + p1[i] * c;
+                    }
+                } else {
+                    for i in 0..d {
+                        next[i] += p0[i] * x;
+                    }
+                }
+            }
+            let mut size = 0.0f64;
+            for v in next.iter_mut() {
+                *v *= f;
+                size = size.max(v.abs());
+            }
+            small = if size <= SERIES_TOL * self.scale {
+                small + 1
+            } else {
+                0
+            };
+            if small == 2 {
+                return Some(k + 2);
+            }
+        }
+        None
     }
 }
 
