@@ -28,6 +28,15 @@ pub(crate) fn steady_case(case: &str, sets: &Sets) -> Result<Case, Failure> {
     Ok(case)
 }
 
+/// [`steady_case`] with `param` checked to be one of its parameters (a branch's).
+fn continued_case(case: &str, sets: &Sets, param: &str) -> Result<Case, Failure> {
+    let case = steady_case(case, sets)?;
+    case.params
+        .get(param)
+        .map_err(|e| input(format!("param: {e}")))?;
+    Ok(case)
+}
+
 /// The solver settings `(tol, steady_tol, max_periods)`, validated as the CLI's
 /// `--tol`, `--steady-tol`, `--max-periods`.
 pub(crate) fn solver(opts: Opts) -> Result<Solver, Failure> {
@@ -266,10 +275,7 @@ pub fn branch(
     param: &str,
     period: usize,
 ) -> Result<String, Failure> {
-    let case = steady_case(case, sets)?;
-    case.params
-        .get(param)
-        .map_err(|e| input(format!("param: {e}")))?;
+    let case = continued_case(case, sets, param)?;
     let solver = solver(opts)?;
     let (from, to, opts) = cont_setup(&case, &solver, from, to, param, period)?;
     let br = run_branch(&case.params, param, from, to, &opts)?;
@@ -279,6 +285,8 @@ pub fn branch(
 
 /// The period-doubling cascade (the CLI's `branch --cascade DEPTH`): its checks, then
 /// the cascade, in the layout of the `geardyn.cascade` document.
+// the arguments are the Python function's keyword arguments, one for one
+#[allow(clippy::too_many_arguments)]
 pub fn cascade(
     case: &str,
     sets: &Sets,
@@ -289,10 +297,7 @@ pub fn cascade(
     period: usize,
     depth: usize,
 ) -> Result<String, Failure> {
-    let case = steady_case(case, sets)?;
-    case.params
-        .get(param)
-        .map_err(|e| input(format!("param: {e}")))?;
+    let case = continued_case(case, sets, param)?;
     if depth == 0 || depth > MAX_CASCADE_DEPTH {
         return Err(input(format!(
             "depth {depth}: must be between 1 and {MAX_CASCADE_DEPTH}"
@@ -309,7 +314,10 @@ pub fn cascade(
     }
     let c = run_cascade(&case.params, param, from, to, depth, &opts)?;
     let mut doc = cont_head("geardyn.cascade", &case, &solver, &opts)?;
-    doc.insert("schema".into(), json!({"name": "geardyn.cascade", "version": 1}));
+    doc.insert(
+        "schema".into(),
+        json!({"name": "geardyn.cascade", "version": 1}),
+    );
     merge(doc, &c)
 }
 
