@@ -1,7 +1,7 @@
 //! Reference problems with closed forms, for tests and examples.
 
 use crate::problem::{OrbitInfo, PeriodicProblem, Propagation};
-use crate::ContError;
+use crate::{ContError, PlaneProblem};
 use nalgebra::{DMatrix, DVector};
 
 /// The logistic map `x -> r x (1 - x)` seen as a period map (parameter `r`).
@@ -215,6 +215,43 @@ impl PeriodicProblem for DoublingPair {
             margins: Vec::new(),
             summary: (),
         })
+    }
+}
+
+/// A map of one state and two parameters, `x -> phi(x; a, b)`, as a [`PlaneProblem`]:
+/// `map(x, [a, b])` gives `phi` and `phi_x`; `margin(u)` of the curve vector
+/// `u = [x, a, b]`, if any, is its one grazing margin (a closed-form curve for each kind).
+pub struct ScalarPlane {
+    /// `(phi, phi_x)` at `(x, [a, b])`.
+    pub map: fn(f64, [f64; 2]) -> (f64, f64),
+    /// The grazing margin of `u = [x, a, b]`.
+    pub margin: Option<fn(&DVector<f64>) -> f64>,
+}
+
+impl PlaneProblem for ScalarPlane {
+    fn dim(&self) -> usize {
+        1
+    }
+    fn adapt(&mut self, _: [f64; 2]) -> Result<(), ContError> {
+        Ok(())
+    }
+    fn propagate_states(
+        &self,
+        ab: [f64; 2],
+        xs: &[DVector<f64>],
+        monodromy: bool,
+    ) -> Result<Vec<(DVector<f64>, Option<DMatrix<f64>>)>, ContError> {
+        Ok(xs
+            .iter()
+            .map(|x| {
+                let (phi, phi_x) = (self.map)(x[0], ab);
+                let m = monodromy.then(|| DMatrix::from_element(1, 1, phi_x));
+                (DVector::from_element(1, phi), m)
+            })
+            .collect())
+    }
+    fn margins(&self, u: &DVector<f64>) -> Result<Vec<f64>, ContError> {
+        Ok(self.margin.map(|m| m(u)).into_iter().collect())
     }
 }
 

@@ -3,37 +3,14 @@
 //! `G_x = b - 2 x = 0`, i.e. on the parabola `a = -b^2 / 4` with `x = b / 2`.
 
 use geardyn_cont::curves::{test_function, trace_curve, CurveEnd, CurveKind, TraceOptions};
-use geardyn_cont::{ContError, PlaneProblem};
-use nalgebra::{DMatrix, DVector};
+use geardyn_cont::samples::ScalarPlane;
+use nalgebra::DVector;
 
-struct Quadratic;
-
-impl PlaneProblem for Quadratic {
-    fn dim(&self) -> usize {
-        1
-    }
-    fn adapt(&mut self, _: [f64; 2]) -> Result<(), ContError> {
-        Ok(())
-    }
-    fn propagate_states(
-        &self,
-        [a, b]: [f64; 2],
-        xs: &[DVector<f64>],
-        monodromy: bool,
-    ) -> Result<Vec<(DVector<f64>, Option<DMatrix<f64>>)>, ContError> {
-        Ok(xs
-            .iter()
-            .map(|x| {
-                let v = x[0];
-                let m = monodromy.then(|| DMatrix::from_element(1, 1, 1.0 + b - 2.0 * v));
-                (DVector::from_element(1, v + a + b * v - v * v), m)
-            })
-            .collect())
-    }
-    fn margins(&self, _: &DVector<f64>) -> Result<Vec<f64>, ContError> {
-        Ok(Vec::new())
-    }
-}
+/// The quadratic map `phi(x; a, b) = x + a + b x - x^2` (no margins).
+const QUADRATIC: ScalarPlane = ScalarPlane {
+    map: |v, [a, b]| (v + a + b * v - v * v, 1.0 + b - 2.0 * v),
+    margin: None,
+};
 
 #[test]
 fn fold_curve_of_the_quadratic_map_is_the_parabola() {
@@ -41,7 +18,7 @@ fn fold_curve_of_the_quadratic_map_is_the_parabola() {
     // a seed near the curve: the tracer corrects it at its b
     let u0 = DVector::from_vec(vec![0.26, -0.06, b0]);
     let opts = TraceOptions::default();
-    let run = trace_curve::<(), _>(Quadratic, CurveKind::Fold, None, &u0, rect, &[0.0], &opts);
+    let run = trace_curve::<(), _>(QUADRATIC, CurveKind::Fold, None, &u0, rect, &[0.0], &opts);
     assert!(run.propagations > 0);
     let tr = run.outcome.expect("traced");
     let c = &tr.curve;
@@ -76,7 +53,7 @@ fn fold_test_function_and_gradient_in_closed_form() {
     // S = b - 2x, so dg/d(x, a, b) = (2, 0, -1) / (bb cc)
     let u = [0.3, -0.1, 0.2];
     let opts = TraceOptions::default();
-    let tf = test_function(Quadratic, &u, CurveKind::Fold, None, None, &opts).unwrap();
+    let tf = test_function(QUADRATIC, &u, CurveKind::Fold, None, None, &opts).unwrap();
     let (bb, cc) = tf.borders.clone().unwrap();
     let k = bb[0] * cc[0];
     let s = u[2] - 2.0 * u[0];
@@ -91,7 +68,7 @@ fn fold_test_function_and_gradient_in_closed_form() {
     }
     let g = u[1] + u[2] * u[0] - u[0] * u[0];
     assert!((tf.residual - g.abs()).abs() < 1e-15);
-    assert!(test_function(Quadratic, &u[..2], CurveKind::Fold, None, None, &opts).is_err());
+    assert!(test_function(QUADRATIC, &u[..2], CurveKind::Fold, None, None, &opts).is_err());
 }
 
 #[test]
@@ -105,7 +82,7 @@ fn the_observer_is_told_of_each_curve_point_and_changes_nothing() {
         ..TraceOptions::default()
     };
     let trace = |o: &TraceOptions| {
-        trace_curve::<(), _>(Quadratic, CurveKind::Fold, None, &u0, rect, &[0.0], o)
+        trace_curve::<(), _>(QUADRATIC, CurveKind::Fold, None, &u0, rect, &[0.0], o)
             .outcome
             .expect("traced")
             .curve
@@ -131,33 +108,16 @@ fn the_observer_is_told_of_each_curve_point_and_changes_nothing() {
 /// The quadratic map with one margin depending on the state and a parameter,
 /// `h(u) = x - 0.3 + 0.1 a`: its grazing curve is `x = 0.3 - 0.1 a` on the fixed points
 /// `a + b x - x^2 = 0`.
-struct Grazing;
-
-impl PlaneProblem for Grazing {
-    fn dim(&self) -> usize {
-        1
-    }
-    fn adapt(&mut self, _: [f64; 2]) -> Result<(), ContError> {
-        Ok(())
-    }
-    fn propagate_states(
-        &self,
-        ab: [f64; 2],
-        xs: &[DVector<f64>],
-        monodromy: bool,
-    ) -> Result<Vec<(DVector<f64>, Option<DMatrix<f64>>)>, ContError> {
-        Quadratic.propagate_states(ab, xs, monodromy)
-    }
-    fn margins(&self, u: &DVector<f64>) -> Result<Vec<f64>, ContError> {
-        Ok(vec![u[0] - 0.3 + 0.1 * u[1]])
-    }
-}
+const GRAZING: ScalarPlane = ScalarPlane {
+    margin: Some(|u| u[0] - 0.3 + 0.1 * u[1]),
+    ..QUADRATIC
+};
 
 #[test]
 fn grazing_test_function_gradient_and_curve_in_closed_form() {
     let opts = TraceOptions::default();
     let u = [0.25, -0.1, 0.2];
-    let tf = test_function(Grazing, &u, CurveKind::Grazing, Some(0), None, &opts).unwrap();
+    let tf = test_function(GRAZING, &u, CurveKind::Grazing, Some(0), None, &opts).unwrap();
     assert!(
         (tf.value - (0.25 - 0.3 - 0.01)).abs() < 1e-15,
         "{}",
@@ -169,7 +129,7 @@ fn grazing_test_function_gradient_and_curve_in_closed_form() {
     // the curve: x = 0.3 - 0.1 a and a + b x - x^2 = 0
     let u0 = DVector::from_vec(vec![0.29, 0.0, 0.3]);
     let rect = [(-1.0, 1.0), (-1.0, 1.0)];
-    let run = trace_curve::<(), _>(Grazing, CurveKind::Grazing, Some(0), &u0, rect, &[], &opts);
+    let run = trace_curve::<(), _>(GRAZING, CurveKind::Grazing, Some(0), &u0, rect, &[], &opts);
     let c = run.outcome.expect("traced").curve;
     assert!(c.points.len() > 10, "{} points", c.points.len());
     for (p, x) in c.points.iter().zip(&c.states) {
@@ -186,41 +146,17 @@ fn grazing_test_function_gradient_and_curve_in_closed_form() {
 
 /// `phi(x; a, b) = x + x^2 + a^2 + b^2 - 1`: fixed points `x^2 = 1 - a^2 - b^2`, the
 /// fold (`phi_x = 1 + 2 x = 1`) at `x = 0` on the unit circle `a^2 + b^2 = 1`.
-struct Circle;
-
-impl PlaneProblem for Circle {
-    fn dim(&self) -> usize {
-        1
-    }
-    fn adapt(&mut self, _: [f64; 2]) -> Result<(), ContError> {
-        Ok(())
-    }
-    fn propagate_states(
-        &self,
-        [a, b]: [f64; 2],
-        xs: &[DVector<f64>],
-        monodromy: bool,
-    ) -> Result<Vec<(DVector<f64>, Option<DMatrix<f64>>)>, ContError> {
-        Ok(xs
-            .iter()
-            .map(|x| {
-                let v = x[0];
-                let m = monodromy.then(|| DMatrix::from_element(1, 1, 1.0 + 2.0 * v));
-                (DVector::from_element(1, v + v * v + a * a + b * b - 1.0), m)
-            })
-            .collect())
-    }
-    fn margins(&self, _: &DVector<f64>) -> Result<Vec<f64>, ContError> {
-        Ok(Vec::new())
-    }
-}
+const CIRCLE: ScalarPlane = ScalarPlane {
+    map: |v, [a, b]| (v + v * v + a * a + b * b - 1.0, 1.0 + 2.0 * v),
+    margin: None,
+};
 
 #[test]
 fn a_fold_curve_that_is_a_circle_closes() {
     let u0 = DVector::from_vec(vec![0.01, 0.99, 0.1]);
     let rect = [(-2.0, 2.0), (-2.0, 2.0)];
     let opts = TraceOptions::default();
-    let run = trace_curve::<(), _>(Circle, CurveKind::Fold, None, &u0, rect, &[], &opts);
+    let run = trace_curve::<(), _>(CIRCLE, CurveKind::Fold, None, &u0, rect, &[], &opts);
     let c = run.outcome.expect("traced").curve;
     assert_eq!(
         c.ends,

@@ -5,37 +5,14 @@
 //! whether the tracer steps over the level or lands on it.
 
 use geardyn_cont::curves::{trace_curve, CurveEnd, CurveKind, TraceOptions};
-use geardyn_cont::{ContError, PlaneProblem};
-use nalgebra::{DMatrix, DVector};
+use geardyn_cont::samples::ScalarPlane;
+use nalgebra::DVector;
 
-struct Quadratic;
-
-impl PlaneProblem for Quadratic {
-    fn dim(&self) -> usize {
-        1
-    }
-    fn adapt(&mut self, _: [f64; 2]) -> Result<(), ContError> {
-        Ok(())
-    }
-    fn propagate_states(
-        &self,
-        [a, b]: [f64; 2],
-        xs: &[DVector<f64>],
-        monodromy: bool,
-    ) -> Result<Vec<(DVector<f64>, Option<DMatrix<f64>>)>, ContError> {
-        Ok(xs
-            .iter()
-            .map(|x| {
-                let v = x[0];
-                let m = monodromy.then(|| DMatrix::from_element(1, 1, 1.0 + b - 2.0 * v));
-                (DVector::from_element(1, v + a + b * v - v * v), m)
-            })
-            .collect())
-    }
-    fn margins(&self, _: &DVector<f64>) -> Result<Vec<f64>, ContError> {
-        Ok(Vec::new())
-    }
-}
+/// The quadratic map `phi(x; a, b) = x + a + b x - x^2` (no margins).
+const QUADRATIC: ScalarPlane = ScalarPlane {
+    map: |v, [a, b]| (v + a + b * v - v * v, 1.0 + b - 2.0 * v),
+    margin: None,
+};
 
 #[test]
 fn every_level_is_crossed_once_where_the_parabola_says() {
@@ -45,7 +22,7 @@ fn every_level_is_crossed_once_where_the_parabola_says() {
     // seed's own level (a curve point lands on it), and one outside the rectangle
     let levels = [-0.731, -0.2, 0.377, b0, 0.9123, 1.5];
     let opts = TraceOptions::default();
-    let run = trace_curve::<(), _>(Quadratic, CurveKind::Fold, None, &u0, rect, &levels, &opts);
+    let run = trace_curve::<(), _>(QUADRATIC, CurveKind::Fold, None, &u0, rect, &levels, &opts);
     let c = run.outcome.expect("traced").curve;
     assert_eq!(c.ends, [CurveEnd::Boundary, CurveEnd::Boundary]);
     for y in levels {
@@ -73,7 +50,7 @@ fn a_seed_on_a_side_traces_inward_only() {
     let rect = [(-1.0, 0.2), (-1.0, 1.0)];
     let u0 = DVector::from_vec(vec![-0.5, -0.25, -1.0]);
     let opts = TraceOptions::default();
-    let run = trace_curve::<(), _>(Quadratic, CurveKind::Fold, None, &u0, rect, &[], &opts);
+    let run = trace_curve::<(), _>(QUADRATIC, CurveKind::Fold, None, &u0, rect, &[], &opts);
     let c = run.outcome.expect("traced").curve;
     assert_eq!(c.ends, [CurveEnd::Boundary, CurveEnd::Boundary]);
     let on_lower = c.points.iter().filter(|p| p[1] == -1.0).count();
