@@ -91,15 +91,16 @@ pub fn coordinate_stats<S: PwlSystem + ?Sized>(
             }
             let (v0, v1) = (seg.z0[n + c], z1[n + c]);
             if v0 * v1 < 0.0 {
-                if fast {
+                let at_root = if fast {
                     let u = series_root(&series, n + c, v0, v1)?;
-                    series.at_u(u, &mut z);
+                    series.component_at_u(u, *c)
                 } else {
                     let s = segment_root(engine, seg, |z| z[n + c], v0, v1)?;
                     engine.eval(seg.region, seg.phase0, s, &seg.z0, &mut z)?;
-                }
-                st.max = st.max.max(z[*c]);
-                st.min = st.min.min(z[*c]);
+                    z[*c]
+                };
+                st.max = st.max.max(at_root);
+                st.min = st.min.min(at_root);
             }
         }
         for (ig, &(x, w)) in GAUSS5.iter().enumerate() {
