@@ -8,9 +8,21 @@ mod common;
 use common::linear::Linear;
 use common::oscillator::DeadZone;
 use geardyn_flow::measures::coordinate_stats;
-use geardyn_flow::{Clearance, Engine, FlowOptions, PwlSystem, Record, Region};
+use geardyn_flow::{Advance, Clearance, Engine, FlowOptions, PwlSystem, Record, Region};
 use nalgebra::{DMatrix, DVector};
 use std::f64::consts::PI;
+
+/// One period of `sys` from `x = 0`, `x' = 0.5`, its segments recorded.
+fn one_recorded_period(sys: &DeadZone) -> (Engine<'_, DeadZone>, Advance) {
+    let mut engine = Engine::new(sys, FlowOptions::default()).unwrap();
+    let mut st = engine.state(&[0.0, 0.5], 0).unwrap();
+    let rec = Record {
+        segments: true,
+        monodromy: false,
+    };
+    let adv = engine.advance(&mut st, 1, rec).unwrap();
+    (engine, adv)
+}
 
 /// From `x = 0`, `x' = 0.5` in the gap `|x| <= 1` of the undamped unit spring: free flight
 /// to `t = 2`, contact `x = 1 + 0.5 sin(t - 2)` until `t = 2 + pi`, free flight back
@@ -19,13 +31,7 @@ use std::f64::consts::PI;
 #[test]
 fn extremes_means_and_a_refined_extra_maximum_match_the_closed_form() {
     let sys = DeadZone::unit_gap(0.0, 2.0 * PI);
-    let mut engine = Engine::new(&sys, FlowOptions::default()).unwrap();
-    let mut st = engine.state(&[0.0, 0.5], 0).unwrap();
-    let rec = Record {
-        segments: true,
-        monodromy: false,
-    };
-    let adv = engine.advance(&mut st, 1, rec).unwrap();
+    let (mut engine, adv) = one_recorded_period(&sys);
     assert!(adv.segments.len() > 3, "{} segments", adv.segments.len());
     // f = x + t / 10 peaks inside the contact: d/ds (0.5 sin s + s / 10) = 0 at
     // cos s = -0.2, s = acos(-0.2) after t = 2; no sample of the 5 per segment sits there
@@ -303,13 +309,7 @@ fn samples_between_crossings_follow_the_closed_form() {
     // the motion of the first test: free flight x = 0.5 t to t = 2, contact
     // x = 1 + 0.5 sin(t - 2) to t = 2 + pi, free flight x = 1 - 0.5 (t - 2 - pi)
     let sys = DeadZone::unit_gap(0.0, 2.0 * PI);
-    let mut engine = Engine::new(&sys, FlowOptions::default()).unwrap();
-    let mut st = engine.state(&[0.0, 0.5], 0).unwrap();
-    let rec = Record {
-        segments: true,
-        monodromy: false,
-    };
-    let adv = engine.advance(&mut st, 1, rec).unwrap();
+    let (mut engine, adv) = one_recorded_period(&sys);
     let x = |t: f64| {
         if t <= 2.0 {
             0.5 * t
