@@ -157,7 +157,10 @@ impl<'s, S: PwlSystem + ?Sized> Engine<'s, S> {
             let near =
                 !small && root == Root::Distance && inside && self.a_max * step.abs() <= 1e-8;
             if (small || near) && inside {
-                self.sys.matrix(region, phase0 + s, &mut self.slope_a);
+                // the extremum search's slope assembled this matrix at `s` already
+                if root == Root::Distance {
+                    self.sys.matrix(region, phase0 + s, &mut self.slope_a);
+                }
                 self.at_step.gemv(1.0, &self.slope_a, &zs, 0.0);
                 let next_error = (bd.sign * self.at_step[bd.vel]).abs() * step * step;
                 if small || next_error <= 2.0 * slope.abs() * self.opts.time_tol {
