@@ -115,9 +115,12 @@ fn fig04_eps02_multi_valued_between_the_jumps() {
     assert_eq!(row.y, 0.2);
     let mut inside = 0;
     for c in &row.cells {
+        // no attractor beyond the two sweeps' here: the starts find nothing new
+        assert_eq!(c.sweeps_differ, c.multi_valued, "W = {}: {c:?}", c.x);
         if c.x > 0.6055 + 0.01 && c.x < 0.7562 - 0.01 {
             inside += 1;
             assert_eq!(c.multi_valued, Some(true), "W = {}: {c:?}", c.x);
+            assert_eq!(c.attractors.len(), 2, "W = {}: {c:?}", c.x);
             assert_eq!(c.up.contact, Contact::NoImpact, "W = {}", c.x);
             assert_eq!(c.down.contact, Contact::SingleSided, "W = {}", c.x);
             assert_eq!(c.contact, Contact::SingleSided);
@@ -128,6 +131,100 @@ fn fig04_eps02_multi_valued_between_the_jumps() {
         assert_eq!(c.up.periodicity, Periodicity::Periodic { period: 1 });
     }
     assert_eq!(inside, 5, "W = 0.625 .. 0.725");
+}
+
+/// Fig. 4 at eps = 0 (backlash, constant stiffness), W = 1.40 .. 1.56: both sweeps stay on
+/// the period-1 orbit (without impact from W = 1.44), but kicks of the mesh velocity reach the
+/// period-2 subharmonic that impacts on the drive side. Every attractor a cell lists is
+/// confirmed by the independent brute-force reference (RK4, crossings by bisection): from
+/// the start named first in `reached_from` (the static state `p = b + F_m`, kicked to
+/// `p' = +-m W max(a, b)` as documented), the reference's march and Newton on its own
+/// k-period map reach a stable orbit of the same period, with the cell's `p_max` and
+/// `p_min` to 1e-6. And with `starts = 0` the cells are those of the sweeps alone.
+#[test]
+fn chart_cells_list_the_attractors_the_kicks_reach_and_the_reference_confirms_them() {
+    let base = case_params("paper/fig04.json", &[("eps", 0.0)]);
+    let (x, y) = (axis("omega", 1.4, 1.56, 5), axis("eps", 0.0, 0.1, 2));
+    let opts = RegimeOptions::default();
+    assert_eq!(opts.starts, 3, "rest and one kick each way");
+    let row = regime_row(&base.clone().into(), &x, &y, 0, &opts).expect("row");
+    let sweeps_only = RegimeOptions {
+        starts: 0,
+        ..RegimeOptions::default()
+    };
+    let plain = regime_row(&base.clone().into(), &x, &y, 0, &sweeps_only).expect("row");
+    let mut subharmonics = 0;
+    for (c, p) in row.cells.iter().zip(&plain.cells) {
+        let w = c.x;
+        // the sweeps are the same with or without starts; without, only theirs are listed
+        assert_eq!((&c.up, &c.down), (&p.up, &p.down), "W = {w}");
+        assert_eq!(p.attractors.len(), 1, "W = {w}: {p:?}");
+        assert_eq!(p.multi_valued, Some(false));
+        assert_eq!(c.sweeps_differ, Some(false), "W = {w}");
+        assert_eq!(c.attractors[0].reached_from[..2], ["up", "down"]);
+        let m = crate::brute_ref::Model::of(&case_params(
+            "paper/fig04.json",
+            &[("eps", 0.0), ("omega", w)],
+        ));
+        let (b, fm) = (base.mesh.b, base.mesh.fm);
+        let amp = c.up.p_a.max(c.down.p_a);
+        for a in &c.attractors {
+            let Periodicity::Periodic { period: k } = a.attractor.periodicity else {
+                panic!("W = {w}: not periodic {a:?}");
+            };
+            let Some(start) = a
+                .reached_from
+                .iter()
+                .find(|s| !["up", "down"].contains(&s.as_str()))
+            else {
+                continue;
+            };
+            let v = match start.as_str() {
+                "rest" => 0.0,
+                "kick +1" => w * amp.max(b),
+                "kick -1" => -w * amp.max(b),
+                other => panic!("start {other}"),
+            };
+            let marched = m.run(&[b + fm, v], 400, 400).end;
+            let (xr, mono) = m.fixed_point(&marched, k, 800);
+            let run = m.run(&xr, k, 800);
+            let radius = crate::brute_ref::eigenvalues(&mono)
+                .iter()
+                .map(|z| z.norm())
+                .fold(0.0, f64::max);
+            assert!(
+                radius < 1.0,
+                "W = {w}, {start}: unstable in the reference ({radius})"
+            );
+            for (got, want) in [
+                (a.attractor.p_max, run.max[0]),
+                (a.attractor.p_min, run.min[0]),
+            ] {
+                assert!(
+                    (got - want).abs() < 1e-6,
+                    "W = {w}, {start}, period {k}: cell {got}, reference {want}"
+                );
+            }
+            if k == 2 {
+                assert_eq!(a.attractor.contact, Contact::SingleSided, "W = {w}");
+                assert!(
+                    a.reached_from.iter().all(|s| s.starts_with("kick")),
+                    "{a:?}"
+                );
+                subharmonics += 1;
+            }
+        }
+        assert_eq!(c.multi_valued, Some(c.attractors.len() > 1));
+        if c.attractors.len() > 1 {
+            assert_eq!(c.periodicity, CellPeriodicity::PeriodK { k: 2 }, "W = {w}");
+            assert_eq!(c.contact, Contact::SingleSided, "W = {w}");
+        }
+    }
+    // (a chart run found it at W = 1.44, 1.48, 1.52, 1.56, from one kick or both)
+    assert!(
+        subharmonics >= 3,
+        "{subharmonics} cells with the period-2 subharmonic"
+    );
 }
 
 fn geardyn(args: &[&str], threads: Option<&str>) -> Output {
@@ -213,7 +310,7 @@ fn chart_json_shape_and_thread_independence() {
     );
     let v: Value = serde_json::from_slice(&one).expect("JSON");
     assert_eq!(v["schema"]["name"], "geardyn.chart");
-    assert_eq!(v["schema"]["version"], 2);
+    assert_eq!(v["schema"]["version"], 3);
     for k in ["case", "model", "params", "solver", "options", "status"] {
         assert!(v.get(k).is_some(), "missing {k}");
     }

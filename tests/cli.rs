@@ -313,6 +313,7 @@ bad_args! {
     chart_invalid_y_point: "chart" ["--x", "omega:0.2:2", "--y", "eps:0:1.5"] => ["--y eps:0:1.5", "the mesh stiffness must stay positive"];
     chart_grid_too_small: "chart" ["--x", "omega:0.2:2", "--y", "eps:0:0.5", "--grid", "1:5"] => ["--grid \"1:5\"", "NX = 1 must be between 2 and 2000"];
     chart_grid_too_big: "chart" ["--x", "omega:0.2:2", "--y", "eps:0:0.5", "--grid", "5:100000"] => ["--grid \"5:100000\"", "NY = 100000 must be between 2 and 2000"];
+    chart_starts_too_many: "chart" ["--x", "omega:0.2:2", "--y", "eps:0:0.5", "--starts", "65"] => ["--starts 65", "at most 64 starting states per cell"];
     chart_grid_syntax: "chart" ["--x", "omega:0.2:2", "--y", "eps:0:0.5", "--grid", "46"] => ["--grid \"46\"", "expected NX:NY"];
     chart_grid_not_a_number: "chart" ["--x", "omega:0.2:2", "--y", "eps:0:0.5", "--grid", "a:5"] => ["--grid \"a:5\"", "NX must be a whole number"];
     chart_shard_zero: "chart" ["--x", "omega:0.2:2", "--y", "eps:0:0.5", "--shard", "0/3"] => ["--shard \"0/3\"", "K must be between 1 and N"];
@@ -383,6 +384,22 @@ fn usage_step_not_a_number() {
     assert_bad_usage(
         &["sweep", &shipped("fig04.json"), "--step", "abc"],
         &["invalid value 'abc' for '--step <STEP>'"],
+    );
+}
+
+#[test]
+fn usage_starts_negative() {
+    assert_bad_usage(
+        &[
+            "chart",
+            &shipped("fig04.json"),
+            "--x",
+            "omega:0.2:2",
+            "--y",
+            "eps:0:0.5",
+            "--starts=-1",
+        ],
+        &["invalid value '-1' for '--starts <N>'"],
     );
 }
 

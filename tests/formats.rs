@@ -117,7 +117,7 @@ fn sweep_document_matches_its_schema_and_its_csv_has_its_numbers() {
     let csv = stdout_ok(&[&args[..], &["--format", "csv"]].concat());
     let lines: Vec<&str> = csv.lines().collect();
     let head: Vec<&str> = lines[0].split(',').collect();
-    let col = |name: &str| head.iter().position(|h| *h == name).expect(name);
+    let col = |name: &str| col_of(&head, name);
     let points: Vec<(&str, &Value)> = ["up", "down"]
         .iter()
         .flat_map(|d| {
@@ -201,7 +201,7 @@ fn branch_document_matches_its_schema_with_one_solver_block() {
     let points = doc["points"].as_array().expect("points");
     assert_eq!(lines.len(), 1 + points.len());
     assert_eq!(head[0], "omega");
-    let col = |name: &str| head.iter().position(|h| *h == name).expect(name);
+    let col = |name: &str| col_of(&head, name);
     for (row, p) in lines[1..].iter().zip(points) {
         let cells: Vec<&str> = row.split(',').collect();
         let num = |k: &str| cells[col(k)].parse::<f64>().expect(k);
@@ -340,6 +340,11 @@ fn floquet_map_document_matches_its_schema_and_csv() {
     }
 }
 
+/// The index of column `name` in a CSV header.
+fn col_of(head: &[&str], name: &str) -> usize {
+    head.iter().position(|h| *h == name).expect(name)
+}
+
 #[test]
 fn chart_document_matches_its_schema_and_csv() {
     let args = [
@@ -353,7 +358,7 @@ fn chart_document_matches_its_schema_and_csv() {
         "3:2",
     ];
     let doc = json_of(&args);
-    assert_eq!(doc["schema"]["version"], 2);
+    assert_eq!(doc["schema"]["version"], 3);
     let branch = &doc["options"]["curve_options"]["branch"];
     assert!(
         branch.get("flow").is_none() && branch.get("steady").is_none(),
@@ -366,6 +371,15 @@ fn chart_document_matches_its_schema_and_csv() {
             ("no `rows`", &|v| remove(v, "rows")),
             ("a cell without `contact`", &|v| {
                 remove(&mut v["rows"][0]["cells"][0], "contact")
+            }),
+            ("a cell without `attractors`", &|v| {
+                remove(&mut v["rows"][0]["cells"][0], "attractors")
+            }),
+            ("an attractor without `reached_from`", &|v| {
+                remove(
+                    &mut v["rows"][0]["cells"][0]["attractors"][0],
+                    "reached_from",
+                )
             }),
             ("a curve kind renamed", &|v| {
                 rename(&mut v["curves"]["curves"][0], "kind", "type")
@@ -389,6 +403,39 @@ fn chart_document_matches_its_schema_and_csv() {
             .count()
     };
     assert_eq!(count("cell"), 3 * 2);
+    // one `attractor` row per attractor of a cell, right after its cell's row
+    let cells: Vec<&Value> = doc["rows"]
+        .as_array()
+        .expect("rows")
+        .iter()
+        .flat_map(|r| r["cells"].as_array().expect("cells"))
+        .collect();
+    let found: Vec<&Value> = cells
+        .iter()
+        .flat_map(|c| c["attractors"].as_array().expect("attractors"))
+        .collect();
+    assert!(found.len() >= cells.len(), "every cell has an attractor");
+    assert_eq!(count("attractor"), found.len());
+    let row = lines
+        .iter()
+        .position(|l| l.starts_with("attractor,"))
+        .expect("an attractor row");
+    assert!(lines[row - 1].starts_with("cell,"), "{}", lines[row - 1]);
+    let c: Vec<&str> = lines[row].split(',').collect();
+    assert_eq!(
+        c[col_of(&head, "p_a")].parse::<f64>().ok(),
+        found[0]["p_a"].as_f64()
+    );
+    assert_eq!(
+        c[col_of(&head, "reached_from")],
+        found[0]["reached_from"]
+            .as_array()
+            .expect("reached_from")
+            .iter()
+            .map(|s| s.as_str().expect("a start's name"))
+            .collect::<Vec<_>>()
+            .join(";")
+    );
     let curves = doc["curves"]["curves"].as_array().expect("curves");
     let points: usize = curves
         .iter()
@@ -396,7 +443,7 @@ fn chart_document_matches_its_schema_and_csv() {
         .sum();
     assert!(points > 0, "the chart has curves");
     assert_eq!(count("curve"), points);
-    let col = |name: &str| head.iter().position(|h| *h == name).expect(name);
+    let col = |name: &str| col_of(&head, name);
     let first = lines
         .iter()
         .find(|l| l.starts_with("curve,"))

@@ -361,7 +361,7 @@ def _chart_frames(doc):
     import pandas as pd
 
     xn, yn = doc["x"]["name"], doc["y"]["name"]
-    cells = []
+    cells, found = [], []
     for row in doc["rows"]:
         for i, c in enumerate(row["cells"]):
             rec = {"i": i, "j": row["j"], xn: c["x"], yn: row["y"], "contact": c["contact"],
@@ -370,7 +370,13 @@ def _chart_frames(doc):
             for side in ("up", "down"):
                 for k, v in c[side].items():
                     rec[f"{side}_{k}"] = v
+            rec["sweeps_differ"] = c["sweeps_differ"]
+            rec["attractors"] = len(c["attractors"])
             cells.append(rec)
+            for n, a in enumerate(c["attractors"]):
+                found.append({"i": i, "j": row["j"], xn: c["x"], yn: row["y"], "attractor": n,
+                              **{k: v for k, v in a.items() if k != "reached_from"},
+                              "reached_from": ";".join(a["reached_from"])})
     curves, crossings, sides = [], [], []
     cs = doc.get("curves") or {}
     for n, cv in enumerate(cs.get("curves", [])):
@@ -383,6 +389,7 @@ def _chart_frames(doc):
     cols = lambda extra: ["curve", "kind"] + extra
     return {
         "cells": pd.DataFrame(cells),
+        "attractors": pd.DataFrame(found),
         "curves": pd.DataFrame(curves, columns=cols(["point", xn, yn])),
         "crossings": pd.DataFrame(crossings, columns=cols([xn, yn])),
         "codim2": pd.DataFrame(codim2),
@@ -391,7 +398,7 @@ def _chart_frames(doc):
 
 
 def chart(case, x=("omega", 0.2, 2.0), y=("eps", 0.0, 0.5), grid=_GRID_N, curves=True,
-          seeds=None, levels=None, **sets):
+          seeds=None, levels=None, starts=3, **sets):
     """Regime chart in two parameters: the CLI's ``geardyn chart``. The response regime
     of every cell of an ``nx`` x ``ny`` grid (each row swept up and down in x), and with
     ``curves`` the curves of special points of the period-1 orbits (fold = jump,
@@ -401,11 +408,17 @@ def chart(case, x=("omega", 0.2, 2.0), y=("eps", 0.0, 0.5), grid=_GRID_N, curves
     or ``(name, from, to, n)`` / ``'NAME:FROM:TO:N'``. ``seeds``: the y values of the
     one-parameter seed branches (default 5 evenly spaced); ``levels``: more y levels
     where each curve's crossing is located exactly (every seed level and the y range's
-    ends are located too). Needs pandas. Returns a dict of pandas DataFrames:
+    ends are located too); ``starts``: the starting states marched at every cell beyond
+    the up and down sweeps (the CLI's ``--starts``: rest, then kicks of the mesh
+    velocity; 0 = the sweeps only). Needs pandas. Returns a dict of pandas DataFrames:
     ``cells`` (one row per cell: ``i``, ``j``, the two parameters by name,
-    ``contact``, ``multi_valued``, ``periodicity``, ``period``, and the ``up_*`` /
-    ``down_*`` attractors' ``p_a``, ``p_m``, ``p_max``, ``p_min``, ``status``,
-    ``period``, ``contact``), ``curves`` (one row per curve point: ``curve``,
+    ``contact``, ``multi_valued`` (more than one attractor found), ``periodicity``,
+    ``period``, the ``up_*`` / ``down_*`` attractors' ``p_a``, ``p_m``, ``p_max``,
+    ``p_min``, ``status``, ``period``, ``contact``, ``sweeps_differ`` and
+    ``attractors``, the number found), ``attractors`` (one row per distinct attractor
+    of a cell: ``i``, ``j``, the parameters, ``attractor`` index, its measures and
+    ``reached_from``, the starts that reached it joined by ``;``), ``curves`` (one row
+    per curve point: ``curve``,
     ``kind``, ``point``, the two parameters), ``crossings`` (the curves' exact
     crossings of the seed levels, ``levels`` and the range's ends), ``codim2``; and
     ``curve_sides`` (the regimes on each side of each curve), ``document`` (the CLI's
@@ -420,10 +433,12 @@ def chart(case, x=("omega", 0.2, 2.0), y=("eps", 0.0, 0.5), grid=_GRID_N, curves
     if not isinstance(grid, (tuple, list)) or len(grid) != 2:
         raise ValueError(f"grid {grid!r}: expected (nx, ny)")
     xa, ya = _axis("x", x, grid[0]), _axis("y", y, grid[1])
+    if isinstance(starts, bool) or not isinstance(starts, int) or starts < 0:
+        raise ValueError(f"starts {starts!r}: expected a whole number >= 0")
     opts = _opts(sets)
     num = lambda key, v: [float(t) for t in (v or [])]
     doc = json.loads(_native.chart(_case_arg(case), _sets(sets), opts, xa, ya, bool(curves),
-                                   num("seeds", seeds), num("levels", levels)))
+                                   num("seeds", seeds), num("levels", levels), int(starts)))
     if doc["status"] == "failed":
         _fail(doc, f"chart: {doc['failure']['reason']}")
     out = _chart_frames(doc)

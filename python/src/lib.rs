@@ -154,9 +154,10 @@ fn chart(
     curves: bool,
     seeds: Vec<f64>,
     levels: Vec<f64>,
+    starts: usize,
 ) -> PyResult<String> {
     detached(py, || {
-        maps::chart(&case, &sets, opts, &x, &y, curves, seeds, levels)
+        maps::chart(&case, &sets, opts, &x, &y, curves, seeds, levels, starts)
     })
 }
 

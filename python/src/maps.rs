@@ -6,7 +6,9 @@ use crate::errors::Failure;
 use crate::runs::{head, merge, solver, steady_case};
 use crate::{Opts, Sets};
 use geardyn_analysis::floquet_map::{check_axes, floquet_map as run_map};
-use geardyn_analysis::regime::{check_grid_points, regime_rows, RegimeOptions, MAX_GRID_POINTS};
+use geardyn_analysis::regime::{
+    check_grid_points, regime_rows, RegimeOptions, MAX_GRID_POINTS, MAX_STARTS,
+};
 use geardyn_analysis::{trace_curves, CurveOptions};
 use geardyn_model::Model;
 use geardyn_stability::{Axis, MapOptions, MAX_AXIS_POINTS};
@@ -78,7 +80,8 @@ pub fn floquet_map(
 }
 
 /// The regime chart: the regime grid by sweeps and (with `curves`) the curves of
-/// special points; `seeds` and `levels` as in [`CurveOptions`] (empty: the defaults).
+/// special points; `seeds` and `levels` as in [`CurveOptions`] (empty: the defaults);
+/// `starts` as [`RegimeOptions::starts`].
 #[allow(clippy::too_many_arguments)]
 pub fn chart(
     case: &str,
@@ -89,6 +92,7 @@ pub fn chart(
     curves: bool,
     seeds: Vec<f64>,
     levels: Vec<f64>,
+    starts: usize,
 ) -> Result<String, Failure> {
     let case = steady_case(case, sets)?;
     let xa = axis("x", x, &case.params, MAX_GRID_POINTS)?;
@@ -97,9 +101,15 @@ pub fn chart(
     check_grid_points(&case.params, &xa, &ya)
         .map_err(|f| input(f.message(&xa, &ya, ["x", "y"])))?;
     let solver = solver(opts)?;
+    if starts > MAX_STARTS {
+        return Err(input(format!(
+            "starts {starts}: at most {MAX_STARTS} starting states per cell"
+        )));
+    }
     let ropts = RegimeOptions {
         flow: solver.flow.clone(),
         steady: solver.steady.clone(),
+        starts,
         ..RegimeOptions::default()
     };
     let copts = curves.then(|| {
@@ -155,7 +165,7 @@ pub fn chart(
     let mut doc = head("geardyn.chart", &case, &solver)?;
     doc.insert(
         "options".into(),
-        json!({"same_tol": ropts.same_tol, "curves": copts.is_some(), "curve_options": copts}),
+        json!({"same_tol": ropts.same_tol, "starts": ropts.starts, "curves": copts.is_some(), "curve_options": copts}),
     );
     let rest = json!({
         "x": xa,

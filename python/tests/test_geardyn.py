@@ -302,8 +302,15 @@ def test_chart_cells_equal_the_cli_and_are_multi_valued_between_the_jumps(cli, t
     # at eps = 0.2 the sweeps differ exactly between the two jumps (0.6055 and 0.7562)
     row = cells[cells["j"] == 2]
     between = row["omega"].between(0.61, 0.75)
-    assert row[between]["multi_valued"].all()
-    assert not row[~row["omega"].between(0.6, 0.76)]["multi_valued"].any()
+    assert row[between]["sweeps_differ"].all()
+    assert not row[~row["omega"].between(0.6, 0.76)]["sweeps_differ"].any()
+    # one row of `attractors` per attractor of a cell, as in the document
+    found = ch["attractors"]
+    want = [(c["x"], row["y"], a["p_max"], ";".join(a["reached_from"]))
+            for row in doc["rows"] for c in row["cells"] for a in c["attractors"]]
+    assert list(found[["omega", "eps", "p_max", "reached_from"]].itertuples(index=False, name=None)) == want
+    assert (cells["attractors"] == found.groupby(["j", "i"]).size().to_numpy()).all()
+    assert (cells["multi_valued"] == (cells["attractors"] > 1)).all()
 
 
 @pytest.mark.parametrize(
@@ -315,6 +322,9 @@ def test_chart_cells_equal_the_cli_and_are_multi_valued_between_the_jumps(cli, t
         (dict(grid=(1, 3)), "omega"),
         (dict(zeta=0.0), "zeta"),
         (dict(grid=(2,)), "grid"),
+        (dict(starts=-1), "starts"),
+        (dict(starts=65), "starts"),
+        (dict(starts=1.5), "starts"),
     ],
 )
 def test_chart_bad_input_raises_value_error(kw, field):

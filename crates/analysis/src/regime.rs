@@ -1,27 +1,33 @@
 //! Regime grids: the response regime of every cell of a two-parameter grid, by brute
 //! force. For each row `y = y_j`, the parameter `x` is swept up and down over the grid
 //! values, each point marched to its steady state from the previous point's final state
-//! (the paper's sweep method, for any parameter name of [`Model::set`]). A cell is
-//! classified by the two attractors reached at it:
+//! (the paper's sweep method, for any parameter name of [`Model::set`]). Each cell then
+//! marches [`RegimeOptions::starts`] more starting states of its own ([`start_state`]: the
+//! static state, then kicks of the mesh velocity), so attractors that neither sweep
+//! meets are found too. The distinct attractors found at a cell are listed in
+//! [`Cell::attractors`]; two are the same when both are periodic with the same period
+//! and their `p_max`, `p_min`, `p_m` agree to `same_tol (1 + |p|)`, and every march that
+//! did not become periodic is one class, `not_periodic` (two samples of one non-periodic
+//! attractor differ anyway). A cell is classified by its attractors:
 //!
-//! - **contact**: the most severe contact pattern of the two (`no_impact` <
+//! - **contact**: the most severe contact pattern of them (`no_impact` <
 //!   `single_sided` < `no_contact` < `double_sided`);
-//! - **multi-valued**: the up and down sweeps reached different attractors (different
-//!   periodicity, or `p_max`, `p_min`, `p_m` differing by more than `same_tol (1 + |p|)`);
-//!   unknown (`None`) when neither is periodic, since two samples of one non-periodic
-//!   attractor differ anyway;
-//! - **periodicity**: `not_periodic` if either is not periodic, else `period_k` with the
-//!   larger period, else `period_1_stable` (a marched steady state is an attractor,
+//! - **multi-valued**: more than one distinct attractor; unknown (`None`) when the only
+//!   class is `not_periodic`; **sweeps differ**: the up and down sweeps' attractors
+//!   differ (the paper's hysteresis between the jumps), unknown when neither is
+//!   periodic;
+//! - **periodicity**: `not_periodic` if one is not periodic, else `period_k` with the
+//!   longest period, else `period_1_stable` (a marched steady state is an attractor,
 //!   hence stable).
 //!
 //! Rows run in parallel (rayon); a row depends only on its own inputs, so the result does
 //! not depend on the thread count.
 
-use crate::response::{Contact, Response};
+use crate::response::{settled_on, Contact, Response};
 use crate::sweep::{sweep, SweepFailure, SweepSpec};
 use crate::AnalysisError;
-use geardyn_flow::{FlowOptions, Periodicity, SteadyOptions};
-use geardyn_model::Model;
+use geardyn_flow::{Engine, FlowOptions, Periodicity, PwlSystem, SteadyOptions};
+use geardyn_model::{GearSystem, Model};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -44,7 +50,19 @@ pub struct RegimeOptions {
     /// well above the march's repeat tolerance, far below the distance of coexisting
     /// orbits).
     pub same_tol: f64,
+    /// Starting states marched at every cell beyond the two sweeps' ([`start_state`]:
+    /// 0 = the sweeps only; default [`DEFAULT_STARTS`]: the static state and one kick
+    /// each way).
+    #[serde(default)]
+    pub starts: usize,
 }
+
+/// The starts of a cell by default: the static state and the mesh velocity kicked each
+/// way ([`start_state`] 0, 1, 2).
+pub const DEFAULT_STARTS: usize = 3;
+
+/// Most starts per cell.
+pub const MAX_STARTS: usize = 64;
 
 impl Default for RegimeOptions {
     fn default() -> Self {
@@ -52,8 +70,43 @@ impl Default for RegimeOptions {
             flow: FlowOptions::default(),
             steady: SteadyOptions::default(),
             same_tol: 1e-6,
+            starts: DEFAULT_STARTS,
         }
     }
+}
+
+/// The name of start `k` ([`start_state`]): `rest`, `kick +1`, `kick -1`, `kick +2`, ...
+pub fn start_name(k: usize) -> String {
+    match k {
+        0 => "rest".into(),
+        _ => format!(
+            "kick {}{}",
+            if k % 2 == 1 { '+' } else { '-' },
+            k.div_ceil(2)
+        ),
+    }
+}
+
+/// Start `k` of a cell: the static state, then (`k >= 1`) the static state with the mesh
+/// velocity set to `+v, -v, +2v, -2v, ...` (`kick +m` is `+m v`), where
+/// `v = W max(a, largest clearance half gap)` and `a` the larger amplitude of p of the
+/// two sweeps' attractors at the cell: the velocity of a harmonic motion as large as
+/// the larger orbit found (or as the gap), so the kicks reach the impacts on both
+/// sides.
+pub fn start_state(sys: &GearSystem, k: usize, amplitude: f64) -> Vec<f64> {
+    let mut x = sys.static_state();
+    if k > 0 {
+        let gap = sys
+            .clearances()
+            .iter()
+            .map(|c| c.half_gap)
+            .fold(0.0, f64::max);
+        let v = sys.omega() * amplitude.max(gap);
+        let m = k.div_ceil(2) as f64;
+        let sign = if k % 2 == 1 { 1.0 } else { -1.0 };
+        x[sys.dof() + sys.mesh_coord()] = sign * m * v;
+    }
+    x
 }
 
 /// The periodicity class of a cell.
@@ -102,8 +155,11 @@ impl Attractor {
         }
     }
 
-    /// Same attractor, to `tol` relative.
+    /// Same attractor, to `tol` relative (every non-periodic one is one class).
     fn same(&self, o: &Self, tol: f64) -> bool {
+        if self.periodicity == Periodicity::NotPeriodic {
+            return o.periodicity == Periodicity::NotPeriodic;
+        }
         let scale = 1.0 + self.p_max.abs().max(self.p_min.abs());
         self.periodicity == o.periodicity
             && [
@@ -125,6 +181,17 @@ fn severity(c: Contact) -> u8 {
     }
 }
 
+/// One distinct attractor of a cell and the starting states that reached it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CellAttractor {
+    /// The attractor (the first march that reached it).
+    #[serde(flatten)]
+    pub attractor: Attractor,
+    /// The starting states that reached it, in the order marched: `up`, `down` (the
+    /// sweeps), then the starts by [`start_name`].
+    pub reached_from: Vec<String>,
+}
+
 /// The regime of one cell.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Cell {
@@ -132,45 +199,78 @@ pub struct Cell {
     pub x: f64,
     /// The most severe contact pattern of the attractors.
     pub contact: Contact,
-    /// Up and down sweeps reached different attractors (`null`: both not periodic, so
+    /// More than one distinct attractor was found (`null`: none periodic, so
     /// undecided).
     pub multi_valued: Option<bool>,
+    /// The up and down sweeps reached different attractors: the hysteresis of the
+    /// paper's sweeps, bounded by the jumps (`null`: neither periodic, so undecided).
+    pub sweeps_differ: Option<bool>,
     /// Periodicity class.
     pub periodicity: CellPeriodicity,
     /// Reached by the up sweep.
     pub up: Attractor,
     /// Reached by the down sweep.
     pub down: Attractor,
+    /// Every distinct attractor found (the up sweep's first), with the starting
+    /// states that reached it.
+    pub attractors: Vec<CellAttractor>,
 }
 
-/// Classify a cell from its up- and down-sweep steady states.
-pub fn classify(x: f64, up: &Response, down: &Response, opts: &RegimeOptions) -> Cell {
-    let (u, d) = (Attractor::of(up), Attractor::of(down));
-    let contact = if severity(d.contact) > severity(u.contact) {
-        d.contact
-    } else {
-        u.contact
+/// Classify a cell from the steady states reached at it, `(name, response)` in the order
+/// marched: the up sweep's, the down sweep's, then the starts'.
+///
+/// # Panics
+/// Never for two or more responses; `reached` must hold the up and the down sweep's.
+pub fn classify(x: f64, reached: &[(String, &Response)], opts: &RegimeOptions) -> Cell {
+    let mut attractors: Vec<CellAttractor> = Vec::new();
+    for (name, r) in reached {
+        let a = Attractor::of(r);
+        match attractors
+            .iter_mut()
+            .find(|c| c.attractor.same(&a, opts.same_tol))
+        {
+            Some(c) => c.reached_from.push(name.clone()),
+            None => attractors.push(CellAttractor {
+                attractor: a,
+                reached_from: vec![name.clone()],
+            }),
+        }
+    }
+    let contact = attractors
+        .iter()
+        .map(|c| c.attractor.contact)
+        .max_by_key(|&c| severity(c))
+        .unwrap_or(Contact::NoImpact);
+    let periods: Option<Vec<usize>> = attractors
+        .iter()
+        .map(|c| match c.attractor.periodicity {
+            Periodicity::Periodic { period } => Some(period),
+            Periodicity::NotPeriodic => None,
+        })
+        .collect();
+    let multi_valued = match periods.as_deref() {
+        None if attractors.len() == 1 => None,
+        _ => Some(attractors.len() > 1),
     };
-    let periodic = |a: &Attractor| match a.periodicity {
-        Periodicity::Periodic { period } => Some(period),
-        Periodicity::NotPeriodic => None,
+    let periodicity = match periods.and_then(|p| p.into_iter().max()) {
+        Some(1) => CellPeriodicity::Period1Stable,
+        Some(k) => CellPeriodicity::PeriodK { k },
+        None => CellPeriodicity::NotPeriodic,
     };
-    let multi_valued = match (periodic(&u), periodic(&d)) {
-        (None, None) => None,
-        _ => Some(!u.same(&d, opts.same_tol)),
-    };
-    let periodicity = match (periodic(&u), periodic(&d)) {
-        (Some(a), Some(b)) if a.max(b) == 1 => CellPeriodicity::Period1Stable,
-        (Some(a), Some(b)) => CellPeriodicity::PeriodK { k: a.max(b) },
-        _ => CellPeriodicity::NotPeriodic,
+    let (up, down) = (Attractor::of(reached[0].1), Attractor::of(reached[1].1));
+    let sweeps_differ = match (up.periodicity, down.periodicity) {
+        (Periodicity::NotPeriodic, Periodicity::NotPeriodic) => None,
+        _ => Some(!up.same(&down, opts.same_tol)),
     };
     Cell {
         x,
         contact,
         multi_valued,
+        sweeps_differ,
         periodicity,
-        up: u,
-        down: d,
+        up,
+        down,
+        attractors,
     }
 }
 
@@ -192,15 +292,16 @@ pub struct RowFailure {
     pub j: usize,
     /// The y value.
     pub y: f64,
-    /// `up` or `down`.
-    pub direction: &'static str,
+    /// `up` or `down` (a sweep), or the start's name ([`start_name`]).
+    pub direction: String,
     /// The x value of the failed point.
     pub x: f64,
     /// The failure at that point.
     pub error: AnalysisError,
 }
 
-/// The regime row `y = ys[j]`: sweep x up, then down, and classify each cell.
+/// The regime row `y = ys[j]`: sweep x up, then down, march the starts at each cell,
+/// and classify each cell.
 ///
 /// # Errors
 /// [`RowFailure`] for the first point that fails.
@@ -217,10 +318,10 @@ pub fn regime_row(
     let yv = y.values()[j];
     let xs = x.values();
     // the row failure names the point itself: keep the point's own error
-    let fail = |direction, f: SweepFailure, order: &[f64]| RowFailure {
+    let fail = |direction: &str, f: SweepFailure, order: &[f64]| RowFailure {
         j,
         y: yv,
-        direction,
+        direction: direction.into(),
         x: order[f.points.len().min(order.len() - 1)],
         error: match f.error {
             AnalysisError::SweepPoint { source, .. } => *source,
@@ -232,7 +333,7 @@ pub fn regime_row(
         return Err(RowFailure {
             j,
             y: yv,
-            direction: "up",
+            direction: "up".into(),
             x: xs[0],
             error: error.into(),
         });
@@ -247,12 +348,59 @@ pub fn regime_row(
     let rev: Vec<f64> = xs.iter().rev().copied().collect();
     let mut down = sweep(&spec, &rev, None, &mut || {}).map_err(|f| fail("down", f, &rev))?;
     down.reverse();
-    let cells = xs
-        .iter()
-        .zip(up.iter().zip(&down))
-        .map(|(&xv, (u, d))| classify(xv, u, d, opts))
-        .collect();
+    let mut cells = Vec::with_capacity(xs.len());
+    let mut hint = None;
+    for (&xv, (u, d)) in xs.iter().zip(up.iter().zip(&down)) {
+        let amplitude = u.p_a.max(d.p_a);
+        let started =
+            starts_at(&base, (&x.name, xv), amplitude, opts, &mut hint).map_err(|(k, error)| {
+                RowFailure {
+                    j,
+                    y: yv,
+                    direction: start_name(k),
+                    x: xv,
+                    error,
+                }
+            })?;
+        let mut reached = vec![("up".to_string(), u), ("down".to_string(), d)];
+        reached.extend(started.iter().map(|(k, r)| (start_name(*k), r)));
+        cells.push(classify(xv, &reached, opts));
+    }
     Ok(Row { j, y: yv, cells })
+}
+
+/// The steady states reached from the starts `0..opts.starts` at `name = value`, on one
+/// engine whose cell-count search starts from `hint` (the last cell's count, which it
+/// then holds); a failure names its start.
+fn starts_at(
+    base: &Model,
+    (name, value): (&str, f64),
+    amplitude: f64,
+    opts: &RegimeOptions,
+    hint: &mut Option<usize>,
+) -> Result<Vec<(usize, Response)>, (usize, AnalysisError)> {
+    if opts.starts == 0 {
+        return Ok(Vec::new());
+    }
+    let p = base.with(name, value).map_err(|e| (0, e.into()))?;
+    let sys = GearSystem::new(&p).map_err(|e| (0, e.into()))?;
+    let wrap = AnalysisError::flow(sys.omega());
+    let mut engine = match *hint {
+        Some(h) => Engine::new_near(&sys, opts.flow.clone(), h, None),
+        None => Engine::new(&sys, opts.flow.clone()),
+    }
+    .map_err(|e| (0, wrap(e)))?;
+    *hint = Some(engine.n_cells());
+    (0..opts.starts)
+        .map(|k| {
+            let x0 = start_state(&sys, k, amplitude);
+            let r = engine
+                .state(&x0, 0)
+                .and_then(|st| settled_on(&mut engine, st, &opts.steady))
+                .map_err(|e| (k, wrap(e)))?;
+            Ok((k, r.0))
+        })
+        .collect()
 }
 
 /// The rows `rows` of the regime grid, in parallel (rayon), in the order given;

@@ -322,6 +322,12 @@ pub struct ChartArgs {
     /// Skip the two-parameter continuation of the curves (grid only).
     #[arg(long)]
     pub no_curves: bool,
+    /// Starting states marched at every cell beyond the up and down sweeps (0..=64):
+    /// the static state (`rest`), then the mesh velocity kicked to +v, -v, +2v, -2v, ...
+    /// (`kick +1`, `kick -1`, ...), v = W times the larger of the sweeps' amplitudes
+    /// and the largest clearance half gap; 0 = the sweeps only.
+    #[arg(long, value_name = "N", default_value_t = geardyn_analysis::regime::DEFAULT_STARTS)]
+    pub starts: usize,
     /// Also write a PNG beside the picture (the --svg path with `.png`); an --svg path
     /// ending in `.png` writes the PNG alone.
     #[arg(long)]

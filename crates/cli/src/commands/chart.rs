@@ -9,7 +9,9 @@ use crate::args::ChartArgs;
 use crate::error::{CliError, CliResult};
 use crate::output::{DefaultFormat, Emit};
 use crate::shard::{units, DocSchema, Shard};
-use geardyn_analysis::regime::{check_grid_points, regime_rows, GridAxis, RegimeOptions, Row};
+use geardyn_analysis::regime::{
+    check_grid_points, regime_rows, GridAxis, RegimeOptions, Row, MAX_STARTS,
+};
 use geardyn_analysis::{trace_curves, CurveOptions};
 use geardyn_model::{Model, ModelKind};
 use serde::{Deserialize, Serialize};
@@ -18,14 +20,17 @@ use serde::{Deserialize, Serialize};
 pub(crate) const CHART_SCHEMA: &str = "geardyn.chart";
 
 /// Version of the chart output and its shards (2: `options.curve_options.branch`
-/// without `flow` and `steady`, which are `solver`).
-pub(crate) const CHART_VERSION: u32 = 2;
+/// without `flow` and `steady`, which are `solver`; 3: `options.starts` and each cell's
+/// `attractors`).
+pub(crate) const CHART_VERSION: u32 = 3;
 
 /// Settings of the chart beyond the solver's.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub(crate) struct ChartOptions {
-    /// Relative tolerance for up and down sweeps to have reached the same attractor.
+    /// Relative tolerance for two marches to have reached the same attractor.
     pub same_tol: f64,
+    /// Starting states marched at every cell beyond the two sweeps'.
+    pub starts: usize,
     /// Whether the curves are traced (by the whole run, or by shard 1).
     pub curves: bool,
     /// The options of the curve tracing ([`CurveOptions`] without
@@ -154,9 +159,16 @@ pub(crate) fn run(a: &ChartArgs) -> CliResult<()> {
     let y = GridAxis::new(&yn, y0, y1, ny);
     check_grid_points(&case.params, &x, &y)
         .map_err(|f| CliError::BadInput(f.message(&x, &y, ["--x", "--y"])))?;
+    if a.starts > MAX_STARTS {
+        return Err(CliError::BadInput(format!(
+            "--starts {}: at most {MAX_STARTS} starting states per cell",
+            a.starts
+        )));
+    }
     let opts = RegimeOptions {
         flow: solver.flow.clone(),
         steady: solver.steady.clone(),
+        starts: a.starts,
         ..RegimeOptions::default()
     };
     let curve_opts = (!a.no_curves).then(|| {
@@ -180,6 +192,7 @@ pub(crate) fn run(a: &ChartArgs) -> CliResult<()> {
         solver,
         options: ChartOptions {
             same_tol: opts.same_tol,
+            starts: opts.starts,
             curves: curve_opts.is_some(),
             curve_options: curve_opts.as_ref().map(curve_options_doc).transpose()?,
         },

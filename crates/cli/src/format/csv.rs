@@ -315,7 +315,9 @@ pub(super) fn floquet_map(doc: &Value) -> Result<String, DocError> {
 }
 
 /// `chart`: `record` = `cell` (one row per grid cell: `i`, `j`, the two parameters,
-/// the regime and both sweeps' measures), `curve` (one row per curve point: `curve` =
+/// the regime, both sweeps' measures and `attractors`, the number found), `attractor`
+/// (one row per attractor of a cell, after the cell's row: `attractor` = its index in
+/// the cell's `attractors`, its measures, `reached_from` joined by `;`), `curve` (one row per curve point: `curve` =
 /// its index in `curves.curves`, `kind`, `point`, the two parameters) and `codim2` (the
 /// codimension-two points: `kind`, `curve`, the two parameters).
 pub(super) fn chart(doc: &Value) -> Result<String, DocError> {
@@ -338,8 +340,24 @@ pub(super) fn chart(doc: &Value) -> Result<String, DocError> {
                 cell(&xn, field(c, "x")?),
                 cell(&yn, yv),
             ];
-            cells.extend(cells_of(c, &["x"]));
+            cells.extend(cells_of(c, &["x", "attractors"]));
+            let found = items(c, "attractors")?;
+            cells.push(("attractors".into(), found.len().to_string()));
             rows.push(cells);
+            for (k, a) in found.iter().enumerate() {
+                let mut cells = vec![
+                    ("record".to_string(), "attractor".to_string()),
+                    ("i".to_string(), i.to_string()),
+                    cell("j", j),
+                    cell(&xn, field(c, "x")?),
+                    cell(&yn, yv),
+                    ("attractor".into(), k.to_string()),
+                ];
+                cells.extend(cells_of(a, &["reached_from"]));
+                let from: Vec<String> = items(a, "reached_from")?.iter().map(scalar).collect();
+                cells.push(("reached_from".into(), from.join(";")));
+                rows.push(cells);
+            }
         }
     }
     if let Some(set) = doc.get("curves").filter(|c| !c.is_null()) {
