@@ -22,6 +22,7 @@ mod hostile;
 mod jumps_cascade;
 mod lyapunov;
 mod paper;
+mod pd_corner;
 mod period_k;
 mod period_map;
 mod physical;

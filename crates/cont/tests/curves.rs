@@ -2,7 +2,9 @@
 //! `phi(x; a, b) = x + a + b x - x^2` has its fold where `G = a + b x - x^2 = 0` and
 //! `G_x = b - 2 x = 0`, i.e. on the parabola `a = -b^2 / 4` with `x = b / 2`.
 
-use geardyn_cont::curves::{test_function, trace_curve, CurveEnd, CurveKind, TraceOptions};
+use geardyn_cont::curves::{
+    test_function, trace_curve, Codim2Kind, CurveEnd, CurveKind, TraceOptions,
+};
 use geardyn_cont::samples::ScalarPlane;
 use nalgebra::DVector;
 
@@ -177,4 +179,68 @@ fn a_fold_curve_that_is_a_circle_closes() {
         f64::max,
     );
     assert!(gap < 0.5, "a gap of {gap} rad in the circle");
+}
+
+/// `x -> mu x` with `mu = -1 - (b - 0.8 + |a - 0.5|)` and the margin `a - 0.5`: the
+/// multiplier's dependence on `a` has a kink where the margin vanishes (as a grazing
+/// changes the crossing sequence), so the period-doubling curve `b = 0.8 - |a - 0.5|`
+/// turns by a right angle at the corner `(0.5, 0.8)`. The trace from `(0.8, 0.5)` passes
+/// the corner (the continuation on the far side of the margin's zero, found on a circle
+/// around it) and reaches the boundary both ways; the corner is its `pd_grazing` point.
+const KINKED: ScalarPlane = ScalarPlane {
+    map: |v, [a, b]| {
+        let mu = -1.0 - (b - 0.8 + (a - 0.5).abs());
+        (mu * v, mu)
+    },
+    margin: Some(|u| u[1] - 0.5),
+};
+
+#[test]
+fn a_period_doubling_curve_passes_its_corner_at_a_grazing() {
+    let u0 = DVector::from_vec(vec![0.0, 0.8, 0.5]);
+    let rect = [(0.0, 1.0), (0.0, 1.0)];
+    let opts = TraceOptions::default();
+    let run = trace_curve::<(), _>(
+        KINKED,
+        CurveKind::PeriodDoubling,
+        None,
+        &u0,
+        rect,
+        &[],
+        &opts,
+    );
+    let traced = run.outcome.expect("traced");
+    let c = &traced.curve;
+    assert_eq!(
+        c.ends,
+        [CurveEnd::Boundary, CurveEnd::Boundary],
+        "{:?}",
+        c.ends
+    );
+    for (p, x) in c.points.iter().zip(&c.states) {
+        let [a, b] = *p;
+        assert!((b - (0.8 - (a - 0.5).abs())).abs() < 1e-9, "({a}, {b})");
+        assert!(x[0].abs() < 1e-12, "x = {}", x[0]);
+    }
+    // both sides of the corner are covered: from a = 1 (b = 0.3) to a = 0 (b = 0.3)
+    let (first, last) = (c.points[0], c.points[c.points.len() - 1]);
+    let ends = [first[0].min(last[0]), first[0].max(last[0])];
+    assert!(
+        ends[0].abs() < 1e-9 && (ends[1] - 1.0).abs() < 1e-9,
+        "{ends:?}"
+    );
+    let corners: Vec<_> = traced
+        .codim2
+        .iter()
+        .filter(|p| p.kind == Codim2Kind::PdGrazing)
+        .collect();
+    assert_eq!(corners.len(), 1, "{:?}", traced.codim2);
+    let k = corners[0];
+    assert!(
+        (k.x - 0.5).abs() < 1e-6 && (k.y - 0.8).abs() < 1e-6,
+        "corner at ({}, {})",
+        k.x,
+        k.y
+    );
+    assert_eq!(k.index, Some(0));
 }

@@ -34,10 +34,20 @@
 //! (`= -(grad_x g) . v`) changes sign; a fold-grazing point where a margin of the fold
 //! tangent changes sign; a PD-grazing point where a margin of the PD orbit does.
 //!
+//! **Corners.** Where a fold or PD curve meets a grazing, the orbit's crossing sequence
+//! changes and the period map is only continuous: the curve may turn sharply there and
+//! the tracer creeps towards it. A curve that stops with a margin near zero is passed
+//! through the corner (`corner.rs`): the corner is the zero of the margin extrapolated
+//! along the curve (reported as its `fold_grazing` / `pd_grazing` point), the
+//! continuation on the far side is where the test function changes sign on a circle of
+//! radius `ds / 10` around it (with the margin's sign flipped), and the trace resumes
+//! from there.
+//!
 //! [`trace_curve`] follows one curve from a seed in both directions; seeding (from
 //! one-parameter branches) and the regimes beside a curve are the caller's.
 
 mod codim2;
+mod corner;
 mod system;
 mod tracer;
 

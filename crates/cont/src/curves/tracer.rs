@@ -18,6 +18,9 @@ pub(crate) struct CPt {
     pub(crate) margins: Vec<f64>,
 }
 
+/// Corners passed at most per direction ([`Tracer::corner`]).
+const MAX_CORNERS: usize = 8;
+
 struct Half {
     pts: Vec<CPt>,
     end: CurveEnd,
@@ -67,7 +70,7 @@ impl<'a, P: PlaneProblem> Tracer<'a, P> {
         u.component_div(&self.sys.scale)
     }
 
-    fn inside(&self, u: &DVector<f64>) -> bool {
+    pub(crate) fn inside(&self, u: &DVector<f64>) -> bool {
         let [x, y] = self.xy(u);
         let [(x0, x1), (y0, y1)] = self.rect;
         x >= x0 && x <= x1 && y >= y0 && y <= y1
@@ -87,7 +90,7 @@ impl<'a, P: PlaneProblem> Tracer<'a, P> {
             rejected: 0,
         };
         let mut ds = opts.ds;
-        let mut creeping = 0;
+        let (mut creeping, mut corners) = (0, 0);
         while out.pts.len() < opts.max_points {
             let a = out.pts.last().expect("a point").clone();
             let za = self.z(&a.u);
@@ -107,6 +110,14 @@ impl<'a, P: PlaneProblem> Tracer<'a, P> {
                 out.rejected += 1;
                 ds *= 0.5;
                 if ds < opts.ds_min {
+                    if let Some(c) = self.pass_corner(&mut out, &mut corners) {
+                        (ds, creeping) = (opts.ds, 0);
+                        if let Err(e) = c {
+                            out.end = e;
+                            return out;
+                        }
+                        continue;
+                    }
                     let reason = match trial {
                         Err(e) => e.to_string(),
                         Ok(_) => "the step fell below ds_min: the tangent turns too fast or \
@@ -191,6 +202,14 @@ impl<'a, P: PlaneProblem> Tracer<'a, P> {
             }
             creeping = if ds < opts.creep_ds { creeping + 1 } else { 0 };
             if creeping >= opts.creep_steps {
+                if let Some(c) = self.pass_corner(&mut out, &mut corners) {
+                    (ds, creeping) = (opts.ds, 0);
+                    if let Err(e) = c {
+                        out.end = e;
+                        return out;
+                    }
+                    continue;
+                }
                 let last = out.pts.last().expect("pushed");
                 let closest = last
                     .margins
@@ -215,6 +234,30 @@ impl<'a, P: PlaneProblem> Tracer<'a, P> {
             ds = (ds * factor).clamp(opts.ds_min, opts.ds_max);
         }
         out
+    }
+
+    /// Past a corner ahead of a stopped curve ([`Tracer::corner`], at most
+    /// [`MAX_CORNERS`] per direction): the corner recorded, the point beyond it appended
+    /// (with the level crossings between); `None` when there is no corner to pass,
+    /// `Some(Err(end))` when a level crossing in the gap could not be located.
+    fn pass_corner(&mut self, out: &mut Half, corners: &mut usize) -> Option<Result<(), CurveEnd>> {
+        if *corners >= MAX_CORNERS {
+            return None;
+        }
+        let c = self.corner(&out.pts)?;
+        *corners += 1;
+        out.codim2.extend(c.point);
+        for p in c.path {
+            let a = out.pts.last().expect("a point").clone();
+            if let Err(e) = self.levels_between(&a, &p, &mut out.crossings) {
+                return Some(Err(CurveEnd::Failed {
+                    reason: e.to_string(),
+                    at: self.xy(&a.u),
+                }));
+            }
+            out.pts.push(p);
+        }
+        Some(Ok(()))
     }
 
     /// `a` lies on a side of the rectangle that `b` is beyond.
