@@ -312,6 +312,24 @@ mod tests {
         }
     }
 
+    /// `exp(A) v` is linear in `v`: a vector of size 1e-12 gets the rotation's closed
+    /// form to the same relative accuracy as a unit vector (the series stops relative to
+    /// the sum, not at an absolute size).
+    #[test]
+    fn expmv_of_a_tiny_vector_is_as_accurate_as_of_a_unit_one() {
+        let w = 1.3;
+        let a = DMatrix::from_row_slice(2, 2, &[0.0, w, -w, 0.0]);
+        let mut out = DVector::zeros(2);
+        let mut work = ExpmvWork::new(2);
+        for scale in [1.0, 1e-12] {
+            let v = DVector::from_row_slice(&[scale, 0.0]);
+            expmv(&a, &v, &mut out, &mut work).unwrap();
+            let want = DVector::from_row_slice(&[w.cos(), -w.sin()]) * scale;
+            let err = (&out - &want).amax() / scale;
+            assert!(err < 1e-14, "|v| = {scale}: relative error {err:e}");
+        }
+    }
+
     #[test]
     fn nan_is_an_error_not_a_result() {
         let a = DMatrix::from_row_slice(1, 1, &[f64::NAN]);

@@ -570,6 +570,17 @@ mod tests {
         bands_match_dynamic::<13>();
     }
 
+    /// A nilpotent `N` (`N^2 = 0`) has `exp(N) = I + N` exactly, whatever its size: at
+    /// norm 2^58 the scaling takes 56 squarings, within the limit of 60 (each scaled Padé
+    /// step and each squaring is exact on it).
+    #[test]
+    fn a_huge_nilpotent_matrix_has_the_exponential_i_plus_n() {
+        let b = 2f64.powi(58);
+        let n = SMatrix::<f64, 2, 2>::new(0.0, b, 0.0, 0.0);
+        let e = expm_fixed(&n).expect("56 squarings are allowed");
+        assert_eq!(e, SMatrix::<f64, 2, 2>::new(1.0, b, 0.0, 1.0));
+    }
+
     /// The kernel's slice products give the dynamic products' bits.
     #[test]
     fn fixed_products_equal_nalgebra() {
@@ -663,6 +674,28 @@ mod tests {
         augmented_matches_full::<4, 5>(2);
         augmented_matches_full::<6, 7>(6);
         augmented_matches_full::<12, 13>(6);
+    }
+
+    /// `apply` is `exp(Omega) z0` for any `z0`, also one whose constant entry is not 1
+    /// (the block kernel scales the constant's column by it): against the propagator
+    /// times `z0`, with the constant 2.5 and 0 (a tangent vector).
+    #[test]
+    fn augmented_apply_is_the_propagator_times_the_state() {
+        const D: usize = 5;
+        let (a0, a1) = (augmented_sample(D, 2, 4), augmented_sample(D, 5, 4));
+        let aug = Augmented::<4, D>::new(&a0, &a1).unwrap();
+        let (h, c) = (0.4, [0.9, 0.4, -0.3]);
+        let mut p = vec![0.0; D * D];
+        aug.propagator(h, c, &mut p).unwrap();
+        let p = DMatrix::from_column_slice(D, D, &p);
+        for constant in [2.5, 0.0] {
+            let z = DVector::from_row_slice(&[0.3, -0.7, 1.1, 0.2, constant]);
+            let want = &p * &z;
+            let mut y = vec![0.0; D];
+            aug.apply(h, c, z.as_slice(), &mut y).unwrap();
+            let err = (DVector::from_vec(y) - &want).amax();
+            assert!(err < 1e-14 * want.amax(), "constant {constant}: {err:e}");
+        }
     }
 
     /// The infinity norm from the split equals that of the assembled matrix.
