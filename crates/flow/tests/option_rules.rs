@@ -84,3 +84,28 @@ fn steady_options_at_the_edges_of_their_ranges() {
     refused(t(&|o| o.max_subharmonic = 0), "steady.max_subharmonic");
     refused(t(&|o| o.tol = 0.0), "steady.tol");
 }
+
+#[test]
+fn a_system_whose_period_is_not_positive_and_finite_is_refused() {
+    // the engine divides the period into cells: zero, negative and infinite are refused
+    for (period, ok) in [
+        (1e-3, true),
+        (0.0, false),
+        (-1.0, false),
+        (f64::INFINITY, false),
+    ] {
+        let sys = DeadZone {
+            k: 1.0,
+            zeta: 0.1,
+            f: 0.0,
+            period,
+            clearances: Vec::new(),
+        };
+        let r = Engine::new(&sys, FlowOptions::default()).map(|_| ());
+        if ok {
+            assert!(r.is_ok(), "period {period}: {r:?}");
+        } else {
+            refused(r, "period");
+        }
+    }
+}
