@@ -163,3 +163,32 @@ fn impacts_on_both_sides_are_exact_to_rounding() {
         }
     }
 }
+
+#[test]
+fn a_frozen_contact_region_is_the_time_invariant_contact_oscillator() {
+    // the drive-contact region kept everywhere: x'' = -(x - 1), no clearance; a region
+    // of a time-invariant system has one constant matrix, so the frozen system says so
+    use geardyn_flow::{uniform_region, Frozen, PwlSystem};
+    let sys = DeadZone::unit_gap(0.0, 2.0);
+    let frozen = Frozen {
+        sys: &sys,
+        region: uniform_region(1, DRIVE),
+    };
+    assert!(frozen.is_time_invariant());
+    assert!(frozen.clearances().is_empty());
+    let mut engine = Engine::new(&frozen, FlowOptions::default()).unwrap();
+    // from x = 0.5 (inside the gap, but in contact here): x = 1 - 0.5 cos t
+    let mut st = engine.state(&[0.5, 0.0], 0).unwrap();
+    let adv = engine.advance(&mut st, 1, record()).unwrap();
+    assert!(adv.crossings.is_empty());
+    assert!(
+        (st.z[0] - (1.0 - 0.5 * 2f64.cos())).abs() < 1e-13,
+        "{}",
+        st.z[0]
+    );
+    assert!((st.z[1] - 0.5 * 2f64.sin()).abs() < 1e-13, "{}", st.z[1]);
+    let m = engine.physical_block(&adv.monodromy.unwrap());
+    let (c, s) = (2f64.cos(), 2f64.sin());
+    let want = nalgebra::DMatrix::from_row_slice(2, 2, &[c, s, -s, c]);
+    assert!((&m - &want).amax() < 1e-13, "{m}");
+}

@@ -95,3 +95,25 @@ fn each_cell_propagator_is_computed_once_and_counted() {
         "the second call reuses the cache"
     );
 }
+
+#[test]
+fn propagators_taken_from_one_engine_serve_the_next_without_being_computed_again() {
+    let opts = FlowOptions {
+        cells: Some(48),
+        ..FlowOptions::default()
+    };
+    let sys = mathieu();
+    let mut first = Engine::new(&sys, opts.clone()).unwrap();
+    let cells = first.cell_propagators(0).unwrap();
+    let props = first.take_propagators();
+    // detached: the first engine computes them again on demand
+    let before = first.stats().propagators;
+    first.cell_propagators(0).unwrap();
+    assert_eq!(first.stats().propagators - before, 48);
+    // handed over: the next engine of the same system and options computes none
+    let mut next = Engine::new(&sys, opts).unwrap();
+    assert!(next.reuse_propagators(props));
+    let before = next.stats().propagators;
+    assert_eq!(next.cell_propagators(0).unwrap(), cells);
+    assert_eq!(next.stats().propagators - before, 0);
+}
