@@ -122,3 +122,69 @@ fn a_jumping_vector_field_gets_the_saltation_the_period_map_has() {
         }
     }
 }
+
+#[test]
+fn a_jump_that_varies_in_time_is_taken_at_the_crossing_time() {
+    // the contact dashpot 2 zeta_c (1 + 0.8 cos t) x': the jump of the field at a
+    // crossing, and so the saltation, depends on when it happens; the monodromy against
+    // central differences of the period map, and det M against Liouville's formula
+    // (exp of minus the dashpot's integral over the contact time, saltations det 1)
+    let sys = Linear {
+        n_phys: 2,
+        forcing: None,
+        period: 2.0 * PI,
+        clearances: vec![Clearance::symmetric(0, 1.0)],
+        max_frequency: 1.0,
+        time_invariant: false,
+        rows: Box::new(|s, t, a| {
+            a[(0, 1)] = 1.0;
+            a[(1, 2)] = 0.3;
+            if s != FREE {
+                a[(1, 0)] = -1.0;
+                a[(1, 1)] = -2.0 * ZETA_C * (1.0 + 0.8 * t.cos());
+                a[(1, 2)] += f64::from(s);
+            }
+        }),
+    };
+    let mut engine = Engine::new(&sys, FlowOptions::default()).unwrap();
+    let x0 = [0.0, 0.5];
+    let (_, m, c) = period_map(&mut engine, x0);
+    assert!(c.len() >= 2, "{c:?}");
+    let (mut t, mut inside, mut damping) = (0.0, false, 0.0);
+    for x in c
+        .iter()
+        .map(|x| (x.t, x.to != FREE))
+        .chain([(2.0 * PI, false)])
+    {
+        if inside {
+            // the integral of 2 zeta_c (1 + 0.8 cos t) from t to x.t
+            damping += 2.0 * ZETA_C * (x.0 - t + 0.8 * (x.0.sin() - t.sin()));
+        }
+        (t, inside) = x;
+    }
+    let det = (-damping).exp();
+    assert!(
+        (m.determinant() - det).abs() < 1e-11,
+        "{} vs {det}",
+        m.determinant()
+    );
+    let h = 1e-6;
+    let mut fd = DMatrix::zeros(2, 2);
+    for j in 0..2 {
+        let (mut up, mut down) = (x0, x0);
+        up[j] += h;
+        down[j] -= h;
+        let (up, down) = (
+            period_map(&mut engine, up).0,
+            period_map(&mut engine, down).0,
+        );
+        for i in 0..2 {
+            fd[(i, j)] = (up[i] - down[i]) / (2.0 * h);
+        }
+    }
+    let err = (&m - &fd).amax();
+    assert!(
+        err < 1e-7,
+        "monodromy {m} vs finite differences {fd}: {err:e}"
+    );
+}
