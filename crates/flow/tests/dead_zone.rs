@@ -192,3 +192,90 @@ fn a_frozen_contact_region_is_the_time_invariant_contact_oscillator() {
     let want = nalgebra::DMatrix::from_row_slice(2, 2, &[c, s, -s, c]);
     assert!((&m - &want).amax() < 1e-13, "{m}");
 }
+
+#[test]
+fn leaving_the_boundary_inwards_and_coming_back_inside_one_cell_is_one_crossing() {
+    // from x = 1 exactly with x' = -0.5, a force 10 in the gap turns it back: free
+    // flight x = 1 - 0.5 t + 5 t^2 to x = 1 at t = 0.1 with x' = 0.5, well inside the
+    // first of 24 cells (0.26 long); no crossing at t = 0
+    let sys = DeadZone {
+        k: 1.0,
+        zeta: 0.0,
+        f: 10.0,
+        period: 2.0 * PI,
+        clearances: vec![Clearance::symmetric(0, 1.0)],
+    };
+    let mut engine = Engine::new(&sys, FlowOptions::default()).unwrap();
+    let mut st = engine.state(&[1.0, -0.5], 0).unwrap();
+    assert_eq!(geardyn_flow::state_of(st.region, 0), FREE);
+    let adv = engine.advance(&mut st, 1, record()).unwrap();
+    let c = &adv.crossings[0];
+    assert_eq!((c.from, c.to), (FREE, DRIVE), "{c:?}");
+    assert!((c.t - 0.1).abs() < 1e-14, "{c:?}");
+    assert!((c.velocity - 0.5).abs() < 1e-13, "{c:?}");
+}
+
+/// Two uncoupled unit-gap oscillators `[x1, x2, v1, v2, 1]`, clearance `j` on `x_j`.
+struct TwoGaps {
+    clearances: Vec<Clearance>,
+}
+
+impl geardyn_flow::PwlSystem for TwoGaps {
+    fn dim(&self) -> usize {
+        5
+    }
+    fn n_phys(&self) -> usize {
+        4
+    }
+    fn period(&self) -> f64 {
+        2.0 * PI
+    }
+    fn clearances(&self) -> &[Clearance] {
+        &self.clearances
+    }
+    fn matrix(&self, region: geardyn_flow::Region, _t: f64, a: &mut nalgebra::DMatrix<f64>) {
+        a.fill(0.0);
+        for j in 0..2 {
+            a[(j, 2 + j)] = 1.0;
+            let s = geardyn_flow::state_of(region, j);
+            if s != FREE {
+                a[(2 + j, j)] = -1.0;
+                a[(2 + j, 4)] = f64::from(s);
+            }
+        }
+    }
+    fn set_aux(&self, _t: f64, z: &mut nalgebra::DVector<f64>) {
+        z[4] = 1.0;
+    }
+    fn max_frequency(&self) -> f64 {
+        1.0
+    }
+    fn is_time_invariant(&self) -> bool {
+        true
+    }
+}
+
+#[test]
+fn two_clearances_reaching_the_same_level_in_one_cell_cross_at_their_own_times() {
+    // from x = 0 at speeds 0.5 and 0.5 / 1.01: contact at t = 1 / v (2 and 2.02, in one
+    // cell of 0.26), a half oscillation pi, release; the second boundary has the same
+    // level x = 1 as the one just crossed, and is not on it
+    let sys = TwoGaps {
+        clearances: vec![Clearance::symmetric(0, 1.0), Clearance::symmetric(1, 1.0)],
+    };
+    let mut engine = Engine::new(&sys, FlowOptions::default()).unwrap();
+    let v = [0.5, 0.5 / 1.01];
+    let mut st = engine.state(&[0.0, 0.0, v[0], v[1]], 0).unwrap();
+    let adv = engine.advance(&mut st, 1, record()).unwrap();
+    let want = [
+        (0, FREE, DRIVE, 1.0 / v[0]),
+        (1, FREE, DRIVE, 1.0 / v[1]),
+        (0, DRIVE, FREE, 1.0 / v[0] + PI),
+        (1, DRIVE, FREE, 1.0 / v[1] + PI),
+    ];
+    assert_eq!(adv.crossings.len(), 4, "{:?}", adv.crossings);
+    for (c, &(j, from, to, t)) in adv.crossings.iter().zip(&want) {
+        assert_eq!((c.clearance, c.from, c.to), (j, from, to), "{c:?}");
+        assert!((c.t - t).abs() < 1e-13, "{c:?} vs {t}");
+    }
+}
