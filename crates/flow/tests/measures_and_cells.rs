@@ -1,7 +1,8 @@
 //! Two gaps found by cargo-mutants (docs/testing.md): the golden-section refinement of an
 //! extra maximum in `measures::coordinate_stats`, against the closed-form motion of the
 //! dead-zone oscillator, and the lowering of an over-resolving cell-count hint in
-//! `Engine::new_near`, against the count `Engine::new` finds and a fine-cell run.
+//! `Engine::new_near`, against the count `Engine::new` finds and a fine-cell run; the
+//! measures on another time scale, and the cost of a root on a long segment.
 
 mod common;
 
@@ -329,4 +330,87 @@ fn samples_between_crossings_follow_the_closed_form() {
             x(*t)
         );
     }
+}
+
+/// The dead-zone motion of `extremes_means_and_a_refined_extra_maximum_match_the_closed_form`
+/// on the time scale `1 / w` (stiffness `w^2`, speed `0.5 w`, period `2 pi / w`): the
+/// same extremes and extra maximum (of `x + 0.1 w t`). At `w = 1e3` the cells are 2.6e-4
+/// long and the golden-section search still refines to `1e-10` of a segment; the state
+/// is ill-scaled there (velocities 1e3 times the positions), the engine's maximum of `x`
+/// is within 8.4e-13 of 1.5 (measured), hence the wider bound.
+#[test]
+fn the_measures_do_not_depend_on_the_time_scale() {
+    for (w, tol) in [(0.1, 1e-12), (1e3, 1e-11)] {
+        let sys = DeadZone {
+            k: w * w,
+            zeta: 0.0,
+            f: 0.0,
+            period: 2.0 * PI / w,
+            clearances: vec![Clearance::symmetric(0, 1.0)],
+        };
+        let opts = FlowOptions {
+            time_tol: 1e-14 / w.max(1.0),
+            ..FlowOptions::default()
+        };
+        let mut engine = Engine::new(&sys, opts).unwrap();
+        let mut st = engine.state(&[0.0, 0.5 * w], 0).unwrap();
+        let rec = Record {
+            segments: true,
+            monodromy: false,
+        };
+        let adv = engine.advance(&mut st, 1, rec).unwrap();
+        let f = |t: f64, q: &[f64]| q[0] + 0.1 * w * t;
+        let (stats, extra) = coordinate_stats(&mut engine, &adv.segments, &[0], Some(&f)).unwrap();
+        let s_star = (-0.2f64).acos();
+        let want = 1.0 + 0.5 * s_star.sin() + 0.1 * (2.0 + s_star);
+        let extra = extra.expect("extra maximum");
+        assert!(
+            (extra - want).abs() < tol,
+            "w = {w}: extra max {extra} vs {want}"
+        );
+        let st = stats[0];
+        assert!((st.max - 1.5).abs() < tol, "w = {w}: {st:?}");
+        assert!(st.min.abs() < tol, "w = {w}: {st:?}");
+    }
+}
+
+/// The velocity root inside a contact segment 2.6 long (`w = 0.1`): at the closed-form
+/// time `(2 + pi / 2) / w`, found by Illinois steps to the bracket `1e-15 (1 + tau)` in
+/// a few evaluations (superlinear convergence: 5 measured, bound 20; the cap is 200).
+#[test]
+fn a_root_on_a_long_segment_takes_a_few_evaluations() {
+    use geardyn_flow::measures::segment_root;
+    let w = 0.1;
+    let sys = DeadZone {
+        k: w * w,
+        zeta: 0.0,
+        f: 0.0,
+        period: 2.0 * PI / w,
+        clearances: vec![Clearance::symmetric(0, 1.0)],
+    };
+    let mut engine = Engine::new(&sys, FlowOptions::default()).unwrap();
+    let mut st = engine.state(&[0.0, 0.5 * w], 0).unwrap();
+    let rec = Record {
+        segments: true,
+        monodromy: false,
+    };
+    let adv = engine.advance(&mut st, 1, rec).unwrap();
+    let t_star = (2.0 + PI / 2.0) / w;
+    let (i, seg) = adv
+        .segments
+        .iter()
+        .enumerate()
+        .find(|(_, s)| s.t0 < t_star && t_star < s.t0 + s.tau)
+        .unwrap();
+    assert!(seg.tau > 1.0, "tau {}", seg.tau);
+    let v1 = adv.segments[i + 1].z0[1];
+    let before = engine.stats().in_cell_evals;
+    let s = segment_root(&mut engine, seg, |z| z[1], seg.z0[1], v1).unwrap();
+    let evals = engine.stats().in_cell_evals - before;
+    assert!(
+        (seg.t0 + s - t_star).abs() < 1e-13,
+        "{} vs {t_star}",
+        seg.t0 + s
+    );
+    assert!(evals <= 20, "{evals} evaluations");
 }
