@@ -320,6 +320,32 @@ mod tests {
         assert!(err < 1e-14, "6x6 err {err:e}");
     }
 
+    /// Cells whose exponent is large (`|delta| = (2 h)^2 > 1`, four cells of pi / 2 over
+    /// the period 2 pi) take the closed form's hyperbolic and trigonometric branches:
+    /// `x'' = 4 x` has the monodromy `[[cosh 2T, sinh 2T / 2], [2 sinh 2T, cosh 2T]]`,
+    /// `x'' = -4 x` the same with cos and sin (and the sign of the lower left).
+    #[test]
+    fn lanes_with_large_cell_exponents_are_the_closed_form() {
+        let t = 2.0 * std::f64::consts::PI;
+        let table = NodeTable::new(1.0, 4, &[0.0]);
+        for sign in [1.0, -1.0] {
+            let ltv = Ltv::new(Matrix2::new(0.0, 1.0, 4.0 * sign, 0.0), Matrix2::zeros());
+            let want = if sign > 0.0 {
+                let (c, s) = ((2.0 * t).cosh(), (2.0 * t).sinh());
+                Matrix2::new(c, s / 2.0, 2.0 * s, c)
+            } else {
+                let (c, s) = ((2.0 * t).cos(), (2.0 * t).sin());
+                Matrix2::new(c, s / 2.0, -2.0 * s, c)
+            };
+            let e = [0.0];
+            let got = ltv.monodromy_lanes(&table, std::array::from_fn(|_| &e[..]));
+            for m in got {
+                let err = (m - want).amax() / want.amax();
+                assert!(err < 1e-12, "sign {sign}: {m} vs {want}: {err:e}");
+            }
+        }
+    }
+
     #[test]
     fn lanes_match_the_scalar_monodromy() {
         let ltv = Ltv::new(
