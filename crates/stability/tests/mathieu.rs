@@ -153,6 +153,19 @@ fn bad_grids_and_systems_are_errors_naming_the_input() {
     .unwrap_err()
     .to_string();
     assert!(msg.contains("`omega` = -1"), "{msg}");
+    // W = 0 has no period
+    let msg = floquet_map(
+        &Bad {
+            omega: 0.0,
+            size: 2,
+        },
+        &x,
+        &e,
+        &o,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(msg.contains("`omega` = 0"), "{msg}");
     let msg = floquet_map(
         &Bad {
             omega: 1.0,
@@ -203,5 +216,28 @@ fn a_map_with_omega_on_the_vertical_axis_is_the_transposed_map() {
             let t = b.spectral_radius[i][j];
             assert!((r - t).abs() <= 1e-9 * r.max(1.0), "({i}, {j}): {r} vs {t}");
         }
+    }
+}
+
+#[test]
+fn a_cell_limit_of_twice_the_least_count_is_enough() {
+    // 64 cells resolve the pair at W near 2 far below tol; the doubling check at 128 is
+    // within the limit, so the map is computed at 64 cells; the row eps = 0 is the
+    // closed form exp(-zeta T)
+    let o = MapOptions {
+        min_cells: 64,
+        max_cells: 128,
+        boundaries: false,
+        ..MapOptions::default()
+    };
+    let (w, e) = (
+        Axis::new("omega", 1.8, 2.2, 3),
+        Axis::new("eps", 0.0, 0.2, 2),
+    );
+    let map = floquet_map(&Mathieu { zeta: 0.02 }, &w, &e, &o).unwrap();
+    assert_eq!((map.stats.cells_min, map.stats.cells_max), (64, 64));
+    for (r, w) in map.spectral_radius[0].iter().zip(&map.axes["omega"]) {
+        let want = (-0.02 * 2.0 * std::f64::consts::PI / w).exp();
+        assert!((r - want).abs() < 1e-10, "W = {w}: {r} vs {want}");
     }
 }
