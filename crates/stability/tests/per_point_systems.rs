@@ -1,11 +1,14 @@
 //! A gap found by cargo-mutants (docs/testing.md): a map whose matrices may vary over
 //! the plane (`Plane::line` without a fixed kernel, one system per point) against the
 //! same map through the fixed 2 x 2 lane kernel, and its row `eps = 0` against the
-//! closed form `exp(-zeta T)`.
+//! closed form `exp(-zeta T)`. Which families may share one kernel, and which test
+//! functions a map of several degrees of freedom traces.
 
 use geardyn_stability::{
-    floquet_map, Axis, Excitation, LtvFamily, LtvMatrices, MapOptions, Mathieu, StabilityError,
+    floquet_map, Axis, BoundaryTest, Excitation, LtvFamily, LtvMatrices, MapOptions, Mathieu,
+    StabilityError,
 };
+use nalgebra::DMatrix;
 use std::f64::consts::PI;
 
 /// The Mathieu family with `fixed_matrices` false: the map builds the system at every
@@ -52,5 +55,73 @@ fn per_point_systems_count_and_give_the_fixed_kernels_map() {
     for (r, w) in each.spectral_radius[0].iter().zip(&each.axes["omega"]) {
         let want = (-0.02 * 2.0 * PI / w).exp();
         assert!((r - want).abs() < 1e-10, "W = {w}: {r} vs {want}");
+    }
+}
+
+#[test]
+fn the_mathieu_family_has_the_same_matrices_everywhere_and_says_so() {
+    // only W and kappa vary over its plane: the map may build its kernel once
+    let fam = Mathieu { zeta: 0.02 };
+    let (a, b) = (
+        fam.matrices(0.5, 0.1).unwrap(),
+        fam.matrices(2.5, 0.7).unwrap(),
+    );
+    assert_eq!((a.a0, a.a1), (b.a0, b.a1));
+    assert!(fam.fixed_matrices());
+}
+
+/// Three uncoupled oscillators `[q1, q2, q3, q1', q2', q3']` (frequencies 1, 1.6, 2.3,
+/// each stiffness modulated by `kappa`), damped or not.
+struct ThreeModes {
+    zeta: f64,
+}
+
+impl LtvFamily for ThreeModes {
+    fn matrices(&self, _: f64, _: f64) -> Result<LtvMatrices, StabilityError> {
+        let w = [1.0, 1.6, 2.3];
+        let mut a0 = DMatrix::zeros(6, 6);
+        let mut a1 = DMatrix::zeros(6, 6);
+        for i in 0..3 {
+            a0[(i, 3 + i)] = 1.0;
+            a0[(3 + i, 3 + i)] = -2.0 * self.zeta * w[i];
+            a1[(3 + i, i)] = -w[i] * w[i];
+        }
+        Ok(LtvMatrices {
+            a0,
+            a1,
+            natural_frequencies: w.to_vec(),
+        })
+    }
+    fn excitation(&self, x: f64, y: f64) -> Result<Excitation, StabilityError> {
+        LtvFamily::excitation(&Mathieu { zeta: 0.0 }, x, y)
+    }
+    fn base(&self) -> Result<LtvMatrices, StabilityError> {
+        self.matrices(0.0, 0.0)
+    }
+    fn fixed_matrices(&self) -> bool {
+        true
+    }
+}
+
+#[test]
+fn a_map_of_three_degrees_of_freedom_tests_for_complex_pairs_too() {
+    // beside multipliers at +1 and -1, several DOF can leave the circle as a complex
+    // pair (combination tongues): the bialternate test, or Krein's when undamped
+    let x = Axis::new("omega", 1.5, 2.5, 2);
+    let y = Axis::new("eps", 0.0, 0.1, 2);
+    let opts = MapOptions {
+        boundaries: false,
+        ..MapOptions::default()
+    };
+    for (zeta, third) in [
+        (0.01, BoundaryTest::ComplexPair),
+        (0.0, BoundaryTest::KreinCollision),
+    ] {
+        let map = floquet_map(&ThreeModes { zeta }, &x, &y, &opts).unwrap();
+        assert_eq!(
+            map.tests,
+            [BoundaryTest::PlusOne, BoundaryTest::MinusOne, third],
+            "zeta {zeta}"
+        );
     }
 }

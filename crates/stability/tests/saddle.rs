@@ -3,7 +3,8 @@
 //! `sign det A`, so `det(M - I) = (mu_1 - 1)(mu_2 - 1)` changes sign on the hyperbola
 //! `(x - x0)(y - y0) = c`. Its centre lies inside one grid cell, off the cell's centre,
 //! with all four edges crossed: only the value at the cell's centre tells which corners
-//! connect, and each traced curve must stay on one branch of the hyperbola.
+//! connect, and each traced curve must stay on one branch of the hyperbola. The same map
+//! from a family that integrates itself counts the monodromies the map asks for.
 
 use geardyn_stability::{
     floquet_map, Axis, BoundaryTest, Excitation, LtvFamily, LtvMatrices, MapOptions, StabilityError,
@@ -82,4 +83,51 @@ fn curves_through_a_saddle_cell_stay_on_their_branch() {
     }
     branches.sort_by(f64::total_cmp);
     assert_eq!(branches, [-1.0, 1.0]);
+}
+
+/// [`Hyperbola`] integrating itself ([`geardyn_stability::monodromy`]), counting the
+/// monodromies it is asked for.
+struct Counted(std::sync::atomic::AtomicU64);
+
+impl LtvFamily for Counted {
+    fn matrices(&self, x: f64, y: f64) -> Result<LtvMatrices, StabilityError> {
+        Hyperbola.matrices(x, y)
+    }
+    fn excitation(&self, x: f64, y: f64) -> Result<Excitation, StabilityError> {
+        Hyperbola.excitation(x, y)
+    }
+    fn base(&self) -> Result<LtvMatrices, StabilityError> {
+        Hyperbola.base()
+    }
+    fn fixed_matrices(&self) -> bool {
+        false
+    }
+    fn integrates_itself(&self) -> bool {
+        true
+    }
+    fn own_monodromy(
+        &self,
+        x: f64,
+        y: f64,
+        tol: f64,
+    ) -> Result<(DMatrix<f64>, usize), StabilityError> {
+        self.0.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        let m = geardyn_stability::monodromy(
+            &Hyperbola.matrices(x, y)?,
+            &Hyperbola.excitation(x, y)?,
+            tol,
+        )?;
+        Ok((m.matrix, m.cells))
+    }
+}
+
+#[test]
+fn the_map_counts_every_monodromy_it_computes() {
+    // the grid, the zeros refined on the edges and the saddle cell's centre: the
+    // family counts its own calls
+    let fam = Counted(std::sync::atomic::AtomicU64::new(0));
+    let (x, y) = (Axis::new("x", -1.0, 1.0, 10), Axis::new("y", -0.4, 1.6, 10));
+    let map = floquet_map(&fam, &x, &y, &MapOptions::default()).unwrap();
+    assert!(map.stats.edge_zeros > 0, "{:?}", map.stats);
+    assert_eq!(map.stats.monodromies, fam.0.into_inner());
 }
