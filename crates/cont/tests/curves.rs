@@ -1,6 +1,8 @@
 //! The generic two-parameter tracer on a closed form: the map
 //! `phi(x; a, b) = x + a + b x - x^2` has its fold where `G = a + b x - x^2 = 0` and
-//! `G_x = b - 2 x = 0`, i.e. on the parabola `a = -b^2 / 4` with `x = b / 2`.
+//! `G_x = b - 2 x = 0`, i.e. on the parabola `a = -b^2 / 4` with `x = b / 2`. Other
+//! closed-form maps: fold circles (one small enough to reject the first step), the cubic
+//! map's cusp, and a period-doubling circle's turning points.
 
 use geardyn_cont::curves::{test_function, trace_curve, CurveEnd, CurveKind, TraceOptions};
 use geardyn_cont::samples::ScalarPlane;
@@ -177,4 +179,107 @@ fn a_fold_curve_that_is_a_circle_closes() {
         f64::max,
     );
     assert!(gap < 0.5, "a gap of {gap} rad in the circle");
+}
+
+/// `phi(x; a, b) = -(a^2 + b^2) x`: the fixed point `x = 0` has the multiplier
+/// `-(a^2 + b^2)`, so its period-doubling curve is the unit circle.
+const PD_CIRCLE: ScalarPlane = ScalarPlane {
+    map: |v, [a, b]| (-(a * a + b * b) * v, -(a * a + b * b)),
+    margin: None,
+};
+
+#[test]
+fn a_period_doubling_circle_turns_where_its_tangent_is_parallel_to_an_axis() {
+    // the tangent's a-component vanishes at (+-1, 0) (the curve turns in a, index 0),
+    // its b-component at (0, +-1) (index 1)
+    use geardyn_cont::curves::Codim2Kind;
+    let u0 = DVector::from_vec(vec![0.0, 0.8, 0.61]);
+    let rect = [(-2.0, 2.0), (-2.0, 2.0)];
+    let opts = TraceOptions::default();
+    let run = trace_curve::<(), _>(
+        PD_CIRCLE,
+        CurveKind::PeriodDoubling,
+        None,
+        &u0,
+        rect,
+        &[],
+        &opts,
+    );
+    let tr = run.outcome.expect("traced");
+    assert_eq!(tr.curve.ends, [CurveEnd::Closed, CurveEnd::Closed]);
+    for p in &tr.curve.points {
+        assert!((p[0].hypot(p[1]) - 1.0).abs() < 1e-10, "{p:?}");
+    }
+    let mut turning: Vec<(usize, f64, f64)> = tr
+        .codim2
+        .iter()
+        .filter(|c| c.kind == Codim2Kind::PdTurning)
+        .map(|c| (c.index.expect("an index"), c.x, c.y))
+        .collect();
+    turning.sort_by(|a, b| a.partial_cmp(b).unwrap());
+    assert_eq!(turning.len(), 4, "{:?}", tr.codim2);
+    let want = [(0, -1.0, 0.0), (0, 1.0, 0.0), (1, 0.0, -1.0), (1, 0.0, 1.0)];
+    for (got, want) in turning.iter().zip(&want) {
+        assert_eq!(got.0, want.0, "{turning:?}");
+        assert!(
+            (got.1 - want.1).abs() < 1e-9 && (got.2 - want.2).abs() < 1e-9,
+            "{turning:?}"
+        );
+    }
+}
+
+/// `phi(x; a, b) = x + a + b x - x^3`: the fold `a + b x - x^3 = 0 = b - 3 x^2` is the
+/// curve `(a, b) = (-2 x^3, 3 x^2)`, whose quadratic coefficient `-3 x` changes sign at
+/// the cusp `x = a = b = 0`.
+const CUBIC: ScalarPlane = ScalarPlane {
+    map: |v, [a, b]| (v + a + b * v - v * v * v, 1.0 + b - 3.0 * v * v),
+    margin: None,
+};
+
+#[test]
+fn the_fold_curve_of_the_cubic_map_has_its_cusp_at_the_origin() {
+    use geardyn_cont::curves::Codim2Kind;
+    // seeded on the branch x > 0, traced through x = 0 to the sides b = 1
+    let x = 0.3;
+    let u0 = DVector::from_vec(vec![x, -2.0 * x * x * x, 3.0 * x * x]);
+    let rect = [(-1.0, 1.0), (-0.5, 1.0)];
+    let opts = TraceOptions::default();
+    let run = trace_curve::<(), _>(CUBIC, CurveKind::Fold, None, &u0, rect, &[], &opts);
+    let tr = run.outcome.expect("traced");
+    for (p, s) in tr.curve.points.iter().zip(&tr.curve.states) {
+        let x = s[0];
+        assert!((p[0] + 2.0 * x.powi(3)).abs() < 1e-10 && (p[1] - 3.0 * x * x).abs() < 1e-10);
+    }
+    let cusps: Vec<_> = tr
+        .codim2
+        .iter()
+        .filter(|c| c.kind == Codim2Kind::Cusp)
+        .collect();
+    assert_eq!(cusps.len(), 1, "{:?}", tr.codim2);
+    let c = cusps[0];
+    assert!(c.x.abs() < 1e-9 && c.y.abs() < 1e-9, "{c:?}");
+}
+
+/// The fold curve `a^2 + b^2 = 0.1^2` (`phi = x + x^2 + a^2 + b^2 - 0.01`, fold at `x = 0`).
+const SMALL_CIRCLE: ScalarPlane = ScalarPlane {
+    map: |v, [a, b]| (v + v * v + a * a + b * b - 0.01, 1.0 + 2.0 * v),
+    margin: None,
+};
+
+#[test]
+fn a_curve_that_turns_faster_than_the_first_step_allows_is_traced_with_shorter_steps() {
+    // radius 0.1 in a rectangle of width 4: the first step (0.01 scaled, 0.04 here)
+    // turns the tangent by 0.4 rad, more than acos(min_cos) = 0.32; halved, it closes
+    let u0 = DVector::from_vec(vec![0.0, 0.1, 0.0]);
+    let rect = [(-2.0, 2.0), (-2.0, 2.0)];
+    let opts = TraceOptions::default();
+    let run = trace_curve::<(), _>(SMALL_CIRCLE, CurveKind::Fold, None, &u0, rect, &[], &opts);
+    let tr = run.outcome.expect("traced");
+    assert!(tr.rejected > 0, "no step was rejected");
+    let c = &tr.curve;
+    assert_eq!(c.ends, [CurveEnd::Closed, CurveEnd::Closed]);
+    for (p, x) in c.points.iter().zip(&c.states) {
+        assert!((p[0].hypot(p[1]) - 0.1).abs() < 1e-10, "{p:?}");
+        assert!(x[0].abs() < 1e-10, "x = {}", x[0]);
+    }
 }
