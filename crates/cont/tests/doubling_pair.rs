@@ -140,3 +140,26 @@ fn stops_are_equal_exactly_when_every_field_is() {
     assert_ne!(Stop::Completed, Stop::MaxSteps);
     assert_ne!(closed(0.5), reduced(1, 0.0, 0.5));
 }
+
+#[test]
+fn a_branch_that_starts_exactly_on_a_doubling_reports_it_there() {
+    // r0 = 0, delta = 1/4: mu(-1/2) = -1 + 1/4 - 1/4 = -1 exactly, so the test function
+    // det(M + I) is exactly zero at the first point and positive beyond it: a sign
+    // change located at the start, not a step that cannot be taken
+    let mut p = DoublingPair {
+        r: -0.5,
+        r0: 0.0,
+        delta: 0.25,
+    };
+    assert_eq!(p.multiplier(-0.5), -1.0);
+    let x0 = DVector::from_element(1, 0.5);
+    let br = branch_from(&mut p, &x0, -1.0, 1, &ContOptions::default()).unwrap();
+    assert_eq!(br.stop, Stop::Completed);
+    let pd: Vec<f64> = br
+        .specials
+        .iter()
+        .filter(|s| s.kind == SpecialKind::PeriodDoubling)
+        .map(|s| s.point.param)
+        .collect();
+    assert_eq!(pd, [-0.5]);
+}

@@ -174,7 +174,10 @@ where
      -> Result<Probe, ContError> {
         // G_lambda interpolated between the bracketing branch points
         let guess = &a.g_lambda + (&b.g_lambda - &a.g_lambda) * (s / ds);
-        let up = u0 + (u1 - u0) * ((s - s0) / (s1 - s0));
+        // a bracket of zero width is a root at one end (a test function exactly zero
+        // there): its own solution, not 0 / 0
+        let w = if s1 == s0 { 0.0 } else { (s - s0) / (s1 - s0) };
+        let up = u0 + (u1 - u0) * w;
         let sol = if natural {
             corrector(p, &up, &fixed, m, &opts.newton, Some(&guess), false)?
         } else {
