@@ -2,7 +2,8 @@
 //! `phi(x; a, b) = x + a + b x - x^2` has its fold where `G = a + b x - x^2 = 0` and
 //! `G_x = b - 2 x = 0`, i.e. on the parabola `a = -b^2 / 4` with `x = b / 2`. Other
 //! closed-form maps: fold circles (one small enough to reject the first step), the cubic
-//! map's cusp, and a period-doubling circle's turning points.
+//! map's cusp, a period-doubling circle's turning points, and a fold of a two-state map
+//! whose null vectors turn along it.
 
 use geardyn_cont::curves::{test_function, trace_curve, CurveEnd, CurveKind, TraceOptions};
 use geardyn_cont::samples::ScalarPlane;
@@ -281,5 +282,91 @@ fn a_curve_that_turns_faster_than_the_first_step_allows_is_traced_with_shorter_s
     for (p, x) in c.points.iter().zip(&c.states) {
         assert!((p[0].hypot(p[1]) - 0.1).abs() < 1e-10, "{p:?}");
         assert!(x[0].abs() < 1e-10, "x = {}", x[0]);
+    }
+}
+
+/// The quadratic map in the rotated coordinates `xi = R(b)^T z` of a plane state `z`:
+/// `xi_1 -> xi_1 + a + b xi_1 - xi_1^2`, `xi_2 -> xi_2 / 2`, `z' = R(b) xi'`. Its fold is
+/// the parabola `a = -b^2 / 4` at `z = R(b) (b / 2, 0)`, with the null vectors of
+/// `M - I` along `R(b) e_1`: they turn with `b`.
+struct RotatedQuadratic;
+
+impl RotatedQuadratic {
+    fn rotation(b: f64) -> nalgebra::Matrix2<f64> {
+        let (s, c) = b.sin_cos();
+        nalgebra::Matrix2::new(c, -s, s, c)
+    }
+}
+
+impl geardyn_cont::curves::PlaneProblem for RotatedQuadratic {
+    fn dim(&self) -> usize {
+        2
+    }
+    fn adapt(&mut self, _: [f64; 2]) -> Result<(), geardyn_cont::ContError> {
+        Ok(())
+    }
+    #[allow(clippy::type_complexity)]
+    fn propagate_states(
+        &self,
+        [a, b]: [f64; 2],
+        xs: &[DVector<f64>],
+        monodromy: bool,
+    ) -> Result<Vec<(DVector<f64>, Option<nalgebra::DMatrix<f64>>)>, geardyn_cont::ContError> {
+        let r = Self::rotation(b);
+        Ok(xs
+            .iter()
+            .map(|z| {
+                let xi = r.transpose() * nalgebra::Vector2::new(z[0], z[1]);
+                let out =
+                    nalgebra::Vector2::new(xi[0] + a + b * xi[0] - xi[0] * xi[0], 0.5 * xi[1]);
+                let d = nalgebra::Matrix2::new(1.0 + b - 2.0 * xi[0], 0.0, 0.0, 0.5);
+                let m = r * d * r.transpose();
+                let phi = r * out;
+                (
+                    DVector::from_vec(vec![phi[0], phi[1]]),
+                    monodromy.then(|| nalgebra::DMatrix::from_iterator(2, 2, m.iter().copied())),
+                )
+            })
+            .collect())
+    }
+    fn margins(&self, _: &DVector<f64>) -> Result<Vec<f64>, geardyn_cont::ContError> {
+        Ok(Vec::new())
+    }
+}
+
+#[test]
+fn a_fold_whose_null_vectors_turn_along_it_is_the_parabola() {
+    // b from -1 to 1 turns the null vectors by 2 rad over 45 points; the
+    // borders of the bordered test function follow them at unit length
+    let (b0, rect) = (0.5, [(-1.0, 0.2), (-1.0, 1.0)]);
+    let z = RotatedQuadratic::rotation(b0) * nalgebra::Vector2::new(b0 / 2.0, 0.0);
+    let u0 = DVector::from_vec(vec![z[0], z[1], -b0 * b0 / 4.0, b0]);
+    let opts = TraceOptions::default();
+    let run = trace_curve::<(), _>(
+        RotatedQuadratic,
+        CurveKind::Fold,
+        None,
+        &u0,
+        rect,
+        &[],
+        &opts,
+    );
+    let tr = run.outcome.expect("traced");
+    let c = &tr.curve;
+    assert_eq!(
+        c.ends,
+        [CurveEnd::Boundary, CurveEnd::Boundary],
+        "{} points",
+        c.points.len()
+    );
+    assert!(c.points.len() > 30, "{} points", c.points.len());
+    for (p, x) in c.points.iter().zip(&c.states) {
+        let [a, b] = *p;
+        let want = RotatedQuadratic::rotation(b) * nalgebra::Vector2::new(b / 2.0, 0.0);
+        assert!((a + b * b / 4.0).abs() < 1e-10, "({a}, {b})");
+        assert!(
+            (x[0] - want[0]).abs() < 1e-10 && (x[1] - want[1]).abs() < 1e-10,
+            "{x:?} at b = {b}"
+        );
     }
 }
