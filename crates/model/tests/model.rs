@@ -216,3 +216,58 @@ fn kappa_with_phased_harmonics_is_eq_3m() {
         );
     }
 }
+
+#[test]
+fn bearings_belong_to_the_rotor_bearing_model_only() {
+    // fig04 is a gear_pair case, fig11 a rotor_bearing one: bearings moved from one to
+    // the other, or taken away, are refused naming params.bearings
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../data/paper");
+    let read = |name: &str| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(dir.join(name)).unwrap()).unwrap()
+    };
+    let (mut pair, mut rotor) = (read("fig04.json"), read("fig11.json"));
+    assert_eq!(pair["model"], "gear_pair");
+    assert_eq!(rotor["model"], "rotor_bearing");
+    let bearings = rotor["params"]["bearings"].take();
+    assert!(bearings.is_object(), "{bearings}");
+    pair["params"]["bearings"] = bearings;
+    for (v, rule) in [
+        (pair, "only the rotor_bearing model"),
+        (rotor, "needs its bearing"),
+    ] {
+        match Case::from_json(&v.to_string()) {
+            Err(ModelError::InvalidField { field, rule: r, .. }) => {
+                assert_eq!(field, "params.bearings");
+                assert!(r.contains(rule), "{r}");
+            }
+            other => panic!("expected params.bearings refused, got {other:?}"),
+        }
+    }
+}
+
+#[test]
+fn a_gearbox_clearance_scale_is_its_largest_half_clearance() {
+    // half the dead zone's width: (drive + coast) / 2 of a mesh, (upper + lower) / 2 of a
+    // clearance element; here 0.4 (mesh), 0.25 (element) and 0.7 in turn
+    let g = |mesh: serde_json::Value, gap: f64| {
+        let v = serde_json::json!({
+            "omega": 1.0,
+            "dofs": ["th_p", "th_g", "y_p"],
+            "mass": [1.0, 2.0, 3.0],
+            "springs": [
+                {"coordinate": {"y_p": 1.0}, "stiffness": 4.0, "damping": 0.1},
+                {"coordinate": {"th_g": 1.0}, "stiffness": 4.0, "damping": 0.1}
+            ],
+            "meshes": [{"coordinate": {"th_p": 1.0, "th_g": -1.0}, "stiffness": 1.0,
+                        "damping": {"zeta": 0.05}, "backlash": mesh}],
+            "clearances": [{"coordinate": {"y_p": 1.0}, "stiffness": 2.0, "gap": gap}],
+            "loads": {"th_p": {"constant": 0.1}}
+        });
+        geardyn_model::Model::from(geardyn_model::Gearbox::from_value(&v).unwrap())
+    };
+    let sides = serde_json::json!({"drive": 0.5, "coast": 0.3});
+    assert_eq!(g(sides.clone(), 0.2).clearance_scale(), 0.4);
+    assert_eq!(g(sides, 0.25).clearance_scale(), 0.4);
+    assert_eq!(g(serde_json::json!(0.1), 0.25).clearance_scale(), 0.25);
+    assert_eq!(g(serde_json::json!(0.7), 0.25).clearance_scale(), 0.7);
+}
