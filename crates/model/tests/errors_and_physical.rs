@@ -278,3 +278,28 @@ fn a_printed_value_ranges_over_half_its_last_unit() {
         "[{lo}, {hi}]"
     );
 }
+
+#[test]
+fn a_quantity_ranges_over_every_corner_of_its_printed_inputs() {
+    // Kubo's fm = F_m / (k_hm b_c) with F_m = "2295" (half unit 0.5), k_hm = "3.8E8"
+    // (half unit 5e6) and b_c = 1e-4 exact: the range is
+    // [(F - 0.5) / ((k + 5e6) b_c), (F + 0.5) / ((k - 5e6) b_c)], one input up and the
+    // other down (the corners beside the other printed inputs, which fm does not use)
+    let case = experiment("kubo");
+    assert_eq!((case.f_m.value, case.f_m.half_unit), (2295.0, 0.5));
+    assert_eq!(case.k_hm.value, 3.8e8);
+    assert!((case.k_hm.half_unit - 5e6).abs() < 1e-6, "{:?}", case.k_hm);
+    let q = case.convert().unwrap().quantity("fm").unwrap().clone();
+    let lo = 2294.5 / ((3.8e8 + case.k_hm.half_unit) * 1e-4);
+    let hi = 2295.5 / ((3.8e8 - case.k_hm.half_unit) * 1e-4);
+    assert!(
+        (q.range[0] - lo).abs() <= 1e-15 * lo,
+        "{:?} vs [{lo}, {hi}]",
+        q.range
+    );
+    assert!(
+        (q.range[1] - hi).abs() <= 1e-15 * hi,
+        "{:?} vs [{lo}, {hi}]",
+        q.range
+    );
+}
