@@ -564,3 +564,69 @@ fn a_load_takes_32_harmonics_and_not_33() {
     assert!(e.to_string().contains("params.loads.th_p.harmonics"), "{e}");
     assert!(e.to_string().contains("at most 32"), "{e}");
 }
+
+#[test]
+fn a_value_of_magnitude_1e6_is_allowed_and_more_is_not() {
+    for v in [1e6, -1e6] {
+        let mut b = base();
+        b["loads"]["th_p"]["constant"] = json!(v);
+        parse(&b).unwrap_or_else(|e| panic!("{v}: {e}"));
+    }
+    refused(
+        "a load beyond 1e6",
+        |v| v["loads"]["th_p"]["constant"] = json!(1.000001e6),
+        "params.loads.th_p.constant",
+        "at most 1e6",
+    );
+}
+
+/// A chain of `n` unit masses, each on a damped spring to the ground, the first two in
+/// mesh.
+fn chain(n: usize) -> Value {
+    let dofs: Vec<String> = (0..n).map(|i| format!("q{i}")).collect();
+    let springs: Vec<Value> = dofs
+        .iter()
+        .map(|d| json!({"coordinate": {d.as_str(): 1.0}, "stiffness": 1.0, "damping": 0.1}))
+        .collect();
+    json!({
+        "omega": 1.0,
+        "dofs": dofs,
+        "mass": vec![1.0; n],
+        "springs": springs,
+        "meshes": [{"coordinate": {"q0": 1.0, "q1": -1.0}, "stiffness": 1.0}],
+        "loads": {"q0": {"constant": 0.1}}
+    })
+}
+
+#[test]
+fn a_gearbox_takes_24_dofs_and_not_25() {
+    let g = parse(&chain(24)).expect("24 DOFs");
+    assert_eq!(g.dofs.len(), 24);
+    match parse(&chain(25)) {
+        Err(ModelError::InvalidField { field, rule, .. }) => {
+            assert_eq!(field, "params.dofs");
+            assert!(rule.contains("1 to 24"), "{rule}");
+        }
+        other => panic!("expected params.dofs refused, got {other:?}"),
+    }
+}
+
+#[test]
+fn the_default_ratio_is_left_out_when_written() {
+    // ratio 1 (the default) is not written; another ratio is
+    let text = serde_json::to_value(parse(&base()).unwrap()).unwrap();
+    assert!(
+        text["meshes"][1].get("ratio").is_none(),
+        "{}",
+        text["meshes"][1]
+    );
+    let mut v = base();
+    v["meshes"][1]["ratio"] = json!(2.0);
+    let text = serde_json::to_value(parse(&v).unwrap()).unwrap();
+    assert_eq!(
+        text["meshes"][1]["ratio"],
+        json!(2.0),
+        "{}",
+        text["meshes"][1]
+    );
+}

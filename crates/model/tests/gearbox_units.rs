@@ -129,3 +129,32 @@ fn a_length_scale_is_needed() {
         .to_string()
         .contains("params.springs[0].stiffness"));
 }
+
+#[test]
+fn the_first_mesh_needs_a_stiffness_to_give_the_units() {
+    // its stiffness and mass set the time scale (1 / sqrt(k / m_e)): without a stiffness
+    // the conversion has no scale and says so, before any other rule
+    let mut v = si();
+    v["meshes"][0]["stiffness"] = json!(0.0);
+    match Gearbox::from_value(&v) {
+        Err(ModelError::InvalidField { field, rule, .. }) => {
+            assert_eq!(field, "params.meshes[0]");
+            assert!(rule.contains("stiffness > 0"), "{rule}");
+        }
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn the_mesh_force_cannot_be_set_without_a_load_to_scale() {
+    // fm scales the constant loads to the static mesh force asked for: with no constant
+    // load (only a harmonic one) there is nothing to scale, and the gearbox is unchanged
+    let mut v = si();
+    v["loads"]["th_p"]["constant"] = json!(0.0);
+    let mut g = Gearbox::from_value(&v).unwrap();
+    assert_eq!(g.get("fm").unwrap(), 0.0);
+    let before = g.clone();
+    let e = g.set("fm", 0.2).expect_err("no load to scale");
+    assert!(e.to_string().contains("set a load"), "{e}");
+    assert_eq!(g, before);
+}
