@@ -2,7 +2,8 @@
 //! dead-zone oscillator in contact, forced near resonance from rest: its beat grows
 //! until the motion leaves contact after many clean periods. The first crossing time
 //! against the closed-form motion in contact (the fast path must neither miss nor move
-//! it), the path used before it.
+//! it), the path used before it; and a damped contact orbit near its boundary, marched
+//! by the map once its proof holds.
 
 mod common;
 
@@ -120,4 +121,39 @@ fn the_first_release_after_clean_periods_is_the_closed_forms() {
         mapped_before > 0,
         "no period was marched by the map before the release"
     );
+}
+
+#[test]
+fn a_contact_orbit_that_stays_near_its_boundary_is_marched_by_the_map() {
+    // x'' + 0.1 x' + (x - 1) = 0.5 in contact from x = 1.05 at rest: a damped oscillation
+    // about 1.5 that comes within 0.05 of the boundary x = 1 and never reaches it (within
+    // 0.23 after the two clean periods before the map is tried). With 48 cells
+    // (tau = 0.13, a = 2 |A| = 5.2) the proof's interpolation margin
+    // 4 tau^4 / 384 a^4 |P| |z| e^(a tau) is about 0.01, so every later period is one
+    // mat-vec; the state is the closed form's
+    use common::oscillator::DeadZone;
+    let sys = DeadZone {
+        k: 1.0,
+        zeta: 0.05,
+        f: 0.5,
+        period: 2.0 * PI,
+        clearances: vec![Clearance::symmetric(0, 1.0)],
+    };
+    let opts = FlowOptions {
+        cells: Some(48),
+        ..FlowOptions::default()
+    };
+    let mut engine = Engine::new(&sys, opts).unwrap();
+    let mut st = engine.state(&[1.05, 0.0], 0).unwrap();
+    let adv = engine.advance(&mut st, 40, Record::default()).unwrap();
+    assert!(adv.crossings.is_empty(), "{:?}", adv.crossings);
+    assert_eq!(engine.mapped_periods(), 38);
+    let (z, wd) = (0.05f64, (1.0 - 0.05f64 * 0.05).sqrt());
+    let t = 40.0 * 2.0 * PI;
+    let (a, b) = (-0.45, -0.45 * z / wd);
+    let e = (-z * t).exp();
+    let x = 1.5 + e * (a * (wd * t).cos() + b * (wd * t).sin());
+    let v = e * ((b * wd - z * a) * (wd * t).cos() - (a * wd + z * b) * (wd * t).sin());
+    assert!((st.z[0] - x).abs() < 1e-10, "{} vs {x}", st.z[0]);
+    assert!((st.z[1] - v).abs() < 1e-10, "{} vs {v}", st.z[1]);
 }
