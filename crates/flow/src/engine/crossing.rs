@@ -426,6 +426,91 @@ fn hermite_root((a, ga, sa): (f64, f64, f64), (b, gb, sb): (f64, f64, f64)) -> f
 #[cfg(test)]
 mod tests {
     use super::hermite_root;
+    use crate::{state_of, Clearance, Engine, FlowOptions, PwlSystem, Region, FREE};
+    use nalgebra::{DMatrix, DVector};
+
+    /// `x'' + k(t) g(x) = 0`, `g` the dead zone of half gap 1, `k(t) = 2 - cos(2 pi t / T)`
+    /// (largest, 3, at `t = T / 2`); state `[x, v, 1]`, with or without the affine split.
+    struct Peaked {
+        affine: bool,
+    }
+
+    impl Peaked {
+        const T: f64 = 2.0;
+        fn at(region: Region, k: f64, a: &mut DMatrix<f64>) {
+            a.fill(0.0);
+            a[(0, 1)] = 1.0;
+            let s = state_of(region, 0);
+            if s != FREE {
+                a[(1, 0)] = -k;
+                a[(1, 2)] = k * f64::from(s);
+            }
+        }
+    }
+
+    impl PwlSystem for Peaked {
+        fn dim(&self) -> usize {
+            3
+        }
+        fn n_phys(&self) -> usize {
+            2
+        }
+        fn period(&self) -> f64 {
+            Self::T
+        }
+        fn clearances(&self) -> &[Clearance] {
+            const C: [Clearance; 1] = [Clearance {
+                coord: 0,
+                half_gap: 1.0,
+                center: 0.0,
+            }];
+            &C
+        }
+        fn matrix(&self, region: Region, t: f64, a: &mut DMatrix<f64>) {
+            Self::at(region, self.affine_coefficient(t), a);
+        }
+        fn affine_parts(
+            &self,
+            region: Region,
+            a0: &mut DMatrix<f64>,
+            a1: &mut DMatrix<f64>,
+        ) -> bool {
+            Self::at(region, 0.0, a0);
+            Self::at(region, 1.0, a1);
+            *a1 -= &*a0;
+            self.affine
+        }
+        fn affine_coefficient(&self, t: f64) -> f64 {
+            2.0 - (2.0 * std::f64::consts::PI * t / Self::T).cos()
+        }
+        fn set_aux(&self, _: f64, z: &mut DVector<f64>) {
+            z[2] = 1.0;
+        }
+        fn max_frequency(&self) -> f64 {
+            3f64.sqrt()
+        }
+        fn is_time_invariant(&self) -> bool {
+            false
+        }
+    }
+
+    /// The matrix bound is the largest row sum of `|A_s(t)|` over the regions and the 16
+    /// phases `i T / 16`: here at the stiffness peak `t = T / 2`, in contact, `k + k = 6`
+    /// (from the affine split or from the matrices).
+    #[test]
+    fn the_matrix_bound_is_the_largest_row_sum_over_the_period() {
+        for affine in [true, false] {
+            let sys = Peaked { affine };
+            let opts = FlowOptions {
+                cells: Some(32),
+                ..FlowOptions::default()
+            };
+            let engine = Engine::new(&sys, opts).unwrap();
+            assert_eq!(engine.kernels.iter().all(Option::is_some), affine);
+            assert_eq!(engine.a_max, 6.0, "affine {affine}");
+            assert_eq!(engine.matrix_bound(), 6.0, "affine {affine}");
+        }
+    }
 
     /// The Hermite interpolant of a cubic's end values and slopes is the cubic: its root
     /// is the cubic's, to rounding; a bracket whose cubic leaves it falls back inside.
