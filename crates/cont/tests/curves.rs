@@ -1,6 +1,10 @@
 //! The generic two-parameter tracer on a closed form: the map
 //! `phi(x; a, b) = x + a + b x - x^2` has its fold where `G = a + b x - x^2 = 0` and
-//! `G_x = b - 2 x = 0`, i.e. on the parabola `a = -b^2 / 4` with `x = b / 2`.
+//! `G_x = b - 2 x = 0`, i.e. on the parabola `a = -b^2 / 4` with `x = b / 2`. Other
+//! closed-form maps: fold circles (one small enough to reject the first step), the cubic
+//! map's cusp, a period-doubling circle's turning points, a fold of a two-state map
+//! whose null vectors turn along it, and a period-doubling curve with a corner at a
+//! grazing.
 
 use geardyn_cont::curves::{
     test_function, trace_curve, Codim2Kind, CurveEnd, CurveKind, TraceOptions,
@@ -179,6 +183,193 @@ fn a_fold_curve_that_is_a_circle_closes() {
         f64::max,
     );
     assert!(gap < 0.5, "a gap of {gap} rad in the circle");
+}
+
+/// `phi(x; a, b) = -(a^2 + b^2) x`: the fixed point `x = 0` has the multiplier
+/// `-(a^2 + b^2)`, so its period-doubling curve is the unit circle.
+const PD_CIRCLE: ScalarPlane = ScalarPlane {
+    map: |v, [a, b]| (-(a * a + b * b) * v, -(a * a + b * b)),
+    margin: None,
+};
+
+#[test]
+fn a_period_doubling_circle_turns_where_its_tangent_is_parallel_to_an_axis() {
+    // the tangent's a-component vanishes at (+-1, 0) (the curve turns in a, index 0),
+    // its b-component at (0, +-1) (index 1)
+    let u0 = DVector::from_vec(vec![0.0, 0.8, 0.61]);
+    let rect = [(-2.0, 2.0), (-2.0, 2.0)];
+    let opts = TraceOptions::default();
+    let run = trace_curve::<(), _>(
+        PD_CIRCLE,
+        CurveKind::PeriodDoubling,
+        None,
+        &u0,
+        rect,
+        &[],
+        &opts,
+    );
+    let tr = run.outcome.expect("traced");
+    assert_eq!(tr.curve.ends, [CurveEnd::Closed, CurveEnd::Closed]);
+    for p in &tr.curve.points {
+        assert!((p[0].hypot(p[1]) - 1.0).abs() < 1e-10, "{p:?}");
+    }
+    let mut turning: Vec<(usize, f64, f64)> = tr
+        .codim2
+        .iter()
+        .filter(|c| c.kind == Codim2Kind::PdTurning)
+        .map(|c| (c.index.expect("an index"), c.x, c.y))
+        .collect();
+    turning.sort_by(|a, b| a.partial_cmp(b).unwrap());
+    assert_eq!(turning.len(), 4, "{:?}", tr.codim2);
+    let want = [(0, -1.0, 0.0), (0, 1.0, 0.0), (1, 0.0, -1.0), (1, 0.0, 1.0)];
+    for (got, want) in turning.iter().zip(&want) {
+        assert_eq!(got.0, want.0, "{turning:?}");
+        assert!(
+            (got.1 - want.1).abs() < 1e-9 && (got.2 - want.2).abs() < 1e-9,
+            "{turning:?}"
+        );
+    }
+}
+
+/// `phi(x; a, b) = x + a + b x - x^3`: the fold `a + b x - x^3 = 0 = b - 3 x^2` is the
+/// curve `(a, b) = (-2 x^3, 3 x^2)`, whose quadratic coefficient `-3 x` changes sign at
+/// the cusp `x = a = b = 0`.
+const CUBIC: ScalarPlane = ScalarPlane {
+    map: |v, [a, b]| (v + a + b * v - v * v * v, 1.0 + b - 3.0 * v * v),
+    margin: None,
+};
+
+#[test]
+fn the_fold_curve_of_the_cubic_map_has_its_cusp_at_the_origin() {
+    // seeded on the branch x > 0, traced through x = 0 to the sides b = 1
+    let x = 0.3;
+    let u0 = DVector::from_vec(vec![x, -2.0 * x * x * x, 3.0 * x * x]);
+    let rect = [(-1.0, 1.0), (-0.5, 1.0)];
+    let opts = TraceOptions::default();
+    let run = trace_curve::<(), _>(CUBIC, CurveKind::Fold, None, &u0, rect, &[], &opts);
+    let tr = run.outcome.expect("traced");
+    for (p, s) in tr.curve.points.iter().zip(&tr.curve.states) {
+        let x = s[0];
+        assert!((p[0] + 2.0 * x.powi(3)).abs() < 1e-10 && (p[1] - 3.0 * x * x).abs() < 1e-10);
+    }
+    let cusps: Vec<_> = tr
+        .codim2
+        .iter()
+        .filter(|c| c.kind == Codim2Kind::Cusp)
+        .collect();
+    assert_eq!(cusps.len(), 1, "{:?}", tr.codim2);
+    let c = cusps[0];
+    assert!(c.x.abs() < 1e-9 && c.y.abs() < 1e-9, "{c:?}");
+}
+
+/// The fold curve `a^2 + b^2 = 0.1^2` (`phi = x + x^2 + a^2 + b^2 - 0.01`, fold at `x = 0`).
+const SMALL_CIRCLE: ScalarPlane = ScalarPlane {
+    map: |v, [a, b]| (v + v * v + a * a + b * b - 0.01, 1.0 + 2.0 * v),
+    margin: None,
+};
+
+#[test]
+fn a_curve_that_turns_faster_than_the_first_step_allows_is_traced_with_shorter_steps() {
+    // radius 0.1 in a rectangle of width 4: the first step (0.01 scaled, 0.04 here)
+    // turns the tangent by 0.4 rad, more than acos(min_cos) = 0.32; halved, it closes
+    let u0 = DVector::from_vec(vec![0.0, 0.1, 0.0]);
+    let rect = [(-2.0, 2.0), (-2.0, 2.0)];
+    let opts = TraceOptions::default();
+    let run = trace_curve::<(), _>(SMALL_CIRCLE, CurveKind::Fold, None, &u0, rect, &[], &opts);
+    let tr = run.outcome.expect("traced");
+    assert!(tr.rejected > 0, "no step was rejected");
+    let c = &tr.curve;
+    assert_eq!(c.ends, [CurveEnd::Closed, CurveEnd::Closed]);
+    for (p, x) in c.points.iter().zip(&c.states) {
+        assert!((p[0].hypot(p[1]) - 0.1).abs() < 1e-10, "{p:?}");
+        assert!(x[0].abs() < 1e-10, "x = {}", x[0]);
+    }
+}
+
+/// The quadratic map in the rotated coordinates `xi = R(b)^T z` of a plane state `z`:
+/// `xi_1 -> xi_1 + a + b xi_1 - xi_1^2`, `xi_2 -> xi_2 / 2`, `z' = R(b) xi'`. Its fold is
+/// the parabola `a = -b^2 / 4` at `z = R(b) (b / 2, 0)`, with the null vectors of
+/// `M - I` along `R(b) e_1`: they turn with `b`.
+struct RotatedQuadratic;
+
+impl RotatedQuadratic {
+    fn rotation(b: f64) -> nalgebra::Matrix2<f64> {
+        let (s, c) = b.sin_cos();
+        nalgebra::Matrix2::new(c, -s, s, c)
+    }
+}
+
+impl geardyn_cont::curves::PlaneProblem for RotatedQuadratic {
+    fn dim(&self) -> usize {
+        2
+    }
+    fn adapt(&mut self, _: [f64; 2]) -> Result<(), geardyn_cont::ContError> {
+        Ok(())
+    }
+    #[allow(clippy::type_complexity)]
+    fn propagate_states(
+        &self,
+        [a, b]: [f64; 2],
+        xs: &[DVector<f64>],
+        monodromy: bool,
+    ) -> Result<Vec<(DVector<f64>, Option<nalgebra::DMatrix<f64>>)>, geardyn_cont::ContError> {
+        let r = Self::rotation(b);
+        Ok(xs
+            .iter()
+            .map(|z| {
+                let xi = r.transpose() * nalgebra::Vector2::new(z[0], z[1]);
+                let out =
+                    nalgebra::Vector2::new(xi[0] + a + b * xi[0] - xi[0] * xi[0], 0.5 * xi[1]);
+                let d = nalgebra::Matrix2::new(1.0 + b - 2.0 * xi[0], 0.0, 0.0, 0.5);
+                let m = r * d * r.transpose();
+                let phi = r * out;
+                (
+                    DVector::from_vec(vec![phi[0], phi[1]]),
+                    monodromy.then(|| nalgebra::DMatrix::from_iterator(2, 2, m.iter().copied())),
+                )
+            })
+            .collect())
+    }
+    fn margins(&self, _: &DVector<f64>) -> Result<Vec<f64>, geardyn_cont::ContError> {
+        Ok(Vec::new())
+    }
+}
+
+#[test]
+fn a_fold_whose_null_vectors_turn_along_it_is_the_parabola() {
+    // b from -1 to 1 turns the null vectors by 2 rad over 45 points; the
+    // borders of the bordered test function follow them at unit length
+    let (b0, rect) = (0.5, [(-1.0, 0.2), (-1.0, 1.0)]);
+    let z = RotatedQuadratic::rotation(b0) * nalgebra::Vector2::new(b0 / 2.0, 0.0);
+    let u0 = DVector::from_vec(vec![z[0], z[1], -b0 * b0 / 4.0, b0]);
+    let opts = TraceOptions::default();
+    let run = trace_curve::<(), _>(
+        RotatedQuadratic,
+        CurveKind::Fold,
+        None,
+        &u0,
+        rect,
+        &[],
+        &opts,
+    );
+    let tr = run.outcome.expect("traced");
+    let c = &tr.curve;
+    assert_eq!(
+        c.ends,
+        [CurveEnd::Boundary, CurveEnd::Boundary],
+        "{} points",
+        c.points.len()
+    );
+    assert!(c.points.len() > 30, "{} points", c.points.len());
+    for (p, x) in c.points.iter().zip(&c.states) {
+        let [a, b] = *p;
+        let want = RotatedQuadratic::rotation(b) * nalgebra::Vector2::new(b / 2.0, 0.0);
+        assert!((a + b * b / 4.0).abs() < 1e-10, "({a}, {b})");
+        assert!(
+            (x[0] - want[0]).abs() < 1e-10 && (x[1] - want[1]).abs() < 1e-10,
+            "{x:?} at b = {b}"
+        );
+    }
 }
 
 /// `x -> mu x` with `mu = -1 - (b - 0.8 + |a - 0.5|)` and the margin `a - 0.5`: the
