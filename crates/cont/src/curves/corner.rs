@@ -212,7 +212,7 @@ impl<P: PlaneProblem> Tracer<'_, P> {
     /// curve of margin `k` (corrected onto it on the hyperplane through `z` normal to
     /// `normal`, the tangent of a curve that meets it at an angle), the zero of the
     /// curve's test function at the grazing orbits (continuous there: the monodromy is),
-    /// bracketed within `r` along the grazing curve and located by Illinois on its
+    /// bracketed within `4 r` along the grazing curve and located by Illinois on its
     /// arclength. Else the estimate, with its margin and distance `(margin, bracket)`.
     fn located(
         &mut self,
@@ -263,17 +263,22 @@ impl<P: PlaneProblem> Tracer<'_, P> {
                 .ok_or(crate::ContError::Singular { param: u[n] })?;
             Ok(g)
         };
-        // the nearest sign change within r each way, in steps of r / 8
+        // the nearest sign change within 4 r each way, in steps of r / 8 (where a walk
+        // along the layer stopped, the corner can be a step or two of r further on)
         let h = r / 8.0;
+        let g0 = at(self, 0.0).ok()?;
+        let mut prev = [(0.0, g0), (0.0, g0)];
         let mut bracket = None;
-        'search: for i in 1..=8 {
-            for sign in [1.0, -1.0] {
-                let (s0, s1) = (sign * h * (i - 1) as f64, sign * h * i as f64);
-                let (g_a, g_b) = (at(self, s0).ok()?, at(self, s1).ok()?);
-                if (g_a > 0.0) != (g_b > 0.0) {
-                    bracket = Some(((s0, g_a), (s1, g_b)));
+        'search: for i in 1..=32 {
+            for (side, sign) in [1.0, -1.0].into_iter().enumerate() {
+                let s1 = sign * h * i as f64;
+                let g1 = at(self, s1).ok()?;
+                let (s0, g_0) = prev[side];
+                if (g_0 > 0.0) != (g1 > 0.0) {
+                    bracket = Some(((s0, g_0), (s1, g1)));
                     break 'search;
                 }
+                prev[side] = (s1, g1);
             }
         }
         let (lo, hi) = bracket?;
