@@ -220,7 +220,8 @@ pub struct Cell {
 /// marched: the up sweep's, the down sweep's, then the starts'.
 ///
 /// # Panics
-/// Never for two or more responses; `reached` must hold the up and the down sweep's.
+/// When `reached` holds fewer than two responses (the up and the down sweep's come
+/// first).
 pub fn classify(x: f64, reached: &[(String, &Response)], opts: &RegimeOptions) -> Cell {
     let mut attractors: Vec<CellAttractor> = Vec::new();
     for (name, r) in reached {
