@@ -435,3 +435,88 @@ fn a_period_doubling_curve_passes_its_corner_at_a_grazing() {
     );
     assert_eq!(k.index, Some(0));
 }
+
+/// `x -> mu x` with `mu + 1 = (0.8 - b) - (a - 0.5)` for `a >= 0.5` and
+/// `(0.8 - b) - sqrt(0.5 - a)` below, margin `a - 0.5`: beyond the grazing the multiplier
+/// changes like the square root of the penetration, as at an impact onset. The
+/// period-doubling curve is `b = 1.3 - a` on the side without contact and
+/// `b = 0.8 - sqrt(0.5 - a)` beyond, which leaves the corner `(0.5, 0.8)` tangent to the
+/// grazing line `a = 0.5`, inside a layer beside it that the tracer's differences cannot
+/// resolve. From `(0.8, 0.5)` the trace reaches the corner, follows the grazing line while
+/// the test function changes sign across it (each such point within the layer:
+/// `(0.8 - b)^2 <= 2 r`, `r = ds / 10`), resumes on the curve where it leaves the layer,
+/// and reaches the boundary at `a = 0`; the corner is located on the grazing line.
+const LAYERED: ScalarPlane = ScalarPlane {
+    map: |v, [a, b]| {
+        let s = if a >= 0.5 {
+            (0.8 - b) - (a - 0.5)
+        } else {
+            (0.8 - b) - (0.5 - a).sqrt()
+        };
+        ((s - 1.0) * v, s - 1.0)
+    },
+    margin: Some(|u| u[1] - 0.5),
+};
+
+#[test]
+fn a_period_doubling_curve_follows_the_layer_beside_a_grazing_and_leaves_it() {
+    let u0 = DVector::from_vec(vec![0.0, 0.8, 0.5]);
+    let rect = [(0.0, 1.0), (0.0, 1.0)];
+    let opts = TraceOptions::default();
+    let r = 0.1 * opts.ds;
+    let run = trace_curve::<(), _>(
+        LAYERED,
+        CurveKind::PeriodDoubling,
+        None,
+        &u0,
+        rect,
+        &[],
+        &opts,
+    );
+    let traced = run.outcome.expect("traced");
+    let c = &traced.curve;
+    assert_eq!(
+        c.ends,
+        [CurveEnd::Boundary, CurveEnd::Boundary],
+        "{:?}",
+        c.ends
+    );
+    let (mut layer, mut beyond) = (0, 0);
+    for p in &c.points {
+        let [a, b] = *p;
+        if a > 0.5 + 1e-9 {
+            assert!((b - (1.3 - a)).abs() < 1e-9, "({a}, {b})");
+        } else if a < 0.5 - 1e-9 {
+            assert!((b - (0.8 - (0.5 - a).sqrt())).abs() < 1e-9, "({a}, {b})");
+            beyond += 1;
+        } else {
+            assert!(
+                (0.8 - b).powi(2) <= 2.0 * r && b <= 0.8 + 1e-9,
+                "({a}, {b})"
+            );
+            layer += 1;
+        }
+    }
+    assert!(
+        layer >= 5 && beyond >= 5,
+        "{layer} points in the layer, {beyond} beyond"
+    );
+    let ends: Vec<f64> = [c.points[0], c.points[c.points.len() - 1]]
+        .iter()
+        .map(|p| p[0])
+        .collect();
+    assert!(ends.iter().any(|a| a.abs() < 1e-9) && ends.iter().any(|a| (a - 1.0).abs() < 1e-9));
+    let corners: Vec<_> = traced
+        .codim2
+        .iter()
+        .filter(|p| p.kind == Codim2Kind::PdGrazing)
+        .collect();
+    assert_eq!(corners.len(), 1, "{:?}", traced.codim2);
+    let k = corners[0];
+    assert!(
+        (k.x - 0.5).abs() < 1e-9 && (k.y - 0.8).abs() < 1e-9,
+        "corner at ({}, {})",
+        k.x,
+        k.y
+    );
+}
