@@ -3,6 +3,7 @@
 
 mod common;
 
+use common::linear::Linear;
 use common::oscillator::DeadZone;
 use geardyn_flow::{Engine, FlowError, FlowOptions, TOL_MIN};
 
@@ -107,5 +108,38 @@ fn a_system_whose_period_is_not_positive_and_finite_is_refused() {
         } else {
             refused(r, "period");
         }
+    }
+}
+
+/// The front ends tell bad input (exit code 2) from a failed computation by
+/// `is_bad_input`: a refused option is bad input; a cell count the oscillation needs
+/// beyond the cell limit (a stiff Mathieu oscillator over a long period, at most 4 cells)
+/// is a limit of the computation, not bad input.
+#[test]
+fn a_refused_option_is_bad_input_and_a_cell_limit_too_low_is_not() {
+    let refused = check(|o| o.tol = 0.0).expect_err("tol = 0 refused");
+    assert!(refused.is_bad_input(), "{refused:?}");
+    let w = 0.1;
+    let sys = Linear {
+        n_phys: 2,
+        forcing: None,
+        period: 2.0 * std::f64::consts::PI / w,
+        clearances: Vec::new(),
+        max_frequency: 10.0,
+        time_invariant: false,
+        rows: Box::new(move |_, t, a| {
+            a[(0, 1)] = 1.0;
+            a[(1, 0)] = -100.0 * (1.0 + 0.3 * (w * t).cos());
+            a[(1, 1)] = -0.1;
+        }),
+    };
+    let opts = FlowOptions {
+        max_cells: 4,
+        ..FlowOptions::default()
+    };
+    match Engine::new(&sys, opts) {
+        Err(e @ FlowError::BadCount { .. }) => assert!(!e.is_bad_input(), "{e:?}"),
+        Err(e) => panic!("expected BadCount, got {e:?}"),
+        Ok(_) => panic!("expected BadCount, got an engine"),
     }
 }
