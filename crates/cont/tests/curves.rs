@@ -7,9 +7,10 @@
 //! grazing.
 
 use geardyn_cont::curves::{
-    test_function, trace_curve, Codim2Kind, CurveEnd, CurveKind, TraceOptions,
+    test_function, trace_curve, Codim2Kind, Codim2Point, CurveEnd, CurveKind, TraceOptions, Traced,
 };
 use geardyn_cont::samples::ScalarPlane;
+use geardyn_cont::PlaneProblem;
 use nalgebra::DVector;
 
 /// The quadratic map `phi(x; a, b) = x + a + b x - x^2` (no margins).
@@ -342,24 +343,8 @@ fn a_fold_whose_null_vectors_turn_along_it_is_the_parabola() {
     let (b0, rect) = (0.5, [(-1.0, 0.2), (-1.0, 1.0)]);
     let z = RotatedQuadratic::rotation(b0) * nalgebra::Vector2::new(b0 / 2.0, 0.0);
     let u0 = DVector::from_vec(vec![z[0], z[1], -b0 * b0 / 4.0, b0]);
-    let opts = TraceOptions::default();
-    let run = trace_curve::<(), _>(
-        RotatedQuadratic,
-        CurveKind::Fold,
-        None,
-        &u0,
-        rect,
-        &[],
-        &opts,
-    );
-    let tr = run.outcome.expect("traced");
+    let tr = traced_to_boundary(RotatedQuadratic, CurveKind::Fold, &u0, rect);
     let c = &tr.curve;
-    assert_eq!(
-        c.ends,
-        [CurveEnd::Boundary, CurveEnd::Boundary],
-        "{} points",
-        c.points.len()
-    );
     assert!(c.points.len() > 30, "{} points", c.points.len());
     for (p, x) in c.points.iter().zip(&c.states) {
         let [a, b] = *p;
@@ -386,34 +371,35 @@ const KINKED: ScalarPlane = ScalarPlane {
     margin: Some(|u| u[1] - 0.5),
 };
 
-#[test]
-fn a_period_doubling_curve_passes_its_corner_at_a_grazing() {
-    let u0 = DVector::from_vec(vec![0.0, 0.8, 0.5]);
-    let rect = [(0.0, 1.0), (0.0, 1.0)];
+/// The curve of `kind` of `plane` traced from `u0` in `rect` with the default options and
+/// no levels, both its ends on the boundary.
+fn traced_to_boundary<P: PlaneProblem>(
+    plane: P,
+    kind: CurveKind,
+    u0: &DVector<f64>,
+    rect: [(f64, f64); 2],
+) -> Traced<()> {
     let opts = TraceOptions::default();
-    let run = trace_curve::<(), _>(
-        KINKED,
-        CurveKind::PeriodDoubling,
-        None,
-        &u0,
-        rect,
-        &[],
-        &opts,
-    );
+    let run = trace_curve::<(), _>(plane, kind, None, u0, rect, &[], &opts);
     let traced = run.outcome.expect("traced");
     let c = &traced.curve;
     assert_eq!(
         c.ends,
         [CurveEnd::Boundary, CurveEnd::Boundary],
-        "{:?}",
-        c.ends
+        "{:?} after {} points",
+        c.ends,
+        c.points.len()
     );
-    for (p, x) in c.points.iter().zip(&c.states) {
-        let [a, b] = *p;
-        assert!((b - (0.8 - (a - 0.5).abs())).abs() < 1e-9, "({a}, {b})");
-        assert!(x[0].abs() < 1e-12, "x = {}", x[0]);
-    }
-    // both sides of the corner are covered: from a = 1 (b = 0.3) to a = 0 (b = 0.3)
+    traced
+}
+
+/// The period-doubling curve of a corner map, traced from `(a, b) = (0.8, 0.5)` over the
+/// unit square: both sides of the corner covered (one end at `a = 0`, one at `a = 1`), and
+/// its one `pd_grazing` point within `tol` of the corner `(0.5, 0.8)`.
+fn across_the_corner(plane: ScalarPlane, tol: f64) -> (Traced<()>, Codim2Point) {
+    let u0 = DVector::from_vec(vec![0.0, 0.8, 0.5]);
+    let traced = traced_to_boundary(plane, CurveKind::PeriodDoubling, &u0, [(0.0, 1.0); 2]);
+    let c = &traced.curve;
     let (first, last) = (c.points[0], c.points[c.points.len() - 1]);
     let ends = [first[0].min(last[0]), first[0].max(last[0])];
     assert!(
@@ -426,14 +412,26 @@ fn a_period_doubling_curve_passes_its_corner_at_a_grazing() {
         .filter(|p| p.kind == Codim2Kind::PdGrazing)
         .collect();
     assert_eq!(corners.len(), 1, "{:?}", traced.codim2);
-    let k = corners[0];
+    let k = corners[0].clone();
     assert!(
-        (k.x - 0.5).abs() < 1e-6 && (k.y - 0.8).abs() < 1e-6,
+        (k.x - 0.5).abs() < tol && (k.y - 0.8).abs() < tol,
         "corner at ({}, {})",
         k.x,
         k.y
     );
-    assert_eq!(k.index, Some(0));
+    (traced, k)
+}
+
+#[test]
+fn a_period_doubling_curve_passes_its_corner_at_a_grazing() {
+    let (traced, corner) = across_the_corner(KINKED, 1e-6);
+    let c = &traced.curve;
+    for (p, x) in c.points.iter().zip(&c.states) {
+        let [a, b] = *p;
+        assert!((b - (0.8 - (a - 0.5).abs())).abs() < 1e-9, "({a}, {b})");
+        assert!(x[0].abs() < 1e-12, "x = {}", x[0]);
+    }
+    assert_eq!(corner.index, Some(0));
 }
 
 /// `x -> mu x` with `mu + 1 = (0.8 - b) - (a - 0.5)` for `a >= 0.5` and
@@ -460,27 +458,9 @@ const LAYERED: ScalarPlane = ScalarPlane {
 
 #[test]
 fn a_period_doubling_curve_follows_the_layer_beside_a_grazing_and_leaves_it() {
-    let u0 = DVector::from_vec(vec![0.0, 0.8, 0.5]);
-    let rect = [(0.0, 1.0), (0.0, 1.0)];
-    let opts = TraceOptions::default();
-    let r = 0.1 * opts.ds;
-    let run = trace_curve::<(), _>(
-        LAYERED,
-        CurveKind::PeriodDoubling,
-        None,
-        &u0,
-        rect,
-        &[],
-        &opts,
-    );
-    let traced = run.outcome.expect("traced");
+    let r = 0.1 * TraceOptions::default().ds;
+    let (traced, _) = across_the_corner(LAYERED, 1e-9);
     let c = &traced.curve;
-    assert_eq!(
-        c.ends,
-        [CurveEnd::Boundary, CurveEnd::Boundary],
-        "{:?}",
-        c.ends
-    );
     let (mut layer, mut beyond) = (0, 0);
     for p in &c.points {
         let [a, b] = *p;
@@ -500,23 +480,5 @@ fn a_period_doubling_curve_follows_the_layer_beside_a_grazing_and_leaves_it() {
     assert!(
         layer >= 5 && beyond >= 5,
         "{layer} points in the layer, {beyond} beyond"
-    );
-    let ends: Vec<f64> = [c.points[0], c.points[c.points.len() - 1]]
-        .iter()
-        .map(|p| p[0])
-        .collect();
-    assert!(ends.iter().any(|a| a.abs() < 1e-9) && ends.iter().any(|a| (a - 1.0).abs() < 1e-9));
-    let corners: Vec<_> = traced
-        .codim2
-        .iter()
-        .filter(|p| p.kind == Codim2Kind::PdGrazing)
-        .collect();
-    assert_eq!(corners.len(), 1, "{:?}", traced.codim2);
-    let k = corners[0];
-    assert!(
-        (k.x - 0.5).abs() < 1e-9 && (k.y - 0.8).abs() < 1e-9,
-        "corner at ({}, {})",
-        k.x,
-        k.y
     );
 }

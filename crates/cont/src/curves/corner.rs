@@ -104,6 +104,14 @@ fn plane_dir(v: &DVector<f64>, n: usize) -> Option<[f64; 2]> {
     (norm > 0.0 && norm.is_finite()).then(|| [v[n] / norm, v[n + 1] / norm])
 }
 
+/// The scaled vector of the parameter-plane direction `d` (zero state part).
+fn plane_vec(d: [f64; 2], n: usize) -> DVector<f64> {
+    let mut v = DVector::zeros(n + 2);
+    v[n] = d[0];
+    v[n + 1] = d[1];
+    v
+}
+
 impl<P: PlaneProblem> Tracer<'_, P> {
     /// The corner ahead of the last two points `pts` of a stopped fold or period-doubling
     /// curve, and the way beyond it; `None` when the last point is not near a grazing or
@@ -221,16 +229,23 @@ impl<P: PlaneProblem> Tracer<'_, P> {
         (r, k): (f64, usize),
         (margin, bracket): (f64, f64),
     ) -> Codim2Point {
-        let (kind, held) = (self.sys.kind, self.sys.margin);
-        self.sys.kind = CurveKind::Grazing;
-        self.sys.margin = Some(k);
-        let found = self.on_grazing_zero(z, normal, (r, k), kind);
-        self.sys.kind = kind;
-        self.sys.margin = held;
+        let found = self.on_grazing(k, |tr, kind| tr.on_grazing_zero(z, normal, (r, k), kind));
         match found {
             Some((zk, g, width)) => self.corner_point(&zk, k, g, width),
             None => self.corner_point(z, k, margin, bracket),
         }
+    }
+
+    /// `f` run with the system switched to the grazing curve of margin `k`, given the
+    /// curve's own kind; the system switched back after.
+    fn on_grazing<T>(&mut self, k: usize, f: impl FnOnce(&mut Self, CurveKind) -> T) -> T {
+        let (kind, margin) = (self.sys.kind, self.sys.margin);
+        self.sys.kind = CurveKind::Grazing;
+        self.sys.margin = Some(k);
+        let out = f(self, kind);
+        self.sys.kind = kind;
+        self.sys.margin = margin;
+        out
     }
 
     /// See [`Tracer::located`] (with the system switched to the grazing curve): the
@@ -243,18 +258,11 @@ impl<P: PlaneProblem> Tracer<'_, P> {
         kind: CurveKind,
     ) -> Option<(DVector<f64>, f64, f64)> {
         let n = self.n();
-        let mut hint = DVector::zeros(n + 2);
         let d = plane_dir(normal, n)?;
-        hint[n] = d[0];
-        hint[n + 1] = d[1];
-        let (u0, ev0, _) = self.sys.correct(z, &hint).ok()?;
+        let (u0, ev0, _) = self.sys.correct(z, &plane_vec(d, n)).ok()?;
         let z0 = self.z(&u0);
         // the grazing curve's tangent, either orientation
-        let across = [-d[1], d[0]];
-        let mut prev = DVector::zeros(n + 2);
-        prev[n] = across[0];
-        prev[n + 1] = across[1];
-        let t = self.sys.tangent(&ev0, &prev).ok()?;
+        let t = self.sys.tangent(&ev0, &plane_vec([-d[1], d[0]], n)).ok()?;
         let at = |tr: &mut Self, s: f64| -> Result<f64, crate::ContError> {
             let (u, _, _) = tr.sys.correct(&(&z0 + &t * s), &t)?;
             let g = tr
@@ -449,9 +457,7 @@ impl<P: PlaneProblem> Tracer<'_, P> {
     ) -> Option<CPt> {
         let n = self.n();
         let d = plane_dir(tend, n)?;
-        let mut t = DVector::zeros(n + 2);
-        t[n] = d[0];
-        t[n + 1] = d[1];
+        let t = plane_vec(d, n);
         let mut best: Option<(f64, CPt, Eval)> = None;
         for sign in [1.0, -1.0] {
             let mut zp = zend.clone();
@@ -517,11 +523,7 @@ impl<P: PlaneProblem> Tracer<'_, P> {
     /// vector (zero state part).
     fn radial(&self, z: &DVector<f64>, zc: &DVector<f64>) -> Option<DVector<f64>> {
         let n = self.n();
-        let d = plane_dir(&(z - zc), n)?;
-        let mut normal = DVector::zeros(n + 2);
-        normal[n] = d[0];
-        normal[n + 1] = d[1];
-        Some(normal)
+        Some(plane_vec(plane_dir(&(z - zc), n)?, n))
     }
 
     /// Follow the grazing curve of margin `k` from near `z0` in the direction `dir`
@@ -536,15 +538,9 @@ impl<P: PlaneProblem> Tracer<'_, P> {
         r: f64,
         k: usize,
     ) -> Option<(Vec<CPt>, DVector<f64>, DVector<f64>)> {
-        let (kind, margin) = (self.sys.kind, self.sys.margin);
         // the curve is followed along the grazing curve until it is `r` from it, far
         // enough for the tracer's differences
-        self.sys.kind = CurveKind::Grazing;
-        self.sys.margin = Some(k);
-        let walked = self.walk(z0, dir, r, k, kind);
-        self.sys.kind = kind;
-        self.sys.margin = margin;
-        let (zs, zend, tend) = walked?;
+        let (zs, zend, tend) = self.on_grazing(k, |tr, kind| tr.walk(z0, dir, r, k, kind))?;
         // the points passed as curve points of this curve (margins from the problem)
         let mut path = Vec::with_capacity(zs.len());
         for (z, t) in zs {
@@ -577,9 +573,7 @@ impl<P: PlaneProblem> Tracer<'_, P> {
         DVector<f64>,
     )> {
         let n = self.n();
-        let mut t = DVector::zeros(n + 2);
-        t[n] = dir[0];
-        t[n + 1] = dir[1];
+        let t = plane_vec(dir, n);
         let (u, ev, _) = self.sys.correct(&z0, &t).ok()?;
         let mut t = self.sys.tangent(&ev, &t).ok()?;
         let mut z = self.z(&u);
