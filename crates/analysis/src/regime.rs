@@ -23,10 +23,10 @@
 //! Rows run in parallel (rayon); a row depends only on its own inputs, so the result does
 //! not depend on the thread count.
 
-use crate::response::{settled_on, Contact, Response};
+use crate::response::{engine_near, settled_on, Contact, Response};
 use crate::sweep::{sweep, SweepFailure, SweepSpec};
 use crate::AnalysisError;
-use geardyn_flow::{Engine, FlowOptions, Periodicity, PwlSystem, SteadyOptions};
+use geardyn_flow::{FlowOptions, Periodicity, PwlSystem, SteadyOptions};
 use geardyn_model::{GearSystem, Model};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -386,11 +386,7 @@ fn starts_at(
     let p = base.with(name, value).map_err(|e| (0, e.into()))?;
     let sys = GearSystem::new(&p).map_err(|e| (0, e.into()))?;
     let wrap = AnalysisError::flow(sys.omega());
-    let mut engine = match *hint {
-        Some(h) => Engine::new_near(&sys, opts.flow.clone(), h, None),
-        None => Engine::new(&sys, opts.flow.clone()),
-    }
-    .map_err(|e| (0, wrap(e)))?;
+    let mut engine = engine_near(&sys, &opts.flow, *hint).map_err(|e| (0, wrap(e)))?;
     *hint = Some(engine.n_cells());
     (0..opts.starts)
         .map(|k| {

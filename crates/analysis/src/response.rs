@@ -142,14 +142,26 @@ pub fn steady_response_near(
     hint: Option<usize>,
 ) -> Result<(Response, usize), AnalysisError> {
     let wrap = AnalysisError::flow(sys.omega());
-    let mut engine = match hint {
-        Some(h) => Engine::new_near(sys, flow.clone(), h, None),
-        None => Engine::new(sys, flow.clone()),
-    }
-    .map_err(&wrap)?;
+    let mut engine = engine_near(sys, flow, hint).map_err(&wrap)?;
     let st = engine.state(x0, 0).map_err(&wrap)?;
     let r = settled_on(&mut engine, st, steady).map_err(&wrap)?.0;
     Ok((r, engine.n_cells()))
+}
+
+/// An engine whose cell-count search starts from `hint` when there is one
+/// ([`Engine::new_near`]), else from the oscillation floor ([`Engine::new`]).
+///
+/// # Errors
+/// As [`Engine::new`].
+pub(crate) fn engine_near<'s>(
+    sys: &'s GearSystem,
+    flow: &FlowOptions,
+    hint: Option<usize>,
+) -> Result<Engine<'s, GearSystem>, FlowError> {
+    match hint {
+        Some(h) => Engine::new_near(sys, flow.clone(), h, None),
+        None => Engine::new(sys, flow.clone()),
+    }
 }
 
 /// March `engine` from `start` to the steady state and measure it; also returns the

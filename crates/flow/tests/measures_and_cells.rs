@@ -332,6 +332,18 @@ fn samples_between_crossings_follow_the_closed_form() {
     }
 }
 
+/// The undamped, unforced dead-zone oscillator with half gap 1 on the time scale `1 / w`
+/// (stiffness `w^2`, period `2 pi / w`).
+fn dead_zone_at(w: f64) -> DeadZone {
+    DeadZone {
+        k: w * w,
+        zeta: 0.0,
+        f: 0.0,
+        period: 2.0 * PI / w,
+        clearances: vec![Clearance::symmetric(0, 1.0)],
+    }
+}
+
 /// The dead-zone motion of `extremes_means_and_a_refined_extra_maximum_match_the_closed_form`
 /// on the time scale `1 / w` (stiffness `w^2`, speed `0.5 w`, period `2 pi / w`): the
 /// same extremes and extra maximum (of `x + 0.1 w t`). At `w = 1e3` the cells are 2.6e-4
@@ -341,13 +353,7 @@ fn samples_between_crossings_follow_the_closed_form() {
 #[test]
 fn the_measures_do_not_depend_on_the_time_scale() {
     for (w, tol) in [(0.1, 1e-12), (1e3, 1e-11)] {
-        let sys = DeadZone {
-            k: w * w,
-            zeta: 0.0,
-            f: 0.0,
-            period: 2.0 * PI / w,
-            clearances: vec![Clearance::symmetric(0, 1.0)],
-        };
+        let sys = dead_zone_at(w);
         let opts = FlowOptions {
             time_tol: 1e-14 / w.max(1.0),
             ..FlowOptions::default()
@@ -381,13 +387,7 @@ fn the_measures_do_not_depend_on_the_time_scale() {
 fn a_root_on_a_long_segment_takes_a_few_evaluations() {
     use geardyn_flow::measures::segment_root;
     let w = 0.1;
-    let sys = DeadZone {
-        k: w * w,
-        zeta: 0.0,
-        f: 0.0,
-        period: 2.0 * PI / w,
-        clearances: vec![Clearance::symmetric(0, 1.0)],
-    };
+    let sys = dead_zone_at(w);
     let mut engine = Engine::new(&sys, FlowOptions::default()).unwrap();
     let mut st = engine.state(&[0.0, 0.5 * w], 0).unwrap();
     let rec = Record {

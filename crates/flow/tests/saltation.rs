@@ -51,6 +51,22 @@ fn period_map(
     ([st.z[0], st.z[1]], m, adv.crossings)
 }
 
+/// The monodromy of the period map at `x0` by central differences (step 1e-6).
+fn central_differences(engine: &mut Engine<'_, Linear>, x0: [f64; 2]) -> DMatrix<f64> {
+    let h = 1e-6;
+    let mut fd = DMatrix::zeros(2, 2);
+    for j in 0..2 {
+        let (mut up, mut down) = (x0, x0);
+        up[j] += h;
+        down[j] -= h;
+        let (up, down) = (period_map(engine, up).0, period_map(engine, down).0);
+        for i in 0..2 {
+            fd[(i, j)] = (up[i] - down[i]) / (2.0 * h);
+        }
+    }
+    fd
+}
+
 #[test]
 fn a_jumping_vector_field_gets_the_saltation_the_period_map_has() {
     // without a force the contact lasts pi / wd whatever the entry velocity and the two
@@ -87,20 +103,7 @@ fn a_jumping_vector_field_gets_the_saltation_the_period_map_has() {
             m.determinant()
         );
         // central differences of the period map
-        let h = 1e-6;
-        let mut fd = DMatrix::zeros(2, 2);
-        for j in 0..2 {
-            let (mut up, mut down) = (x0, x0);
-            up[j] += h;
-            down[j] -= h;
-            let (up, down) = (
-                period_map(&mut engine, up).0,
-                period_map(&mut engine, down).0,
-            );
-            for i in 0..2 {
-                fd[(i, j)] = (up[i] - down[i]) / (2.0 * h);
-            }
-        }
+        let fd = central_differences(&mut engine, x0);
         let err = (&m - &fd).amax();
         assert!(
             err < 1e-7,
@@ -168,20 +171,7 @@ fn a_jump_that_varies_in_time_is_taken_at_the_crossing_time() {
         "{} vs {det}",
         m.determinant()
     );
-    let h = 1e-6;
-    let mut fd = DMatrix::zeros(2, 2);
-    for j in 0..2 {
-        let (mut up, mut down) = (x0, x0);
-        up[j] += h;
-        down[j] -= h;
-        let (up, down) = (
-            period_map(&mut engine, up).0,
-            period_map(&mut engine, down).0,
-        );
-        for i in 0..2 {
-            fd[(i, j)] = (up[i] - down[i]) / (2.0 * h);
-        }
-    }
+    let fd = central_differences(&mut engine, x0);
     let err = (&m - &fd).amax();
     assert!(
         err < 1e-7,

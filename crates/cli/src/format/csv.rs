@@ -333,26 +333,24 @@ pub(super) fn chart(doc: &Value) -> Result<String, DocError> {
         let j = field(row, "j")?;
         let yv = field(row, "y")?;
         for (i, c) in items(row, "cells")?.iter().enumerate() {
-            let mut cells = vec![
-                ("record".to_string(), "cell".to_string()),
-                ("i".to_string(), i.to_string()),
-                cell("j", j),
-                cell(&xn, field(c, "x")?),
-                cell(&yn, yv),
-            ];
+            // the record's kind, then where the cell is
+            let at = |record: &str| -> Result<Vec<(String, String)>, DocError> {
+                Ok(vec![
+                    ("record".to_string(), record.to_string()),
+                    ("i".to_string(), i.to_string()),
+                    cell("j", j),
+                    cell(&xn, field(c, "x")?),
+                    cell(&yn, yv),
+                ])
+            };
+            let mut cells = at("cell")?;
             cells.extend(cells_of(c, &["x", "attractors"]));
             let found = items(c, "attractors")?;
             cells.push(("attractors".into(), found.len().to_string()));
             rows.push(cells);
             for (k, a) in found.iter().enumerate() {
-                let mut cells = vec![
-                    ("record".to_string(), "attractor".to_string()),
-                    ("i".to_string(), i.to_string()),
-                    cell("j", j),
-                    cell(&xn, field(c, "x")?),
-                    cell(&yn, yv),
-                    ("attractor".into(), k.to_string()),
-                ];
+                let mut cells = at("attractor")?;
+                cells.push(("attractor".into(), k.to_string()));
                 cells.extend(cells_of(a, &["reached_from"]));
                 let from: Vec<String> = items(a, "reached_from")?.iter().map(scalar).collect();
                 cells.push(("reached_from".into(), from.join(";")));
