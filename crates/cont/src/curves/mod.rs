@@ -124,6 +124,8 @@ pub struct LevelCrossing {
 pub struct Curve<R> {
     /// Kind.
     pub kind: CurveKind,
+    /// Period of its orbits in forcing periods ([`PlaneProblem::period`]).
+    pub period: usize,
     /// `(x, y)` polyline in the two parameters, in continuation order.
     pub points: Vec<[f64; 2]>,
     /// The regime on each side (described from the two probes of `side_regimes`;

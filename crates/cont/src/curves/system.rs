@@ -38,6 +38,11 @@ pub trait PlaneProblem: Sync {
     /// # Errors
     /// Parameter values the problem rejects; propagation failures.
     fn margins(&self, u: &DVector<f64>) -> Result<Vec<f64>, ContError>;
+    /// Forcing periods in one application of the map (`k` when the curves are those of
+    /// period-`k` orbits, traced on the `k`-fold iterate of the period map).
+    fn period(&self) -> usize {
+        1
+    }
 }
 
 /// Margin `k` of a list of margins.

@@ -373,6 +373,7 @@ pub(crate) fn trace_from<R, P: PlaneProblem>(
     };
     let curve = Curve {
         kind,
+        period: tr.sys.plane.period(),
         points: pts.iter().map(|p| [p.u[n], p.u[n + 1]]).collect(),
         sides: [String::new(), String::new()],
         side_regimes: Vec::new(),
