@@ -148,28 +148,54 @@ pub fn cascade(
         ));
     }
     let first = branch(params, name, from, to, opts)?;
+    let (branches, doublings) = cascade_branches(params, name, (from, to), depth, first, opts);
     let mut out = Cascade {
-        param: first.param.clone(),
+        param: branches[0].branch.param.clone(),
         from,
         to,
         depth,
-        branches: vec![CascadeBranch {
-            index: 0,
-            level: 0,
-            parent: None,
-            parent_special: None,
-            backward_points: 0,
-            backward_status: None,
-            branch: first,
-        }],
-        doublings: Vec::new(),
+        branches,
+        doublings,
         jumps: Vec::new(),
     };
+    for b in &out.branches {
+        for jump in jumps_of_branch(params, &b.branch, opts)? {
+            out.jumps.push(CascadeJump {
+                branch: b.index,
+                period: b.branch.period,
+                jump,
+            });
+        }
+    }
+    Ok(out)
+}
+
+/// The cascade below the computed branch `first` (level 0), to `depth` levels, within
+/// `[from, to]` ([`cascade`] without the first branch and the jumps): every branch,
+/// parents before children, and every doubling on them.
+pub fn cascade_branches(
+    params: &Model,
+    name: &str,
+    (from, to): (f64, f64),
+    depth: usize,
+    first: Branch,
+    opts: &BranchOptions,
+) -> (Vec<CascadeBranch>, Vec<Doubling>) {
+    let mut branches = vec![CascadeBranch {
+        index: 0,
+        level: 0,
+        parent: None,
+        parent_special: None,
+        backward_points: 0,
+        backward_status: None,
+        branch: first,
+    }];
+    let mut doublings = Vec::new();
     let tol = opts.switch_delta;
     let mut i = 0;
-    while i < out.branches.len() {
-        let (level, period) = (out.branches[i].level, out.branches[i].branch.period);
-        let pds: Vec<(usize, SpecialPoint)> = out.branches[i]
+    while i < branches.len() {
+        let (level, period) = (branches[i].level, branches[i].branch.period);
+        let pds: Vec<(usize, SpecialPoint)> = branches[i]
             .branch
             .special_points
             .iter()
@@ -189,20 +215,19 @@ pub fn cascade(
             };
             if level + 1 >= depth {
                 d.skipped = Some(format!("beyond the depth {depth}"));
-                out.doublings.push(d);
+                doublings.push(d);
                 continue;
             }
-            d.reached_by = out
-                .branches
+            d.reached_by = branches
                 .iter()
                 .find(|c| c.parent == Some(i) && ends_at(&c.branch, &pd, tol))
                 .map(|c| c.index);
             if d.reached_by.is_none() {
                 match switched_branch(params, name, &pd, period, from, to, opts) {
                     Ok((br, nb, bstop)) => {
-                        let index = out.branches.len();
+                        let index = branches.len();
                         d.child = Some(index);
-                        out.branches.push(CascadeBranch {
+                        branches.push(CascadeBranch {
                             index,
                             level: level + 1,
                             parent: Some(i),
@@ -215,20 +240,11 @@ pub fn cascade(
                     Err(e) => d.skipped = Some(format!("the switch failed: {e}")),
                 }
             }
-            out.doublings.push(d);
+            doublings.push(d);
         }
         i += 1;
     }
-    for b in &out.branches {
-        for jump in jumps_of_branch(params, &b.branch, opts)? {
-            out.jumps.push(CascadeJump {
-                branch: b.index,
-                period: b.branch.period,
-                jump,
-            });
-        }
-    }
-    Ok(out)
+    (branches, doublings)
 }
 
 /// One leg of a switched branch: from the switch along `sign * guide`, ended when the
