@@ -310,7 +310,7 @@ fn chart_json_shape_and_thread_independence() {
     );
     let v: Value = serde_json::from_slice(&one).expect("JSON");
     assert_eq!(v["schema"]["name"], "geardyn.chart");
-    assert_eq!(v["schema"]["version"], 3);
+    assert_eq!(v["schema"]["version"], 4);
     for k in ["case", "model", "params", "solver", "options", "status"] {
         assert!(v.get(k).is_some(), "missing {k}");
     }

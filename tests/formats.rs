@@ -358,7 +358,7 @@ fn chart_document_matches_its_schema_and_csv() {
         "3:2",
     ];
     let doc = json_of(&args);
-    assert_eq!(doc["schema"]["version"], 3);
+    assert_eq!(doc["schema"]["version"], 4);
     let branch = &doc["options"]["curve_options"]["branch"];
     assert!(
         branch.get("flow").is_none() && branch.get("steady").is_none(),

@@ -24,6 +24,7 @@ mod lyapunov;
 mod paper;
 mod pd_corner;
 mod period_k;
+mod period_k_curves;
 mod period_map;
 mod physical;
 mod props;

@@ -49,7 +49,7 @@ fn fig04_period_doubling_curve_passes_its_grazing_corner() {
     let pd: Vec<_> = set
         .curves
         .iter()
-        .filter(|c| c.kind == CurveKind::PeriodDoubling)
+        .filter(|c| c.kind == CurveKind::PeriodDoubling && c.period == 1)
         .collect();
     assert_eq!(
         pd.len(),

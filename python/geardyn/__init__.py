@@ -380,13 +380,14 @@ def _chart_frames(doc):
     curves, crossings, sides = [], [], []
     cs = doc.get("curves") or {}
     for n, cv in enumerate(cs.get("curves", [])):
+        tag = {"curve": n, "kind": cv["kind"], "period": cv["period"]}
         for k, (px, py) in enumerate(cv["points"]):
-            curves.append({"curve": n, "kind": cv["kind"], "point": k, xn: px, yn: py})
+            curves.append({**tag, "point": k, xn: px, yn: py})
         for cr in cv.get("crossings", []):
-            crossings.append({"curve": n, "kind": cv["kind"], xn: cr["x"], yn: cr["y"]})
-        sides.append({"curve": n, "kind": cv["kind"], "sides": cv.get("sides")})
+            crossings.append({**tag, xn: cr["x"], yn: cr["y"]})
+        sides.append({**tag, "sides": cv.get("sides")})
     codim2 = [dict(p) for p in cs.get("codim2", [])]
-    cols = lambda extra: ["curve", "kind"] + extra
+    cols = lambda extra: ["curve", "kind", "period"] + extra
     return {
         "cells": pd.DataFrame(cells),
         "attractors": pd.DataFrame(found),
@@ -398,11 +399,14 @@ def _chart_frames(doc):
 
 
 def chart(case, x=("omega", 0.2, 2.0), y=("eps", 0.0, 0.5), grid=_GRID_N, curves=True,
-          seeds=None, levels=None, starts=3, **sets):
+          seeds=None, levels=None, starts=3, max_period=4, **sets):
     """Regime chart in two parameters: the CLI's ``geardyn chart``. The response regime
     of every cell of an ``nx`` x ``ny`` grid (each row swept up and down in x), and with
-    ``curves`` the curves of special points of the period-1 orbits (fold = jump,
-    period doubling, Neimark-Sacker, grazing) traced by two-parameter continuation.
+    ``curves`` the curves of special points of the periodic orbits (fold = jump,
+    period doubling, Neimark-Sacker, grazing) traced by two-parameter continuation:
+    those of the period-1 orbits, and with ``max_period`` (the CLI's ``--max-period``:
+    1, 2, 4, 8 or 16, default 4) those of the period-2, 4, ... orbits of the
+    period-doubling cascade switched at the seed branches' doublings.
 
     ``x`` and ``y`` are axes ``(name, from, to)`` (``n`` from ``grid``, default 46 x 26)
     or ``(name, from, to, n)`` / ``'NAME:FROM:TO:N'``. ``seeds``: the y values of the
@@ -419,7 +423,7 @@ def chart(case, x=("omega", 0.2, 2.0), y=("eps", 0.0, 0.5), grid=_GRID_N, curves
     of a cell: ``i``, ``j``, the parameters, ``attractor`` index, its measures and
     ``reached_from``, the starts that reached it joined by ``;``), ``curves`` (one row
     per curve point: ``curve``,
-    ``kind``, ``point``, the two parameters), ``crossings`` (the curves' exact
+    ``kind``, ``period``, ``point``, the two parameters), ``crossings`` (the curves' exact
     crossings of the seed levels, ``levels`` and the range's ends), ``codim2``; and
     ``curve_sides`` (the regimes on each side of each curve), ``document`` (the CLI's
     JSON document as a dict). A failed sweep or curve trace raises :class:`SolverError`.
@@ -435,10 +439,13 @@ def chart(case, x=("omega", 0.2, 2.0), y=("eps", 0.0, 0.5), grid=_GRID_N, curves
     xa, ya = _axis("x", x, grid[0]), _axis("y", y, grid[1])
     if isinstance(starts, bool) or not isinstance(starts, int) or starts < 0:
         raise ValueError(f"starts {starts!r}: expected a whole number >= 0")
+    if isinstance(max_period, bool) or not isinstance(max_period, int) or max_period < 1:
+        raise ValueError(f"max_period {max_period!r}: expected 1, 2, 4, 8 or 16")
     opts = _opts(sets)
     num = lambda key, v: [float(t) for t in (v or [])]
     doc = json.loads(_native.chart(_case_arg(case), _sets(sets), opts, xa, ya, bool(curves),
-                                   num("seeds", seeds), num("levels", levels), int(starts)))
+                                   num("seeds", seeds), num("levels", levels), int(starts),
+                                   int(max_period)))
     if doc["status"] == "failed":
         _fail(doc, f"chart: {doc['failure']['reason']}")
     out = _chart_frames(doc)

@@ -155,9 +155,12 @@ fn chart(
     seeds: Vec<f64>,
     levels: Vec<f64>,
     starts: usize,
+    max_period: usize,
 ) -> PyResult<String> {
     detached(py, || {
-        maps::chart(&case, &sets, opts, &x, &y, curves, seeds, levels, starts)
+        maps::chart(
+            &case, &sets, opts, &x, &y, curves, seeds, levels, starts, max_period,
+        )
     })
 }
 

@@ -81,7 +81,7 @@ pub fn floquet_map(
 
 /// The regime chart: the regime grid by sweeps and (with `curves`) the curves of
 /// special points; `seeds` and `levels` as in [`CurveOptions`] (empty: the defaults);
-/// `starts` as [`RegimeOptions::starts`].
+/// `starts` as [`RegimeOptions::starts`]; `max_period` as [`CurveOptions::max_period`].
 #[allow(clippy::too_many_arguments)]
 pub fn chart(
     case: &str,
@@ -93,6 +93,7 @@ pub fn chart(
     seeds: Vec<f64>,
     levels: Vec<f64>,
     starts: usize,
+    max_period: usize,
 ) -> Result<String, Failure> {
     let case = steady_case(case, sets)?;
     let xa = axis("x", x, &case.params, MAX_GRID_POINTS)?;
@@ -118,6 +119,7 @@ pub fn chart(
         c.branch.steady = solver.steady.clone();
         c.seed_values = seeds;
         c.levels = levels;
+        c.max_period = max_period;
         c
     });
     if let Some(c) = &copts {

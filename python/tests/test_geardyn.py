@@ -283,6 +283,27 @@ def test_chart_fold_curve_meets_the_jumps_at_the_same_eps():
     assert fold_pts["eps"].between(-1e-9, 0.2 + 1e-9).all()
 
 
+def test_chart_period_two_fold_curve_meets_the_cascade_fold_at_its_seed_level():
+    # with max_period = 2 the chart traces the curves of the period-2 orbits switched at
+    # the seed branch's doubling: the period-2 fold curve crosses its seed level eps =
+    # 0.25 at the fold of the cascade's period-2 branch there
+    ch = geardyn.chart("fig04", x=("omega", 0.9, 2.0), y=("eps", 0.2, 0.45), grid=(2, 2),
+                       starts=0, seeds=[0.25], max_period=2)
+    cr = ch["crossings"]
+    at = cr[(cr["kind"] == "fold") & (cr["period"] == 2) & np.isclose(cr["eps"], 0.25)]
+    c = geardyn.cascade("fig04", depth=2, from_=0.9, to=2.0, eps=0.25)
+    folds = [sp["omega"] for b in c["branches"] if b["period"] == 2
+             for sp in b["special_points"] if sp["kind"] == "fold"]
+    assert len(at) >= 1
+    for w in at["omega"]:
+        assert min(abs(w - f) for f in folds) < 1e-8
+    assert set(ch["curves"]["period"]) == {1, 2}
+    with pytest.raises(ValueError) as e:
+        geardyn.chart("fig04", x=("omega", 0.9, 2.0), y=("eps", 0.2, 0.45), grid=(2, 2),
+                      max_period=3)
+    assert "max_period" in str(e.value)
+
+
 def test_chart_cells_equal_the_cli_and_are_multi_valued_between_the_jumps(cli, tmp_path):
     out = tmp_path / "chart.json"
     subprocess.run(

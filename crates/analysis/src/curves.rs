@@ -1,14 +1,17 @@
 //! Charts of a gear case: every curve of special points (fold, period doubling,
 //! Neimark–Sacker, grazing) of the period-1 branch in a rectangle of two named
 //! parameters, seeded from one-parameter branches in x at a few y values and traced by
-//! `geardyn_cont::curves`, with their codimension-two points.
+//! `geardyn_cont::curves`, with their codimension-two points; and those of the period-2,
+//! 4, ... branches of the seed branches' period-doubling cascades, traced on the
+//! k-period map ([`CurveOptions::max_period`]).
 //!
 //! **Regimes** on each side of a curve: on the seed's one-parameter branch in `a` (over
 //! the chart's range from the attractor at its start), at a probe on each side of the
 //! seed, every orbit of the branch at the probe (corrected there), with its stability
 //! and contact. Orbits on branches not connected to that one are not seen.
 
-use crate::branch::{core_branch, BranchOptions};
+use crate::branch::{core_branch, to_branch, Branch, BranchOptions};
+use crate::cascade::{cascade_branches, MAX_CASCADE_DEPTH};
 use crate::plane::Plane;
 use crate::problem::{GearProblem, GearSummary};
 use crate::AnalysisError;
@@ -17,7 +20,9 @@ use geardyn_cont::curves::{
 };
 use geardyn_cont::floquet::multipliers;
 use geardyn_cont::shooting::{correct, fixed_normal, NewtonOptions};
-use geardyn_cont::{ContError, CoreBranch, PeriodicProblem, Progress, Stop};
+use geardyn_cont::{
+    ContError, CoreBranch, PeriodicProblem, PlaneProblem, Progress, SpecialKind, Stop,
+};
 use geardyn_model::Contact;
 use geardyn_model::Model;
 use nalgebra::DVector;
@@ -28,6 +33,8 @@ use serde::{Deserialize, Serialize};
 pub struct Regime {
     /// Probe point `(x, y)`.
     pub at: [f64; 2],
+    /// Period of the orbits in forcing periods (that of the curve's branch).
+    pub period: usize,
     /// Contact pattern of each stable orbit.
     pub stable: Vec<Contact>,
     /// Contact pattern of each unstable orbit.
@@ -46,7 +53,8 @@ impl Regime {
         };
         let total = self.stable.len() + self.unstable.len();
         let mut s = format!(
-            "{total} period-1 orbit{} on the branch, {} stable",
+            "{total} period-{} orbit{} on the branch, {} stable",
+            self.period,
             if total == 1 { "" } else { "s" },
             self.stable.len()
         );
@@ -81,6 +89,12 @@ pub struct CurveStats {
     pub seeds: usize,
     /// Seeds skipped because a traced curve already passes through them.
     pub duplicates: usize,
+    /// Period-doubled branches switched at the seed branches' doublings (and at
+    /// theirs, down to `max_period`).
+    pub doubled_branches: usize,
+    /// Seeds on a doubled branch at the doubling it was born at (or merges into): a
+    /// vertical birth, whose curve is that doubling's ([`CurveOptions::max_period`]).
+    pub births: usize,
     /// Accepted curve points.
     pub points: usize,
     /// Rejected curve steps.
@@ -121,6 +135,11 @@ pub struct CurveOptions {
     pub levels: Vec<f64>,
     /// Which kinds to trace (default all).
     pub kinds: Vec<CurveKind>,
+    /// Longest period of the orbits whose curves are traced: 1, 2, 4, 8 or 16 (default
+    /// 4). Above 1, the period-doubling cascade of every seed branch is switched down to
+    /// this period ([`cascade_branches`]) and the special points on the doubled branches
+    /// seed curves of period-`k` orbits, traced on the `k`-period map.
+    pub max_period: usize,
     /// Initial arclength step in scaled units (default 0.01).
     pub ds: f64,
     /// Smallest step: below it the curve ends as failed (default 1e-6).
@@ -161,6 +180,7 @@ impl Default for CurveOptions {
                 CurveKind::NeimarkSacker,
                 CurveKind::Grazing,
             ],
+            max_period: 4,
             ds: 0.01,
             ds_min: 1e-6,
             ds_max: 0.04,
@@ -221,6 +241,15 @@ impl CurveOptions {
         if !(self.side_offset.is_finite() && self.side_offset > 0.0 && self.side_offset < 0.5) {
             return bad("side_offset", "must be in (0, 0.5)");
         }
+        if !(self.max_period.is_power_of_two() && self.max_period <= 1 << (MAX_CASCADE_DEPTH - 1)) {
+            return bad(
+                "max_period",
+                &format!(
+                    "{}: must be 1, 2, 4, 8 or 16 (the periods of a doubling cascade)",
+                    self.max_period
+                ),
+            );
+        }
         if self.branch.period != 1 {
             return bad(
                 "branch.period",
@@ -265,7 +294,9 @@ pub fn test_function(
 
 /// Trace, in the rectangle x in [x.1, x.2], y in [y.1, y.2], every curve of special points
 /// (fold, period doubling, Neimark–Sacker, grazing) of the period-1 branch, seeded from
-/// one-parameter branches in x at a few y values, plus the codimension-two points on them.
+/// one-parameter branches in x at a few y values, and of the period-k branches switched
+/// at their period doublings (up to `opts.max_period`), plus the codimension-two points
+/// on them.
 /// Parameter names are those of `Model::set` ("omega", "eps", "fm", "fah", "zeta", "b",
 /// "load_ratio", ...).
 ///
@@ -342,111 +373,142 @@ pub fn trace_curves(
         status: Vec::new(),
         stats: CurveStats::default(),
     };
-    let mut branches: Vec<(f64, CoreBranch<GearSummary>)> = Vec::new();
-    // the seed branches first (each independent of the curves), so that the number of
-    // seed points is known to the observer
+    // the seed branches and their cascades first (each independent of the curves), so
+    // that the number of seed points is known to the observer
     let count = |phase, done, total| {
         opts.branch
             .cont
             .observer
             .notify(Progress::Count { phase, done, total })
     };
-    let mut cores = Vec::with_capacity(seeds.len());
+    let mut branches: Vec<SeedBranch> = Vec::new();
+    let mut seeds_found: Vec<Seed> = Vec::new();
     for (k, &ys) in seeds.iter().enumerate() {
-        cores.push((ys, seed_branch(&plane, ys, x.1, x.2, &opts.branch)));
+        match seed_branch(&plane, ys, x.1, x.2, &opts.branch) {
+            Ok(core) => {
+                set.stats.branches += 1;
+                if let Stop::Failed { error, last_param } = &core.stop {
+                    set.status.push(format!(
+                        "seed branch at {yn} = {ys} failed at {xn} = {last_param}: {error}"
+                    ));
+                }
+                let index = branches.len();
+                for sp in &core.specials {
+                    seeds_found.push(Seed {
+                        kind: CurveKind::from(sp.kind),
+                        period: 1,
+                        margin: sp.margin,
+                        x: sp.point.param,
+                        y: ys,
+                        state: sp.point.x.clone(),
+                        branch: index,
+                    });
+                }
+                branches.push(SeedBranch {
+                    period: 1,
+                    points: core.points.iter().map(|p| (p.param, p.x.clone())).collect(),
+                    specials: core.specials.iter().map(|sp| sp.point.param).collect(),
+                    stop: core.stop.clone(),
+                });
+                if opts.max_period > 1 {
+                    let first = to_branch(&xn, x.1, x.2, &core, opts.branch.cont.newton.tol);
+                    if let Err(e) = doubled_seeds(
+                        &plane,
+                        (ys, x.1, x.2),
+                        first,
+                        opts,
+                        &mut branches,
+                        &mut seeds_found,
+                        &mut set,
+                    ) {
+                        set.status
+                            .push(format!("period doublings at {yn} = {ys}: {e}"));
+                    }
+                }
+            }
+            Err(e) => set
+                .status
+                .push(format!("seed branch at {yn} = {ys}: no branch: {e}")),
+        }
         count("seed branches", k + 1, seeds.len());
     }
-    let total = cores
-        .iter()
-        .filter_map(|(_, c)| c.as_ref().ok())
-        .flat_map(|c| &c.specials)
-        .filter(|sp| opts.kinds.contains(&CurveKind::from(sp.kind)))
-        .count();
-    let mut handled = 0;
-    for (ys, core) in cores {
-        let core = match core {
-            Ok(c) => c,
-            Err(e) => {
-                set.status
-                    .push(format!("seed branch at {yn} = {ys}: no branch: {e}"));
-                continue;
-            }
+    seeds_found.retain(|sd| opts.kinds.contains(&sd.kind));
+    let total = seeds_found.len();
+    let mut origin = Vec::new();
+    for (handled, sd) in seeds_found.iter().enumerate() {
+        count("curve seeds (traced, or on a traced curve)", handled, total);
+        set.stats.seeds += 1;
+        let (kind, xs, ys) = (sd.kind, sd.x, sd.y);
+        let named = if sd.period == 1 {
+            String::new()
+        } else {
+            format!(" (period {})", sd.period)
         };
-        set.stats.branches += 1;
-        if let Stop::Failed { error, last_param } = &core.stop {
+        if kind == CurveKind::Grazing && sd.margin.is_none() {
             set.status.push(format!(
-                "seed branch at {yn} = {ys} failed at {xn} = {last_param}: {error}"
+                "grazing{named} at {xn} = {xs}, {yn} = {ys}: located on the crossing count only \
+                 (no margin changes sign); not traced"
             ));
+            continue;
         }
-        for sp in &core.specials {
-            let kind = CurveKind::from(sp.kind);
-            if !opts.kinds.contains(&kind) {
-                continue;
-            }
-            count("curve seeds (traced, or on a traced curve)", handled, total);
-            handled += 1;
-            set.stats.seeds += 1;
-            let xs = sp.point.param;
-            if kind == CurveKind::Grazing && sp.margin.is_none() {
-                set.status.push(format!(
-                    "grazing at {xn} = {xs}, {yn} = {ys}: located on the crossing count only \
-                     (no margin changes sign); not traced"
-                ));
-                continue;
-            }
-            let covered = set.curves.iter().any(|c| {
-                c.kind == kind
-                    && c.margin == sp.margin
-                    && c.crossings
-                        .iter()
-                        .any(|l| l.y == ys && (l.x - xs).abs() <= 1e-7 * (1.0 + xs.abs()))
-            });
-            if covered {
-                set.stats.duplicates += 1;
-                continue;
-            }
-            let mut u0 = DVector::zeros(n + 2);
-            u0.rows_mut(0, n).copy_from(&sp.point.x);
-            u0[n] = xs;
-            u0[n + 1] = ys;
-            let run: CurveRun<Regime> =
-                trace_curve(plane.clone(), kind, sp.margin, &u0, rect, &levels, &trace);
-            match run.outcome {
-                Ok(Traced {
-                    curve,
-                    codim2,
-                    rejected,
-                }) => {
-                    set.stats.points += curve.points.len();
-                    set.stats.rejected += rejected;
-                    let index = set.curves.len();
-                    set.codim2.extend(
-                        codim2
-                            .into_iter()
-                            .map(|p| Codim2Point { curve: index, ..p }),
-                    );
-                    set.curves.push(curve);
-                }
-                Err(e) => set.status.push(format!(
-                    "{kind:?} seed at {xn} = {xs}, {yn} = {ys}: could not start: {e}"
-                )),
-            }
-            set.stats.propagations += run.propagations;
+        let covered = set.curves.iter().any(|c| {
+            c.kind == kind
+                && c.period == sd.period
+                && c.margin == sd.margin
+                && c.crossings
+                    .iter()
+                    .any(|l| l.y == ys && (l.x - xs).abs() <= 1e-7 * (1.0 + xs.abs()))
+        });
+        if covered {
+            set.stats.duplicates += 1;
+            continue;
         }
-        branches.push((ys, core));
+        let mut u0 = DVector::zeros(n + 2);
+        u0.rows_mut(0, n).copy_from(&sd.state);
+        u0[n] = xs;
+        u0[n + 1] = ys;
+        let run: CurveRun<Regime> = trace_curve(
+            plane.with_period(sd.period),
+            kind,
+            sd.margin,
+            &u0,
+            rect,
+            &levels,
+            &trace,
+        );
+        match run.outcome {
+            Ok(Traced {
+                curve,
+                codim2,
+                rejected,
+            }) => {
+                set.stats.points += curve.points.len();
+                set.stats.rejected += rejected;
+                let index = set.curves.len();
+                set.codim2.extend(
+                    codim2
+                        .into_iter()
+                        .map(|p| Codim2Point { curve: index, ..p }),
+                );
+                set.curves.push(curve);
+                origin.push(sd.branch);
+            }
+            Err(e) => set.status.push(format!(
+                "{kind:?}{named} seed at {xn} = {xs}, {yn} = {ys}: could not start: {e}"
+            )),
+        }
+        set.stats.propagations += run.propagations;
     }
-    count("curve seeds (traced, or on a traced curve)", handled, total);
+    count("curve seeds (traced, or on a traced curve)", total, total);
     if opts.sides {
-        for c in 0..set.curves.len() {
+        for (c, &b) in origin.iter().enumerate() {
             let [xs, ys] = set.curves[c].seed;
-            let Some((_, br)) = branches.iter().find(|(v, _)| *v == ys) else {
-                continue;
-            };
+            let br = &branches[b];
             // stay closer to the seed than to any other special point of its branch
             let nearest = br
                 .specials
                 .iter()
-                .map(|sp| (sp.point.param - xs).abs())
+                .map(|v| (v - xs).abs())
                 .filter(|d| *d > 1e-9 * (1.0 + xs.abs()))
                 .fold(f64::INFINITY, f64::min);
             let dx = (opts.side_offset * (x.2 - x.1)).min(0.45 * nearest);
@@ -491,12 +553,127 @@ fn seed_branch(
     core_branch(&p, &plane.names()[0], x0, x1, opts)
 }
 
-/// The period-1 orbits at `at` on the x branch `br` computed at `at[1]` (corrected at
-/// `at[0]` from the branch points that bracket it).
+/// A one-parameter branch in x at a seed level whose special points seed curves: a seed
+/// branch, or a branch of its period-doubling cascade.
+struct SeedBranch {
+    period: usize,
+    /// `(x, section state)` of its points.
+    points: Vec<(f64, DVector<f64>)>,
+    /// `x` of its special points.
+    specials: Vec<f64>,
+    stop: Stop,
+}
+
+/// A special point of a [`SeedBranch`] from which a curve is traced.
+struct Seed {
+    kind: CurveKind,
+    period: usize,
+    margin: Option<usize>,
+    x: f64,
+    y: f64,
+    state: DVector<f64>,
+    /// Its branch in the list of seed branches.
+    branch: usize,
+}
+
+/// The period-doubling cascade below the seed branch `first` at `y = ys` down to
+/// `opts.max_period`: each doubled branch joins `branches`, and each of its special
+/// points joins `seeds`, except those at a doubling of its parent branch (a vertical
+/// birth: while the orbit stays in one region the system is linear, the doubled orbits
+/// at the doubling form a segment at one x, and its fold and grazing lie at that x; their
+/// curves are the doubling's). A grazing seed's margin is the one nearest to zero there.
+fn doubled_seeds(
+    plane: &Plane,
+    (ys, x0, x1): (f64, f64, f64),
+    first: Branch,
+    opts: &CurveOptions,
+    branches: &mut Vec<SeedBranch>,
+    seeds: &mut Vec<Seed>,
+    set: &mut CurveSet,
+) -> Result<(), AnalysisError> {
+    let [xn, yn] = plane.names();
+    let depth = opts.max_period.trailing_zeros() as usize + 1;
+    let params = plane.params_at(x0, ys)?;
+    let (cascade, doublings) = cascade_branches(&params, xn, (x0, x1), depth, first, &opts.branch);
+    for d in &doublings {
+        if let Some(why) = d.skipped.as_ref().filter(|_| d.period < opts.max_period) {
+            set.status.push(format!(
+                "period doubling (period {}) at {xn} = {}, {yn} = {ys}: no doubled branch: {why}",
+                d.period, d.value
+            ));
+        }
+    }
+    let n = plane.dim();
+    for cb in cascade.iter().filter(|cb| cb.level > 0) {
+        let br = &cb.branch;
+        set.stats.doubled_branches += 1;
+        let parent = &cascade[cb.parent.unwrap_or(0)].branch;
+        let births: Vec<f64> = parent
+            .special_points
+            .iter()
+            .filter(|sp| sp.kind == SpecialKind::PeriodDoubling)
+            .map(|sp| sp.data.value)
+            .collect();
+        let index = branches.len();
+        let k = br.period;
+        for sp in &br.special_points {
+            let kind = CurveKind::from(sp.kind);
+            if !opts.kinds.contains(&kind) {
+                continue;
+            }
+            let xs = sp.data.value;
+            if births
+                .iter()
+                .any(|v| (v - xs).abs() <= 1e-6 * (1.0 + v.abs()))
+            {
+                set.stats.births += 1;
+                continue;
+            }
+            let state = DVector::from_vec(sp.data.state.clone());
+            let margin = if kind == CurveKind::Grazing {
+                let mut u = DVector::zeros(n + 2);
+                u.rows_mut(0, n).copy_from(&state);
+                u[n] = xs;
+                u[n + 1] = ys;
+                let m = plane.with_period(k).margins(&u)?;
+                m.iter()
+                    .enumerate()
+                    .min_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))
+                    .filter(|(_, v)| v.abs() <= 1e-6 * (1.0 + state.amax()))
+                    .map(|(i, _)| i)
+            } else {
+                None
+            };
+            seeds.push(Seed {
+                kind,
+                period: k,
+                margin,
+                x: xs,
+                y: ys,
+                state,
+                branch: index,
+            });
+        }
+        branches.push(SeedBranch {
+            period: k,
+            points: br
+                .points
+                .iter()
+                .map(|p| (p.value, DVector::from_vec(p.state.clone())))
+                .collect(),
+            specials: br.special_points.iter().map(|sp| sp.data.value).collect(),
+            stop: br.status.clone(),
+        });
+    }
+    Ok(())
+}
+
+/// The orbits of `br`'s period at `at` on the x branch `br` computed at `at[1]`
+/// (corrected at `at[0]` from the branch points that bracket it).
 fn regime_at(
     plane: &Plane,
     at: [f64; 2],
-    br: &CoreBranch<GearSummary>,
+    br: &SeedBranch,
     opts: &BranchOptions,
 ) -> Result<Regime, AnalysisError> {
     let [x, y] = at;
@@ -504,6 +681,7 @@ fn regime_at(
     let mut prob = GearProblem::new(&p, &plane.names()[0], opts.flow.clone())?;
     prob.adapt()?;
     let n = plane.dim();
+    let k = br.period;
     let normal = fixed_normal(n);
     let (mut stable, mut unstable) = (Vec::new(), Vec::new());
     let newton = NewtonOptions {
@@ -511,18 +689,18 @@ fn regime_at(
         ..opts.cont.newton.clone()
     };
     for w in br.points.windows(2) {
-        let (pa, pb) = (w[0].param - x, w[1].param - x);
+        let (pa, pb) = (w[0].0 - x, w[1].0 - x);
         if !(pa * pb < 0.0 || pb == 0.0) {
             continue;
         }
         let theta = if pb == pa { 1.0 } else { -pa / (pb - pa) };
         let mut up = DVector::zeros(n + 1);
-        let xs = &w[0].x + (&w[1].x - &w[0].x) * theta;
+        let xs = &w[0].1 + (&w[1].1 - &w[0].1) * theta;
         up.rows_mut(0, n).copy_from(&xs);
         up[n] = x;
-        let sol = correct(&mut prob, &up, &normal, 1, &newton)?;
+        let sol = correct(&mut prob, &up, &normal, k, &newton)?;
         let mu = multipliers(&sol.monodromy, x)?;
-        let contact = prob.orbit_info(&sol.x, 1)?.summary.contact;
+        let contact = prob.orbit_info(&sol.x, k)?.summary.contact;
         if mu.is_stable() {
             stable.push(contact);
         } else {
@@ -539,6 +717,7 @@ fn regime_at(
     };
     Ok(Regime {
         at,
+        period: k,
         stable,
         unstable,
         branch_status,

@@ -20,6 +20,7 @@ pub struct Plane {
     flow: FlowOptions,
     cells: Option<usize>,
     n: usize,
+    period: usize,
 }
 
 impl Plane {
@@ -40,7 +41,16 @@ impl Plane {
             flow: flow.clone(),
             cells: None,
             n: sys.n_phys(),
+            period: 1,
         })
+    }
+
+    /// The same plane seen through the `k`-period map: the curves of period-`k` orbits.
+    pub fn with_period(&self, k: usize) -> Self {
+        Self {
+            period: k.max(1),
+            ..self.clone()
+        }
     }
 
     /// The dimension of the physical state.
@@ -106,7 +116,7 @@ impl PlaneProblem for Plane {
         Ok(())
     }
 
-    /// `phi_T(x)` and (optionally) the monodromy of every state of `xs` at `(a, b)`,
+    /// `phi_kT(x)` (k the plane's period) and (optionally) the monodromy of every state of `xs` at `(a, b)`,
     /// with one engine.
     fn propagate_states(
         &self,
@@ -123,7 +133,7 @@ impl PlaneProblem for Plane {
                 let adv = engine
                     .advance(
                         &mut st,
-                        1,
+                        self.period,
                         Record {
                             segments: false,
                             monodromy,
@@ -142,6 +152,12 @@ impl PlaneProblem for Plane {
         let n = self.n;
         let p = self.params_at(u[n], u[n + 1])?;
         let mut prob = GearProblem::new(&p, &self.names[0], self.flow_opts())?;
-        Ok(prob.orbit_info(&u.rows(0, n).into_owned(), 1)?.margins)
+        Ok(prob
+            .orbit_info(&u.rows(0, n).into_owned(), self.period)?
+            .margins)
+    }
+
+    fn period(&self) -> usize {
+        self.period
     }
 }

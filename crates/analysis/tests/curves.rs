@@ -39,11 +39,11 @@ fn one_param(params: &Params, eps: f64, a: f64, b: f64, kind: SpecialKind) -> Ve
     common::kinds(&br, kind)
 }
 
-/// x of every crossing of `level` by curves of `kind`.
+/// x of every crossing of `level` by curves of `kind` of the period-1 orbits.
 fn crossings(set: &CurveSet, kind: CurveKind, level: f64) -> Vec<f64> {
     set.curves
         .iter()
-        .filter(|c| c.kind == kind)
+        .filter(|c| c.kind == kind && c.period == 1)
         .flat_map(|c| c.crossings.iter().filter(|l| l.y == level).map(|l| l.x))
         .collect()
 }

@@ -328,6 +328,12 @@ pub struct ChartArgs {
     /// and the largest clearance half gap; 0 = the sweeps only.
     #[arg(long, value_name = "N", default_value_t = geardyn_analysis::regime::DEFAULT_STARTS)]
     pub starts: usize,
+    /// Longest period of the orbits whose curves are traced: 1, 2, 4, 8 or 16. Above 1,
+    /// the period-doubling cascade of each seed branch is switched down to this period
+    /// and the folds, doublings, Neimark-Sacker points and grazings on the doubled
+    /// branches are traced as curves of period-k orbits.
+    #[arg(long, value_name = "K", default_value_t = 4)]
+    pub max_period: usize,
     /// Also write a PNG beside the picture (the --svg path with `.png`); an --svg path
     /// ending in `.png` writes the PNG alone.
     #[arg(long)]

@@ -21,8 +21,8 @@ pub(crate) const CHART_SCHEMA: &str = "geardyn.chart";
 
 /// Version of the chart output and its shards (2: `options.curve_options.branch`
 /// without `flow` and `steady`, which are `solver`; 3: `options.starts` and each cell's
-/// `attractors`).
-pub(crate) const CHART_VERSION: u32 = 3;
+/// `attractors`; 4: curves of period-k orbits, each curve's and side regime's `period`).
+pub(crate) const CHART_VERSION: u32 = 4;
 
 /// Settings of the chart beyond the solver's.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -175,6 +175,7 @@ pub(crate) fn run(a: &ChartArgs) -> CliResult<()> {
         let mut c = CurveOptions::default();
         c.branch.flow = solver.flow.clone();
         c.branch.steady = solver.steady.clone();
+        c.max_period = a.max_period;
         c
     });
     if let Some(c) = &curve_opts {

@@ -318,7 +318,7 @@ pub(super) fn floquet_map(doc: &Value) -> Result<String, DocError> {
 /// the regime, both sweeps' measures and `attractors`, the number found), `attractor`
 /// (one row per attractor of a cell, after the cell's row: `attractor` = its index in
 /// the cell's `attractors`, its measures, `reached_from` joined by `;`), `curve` (one row per curve point: `curve` =
-/// its index in `curves.curves`, `kind`, `point`, the two parameters) and `codim2` (the
+/// its index in `curves.curves`, `kind`, `period`, `point`, the two parameters) and `codim2` (the
 /// codimension-two points: `kind`, `curve`, the two parameters).
 pub(super) fn chart(doc: &Value) -> Result<String, DocError> {
     let name = |axis: &'static str| -> Result<String, DocError> {
@@ -361,12 +361,14 @@ pub(super) fn chart(doc: &Value) -> Result<String, DocError> {
     if let Some(set) = doc.get("curves").filter(|c| !c.is_null()) {
         for (id, curve) in items(set, "curves")?.iter().enumerate() {
             let kind = field(curve, "kind")?;
+            let period = field(curve, "period")?;
             for (k, p) in items(curve, "points")?.iter().enumerate() {
                 let pair = p.as_array().ok_or(DocError("curves.curves[].points"))?;
                 rows.push(vec![
                     ("record".into(), "curve".into()),
                     ("curve".into(), id.to_string()),
                     cell("kind", kind),
+                    cell("period", period),
                     ("point".into(), k.to_string()),
                     cell(&xn, pair.first().unwrap_or(&Value::Null)),
                     cell(&yn, pair.get(1).unwrap_or(&Value::Null)),

@@ -548,7 +548,7 @@ pub(super) fn chart(doc: &Value) -> Result<String, DocError> {
         return Ok(s);
     };
     let (xn, yn) = (text(&x["name"]), text(&y["name"]));
-    let mut t = Table::new(&["curve", "kind", "points", "from", "to", "ends"]);
+    let mut t = Table::new(&["curve", "kind", "period", "points", "from", "to", "ends"]);
     let at = |p: Option<&Value>| match p {
         Some(p) => format!("({}, {})", num(&p[0], 6), num(&p[1], 6)),
         None => "-".into(),
@@ -559,6 +559,7 @@ pub(super) fn chart(doc: &Value) -> Result<String, DocError> {
         t.push(vec![
             id.to_string(),
             text(&c["kind"]),
+            text(&c["period"]),
             pts.len().to_string(),
             at(pts.first()),
             at(pts.last()),

@@ -60,8 +60,9 @@ fn rank(c: Contact) -> u8 {
     }
 }
 
-/// The curves of the document: (kind, polyline) and (kind, x, y) of the codim-2 points.
-type Polylines = Vec<(String, Vec<(f64, f64)>)>;
+/// The curves of the document: ((kind, period), polyline) and (kind, x, y) of the
+/// codim-2 points.
+type Polylines = Vec<((String, u64), Vec<(f64, f64)>)>;
 type Marks = Vec<(String, f64, f64)>;
 
 fn curves_of(doc: &ChartDoc) -> (Polylines, Marks) {
@@ -82,7 +83,7 @@ fn curves_of(doc: &ChartDoc) -> (Polylines, Marks) {
                                 .collect()
                         })
                         .unwrap_or_default();
-                    (s(&cv["kind"]), pts)
+                    ((s(&cv["kind"]), cv["period"].as_u64().unwrap_or(1)), pts)
                 })
                 .collect()
         })
@@ -176,18 +177,24 @@ fn draw_chart<DB: DrawingBackend>(doc: &ChartDoc, root: &DrawingArea<DB, Shift>)
                 }
             }
         }
-        let mut kinds: Vec<String> = Vec::new();
-        for (kind, pts) in &lines {
+        let mut kinds: Vec<(String, u64)> = Vec::new();
+        for (key, pts) in &lines {
+            let (kind, period) = (&key.0, key.1);
             let (c, dashed) = curve_colour(kind);
-            if !kinds.contains(kind) {
-                kinds.push(kind.clone());
+            if !kinds.contains(key) {
+                kinds.push(key.clone());
             }
             let pts: Vec<(f64, f64)> = pts
                 .iter()
                 .copied()
                 .filter(|(a, b)| a.is_finite() && b.is_finite())
                 .collect();
-            if dashed {
+            // curves of period-k orbits: thin, in short dashes
+            if period > 1 {
+                chart
+                    .draw_series(DashedLineSeries::new(pts, 3, 3, c.stroke_width(1)))
+                    .map_err(|e| draw(&e))?;
+            } else if dashed {
                 chart
                     .draw_series(DashedLineSeries::new(pts, 6, 4, c.stroke_width(2)))
                     .map_err(|e| draw(&e))?;
@@ -258,17 +265,24 @@ fn draw_chart<DB: DrawingBackend>(doc: &ChartDoc, root: &DrawingArea<DB, Shift>)
                 "not periodic".into(),
             )?;
         }
-        for kind in &kinds {
+        kinds.sort_by_key(|(_, period)| *period);
+        for (kind, period) in &kinds {
             let (c, _) = curve_colour(kind);
+            let width = if *period > 1 { 1 } else { 2 };
+            let name = kind.replace('_', " ");
             legend.entry(
                 &|side, yy| {
                     side.draw(&PathElement::new(
                         vec![(8, yy), (32, yy)],
-                        c.stroke_width(2),
+                        c.stroke_width(width),
                     ))
                     .map_err(|e| draw(&e))
                 },
-                format!("{} curve", kind.replace('_', " ")),
+                if *period > 1 {
+                    format!("{name} curve, period {period}")
+                } else {
+                    format!("{name} curve")
+                },
             )?;
         }
         if !marks.is_empty() {
