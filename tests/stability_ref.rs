@@ -189,3 +189,82 @@ fn neimark_sacker_of_rotor_against_brute_force() {
         );
     }
 }
+
+/// Fig. 11's Neimark–Sacker curve in (W, eps), traced by the chart's tracer from its
+/// seed at eps = 0.2: its crossing of eps = 0.2 is a Neimark–Sacker point of the
+/// one-parameter branch there, and at points along it (away from the seed, at other
+/// eps) the reference's own orbit has its dominant multipliers a complex pair on the
+/// unit circle.
+#[test]
+fn neimark_sacker_curve_of_rotor_against_brute_force() {
+    use geardyn_analysis::{trace_curves, CurveOptions};
+    use geardyn_cont::curves::CurveKind;
+    let p = case_params("paper/fig11.json", &[]);
+    let opts = CurveOptions {
+        kinds: vec![CurveKind::NeimarkSacker],
+        seed_values: vec![0.2],
+        max_period: 1,
+        sides: false,
+        ..CurveOptions::default()
+    };
+    let set = trace_curves(
+        &p.clone().into(),
+        ("omega", 0.5, 0.58),
+        ("eps", 0.15, 0.25),
+        &opts,
+    )
+    .unwrap();
+    let curve = set
+        .curves
+        .iter()
+        .find(|c| c.kind == CurveKind::NeimarkSacker)
+        .unwrap_or_else(|| panic!("no Neimark–Sacker curve: {:?}", set.status));
+    let at = |eps: f64| case_params("paper/fig11.json", &[("eps", eps)]);
+    let br = branch(
+        &at(0.2).into(),
+        "omega",
+        0.50,
+        0.58,
+        &BranchOptions::default(),
+    )
+    .unwrap();
+    let ns: Vec<f64> = br
+        .special_points
+        .iter()
+        .filter(|s| s.kind == SpecialKind::NeimarkSacker)
+        .map(|s| s.data.value)
+        .collect();
+    let cross: Vec<f64> = curve
+        .crossings
+        .iter()
+        .filter(|l| l.y == 0.2)
+        .map(|l| l.x)
+        .collect();
+    assert!(!cross.is_empty(), "the curve does not cross its seed level");
+    for x in &cross {
+        assert!(
+            ns.iter().any(|w| (w - x).abs() < 1e-8),
+            "crossing W = {x}, the branch's Neimark–Sacker points {ns:?}"
+        );
+    }
+    let span = curve.points.iter().map(|q| q[1]).fold(f64::NAN, f64::max)
+        - curve.points.iter().map(|q| q[1]).fold(f64::NAN, f64::min);
+    assert!(span > 0.05, "the curve spans eps by {span}");
+    let mut checked = 0;
+    for (xy, state) in curve.points.iter().zip(&curve.states).step_by(8) {
+        let mut q = at(xy[1]);
+        q.mesh.omega = xy[0];
+        let (_, mono) = Model::of(&q).fixed_point(state, 1, STEPS);
+        let mu = eigenvalues(&mono);
+        assert!(
+            mu[0].im.abs() > 1e-3 && (mu[0].norm() - 1.0).abs() < 1e-5,
+            "({}, {}): dominant multiplier {} (|mu| = {})",
+            xy[0],
+            xy[1],
+            mu[0],
+            mu[0].norm()
+        );
+        checked += 1;
+    }
+    assert!(checked >= 4, "{checked} points checked");
+}
