@@ -227,6 +227,75 @@ fn chart_cells_list_the_attractors_the_kicks_reach_and_the_reference_confirms_th
     );
 }
 
+/// The same cells with a 3 x 3 grid of basin starts instead of the kicks: the grid spans
+/// the window `basins` picks around the sweeps' attractor (one period-1 orbit here: its
+/// section `(p, p')` plus or minus half its size), and the period-2 subharmonic is found
+/// from it. Every attractor reached from a basin start is confirmed by the brute-force
+/// reference: the start rebuilt from the reference's own period-1 orbit by the documented
+/// rule, then the reference's march and its Newton on its k-period map reach a stable
+/// orbit of the same period with the cell's `p_max` and `p_min` to 1e-6.
+#[test]
+fn chart_cells_list_the_attractors_a_grid_of_basin_starts_reaches() {
+    let base = case_params("paper/fig04.json", &[("eps", 0.0)]);
+    let (x, y) = (axis("omega", 1.4, 1.7, 4), axis("eps", 0.0, 0.1, 2));
+    let opts = RegimeOptions {
+        starts: 0,
+        basin_starts: 3,
+        ..RegimeOptions::default()
+    };
+    let row = regime_row(&base.clone().into(), &x, &y, 0, &opts).expect("row");
+    let mut subharmonics = 0;
+    for c in &row.cells {
+        let w = c.x;
+        let m = crate::brute_ref::Model::of(&case_params(
+            "paper/fig04.json",
+            &[("eps", 0.0), ("omega", w)],
+        ));
+        let (b, fm) = (base.mesh.b, base.mesh.fm);
+        // the sweeps' attractor, the reference's: the period-1 orbit from rest
+        let (orbit, _) = m.fixed_point(&m.run(&[b + fm, 0.0], 400, 400).end, 1, 800);
+        let side = |v: f64| {
+            let margin = (0.5 * v.abs()).max(1e-3);
+            [v - margin, v, v + margin]
+        };
+        let (ps, vs) = (side(orbit[0]), side(orbit[1]));
+        for a in &c.attractors {
+            let Periodicity::Periodic { period: k } = a.attractor.periodicity else {
+                panic!("W = {w}: not periodic {a:?}");
+            };
+            let Some(start) = a.reached_from.iter().find(|s| s.starts_with("basin ")) else {
+                continue;
+            };
+            let (i, j) = start["basin ".len()..].split_once(',').expect("basin i,j");
+            let (i, j): (usize, usize) = (i.parse().unwrap(), j.parse().unwrap());
+            let marched = m.run(&[ps[i], vs[j]], 400, 400).end;
+            let (xr, mono) = m.fixed_point(&marched, k, 800);
+            let run = m.run(&xr, k, 800);
+            let radius = crate::brute_ref::eigenvalues(&mono)
+                .iter()
+                .map(|z| z.norm())
+                .fold(0.0, f64::max);
+            assert!(radius < 1.0, "W = {w}, {start}: unstable in the reference");
+            for (got, want) in [
+                (a.attractor.p_max, run.max[0]),
+                (a.attractor.p_min, run.min[0]),
+            ] {
+                assert!(
+                    (got - want).abs() < 1e-6,
+                    "W = {w}, {start}, period {k}: cell {got}, reference {want}"
+                );
+            }
+            if k == 2 {
+                subharmonics += 1;
+            }
+        }
+    }
+    assert!(
+        subharmonics >= 3,
+        "{subharmonics} cells with the period-2 subharmonic"
+    );
+}
+
 fn geardyn(args: &[&str], threads: Option<&str>) -> Output {
     let mut cmd = Command::new(env!("CARGO_BIN_EXE_geardyn"));
     cmd.args(args);

@@ -320,6 +320,7 @@ bad_args! {
     chart_shard_beyond: "chart" ["--x", "omega:0.2:2", "--y", "eps:0:0.5", "--shard", "4/3"] => ["--shard \"4/3\"", "K must be between 1 and N"];
     chart_shard_syntax: "chart" ["--x", "omega:0.2:2", "--y", "eps:0:0.5", "--shard", "2"] => ["--shard \"2\"", "expected K/N"];
     chart_shard_zero_n: "chart" ["--x", "omega:0.2:2", "--y", "eps:0:0.5", "--shard", "0/0"] => ["--shard \"0/0\"", "N must be between 1 and 100000"];
+    chart_basin_starts_too_many: "chart" ["--x", "omega:0.2:2", "--y", "eps:0:0.5", "--basin-starts", "9"] => ["--basin-starts 9", "at most a 8 x 8 grid"];
     chart_max_period_not_a_cascade_period: "chart" ["--x", "omega:0.2:2", "--y", "eps:0:0.5", "--max-period", "3"] => ["`max_period`: 3", "must be 1, 2, 4, 8 or 16"];
     chart_svg_with_shard: "chart" ["--x", "omega:0.2:2", "--y", "eps:0:0.5", "--shard", "1/2", "--svg", "x.svg"] => ["--svg with --shard", "geardyn merge --svg"];
     sweep_bad_shard: "sweep" ["--shard", "3/2"] => ["--shard \"3/2\"", "K must be between 1 and N"];

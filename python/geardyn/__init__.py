@@ -399,7 +399,7 @@ def _chart_frames(doc):
 
 
 def chart(case, x=("omega", 0.2, 2.0), y=("eps", 0.0, 0.5), grid=_GRID_N, curves=True,
-          seeds=None, levels=None, starts=3, max_period=4, **sets):
+          seeds=None, levels=None, starts=3, basin_starts=0, max_period=4, **sets):
     """Regime chart in two parameters: the CLI's ``geardyn chart``. The response regime
     of every cell of an ``nx`` x ``ny`` grid (each row swept up and down in x), and with
     ``curves`` the curves of special points of the periodic orbits (fold = jump,
@@ -414,7 +414,10 @@ def chart(case, x=("omega", 0.2, 2.0), y=("eps", 0.0, 0.5), grid=_GRID_N, curves
     where each curve's crossing is located exactly (every seed level and the y range's
     ends are located too); ``starts``: the starting states marched at every cell beyond
     the up and down sweeps (the CLI's ``--starts``: rest, then kicks of the mesh
-    velocity; 0 = the sweeps only). Needs pandas. Returns a dict of pandas DataFrames:
+    velocity; 0 = the sweeps only); ``basin_starts``: the side n of an n x n grid of
+    starting states marched at every cell too (the CLI's ``--basin-starts``: the mesh
+    displacement and velocity over the window :func:`basins` picks around the sweeps'
+    attractors there; 0 = none). Needs pandas. Returns a dict of pandas DataFrames:
     ``cells`` (one row per cell: ``i``, ``j``, the two parameters by name,
     ``contact``, ``multi_valued`` (more than one attractor found), ``periodicity``,
     ``period``, the ``up_*`` / ``down_*`` attractors' ``p_a``, ``p_m``, ``p_max``,
@@ -439,13 +442,15 @@ def chart(case, x=("omega", 0.2, 2.0), y=("eps", 0.0, 0.5), grid=_GRID_N, curves
     xa, ya = _axis("x", x, grid[0]), _axis("y", y, grid[1])
     if isinstance(starts, bool) or not isinstance(starts, int) or starts < 0:
         raise ValueError(f"starts {starts!r}: expected a whole number >= 0")
+    if isinstance(basin_starts, bool) or not isinstance(basin_starts, int) or basin_starts < 0:
+        raise ValueError(f"basin_starts {basin_starts!r}: expected a whole number >= 0")
     if isinstance(max_period, bool) or not isinstance(max_period, int) or max_period < 1:
         raise ValueError(f"max_period {max_period!r}: expected 1, 2, 4, 8 or 16")
     opts = _opts(sets)
     num = lambda key, v: [float(t) for t in (v or [])]
     doc = json.loads(_native.chart(_case_arg(case), _sets(sets), opts, xa, ya, bool(curves),
                                    num("seeds", seeds), num("levels", levels), int(starts),
-                                   int(max_period)))
+                                   int(basin_starts), int(max_period)))
     if doc["status"] == "failed":
         _fail(doc, f"chart: {doc['failure']['reason']}")
     out = _chart_frames(doc)

@@ -155,9 +155,11 @@ fn chart(
     seeds: Vec<f64>,
     levels: Vec<f64>,
     starts: usize,
+    basin_starts: usize,
     max_period: usize,
 ) -> PyResult<String> {
     detached(py, || {
+        let starts = (starts, basin_starts);
         maps::chart(
             &case, &sets, opts, &x, &y, curves, seeds, levels, starts, max_period,
         )

@@ -7,7 +7,7 @@ use crate::runs::{head, merge, solver, steady_case};
 use crate::{Opts, Sets};
 use geardyn_analysis::floquet_map::{check_axes, floquet_map as run_map};
 use geardyn_analysis::regime::{
-    check_grid_points, regime_rows, RegimeOptions, MAX_GRID_POINTS, MAX_STARTS,
+    check_grid_points, regime_rows, RegimeOptions, MAX_BASIN_STARTS, MAX_GRID_POINTS, MAX_STARTS,
 };
 use geardyn_analysis::{trace_curves, CurveOptions};
 use geardyn_model::Model;
@@ -81,7 +81,8 @@ pub fn floquet_map(
 
 /// The regime chart: the regime grid by sweeps and (with `curves`) the curves of
 /// special points; `seeds` and `levels` as in [`CurveOptions`] (empty: the defaults);
-/// `starts` as [`RegimeOptions::starts`]; `max_period` as [`CurveOptions::max_period`].
+/// `starts` as [`RegimeOptions::starts`] and [`RegimeOptions::basin_starts`];
+/// `max_period` as [`CurveOptions::max_period`].
 #[allow(clippy::too_many_arguments)]
 pub fn chart(
     case: &str,
@@ -92,7 +93,7 @@ pub fn chart(
     curves: bool,
     seeds: Vec<f64>,
     levels: Vec<f64>,
-    starts: usize,
+    (starts, basin_starts): (usize, usize),
     max_period: usize,
 ) -> Result<String, Failure> {
     let case = steady_case(case, sets)?;
@@ -107,10 +108,16 @@ pub fn chart(
             "starts {starts}: at most {MAX_STARTS} starting states per cell"
         )));
     }
+    if basin_starts > MAX_BASIN_STARTS {
+        return Err(input(format!(
+            "basin_starts {basin_starts}: at most a {MAX_BASIN_STARTS} x {MAX_BASIN_STARTS} grid per cell"
+        )));
+    }
     let ropts = RegimeOptions {
         flow: solver.flow.clone(),
         steady: solver.steady.clone(),
         starts,
+        basin_starts,
         ..RegimeOptions::default()
     };
     let copts = curves.then(|| {
@@ -167,7 +174,7 @@ pub fn chart(
     let mut doc = head("geardyn.chart", &case, &solver)?;
     doc.insert(
         "options".into(),
-        json!({"same_tol": ropts.same_tol, "starts": ropts.starts, "curves": copts.is_some(), "curve_options": copts}),
+        json!({"same_tol": ropts.same_tol, "starts": ropts.starts, "basin_starts": ropts.basin_starts, "curves": copts.is_some(), "curve_options": copts}),
     );
     let rest = json!({
         "x": xa,

@@ -304,6 +304,22 @@ def test_chart_period_two_fold_curve_meets_the_cascade_fold_at_its_seed_level():
     assert "max_period" in str(e.value)
 
 
+def test_chart_basin_starts_find_the_subharmonic_the_sweeps_miss():
+    # at eps = 0, W 1.4 .. 1.7 both sweeps stay on the period-1 orbit; a 3 x 3 grid of
+    # basin starts per cell also reaches the period-2 subharmonic, listed with the
+    # starts that reached it
+    ch = geardyn.chart("fig04", x=("omega", 1.4, 1.7), y=("eps", 0.0, 0.1), grid=(4, 2),
+                       curves=False, starts=0, basin_starts=3)
+    a = ch["attractors"]
+    sub = a[(a["period"] == 2) & (a["eps"] == 0.0)]
+    assert len(sub) >= 3
+    assert sub["reached_from"].str.startswith("basin ").all()
+    assert ch["document"]["options"]["basin_starts"] == 3
+    with pytest.raises(ValueError) as e:
+        geardyn.chart("fig04", grid=(2, 2), curves=False, basin_starts=9)
+    assert "basin_starts 9" in str(e.value)
+
+
 def test_chart_cells_equal_the_cli_and_are_multi_valued_between_the_jumps(cli, tmp_path):
     out = tmp_path / "chart.json"
     subprocess.run(

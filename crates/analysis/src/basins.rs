@@ -506,20 +506,31 @@ pub fn orbits_at(
 }
 
 /// A window `(from, to)` for each of the state coordinates `ix`, `iy` around the stable
-/// orbits of `orbits`: for each coordinate, the range of their section values widened
-/// to 1.5 times its spread, plus a margin on each side of `max(spread, scale, 1e-3)`
-/// with `scale` = 0.5 `|value|` at the largest (a single orbit gets a window of its
-/// own size around it). `None` when no orbit is stable.
+/// orbits of `orbits` ([`window_of_states`] of their section states). `None` when no
+/// orbit is stable.
 pub fn window(orbits: &[OrbitAt], ix: usize, iy: usize) -> Option<[(f64, f64); 2]> {
-    let stable: Vec<&OrbitAt> = orbits.iter().filter(|o| o.stable).collect();
-    if stable.is_empty() {
+    let stable: Vec<&[f64]> = orbits
+        .iter()
+        .filter(|o| o.stable)
+        .map(|o| o.state.as_slice())
+        .collect();
+    window_of_states(&stable, ix, iy)
+}
+
+/// A window `(from, to)` for each of the state coordinates `ix`, `iy` around the
+/// states: for each coordinate, the range of their values widened to 1.5 times its
+/// spread, plus a margin on each side of `max(spread, scale, 1e-3)` with `scale` = 0.5
+/// `|value|` at the largest (a single state gets a window of its own size around it).
+/// `None` for no state.
+pub fn window_of_states(states: &[&[f64]], ix: usize, iy: usize) -> Option<[(f64, f64); 2]> {
+    if states.is_empty() {
         return None;
     }
     let range = |c: usize| {
-        let (lo, hi) = stable
+        let (lo, hi) = states
             .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |r, o| {
-                (r.0.min(o.state[c]), r.1.max(o.state[c]))
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |r, x| {
+                (r.0.min(x[c]), r.1.max(x[c]))
             });
         let spread = hi - lo;
         let scale = 0.5 * lo.abs().max(hi.abs());

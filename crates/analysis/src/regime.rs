@@ -23,6 +23,7 @@
 //! Rows run in parallel (rayon); a row depends only on its own inputs, so the result does
 //! not depend on the thread count.
 
+use crate::basins::{initial_state, window_of_states};
 use crate::response::{engine_near, settled_on, Contact, Response};
 use crate::sweep::{sweep, SweepFailure, SweepSpec};
 use crate::AnalysisError;
@@ -55,6 +56,12 @@ pub struct RegimeOptions {
     /// each way).
     #[serde(default)]
     pub starts: usize,
+    /// Side `n` of an `n x n` grid of starting states marched at every cell beyond the
+    /// starts: the mesh displacement and velocity over the window that `basins` picks
+    /// around the sweeps' attractors at the cell ([`window_of_states`]), the other
+    /// coordinates static ([`basin_start_name`]; 0 = none, the default).
+    #[serde(default)]
+    pub basin_starts: usize,
 }
 
 /// The starts of a cell by default: the static state and the mesh velocity kicked each
@@ -64,6 +71,15 @@ pub const DEFAULT_STARTS: usize = 3;
 /// Most starts per cell.
 pub const MAX_STARTS: usize = 64;
 
+/// Largest side of a cell's grid of basin starts ([`RegimeOptions::basin_starts`]).
+pub const MAX_BASIN_STARTS: usize = 8;
+
+/// The name of the basin start at `(i, j)` of a cell's grid: `basin i,j` (`i` along the
+/// mesh displacement).
+pub fn basin_start_name(i: usize, j: usize) -> String {
+    format!("basin {i},{j}")
+}
+
 impl Default for RegimeOptions {
     fn default() -> Self {
         Self {
@@ -71,6 +87,7 @@ impl Default for RegimeOptions {
             steady: SteadyOptions::default(),
             same_tol: 1e-6,
             starts: DEFAULT_STARTS,
+            basin_starts: 0,
         }
     }
 }
@@ -352,50 +369,80 @@ pub fn regime_row(
     let mut cells = Vec::with_capacity(xs.len());
     let mut hint = None;
     for (&xv, (u, d)) in xs.iter().zip(up.iter().zip(&down)) {
-        let amplitude = u.p_a.max(d.p_a);
-        let started =
-            starts_at(&base, (&x.name, xv), amplitude, opts, &mut hint).map_err(|(k, error)| {
-                RowFailure {
-                    j,
-                    y: yv,
-                    direction: start_name(k),
-                    x: xv,
-                    error,
-                }
-            })?;
+        let started = starts_at(&base, (&x.name, xv), [u, d], opts, &mut hint).map_err(
+            |(direction, error)| RowFailure {
+                j,
+                y: yv,
+                direction,
+                x: xv,
+                error,
+            },
+        )?;
         let mut reached = vec![("up".to_string(), u), ("down".to_string(), d)];
-        reached.extend(started.iter().map(|(k, r)| (start_name(*k), r)));
+        reached.extend(started.iter().map(|(k, r)| (k.clone(), r)));
         cells.push(classify(xv, &reached, opts));
     }
     Ok(Row { j, y: yv, cells })
 }
 
-/// The steady states reached from the starts `0..opts.starts` at `name = value`, on one
-/// engine whose cell-count search starts from `hint` (the last cell's count, which it
-/// then holds); a failure names its start.
+/// The steady states reached from the starts `0..opts.starts` and the basin starts at
+/// `name = value` ([`RegimeOptions`]), named, on one engine whose cell-count search
+/// starts from `hint` (the last cell's count, which it then holds); `sweeps` are the up
+/// and down sweeps' attractors at the cell; a failure names its start.
+// one failure ends the row: its size costs nothing
+#[allow(clippy::result_large_err)]
 fn starts_at(
     base: &Model,
     (name, value): (&str, f64),
-    amplitude: f64,
+    sweeps: [&Response; 2],
     opts: &RegimeOptions,
     hint: &mut Option<usize>,
-) -> Result<Vec<(usize, Response)>, (usize, AnalysisError)> {
-    if opts.starts == 0 {
+) -> Result<Vec<(String, Response)>, (String, AnalysisError)> {
+    if opts.starts == 0 && opts.basin_starts == 0 {
         return Ok(Vec::new());
     }
-    let p = base.with(name, value).map_err(|e| (0, e.into()))?;
-    let sys = GearSystem::new(&p).map_err(|e| (0, e.into()))?;
+    let setup = |e: AnalysisError| (start_name(0), e);
+    let p = base.with(name, value).map_err(|e| setup(e.into()))?;
+    let sys = GearSystem::new(&p).map_err(|e| setup(e.into()))?;
     let wrap = AnalysisError::flow(sys.omega());
-    let mut engine = engine_near(&sys, &opts.flow, *hint).map_err(|e| (0, wrap(e)))?;
+    let mut engine = engine_near(&sys, &opts.flow, *hint).map_err(|e| setup(wrap(e)))?;
     *hint = Some(engine.n_cells());
-    (0..opts.starts)
-        .map(|k| {
-            let x0 = start_state(&sys, k, amplitude);
-            let r = engine
+    let amplitude = sweeps[0].p_a.max(sweeps[1].p_a);
+    let mut states: Vec<(String, Vec<f64>)> = (0..opts.starts)
+        .map(|k| (start_name(k), start_state(&sys, k, amplitude)))
+        .collect();
+    let (ix, iy) = (sys.mesh_coord(), sys.dof() + sys.mesh_coord());
+    let periodic: Vec<&[f64]> = sweeps
+        .iter()
+        .filter(|r| r.periodicity != Periodicity::NotPeriodic)
+        .map(|r| r.state.as_slice())
+        .collect();
+    let n = opts.basin_starts;
+    if let (true, Some([wx, wy])) = (n > 0, window_of_states(&periodic, ix, iy)) {
+        let at = |(lo, hi): (f64, f64), i: usize| {
+            if n == 1 {
+                0.5 * (lo + hi)
+            } else {
+                lo + (hi - lo) * i as f64 / (n - 1) as f64
+            }
+        };
+        for j in 0..n {
+            for i in 0..n {
+                let x0 = initial_state(&sys, (ix, iy), at(wx, i), at(wy, j));
+                states.push((basin_start_name(i, j), x0));
+            }
+        }
+    }
+    states
+        .into_iter()
+        .map(|(start, x0)| {
+            match engine
                 .state(&x0, 0)
                 .and_then(|st| settled_on(&mut engine, st, &opts.steady))
-                .map_err(|e| (k, wrap(e)))?;
-            Ok((k, r.0))
+            {
+                Ok(r) => Ok((start, r.0)),
+                Err(e) => Err((start, wrap(e))),
+            }
         })
         .collect()
 }

@@ -328,6 +328,11 @@ pub struct ChartArgs {
     /// and the largest clearance half gap; 0 = the sweeps only.
     #[arg(long, value_name = "N", default_value_t = geardyn_analysis::regime::DEFAULT_STARTS)]
     pub starts: usize,
+    /// Also march, at every cell, an N x N grid of starting states (0..=8; `basin i,j`):
+    /// the mesh displacement and velocity over the window `basins` picks around the
+    /// sweeps' attractors there, the other coordinates static; 0 = none.
+    #[arg(long, value_name = "N", default_value_t = 0)]
+    pub basin_starts: usize,
     /// Longest period of the orbits whose curves are traced: 1, 2, 4, 8 or 16. Above 1,
     /// the period-doubling cascade of each seed branch is switched down to this period
     /// and the folds, doublings, Neimark-Sacker points and grazings on the doubled

@@ -10,7 +10,7 @@ use crate::error::{CliError, CliResult};
 use crate::output::{DefaultFormat, Emit};
 use crate::shard::{units, DocSchema, Shard};
 use geardyn_analysis::regime::{
-    check_grid_points, regime_rows, GridAxis, RegimeOptions, Row, MAX_STARTS,
+    check_grid_points, regime_rows, GridAxis, RegimeOptions, Row, MAX_BASIN_STARTS, MAX_STARTS,
 };
 use geardyn_analysis::{trace_curves, CurveOptions};
 use geardyn_model::{Model, ModelKind};
@@ -21,7 +21,8 @@ pub(crate) const CHART_SCHEMA: &str = "geardyn.chart";
 
 /// Version of the chart output and its shards (2: `options.curve_options.branch`
 /// without `flow` and `steady`, which are `solver`; 3: `options.starts` and each cell's
-/// `attractors`; 4: curves of period-k orbits, each curve's and side regime's `period`).
+/// `attractors`; 4: curves of period-k orbits, each curve's and side regime's `period`,
+/// `options.basin_starts`).
 pub(crate) const CHART_VERSION: u32 = 4;
 
 /// Settings of the chart beyond the solver's.
@@ -31,6 +32,9 @@ pub(crate) struct ChartOptions {
     pub same_tol: f64,
     /// Starting states marched at every cell beyond the two sweeps'.
     pub starts: usize,
+    /// Side of the grid of basin starts marched at every cell (0: none).
+    #[serde(default)]
+    pub basin_starts: usize,
     /// Whether the curves are traced (by the whole run, or by shard 1).
     pub curves: bool,
     /// The options of the curve tracing ([`CurveOptions`] without
@@ -165,10 +169,17 @@ pub(crate) fn run(a: &ChartArgs) -> CliResult<()> {
             a.starts
         )));
     }
+    if a.basin_starts > MAX_BASIN_STARTS {
+        return Err(CliError::BadInput(format!(
+            "--basin-starts {}: at most a {MAX_BASIN_STARTS} x {MAX_BASIN_STARTS} grid per cell",
+            a.basin_starts
+        )));
+    }
     let opts = RegimeOptions {
         flow: solver.flow.clone(),
         steady: solver.steady.clone(),
         starts: a.starts,
+        basin_starts: a.basin_starts,
         ..RegimeOptions::default()
     };
     let curve_opts = (!a.no_curves).then(|| {
@@ -194,6 +205,7 @@ pub(crate) fn run(a: &ChartArgs) -> CliResult<()> {
         options: ChartOptions {
             same_tol: opts.same_tol,
             starts: opts.starts,
+            basin_starts: opts.basin_starts,
             curves: curve_opts.is_some(),
             curve_options: curve_opts.as_ref().map(curve_options_doc).transpose()?,
         },
