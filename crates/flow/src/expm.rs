@@ -330,6 +330,22 @@ mod tests {
         }
     }
 
+    /// The fixed-size Padé approximant of each degree, unscaled, at the largest norm its
+    /// degree is admitted for (`THETA`): the rotation's closed form to rounding (the
+    /// degree-13 polynomials are evaluated in the nested form, the others by powers).
+    #[test]
+    fn pade_fixed_is_the_exponential_up_to_each_degrees_theta() {
+        for &(m, theta) in &THETA {
+            for w in [0.5 * theta, theta] {
+                let a = SMatrix::<f64, 2, 2>::new(0.0, w, -w, 0.0);
+                let e = pade_fixed(&a, m);
+                let want = SMatrix::<f64, 2, 2>::new(w.cos(), w.sin(), -w.sin(), w.cos());
+                let err = (e - want).amax();
+                assert!(err < 1e-14, "degree {m}, w = {w}: err {err:e}");
+            }
+        }
+    }
+
     #[test]
     fn nan_is_an_error_not_a_result() {
         let a = DMatrix::from_row_slice(1, 1, &[f64::NAN]);
