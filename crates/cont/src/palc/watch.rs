@@ -126,6 +126,22 @@ pub(super) fn dip_step<S>(p: &Point<S>, a: &Point<S>, b: &Point<S>) -> Option<f6
 mod tests {
     use super::*;
 
+    /// A sign change between `a` and `b` is located as a crossing, not as a dip, even
+    /// where the parabola through the three points bends back inside the step: through
+    /// (0, 3), (1, 0.5), (2, -0.01) it has its minimum at s = 1.756 with value -0.069
+    /// (a dip by the depth rule, were the sign change not excluded first).
+    #[test]
+    fn a_sign_change_within_the_step_is_not_a_dip() {
+        assert_eq!(dip((0.0, 3.0), (1.0, 0.5), (2.0, -0.01)), None);
+        // the same bend ending at zero instead (no sign change) is a dip: the parabola
+        // through (0, 3), (1, 0.5), (2, 0) is 3 - 3.5 s + s^2, its minimum at s = 1.75
+        let got = dip((0.0, 3.0), (1.0, 0.5), (2.0, 0.0));
+        assert!(
+            got.is_some_and(|s| (s - 0.75).abs() < 1e-12),
+            "{got:?}: the minimum is 0.75 past a"
+        );
+    }
+
     #[test]
     fn dip_of_a_parabola_crossing_zero_inside_the_step() {
         // g = (s - 1)^2 - 0.01: zeros at 0.9 and 1.1, sampled at 0, 0.5, 1.6
