@@ -636,4 +636,34 @@ mod tests {
         p.mesh.omega = f64::NAN;
         assert!(p.validate().unwrap_err().to_string().contains("`omega`"));
     }
+
+    /// The documented rule "omega must be >= 1e-3": the bound itself is accepted, the
+    /// next float below it is refused.
+    #[test]
+    fn omega_at_the_lower_bound_is_accepted() {
+        let mut p = pair();
+        p.mesh.omega = 1e-3;
+        p.validate().expect("omega = 1e-3 is allowed");
+        p.mesh.omega = f64::from_bits(1e-3f64.to_bits() - 1);
+        let e = p.validate().unwrap_err().to_string();
+        assert!(e.contains("`omega`") && e.contains(">= 1e-3"), "{e}");
+    }
+
+    /// `kappa(t) = 1 + sum_r eps_r cos(r W t + phi_r)`: with eps = 0.2, eps2 = 0.5 (so
+    /// eps_2 = 0.1) and the default phases pi, `1 - 0.2 cos W t - 0.1 cos 2 W t`, written
+    /// out at W = 1.5 (harmonic r runs at r W).
+    #[test]
+    fn kappa_sums_harmonic_r_at_r_times_omega() {
+        let mut p = pair();
+        p.set("omega", 1.5).unwrap();
+        p.set("eps2", 0.5).unwrap();
+        for k in 0..12 {
+            let t = 0.3 * f64::from(k);
+            let want = 1.0 - 0.2 * (1.5 * t).cos() - 0.1 * (3.0 * t).cos();
+            assert!((p.kappa(t) - want).abs() < 1e-15, "t = {t}: {}", p.kappa(t));
+        }
+        // half a mesh period: the first harmonic flips sign, the second does not
+        let half = std::f64::consts::PI / 1.5;
+        assert!((p.kappa(half) - (1.0 + 0.2 - 0.1)).abs() < 1e-15);
+    }
 }
