@@ -256,4 +256,16 @@ mod tests {
         assert_eq!(r.at(2.0 * PI * 0.61), 1.0);
         assert!((r.mean() - 1.6).abs() < 1e-15);
     }
+
+    /// The documented rule: the highest harmonic r (counted from 1) with a nonzero
+    /// amplitude, zeros above it ignored; 1 with none and for the other waveforms.
+    #[test]
+    fn the_top_harmonic_is_the_last_nonzero_r() {
+        let f = |e: &[f64]| Wave::Fourier(e.iter().map(|e| (*e, 0.0)).collect());
+        assert_eq!(f(&[0.2]).top_harmonic(), 1);
+        assert_eq!(f(&[0.2, 0.0, 0.05, 0.0]).top_harmonic(), 3);
+        assert_eq!(f(&[0.0, 0.1]).top_harmonic(), 2);
+        assert_eq!(f(&[0.0, 0.0]).top_harmonic(), 1);
+        assert_eq!(Wave::Constant(1.0).top_harmonic(), 1);
+    }
 }
