@@ -209,6 +209,32 @@ fn the_conversion_is_eq_2_written_out() {
     }
 }
 
+/// Eq. (3f) backwards: a dimensionless force F is `F k_hm b_c` newtons, so Munro's
+/// (k_hm = 3.44e8 N/m, b_c = 60 um) unit force is 20640 N, its static fm is the listed
+/// F_m = 3782 N again, and the dynamic factor of a peak equal to fm is 1.
+#[test]
+fn a_dimensionless_mesh_force_is_f_k_hm_b_c_newtons() {
+    let c = experiment("munro-100").convert().unwrap();
+    let unit: f64 = 3.44e8 * 0.00006;
+    assert!((unit - 20640.0).abs() < 1e-9);
+    for f in [1.0, 0.25, -2.0] {
+        let want = f * unit;
+        let got = c.mesh_force_n(f);
+        assert!(
+            (got - want).abs() <= 1e-12 * want.abs(),
+            "{f}: {got} vs {want}"
+        );
+    }
+    let fm = c.value("fm").unwrap();
+    assert!(
+        (c.mesh_force_n(fm) - 3782.0).abs() <= 1e-9,
+        "{}",
+        c.mesh_force_n(fm)
+    );
+    assert!((c.dynamic_factor(fm) - 1.0).abs() <= 1e-12);
+    assert!((c.dynamic_factor(2.0 * fm) - 2.0).abs() <= 1e-12);
+}
+
 #[test]
 fn a_negative_backlash_is_refused_and_zero_is_allowed() {
     let mut case = experiment("kubo");
