@@ -78,6 +78,27 @@ fn gear_pair_natural_frequency_is_one() {
     assert!((w[0] - 1.0).abs() <= 1e-14, "{w:?}");
 }
 
+/// The documented state order: `[p, dp]` for the gear pair and `[y1, y2, p, dy1, dy2,
+/// dp]` for the rotor-bearing system, with `p'` and `p_dot` naming `dp`, and no index
+/// for a coordinate the model does not have.
+#[test]
+fn state_index_follows_the_documented_state_order() {
+    let pair = GearSystem::new(&case("fig04.json").params).unwrap();
+    assert_eq!(pair.state_index("p"), Some(0));
+    for name in ["dp", "p'", "p_dot", " dp "] {
+        assert_eq!(pair.state_index(name), Some(1), "{name}");
+    }
+    assert_eq!(pair.state_index("y1"), None);
+    assert_eq!(pair.state_index("q"), None);
+    let rotor = GearSystem::new(&case("fig11.json").params).unwrap();
+    for (i, name) in ["y1", "y2", "p", "dy1", "dy2", "dp"].iter().enumerate() {
+        assert_eq!(rotor.state_index(name), Some(i), "{name}");
+    }
+    assert_eq!(rotor.state_index("y2'"), Some(4));
+    assert_eq!(rotor.state_index("p_dot"), Some(5));
+    assert_eq!(rotor.state_index("y3"), None);
+}
+
 #[test]
 fn with_applies_the_rules_and_leaves_the_original() {
     let p: Params = case("fig04.json").params.into_paper().unwrap();
