@@ -550,6 +550,30 @@ fn a_gearbox_written_out_reads_back_the_same() {
     assert_eq!(parse(&text).unwrap(), g);
 }
 
+/// `Gearbox::set`'s documented errors: a harmonic index out of range (1..=32) is
+/// `InvalidName`, also when it has six digits, not an unknown parameter; the set
+/// changes nothing.
+#[test]
+fn a_six_digit_harmonic_index_is_out_of_range_not_unknown() {
+    let g = parse(&base()).unwrap();
+    for name in [
+        "mesh1.eps33",
+        "mesh1.eps100000",
+        "mesh1.te999999",
+        "mesh2.fah123456",
+    ] {
+        let mut h = g.clone();
+        match h.set(name, 0.1) {
+            Err(ModelError::InvalidName { name: n, rule }) => {
+                assert_eq!(n, name);
+                assert!(rule.contains("between 1 and 32"), "{name}: {rule}");
+            }
+            other => panic!("{name}: {other:?}"),
+        }
+        assert_eq!(h, g, "{name}");
+    }
+}
+
 #[test]
 fn a_load_takes_32_harmonics_and_not_33() {
     let with = |n: usize| {
