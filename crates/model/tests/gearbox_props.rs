@@ -407,3 +407,75 @@ fn modal_damping_gives_each_mode_its_ratio() {
         );
     }
 }
+
+/// The dead zone of an asymmetric backlash (drive 0.8, coast 0.5), written out: `f(p) =
+/// p - 0.8` above the drive side, `p + 0.5` below the coast side, 0 between; the mesh
+/// force is `k kappa(t) f(p)`.
+#[test]
+fn the_mesh_deflection_is_the_dead_zone_of_drive_and_coast() {
+    let g = parse(&format!(
+        r#"{{"omega": 0.9, "dofs": ["r"], "mass": [0.7], "meshes": [{PAIR_B}],
+            "loads": {{"r": {{"constant": 0.2}}}}}}"#
+    ));
+    let sys = GearboxSystem::new(&g).unwrap();
+    for (p, want) in [
+        (1.3, 0.5),
+        (0.8 + 2.0, 2.0),
+        (0.81, 0.01),
+        (0.8, 0.0),
+        (0.3, 0.0),
+        (0.0, 0.0),
+        (-0.5, 0.0),
+        (-0.9, -0.4),
+        (-3.5, -3.0),
+    ] {
+        let got = sys.mesh_deflection(0, p);
+        assert!((got - want).abs() < 1e-15, "f({p}) = {got}, want {want}");
+        let t = 0.4;
+        let q = [p];
+        let f = sys.mesh_force(0, t, &q);
+        let k = 1.3 * sys.kappa(0, t);
+        assert!((f - k * want).abs() < 1e-15, "force at p = {p}: {f}");
+    }
+}
+
+/// The state is `[y; y'; 1; cos f_1 t, sin f_1 t, ...]` with one oscillator per
+/// distinct forcing frequency. A mesh at `W / 2` has its TE harmonic 2 at `W` (the key
+/// 2/2, to be reduced to 1/1), a load harmonic 4 is at `4 W`, a load harmonic 1 at `W`:
+/// TE 2 and load 4 are two oscillators (W and 4W), TE 2 and load 1 share one.
+#[test]
+fn forcing_oscillators_are_one_per_distinct_frequency() {
+    let w = 0.9;
+    let mesh = r#"{"coordinate": {"r": 1}, "stiffness": 1.3, "ratio": 0.5,
+        "damping": {"zeta": 0.04}, "te": [{"amplitude": 0}, {"amplitude": 0.03}],
+        "backlash": 0.5}"#;
+    let system = |harmonics: &str| {
+        GearboxSystem::new(&parse(&format!(
+            r#"{{"omega": {w}, "dofs": ["r"], "mass": [0.7], "meshes": [{mesh}],
+                "loads": {{"r": {{"constant": 0.2, "harmonics": {harmonics}}}}}}}"#
+        )))
+        .unwrap()
+    };
+    // (load harmonics, the distinct forcing frequencies over W)
+    for (harmonics, freqs) in [
+        (
+            r#"[{"amplitude": 0}, {"amplitude": 0}, {"amplitude": 0}, {"amplitude": 0.02}]"#,
+            vec![1.0, 4.0],
+        ),
+        (r#"[{"amplitude": 0.02}]"#, vec![1.0]),
+    ] {
+        let sys = system(harmonics);
+        assert_eq!(sys.dim(), 2 + 1 + 2 * freqs.len(), "{harmonics}");
+        let t = 0.37;
+        let mut z = DVector::zeros(sys.dim());
+        sys.set_aux(t, &mut z);
+        assert_eq!(z[2], 1.0);
+        let mut got: Vec<f64> = (0..freqs.len())
+            .map(|o| f64::atan2(z[4 + 2 * o], z[3 + 2 * o]) / (w * t))
+            .collect();
+        got.sort_by(f64::total_cmp);
+        for (g, f) in got.iter().zip(&freqs) {
+            assert!((g - f).abs() < 1e-12, "{harmonics}: {got:?} vs {freqs:?}");
+        }
+    }
+}
