@@ -235,4 +235,43 @@ mod tests {
             assert!((mathieu_b(r, 0.0) - r2).abs() <= 4.0 * f64::EPSILON * r2);
         }
     }
+
+    /// The documented limit of [`MAX_HILL_SIZE`]: beyond |q| ~ 1e8 the value is NaN
+    /// (q = 5e8 needs a first truncation of 2 sqrt(q) ~ 44700 terms, and its doubling
+    /// check exceeds 65536).
+    #[test]
+    fn characteristic_values_beyond_the_size_limit_are_nan() {
+        assert!(!mathieu_a(0, 1e6).is_nan());
+        for (f, r) in [(Family::A, 0), (Family::A, 1), (Family::B, 2)] {
+            let v = characteristic_value(f, r, 5e8);
+            assert!(v.is_nan(), "{f:?}_{r}(5e8) = {v}");
+        }
+    }
+
+    /// Tongue r = 20 of the undamped gear pair at eps = 0.1 (q ~ 20): for large r
+    /// both a_r and b_r are `r^2 + q^2 / (2 (r^2 - 1)) + (5 r^2 + 7) q^4 / (32 (r^2 -
+    /// 1)^3 (r^2 - 4)) + (9 r^4 + 58 r^2 + 29) q^6 / (64 (r^2 - 1)^5 (r^2 - 4) (r^2 -
+    /// 9))` (Abramowitz & Stegun 20.2.25; a_20 - b_20 ~ 1e-19 here), so the boundary
+    /// solves `(2 / eps) q = a_20(q)` from that series, by Newton's method written out.
+    #[test]
+    fn a_high_tongue_is_the_large_order_series() {
+        let (r, eps) = (20.0f64, 0.1);
+        let r2 = r * r;
+        let c2 = 1.0 / (2.0 * (r2 - 1.0));
+        let c4 = (5.0 * r2 + 7.0) / (32.0 * (r2 - 1.0).powi(3) * (r2 - 4.0));
+        let c6 = (9.0 * r2 * r2 + 58.0 * r2 + 29.0)
+            / (64.0 * (r2 - 1.0).powi(5) * (r2 - 4.0) * (r2 - 9.0));
+        let g = |q: f64| 2.0 / eps * q - (r2 + c2 * q * q + c4 * q.powi(4) + c6 * q.powi(6));
+        let dg = |q: f64| 2.0 / eps - (2.0 * c2 * q + 4.0 * c4 * q.powi(3) + 6.0 * c6 * q.powi(5));
+        let mut q = eps * r2 / 2.0;
+        for _ in 0..20 {
+            q -= g(q) / dg(q);
+        }
+        assert!(g(q).abs() < 1e-10 && (q - 20.025).abs() < 1e-3, "{q}");
+        let want = (2.0 * eps / q).sqrt();
+        let (left, right) = gear_pair_tongue(20, eps);
+        for w in [left, right] {
+            assert!((w - want).abs() < 1e-8 * want, "{w} vs {want}");
+        }
+    }
 }
