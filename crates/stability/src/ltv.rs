@@ -235,3 +235,60 @@ pub(crate) fn choose_cells(
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Mathieu;
+
+    /// `|A|_1` (largest column sum) of the damped Mathieu matrix `[[0, 1], [-kappa,
+    /// -2 zeta]]` is `max(kappa, 1 + 2 zeta)`; the bound over `[kmin, kmax]` is its value
+    /// at `kmax`. For three uncoupled modes `w_i` the columns are `kappa w_i^2` and `1 +
+    /// 2 zeta w_i`.
+    #[test]
+    fn the_norm_bound_is_the_largest_column_sum_at_the_stiffest_kappa() {
+        let sys = Homogeneous::new(&Mathieu { zeta: 0.05 }.parts()).unwrap();
+        assert!((sys.norm_bound(0.7, 1.3) - 1.3).abs() < 1e-15);
+        assert!((sys.norm_bound(0.9, 1.05) - 1.1).abs() < 1e-15);
+        let w = [1.0, 1.6, 2.3];
+        let zeta = 0.02;
+        let mut a0 = DMatrix::zeros(6, 6);
+        let mut a1 = DMatrix::zeros(6, 6);
+        for i in 0..3 {
+            a0[(i, 3 + i)] = 1.0;
+            a0[(3 + i, 3 + i)] = -2.0 * zeta * w[i];
+            a1[(3 + i, i)] = -w[i] * w[i];
+        }
+        let rotor = Homogeneous::new(&LtvMatrices {
+            a0,
+            a1,
+            natural_frequencies: w.to_vec(),
+        })
+        .unwrap();
+        // columns: kappa 2.3^2 = 5.29 kappa, 1 + 2 zeta 2.3 = 1.092
+        assert!((rotor.norm_bound(0.8, 1.2) - 5.29 * 1.2).abs() < 1e-14);
+        assert!((rotor.norm_bound(0.1, 0.2) - 1.092).abs() < 1e-15);
+    }
+
+    /// The documented cell-count rule: from a start `n0` whose doubling changes the
+    /// monodromy by `c = 4 tol`, the error model `err ~ n^-6` with its 10% margin asks
+    /// for `ceil(n0 4^(1/6) 1.1)` cells next (23 from 16), not a doubling, and these meet
+    /// the tolerance (checked here with the monodromies at 23 and 46 cells).
+    #[test]
+    fn cells_grow_by_the_sixth_root_of_the_change_over_tol() {
+        let sys = Homogeneous::new(&Mathieu { zeta: 0.05 }.parts()).unwrap();
+        let ex = Mathieu::excitation(1.0, 0.3);
+        // T |A| = 2 pi 1.3 < 16: the start is min_cells
+        let change = |n: usize| {
+            let (m, m2) = (sys.monodromy_cells(&ex, n), sys.monodromy_cells(&ex, 2 * n));
+            (&m2 - &m).amax() / m2.amax().max(1.0)
+        };
+        let n0 = 16;
+        let tol = change(n0) / 4.0;
+        assert!(tol > 1e-12, "{tol:e}: above round-off");
+        let next = (n0 as f64 * 4f64.powf(1.0 / 6.0) * 1.1).ceil() as usize;
+        assert_eq!(next, 23);
+        assert!(change(next) <= tol, "{:e} vs {tol:e}", change(next));
+        assert_eq!(choose_cells(&sys, &ex, tol, n0, 1 << 12), Ok(next));
+    }
+}
