@@ -311,3 +311,43 @@ pub(super) fn illinois(
     let br = root::find(f, (0.0, fa), (1.0, fb), &settings, |b| b.width() <= 1e-14)?;
     Ok(br.best())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Mathieu;
+
+    /// "Cells for the worse end of the segment": the edge's cell count meets
+    /// `boundary_tol` at both ends (doubling it changes neither end's monodromy by more,
+    /// relative to `max(|M|, 1)`). The ends of a vertical edge at W = 4 differ only in
+    /// eps: the end eps = 0.6 (`T |A|_1 = (pi / 2) 1.6`) is the harder one, eps = 0
+    /// (constant stiffness, exact at any count) the easy one; either order.
+    #[test]
+    fn a_segment_has_the_cells_of_its_harder_end() {
+        let fam = Mathieu { zeta: 0.05 };
+        let opts = MapOptions::default();
+        let plane = Plane {
+            family: &fam,
+            names: ["omega", "eps"],
+            opts: &opts,
+            fixed: Some(Homogeneous::new(&fam.parts()).unwrap()),
+            own: false,
+            undamped: false,
+        };
+        let sys = Homogeneous::new(&fam.parts()).unwrap();
+        let (hard, easy) = ((4.0, 0.6), (4.0, 0.0));
+        for (p0, p1) in [(hard, easy), (easy, hard)] {
+            let n = plane.segment_fn(p0, p1, BoundaryTest::PlusOne).unwrap().n;
+            for (w, eps) in [p0, p1] {
+                let ex = Mathieu::excitation(w, eps);
+                let m = sys.monodromy_cells(&ex, n);
+                let m2 = sys.monodromy_cells(&ex, 2 * n);
+                let change = (&m2 - &m).amax() / m2.amax().max(1.0);
+                assert!(
+                    change <= opts.boundary_tol,
+                    "{p0:?} -> {p1:?}: {n} cells, at eps {eps} the change is {change:e}"
+                );
+            }
+        }
+    }
+}
