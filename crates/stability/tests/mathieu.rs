@@ -241,3 +241,63 @@ fn a_cell_limit_of_twice_the_least_count_is_enough() {
         assert!((r - want).abs() < 1e-10, "W = {w}: {r} vs {want}");
     }
 }
+
+/// The undamped pair with natural frequency `w0 = 2`: `p'' + w0^2 (1 - eps cos W t) p =
+/// 0`, which is the Mathieu pair (`w0 = 1`) at `W / w0` in the time `w0 t`.
+struct Stiff;
+
+impl LtvFamily for Stiff {
+    fn matrices(&self, _: f64, _: f64) -> Result<LtvMatrices, StabilityError> {
+        self.base()
+    }
+    fn excitation(&self, x: f64, y: f64) -> Result<Excitation, StabilityError> {
+        Ok(Mathieu::excitation(x, y))
+    }
+    fn base(&self) -> Result<LtvMatrices, StabilityError> {
+        Ok(LtvMatrices {
+            a0: DMatrix::from_row_slice(2, 2, &[0.0, 1.0, 0.0, 0.0]),
+            a1: DMatrix::from_row_slice(2, 2, &[0.0, 0.0, -4.0, 0.0]),
+            natural_frequencies: vec![2.0],
+        })
+    }
+    fn fixed_matrices(&self) -> bool {
+        true
+    }
+}
+
+/// The principal tongue of a mode `w1 = 2` is centred at the resonance `2 w1 / 1 = 4`
+/// (not at 2 / w1): its boundaries are labelled `2w1/1`, order 1, centre 4, and lie at
+/// `w0` times Hill's boundaries of the `w0 = 1` pair.
+#[test]
+fn a_principal_tongue_is_labelled_at_twice_the_natural_frequency() {
+    let x = Axis::new("omega", 3.0, 5.0, 101);
+    let y = Axis::new("eps", 0.2, 0.4, 3);
+    let map = floquet_map(&Stiff, &x, &y, &MapOptions::default()).unwrap();
+    let tongue: Vec<_> = map
+        .boundaries
+        .iter()
+        .filter(|b| b.test == BoundaryTest::MinusOne)
+        .collect();
+    assert!(!tongue.is_empty());
+    for b in &tongue {
+        assert_eq!(b.tongue, "2w1/1");
+        assert_eq!((b.order, b.modes.as_slice()), (1, &[1][..]));
+        assert!((b.center - 4.0).abs() < 1e-15, "centre {}", b.center);
+        assert!(b.label_mismatch < 0.2, "{}", b.label_mismatch);
+    }
+    for &eps in &map.axes["eps"] {
+        let (left, right) = gear_pair_tongue(1, eps);
+        for w in [2.0 * left, 2.0 * right] {
+            let near = tongue
+                .iter()
+                .flat_map(|b| b.points.iter())
+                .filter(|p| p[1] == eps)
+                .map(|p| (p[0] - w).abs())
+                .fold(f64::INFINITY, f64::min);
+            assert!(
+                near < 1e-8,
+                "eps {eps}: boundary {w}, closest traced {near:e}"
+            );
+        }
+    }
+}
