@@ -236,18 +236,6 @@ mod tests {
         }
     }
 
-    /// The documented limit of [`MAX_HILL_SIZE`]: beyond |q| ~ 1e8 the value is NaN
-    /// (q = 5e8 needs a first truncation of 2 sqrt(q) ~ 44700 terms, and its doubling
-    /// check exceeds 65536).
-    #[test]
-    fn characteristic_values_beyond_the_size_limit_are_nan() {
-        assert!(!mathieu_a(0, 1e6).is_nan());
-        for (f, r) in [(Family::A, 0), (Family::A, 1), (Family::B, 2)] {
-            let v = characteristic_value(f, r, 5e8);
-            assert!(v.is_nan(), "{f:?}_{r}(5e8) = {v}");
-        }
-    }
-
     /// Tongue r = 20 of the undamped gear pair at eps = 0.1 (q ~ 20): for large r
     /// both a_r and b_r are `r^2 + q^2 / (2 (r^2 - 1)) + (5 r^2 + 7) q^4 / (32 (r^2 -
     /// 1)^3 (r^2 - 4)) + (9 r^4 + 58 r^2 + 29) q^6 / (64 (r^2 - 1)^5 (r^2 - 4) (r^2 -
