@@ -59,7 +59,8 @@ pub struct RegimeOptions {
     /// Side `n` of an `n x n` grid of starting states marched at every cell beyond the
     /// starts: the mesh displacement and velocity over the window that `basins` picks
     /// around the sweeps' attractors at the cell ([`window_of_states`]), the other
-    /// coordinates static ([`basin_start_name`]; 0 = none, the default).
+    /// coordinates static ([`basin_start_name`]; 0 = none, the default). A cell where
+    /// neither sweep's attractor is periodic has no window and no basin starts.
     #[serde(default)]
     pub basin_starts: usize,
 }
@@ -401,7 +402,13 @@ fn starts_at(
     if opts.starts == 0 && opts.basin_starts == 0 {
         return Ok(Vec::new());
     }
-    let setup = |e: AnalysisError| (start_name(0), e);
+    // a failure before the first march is the first start's
+    let first = if opts.starts > 0 {
+        start_name(0)
+    } else {
+        basin_start_name(0, 0)
+    };
+    let setup = |e: AnalysisError| (first.clone(), e);
     let p = base.with(name, value).map_err(|e| setup(e.into()))?;
     let sys = GearSystem::new(&p).map_err(|e| setup(e.into()))?;
     let wrap = AnalysisError::flow(sys.omega());

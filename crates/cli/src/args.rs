@@ -330,7 +330,8 @@ pub struct ChartArgs {
     pub starts: usize,
     /// Also march, at every cell, an N x N grid of starting states (0..=8; `basin i,j`):
     /// the mesh displacement and velocity over the window `basins` picks around the
-    /// sweeps' attractors there, the other coordinates static; 0 = none.
+    /// sweeps' attractors there (none where neither is periodic), the other coordinates
+    /// static; 0 = none.
     #[arg(long, value_name = "N", default_value_t = 0)]
     pub basin_starts: usize,
     /// Longest period of the orbits whose curves are traced: 1, 2, 4, 8 or 16. Above 1,
