@@ -596,6 +596,50 @@ mod tests {
         ));
     }
 
+    /// Every bearing name of `set` writes its own field of the rotor's bearings (read
+    /// directly, each given a distinct value) and `get` reads it back.
+    #[test]
+    fn every_bearing_name_sets_its_own_field() {
+        let mut p: Params = serde_json::from_str(
+            r#"{"mesh":{"omega":1,"eps":0.2,"fm":0.1,"fah":[0.01],"zeta":0.05,"b":1},
+                "bearings":{"zeta11":0.01,"zeta22":0.01,"zeta13":0.0125,"zeta23":0.0125,
+                "kappa11":0.5,"kappa22":0.5,"kappa13":0.25,"kappa23":0.25,
+                "fb1":0,"fb2":0,"bb1":0,"bb2":0}}"#,
+        )
+        .unwrap();
+        type Field = fn(&Bearings) -> f64;
+        let fields: [(&str, Field); 14] = [
+            ("zeta11", |b| b.zeta11),
+            ("zeta22", |b| b.zeta22),
+            ("zeta13", |b| b.zeta13),
+            ("zeta23", |b| b.zeta23),
+            ("kappa11", |b| b.kappa11),
+            ("kappa22", |b| b.kappa22),
+            ("kappa13", |b| b.kappa13),
+            ("kappa23", |b| b.kappa23),
+            ("fb1", |b| b.fb1),
+            ("fb2", |b| b.fb2),
+            ("bb1", |b| b.bb1),
+            ("bb2", |b| b.bb2),
+            ("omega_t", |b| b.omega_t),
+            ("fat", |b| b.fat[0]),
+        ];
+        for (i, (name, field)) in fields.iter().enumerate() {
+            let v = 0.3 + 0.01 * i as f64;
+            p.set(name, v).unwrap_or_else(|e| panic!("{name}: {e}"));
+            assert_eq!(field(p.bearings.as_ref().unwrap()), v, "{name}");
+            assert_eq!(p.get(name).unwrap(), v, "{name}");
+        }
+        // each kept its own value: no name wrote another's field
+        for (i, (name, field)) in fields.iter().enumerate() {
+            assert_eq!(
+                field(p.bearings.as_ref().unwrap()),
+                0.3 + 0.01 * i as f64,
+                "{name}"
+            );
+        }
+    }
+
     #[test]
     fn load_ratio_sets_fm_and_keeps_fah() {
         let mut p = pair();
