@@ -4,7 +4,7 @@
 //! not belong together, and the shape of the chart JSON.
 
 use crate::common::case_params;
-use geardyn_analysis::regime::{regime_row, CellPeriodicity, GridAxis, RegimeOptions};
+use geardyn_analysis::regime::{regime_row, Attractor, CellPeriodicity, GridAxis, RegimeOptions};
 use geardyn_flow::Periodicity;
 use geardyn_model::{Contact, Params};
 use serde_json::Value;
@@ -133,6 +133,34 @@ fn fig04_eps02_multi_valued_between_the_jumps() {
     assert_eq!(inside, 5, "W = 0.625 .. 0.725");
 }
 
+/// From `x0`, the reference's march (400 periods) and its Newton on its own `k`-period
+/// map reach a stable orbit with the attractor's `p_max` and `p_min` to 1e-6.
+fn reference_confirms(
+    m: &crate::brute_ref::Model,
+    x0: [f64; 2],
+    k: usize,
+    a: &Attractor,
+    label: &str,
+) {
+    let marched = m.run(&x0, 400, 400).end;
+    let (xr, mono) = m.fixed_point(&marched, k, 800);
+    let run = m.run(&xr, k, 800);
+    let radius = crate::brute_ref::eigenvalues(&mono)
+        .iter()
+        .map(|z| z.norm())
+        .fold(0.0, f64::max);
+    assert!(
+        radius < 1.0,
+        "{label}: unstable in the reference ({radius})"
+    );
+    for (got, want) in [(a.p_max, run.max[0]), (a.p_min, run.min[0])] {
+        assert!(
+            (got - want).abs() < 1e-6,
+            "{label}, period {k}: cell {got}, reference {want}"
+        );
+    }
+}
+
 /// Fig. 4 at eps = 0 (backlash, constant stiffness), W = 1.40 .. 1.56: both sweeps stay on
 /// the period-1 orbit (without impact from W = 1.44), but kicks of the mesh velocity reach the
 /// period-2 subharmonic that impacts on the drive side. Every attractor a cell lists is
@@ -185,26 +213,13 @@ fn chart_cells_list_the_attractors_the_kicks_reach_and_the_reference_confirms_th
                 "kick -1" => -w * amp.max(b),
                 other => panic!("start {other}"),
             };
-            let marched = m.run(&[b + fm, v], 400, 400).end;
-            let (xr, mono) = m.fixed_point(&marched, k, 800);
-            let run = m.run(&xr, k, 800);
-            let radius = crate::brute_ref::eigenvalues(&mono)
-                .iter()
-                .map(|z| z.norm())
-                .fold(0.0, f64::max);
-            assert!(
-                radius < 1.0,
-                "W = {w}, {start}: unstable in the reference ({radius})"
+            reference_confirms(
+                &m,
+                [b + fm, v],
+                k,
+                &a.attractor,
+                &format!("W = {w}, {start}"),
             );
-            for (got, want) in [
-                (a.attractor.p_max, run.max[0]),
-                (a.attractor.p_min, run.min[0]),
-            ] {
-                assert!(
-                    (got - want).abs() < 1e-6,
-                    "W = {w}, {start}, period {k}: cell {got}, reference {want}"
-                );
-            }
             if k == 2 {
                 assert_eq!(a.attractor.contact, Contact::SingleSided, "W = {w}");
                 assert!(
@@ -268,23 +283,13 @@ fn chart_cells_list_the_attractors_a_grid_of_basin_starts_reaches() {
             };
             let (i, j) = start["basin ".len()..].split_once(',').expect("basin i,j");
             let (i, j): (usize, usize) = (i.parse().unwrap(), j.parse().unwrap());
-            let marched = m.run(&[ps[i], vs[j]], 400, 400).end;
-            let (xr, mono) = m.fixed_point(&marched, k, 800);
-            let run = m.run(&xr, k, 800);
-            let radius = crate::brute_ref::eigenvalues(&mono)
-                .iter()
-                .map(|z| z.norm())
-                .fold(0.0, f64::max);
-            assert!(radius < 1.0, "W = {w}, {start}: unstable in the reference");
-            for (got, want) in [
-                (a.attractor.p_max, run.max[0]),
-                (a.attractor.p_min, run.min[0]),
-            ] {
-                assert!(
-                    (got - want).abs() < 1e-6,
-                    "W = {w}, {start}, period {k}: cell {got}, reference {want}"
-                );
-            }
+            reference_confirms(
+                &m,
+                [ps[i], vs[j]],
+                k,
+                &a.attractor,
+                &format!("W = {w}, {start}"),
+            );
             if k == 2 {
                 subharmonics += 1;
             }
