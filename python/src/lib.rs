@@ -159,9 +159,18 @@ fn chart(
     max_period: usize,
 ) -> PyResult<String> {
     detached(py, || {
-        let starts = (starts, basin_starts);
         maps::chart(
-            &case, &sets, opts, &x, &y, curves, seeds, levels, starts, max_period,
+            &case,
+            &sets,
+            opts,
+            &x,
+            &y,
+            curves,
+            seeds,
+            levels,
+            starts,
+            basin_starts,
+            max_period,
         )
     })
 }

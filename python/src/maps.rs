@@ -93,7 +93,8 @@ pub fn chart(
     curves: bool,
     seeds: Vec<f64>,
     levels: Vec<f64>,
-    (starts, basin_starts): (usize, usize),
+    starts: usize,
+    basin_starts: usize,
     max_period: usize,
 ) -> Result<String, Failure> {
     let case = steady_case(case, sets)?;
